@@ -17,8 +17,7 @@
 
 use crate::record::AgentBeliefsRecord;
 use crate::reward::{Action, Costs};
-use crate::sim::sweep::SweepSpec;
-use crate::sim::{MissionSpec, ParticipantGroup, SimulatedHuman as CoreHuman, simulate_mission};
+use crate::sim::{ParticipantGroup, SimulatedHuman as CoreHuman};
 use crate::strategy::{Agent as CoreAgent, AgentConfig, Outcome, Recommendation};
 use crate::threat::{DroneSensor, ThreatSchedule, generate_sites};
 use crate::trust::TrustParams;
@@ -27,6 +26,8 @@ use rand::rngs::ChaCha8Rng;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use wasm_bindgen::prelude::*;
+
+mod sim;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &str = r#"
@@ -51,7 +52,7 @@ export type ThreatSchedule = { kind: "bernoulli"; prior: number } | { kind: "fix
 "#;
 
 /// Converts any error into a JS `Error` carrying its message.
-fn into_error(e: impl std::fmt::Display) -> JsError {
+pub(crate) fn into_error(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
@@ -60,7 +61,10 @@ fn into_error(e: impl std::fmt::Display) -> JsError {
 /// `serde_wasm_bindgen` reads only the fields a struct declares, so `deny_unknown_fields` does
 /// not catch a misspelt key there; [`unknown_key`] does, by comparing the input's keys with
 /// those of the value re-serialized.
-fn from_js<T: DeserializeOwned + Serialize>(what: &str, value: JsValue) -> Result<T, JsError> {
+pub(crate) fn from_js<T: DeserializeOwned + Serialize>(
+    what: &str,
+    value: JsValue,
+) -> Result<T, JsError> {
     let de = serde_wasm_bindgen::Deserializer::from(value.clone());
     let parsed: T = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
@@ -115,14 +119,14 @@ fn unknown_key(input: &JsValue, canonical: &JsValue, path: &str) -> Option<Strin
     None
 }
 
-fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
+pub(crate) fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
     value
         .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
         .map_err(into_error)
 }
 
 /// A seed from JS: a non-negative integer below 2^53.
-fn seed(value: f64) -> Result<u64, JsError> {
+pub(crate) fn seed(value: f64) -> Result<u64, JsError> {
     if value.is_finite() && value >= 0.0 && value.fract() == 0.0 && value < 9_007_199_254_740_992.0
     {
         Ok(value as u64)
@@ -238,16 +242,6 @@ pub fn random_seed() -> Result<f64, JsError> {
     let mut bytes = [0u8; 8];
     getrandom::fill(&mut bytes).map_err(into_error)?;
     Ok((u64::from_le_bytes(bytes) >> 11) as f64)
-}
-
-/// One simulated mission from a `MissionSpec` and a seed: the same trace as the native
-/// `trustaware::sim::simulate_mission` for the same seed.
-#[wasm_bindgen(js_name = simulateMission)]
-pub fn simulate_mission_js(spec: JsValue, seed_value: f64) -> Result<JsValue, JsError> {
-    let spec: MissionSpec = from_js("mission spec", spec)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
-    let trace = simulate_mission(&spec, &mut rng).map_err(into_error)?;
-    to_js(&trace)
 }
 
 /// A simulated participant that plays the real page (`?simulate=1`).
@@ -377,64 +371,4 @@ struct HumanSnapshot {
     seed: Vec<u8>,
     stream: [u32; 2],
     word_pos: [u32; 4],
-}
-
-/// A simulation sweep a Web Worker runs cell by cell.
-#[wasm_bindgen]
-pub struct Simulation {
-    spec: SweepSpec,
-    cells: Vec<crate::sim::sweep::Cell>,
-}
-
-#[wasm_bindgen]
-impl Simulation {
-    /// A sweep from a `SweepSpec` object; throws naming the bad field.
-    #[wasm_bindgen(constructor)]
-    pub fn new(spec: JsValue) -> Result<Simulation, JsError> {
-        let spec: SweepSpec = from_js("sweep spec", spec)?;
-        spec.validate().map_err(into_error)?;
-        let cells = spec.cells();
-        Ok(Simulation { spec, cells })
-    }
-
-    /// Cells in the sweep.
-    #[wasm_bindgen(getter, js_name = numCells)]
-    pub fn num_cells(&self) -> usize {
-        self.cells.len()
-    }
-
-    /// Missions in the sweep.
-    #[wasm_bindgen(getter, js_name = totalMissions)]
-    pub fn total_missions(&self) -> usize {
-        self.spec.total_missions()
-    }
-
-    /// The cell at `index` (`Cell`).
-    pub fn cell(&self, index: usize) -> Result<JsValue, JsError> {
-        let cell = self.cells.get(index).ok_or_else(|| {
-            JsError::new(&format!(
-                "cell index {index} out of range (0..{})",
-                self.cells.len()
-            ))
-        })?;
-        to_js(cell)
-    }
-
-    /// Runs the cells `start..end` and returns their summaries (`CellSummary[]`), so a worker
-    /// can report progress between chunks.
-    #[wasm_bindgen(js_name = runCells)]
-    pub fn run_cells(&self, start: usize, end: usize) -> Result<JsValue, JsError> {
-        if start > end || end > self.cells.len() {
-            return Err(JsError::new(&format!(
-                "cell range {start}..{end} is not within 0..{}",
-                self.cells.len()
-            )));
-        }
-        let rows = self.cells[start..end]
-            .iter()
-            .map(|c| self.spec.run_cell(c))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(into_error)?;
-        to_js(&rows)
-    }
 }
