@@ -147,11 +147,20 @@ mod tests {
         let e = parse(r#"{"agent": {"kappa": "x"}, "items": []}"#);
         assert_eq!(e.field, "study.agent.kappa");
         let e = parse(r#"{"agent": {"kappa": 1}, "items": [{"kappa": 1}, {}]}"#);
-        assert_eq!(e.field, "study.items[1].kappa", "a missing field is named itself");
+        assert_eq!(
+            e.field, "study.items[1].kappa",
+            "a missing field is named itself"
+        );
         assert!(e.reason.starts_with("missing field"), "{}", e.reason);
         let e = parse(r#"{"agent": {"kappa": 1, "kapa": 2}, "items": []}"#);
-        assert_eq!(e.field, "study.agent.kapa", "an unknown field is named itself");
-        assert!(e.message().starts_with("invalid `study.agent.kapa`: unknown field"));
+        assert_eq!(
+            e.field, "study.agent.kapa",
+            "an unknown field is named itself"
+        );
+        assert!(
+            e.message()
+                .starts_with("invalid `study.agent.kapa`: unknown field")
+        );
     }
 
     #[test]
