@@ -24,6 +24,17 @@ pub fn mission_performance(health_weight: f64, health_left_pct: f64, time_spent_
     health_weight * health_left_pct + (1.0 - health_weight) * (100.0 - time_spent_pct)
 }
 
+/// Health left, percent of the starting health.
+pub fn health_left_pct(health: f64, initial_health: f64) -> f64 {
+    100.0 * health / initial_health
+}
+
+/// Mission time spent, percent of the limit. The clock stops at its limit (a search begun just
+/// before it may run past), so this is at most 100 and performance stays within `[0, 100]`.
+pub fn time_spent_pct(elapsed_s: f64, time_limit_s: f64) -> f64 {
+    (100.0 * elapsed_s / time_limit_s).min(100.0)
+}
+
 /// What a mission started with, to turn its end state into percentages.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MissionLimits {
@@ -127,11 +138,9 @@ pub fn mission_measures(
     } else {
         Some(ratings.iter().sum::<f64>() / ratings.len() as f64)
     };
-    let health_left_pct = 100.0 * end.health_after / initial_health;
-    // The clock stops at its limit: a search begun just before it may run past, but the time
-    // spent is at most the whole mission (so performance stays within [0, 100]).
+    let health_left_pct = health_left_pct(end.health_after, initial_health);
     let elapsed = limits.elapsed_s.unwrap_or(end.time_after_s);
-    let time_spent_pct = (100.0 * elapsed / limits.time_limit_s).min(100.0);
+    let time_spent_pct = time_spent_pct(elapsed, limits.time_limit_s);
     Ok(MissionMeasures {
         mission: first.mission,
         strategy: first.strategy,

@@ -15,7 +15,8 @@
 //! | [`irl`] | grid posterior over `w_h`; `w^hat_h` its mean |
 //! | [`estimate`] | maximum-likelihood `theta^hat` from the trust ratings |
 //! | [`strategy`] | the agent: non-learner, non-adaptive learner, adaptive learner |
-//! | [`mission`] | health and time bookkeeping of a mission |
+//! | [`mission`] | the mission engine: sites, health, the clock, the agent; it makes every trial record and the mission summary |
+//! | [`study`] | the user study's design: Latin-square orders, the config's missions, practice and agent |
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
@@ -56,6 +57,7 @@ pub mod special;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod stats;
 pub mod strategy;
+pub mod study;
 pub mod threat;
 pub mod trust;
 

@@ -1,129 +1,813 @@
-//! The mission engine: sites, health and time (DESIGN.md sections 2 and 5).
+//! The mission engine: one mission's whole state, from the first site to the summary.
 //!
-//! Health starts at `initial_health` and drops by `health_loss` each time a threat is met
-//! without the armored robot (never below 0); every site costs `search_time_s`, plus
-//! `rarv_time_s` when the robot is deployed.
+//! A [`Mission`] owns the site sequence (ground truth and drone readings, from its seed), the
+//! agent, health (never below 0), the mission clock (search time, robot deployment time,
+//! the time the participant spends deciding, the limit and how the mission ended), agreements
+//! and ratings, and the site in play. It *produces* every record of the mission: each
+//! [`TrialRecord`] and the [`MissionSummary`]. The study page asks it what to show
+//! ([`Mission::view`]), tells it what the participant did and how long they took
+//! ([`Mission::choose`], [`Mission::rate`]) and renders; simulations drive the same engine
+//! ([`crate::sim::run_mission`]), so the same seed and the same choices give the same records
+//! in the page and natively.
+//!
+//! The clock counts whole milliseconds, so the times in the records are exact decimals:
+//!
+//! ```
+//! use trustaware::mission::{Mission, MissionConfig, MissionPhase};
+//! use trustaware::reward::Action;
+//! use trustaware::strategy::{AgentConfig, Strategy};
+//! use trustaware::threat::Site;
+//! let sites = vec![Site { threat: true, reading: 0.9 }, Site { threat: false, reading: 0.1 }];
+//! let agent = AgentConfig::new(Strategy::NonLearner, 2, 0.5, 0.5);
+//! let rules = MissionConfig { time_limit_s: Some(100.0), ..MissionConfig::default() };
+//! let mut m = Mission::new(Some(0), 7, rules, agent, sites).unwrap();
+//! m.begin(Some(0.5), Some(0.6)).unwrap();
+//! m.decide().unwrap();
+//! m.choose(Action::NotUse, 2_500.0, Some(2_500.0)).unwrap(); // 2.5 s to decide, no robot
+//! let trial = m.rate(0.7).unwrap();
+//! assert_eq!((trial.health_after, trial.time_before_s, trial.time_after_s), (95.0, 2.5, 22.5));
+//! m.decide().unwrap();
+//! m.choose(Action::Use, 1_000.0, None).unwrap();
+//! let trial = m.rate(0.8).unwrap();
+//! assert_eq!((trial.health_after, trial.time_after_s), (95.0, 58.5)); // 1 + 20 + 15 s more
+//! assert_eq!(m.view().phase, MissionPhase::Ended);
+//! assert_eq!(m.summary().unwrap().time_spent_pct, 58.5);
+//! ```
 
+use crate::analysis::{health_left_pct, mission_performance, time_spent_pct};
 use crate::error::{FieldError, check_range};
+use crate::record::{AgentBeliefsRecord, MissionEnd, MissionSummary, TrialRecord};
 use crate::reward::Action;
+use crate::strategy::{Agent, AgentConfig, AgentError, Outcome, Strategy};
+use crate::threat::Site;
 use serde::{Deserialize, Serialize};
 
-fn default_initial_health() -> f64 {
-    100.0
-}
-fn default_health_loss() -> f64 {
-    5.0
-}
-fn default_search_time() -> f64 {
-    10.0
-}
-fn default_rarv_time() -> f64 {
-    15.0
-}
-
-/// The bookkeeping rules of a mission (defaults: the user study's 100 health, 5 lost per
-/// unprotected threat, 10 s per search, 15 s more to deploy the robot).
+/// The bookkeeping rules of a mission. The defaults are the user study's: 100 health, 5 lost
+/// per unprotected threat, 20 s per search, 15 s more to deploy the robot; no clock limit
+/// unless one is given (the paper's simulations have none, the study 25 minutes).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MissionConfig {
     /// Health at the start.
-    #[serde(default = "default_initial_health")]
+    #[serde(default = "MissionConfig::default_initial_health")]
     pub initial_health: f64,
     /// Health lost to a threat met without the robot.
-    #[serde(default = "default_health_loss")]
+    #[serde(default = "MissionConfig::default_health_loss")]
     pub health_loss: f64,
     /// Seconds a search takes without the robot.
-    #[serde(default = "default_search_time")]
+    #[serde(default = "MissionConfig::default_search_time")]
     pub search_time_s: f64,
     /// Extra seconds to deploy the robot.
-    #[serde(default = "default_rarv_time")]
+    #[serde(default = "MissionConfig::default_rarv_time")]
     pub rarv_time_s: f64,
+    /// The mission clock's limit in seconds; `None`: no limit.
+    #[serde(default)]
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for MissionConfig {
     fn default() -> Self {
         MissionConfig {
-            initial_health: default_initial_health(),
-            health_loss: default_health_loss(),
-            search_time_s: default_search_time(),
-            rarv_time_s: default_rarv_time(),
+            initial_health: MissionConfig::default_initial_health(),
+            health_loss: MissionConfig::default_health_loss(),
+            search_time_s: MissionConfig::default_search_time(),
+            rarv_time_s: MissionConfig::default_rarv_time(),
+            time_limit_s: None,
         }
     }
 }
 
 impl MissionConfig {
+    /// The user study's starting health: 100.
+    pub fn default_initial_health() -> f64 {
+        100.0
+    }
+    /// The user study's health lost per unprotected threat: 5.
+    pub fn default_health_loss() -> f64 {
+        5.0
+    }
+    /// The user study's seconds per search: 20.
+    pub fn default_search_time() -> f64 {
+        20.0
+    }
+    /// The user study's extra seconds to deploy the robot: 15.
+    pub fn default_rarv_time() -> f64 {
+        15.0
+    }
+
     /// Checks every field.
     pub fn validate(&self) -> Result<(), FieldError> {
-        check_range("initial_health", self.initial_health, 0.0, 1e9)?;
+        check_range("initial_health", self.initial_health, 1e-9, 1e9)?;
         check_range("health_loss", self.health_loss, 0.0, 1e9)?;
-        check_range("search_time_s", self.search_time_s, 0.0, 1e9)?;
-        check_range("rarv_time_s", self.rarv_time_s, 0.0, 1e9)
+        check_range("search_time_s", self.search_time_s, 0.0, 1e6)?;
+        check_range("rarv_time_s", self.rarv_time_s, 0.0, 1e6)?;
+        if let Some(t) = self.time_limit_s {
+            check_range("time_limit_s", t, 1e-3, 1e7)?;
+        }
+        Ok(())
+    }
+
+    /// Mission milliseconds a search with `action` takes.
+    pub fn search_ms(&self, action: Action) -> u64 {
+        let s = match action {
+            Action::NotUse => self.search_time_s,
+            Action::Use => self.search_time_s + self.rarv_time_s,
+        };
+        seconds_to_ms(s)
+    }
+
+    fn limit_ms(&self) -> Option<u64> {
+        self.time_limit_s.map(seconds_to_ms)
     }
 }
 
-/// Where a mission stands.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MissionState {
-    /// Health left.
-    pub health: f64,
-    /// Seconds spent searching so far.
-    pub elapsed_s: f64,
+/// Whole milliseconds of `seconds` (validated finite and non-negative before it gets here).
+fn seconds_to_ms(seconds: f64) -> u64 {
+    (seconds * 1000.0).round().max(0.0) as u64
 }
 
-/// One site played out.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SiteResult {
-    /// Health before the site.
+fn ms_to_seconds(ms: u64) -> f64 {
+    ms as f64 / 1000.0
+}
+
+/// Where a mission is in its protocol.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionPhase {
+    /// Created; [`Mission::begin`] not called yet.
+    Briefing,
+    /// Between sites: the next call is [`Mission::decide`].
+    Ready,
+    /// A recommendation is shown; the participant chooses.
+    Deciding,
+    /// The search was made; the participant rates their trust.
+    Rating,
+    /// Over (by the sites or the clock); [`Mission::summary`] holds the measures.
+    Ended,
+}
+
+/// What the participant chose at the site in play, and what it cost.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiteOutcome {
+    /// `a^h`.
+    pub action: Action,
+    /// Whether there was a threat (shown in the feedback).
+    pub threat: bool,
+    /// Whether `action` followed the recommendation.
+    pub followed: bool,
+    /// Health really lost (never more than there was).
+    pub health_lost: f64,
+    /// Mission seconds the search took.
+    pub search_s: f64,
+    /// Health before and after the site.
     pub health_before: f64,
-    /// Health after it.
+    /// Health after the site.
     pub health_after: f64,
-    /// Seconds spent before the site.
+    /// Mission seconds on the clock when the choice was made (deciding included).
     pub time_before_s: f64,
-    /// Seconds spent after it.
+    /// Mission seconds after the search.
     pub time_after_s: f64,
-    /// Whether a threat was met unprotected.
-    pub harmed: bool,
+    /// Milliseconds from the recommendation being shown to the choice.
+    pub response_time_ms: Option<f64>,
 }
 
-impl MissionState {
-    /// The state at the start of a mission.
-    pub fn start(config: &MissionConfig) -> Self {
-        MissionState {
+/// The recommendation at the site in play and what the agent believed when it made it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Pending {
+    recommendation: Action,
+    beliefs: AgentBeliefsRecord,
+    outcome: Option<SiteOutcome>,
+}
+
+/// One past site, as the map shows it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiteDone {
+    /// Whether there was a threat.
+    pub threat: bool,
+    /// What the participant did.
+    pub action: Action,
+}
+
+/// Everything the page shows of a mission now: one read-only answer to "what is on screen".
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MissionView {
+    /// Where the mission is.
+    pub phase: MissionPhase,
+    /// The site in play (0-based; the last site once ended).
+    pub site: u32,
+    /// Sites in the mission.
+    pub num_sites: u32,
+    /// The drone's reading at the site in play (while deciding or rating).
+    pub reading: Option<f64>,
+    /// The agent's recommendation there (while deciding or rating).
+    pub recommendation: Option<Action>,
+    /// The choice and its cost (while rating).
+    pub outcome: Option<SiteOutcome>,
+    /// Health now.
+    pub health: f64,
+    /// Health at the start.
+    pub initial_health: f64,
+    /// Mission seconds on the clock (deciding at the site in play not included).
+    pub elapsed_s: f64,
+    /// Seconds left on the clock (`None` without a limit).
+    pub time_left_s: Option<f64>,
+    /// The clock's limit.
+    pub time_limit_s: Option<f64>,
+    /// Seconds a search takes without and with the robot.
+    pub search_times_s: [f64; 2],
+    /// How the mission ended, once it has.
+    pub ended_by: Option<MissionEnd>,
+    /// The sites played so far.
+    pub history: Vec<SiteDone>,
+}
+
+/// What [`Mission::begin`] records: the `mission_start` event's data.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MissionStart {
+    /// Position in the session (`None` for the practice).
+    pub mission: Option<u32>,
+    /// The agent's strategy.
+    pub strategy: Strategy,
+    /// The seed of the site sequence.
+    pub seed: u64,
+    /// Sites in the mission.
+    pub num_sites: u32,
+    /// The preference reported before the mission, in `[0, 1]`.
+    pub reported_health_weight: Option<f64>,
+    /// The trust rating given before the first site, in `[0, 1]`.
+    pub initial_trust_rating: Option<f64>,
+}
+
+/// A call out of the mission's protocol or a bad value; nothing changes when one is returned.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MissionError {
+    /// A call in the wrong phase.
+    #[error("cannot {call} while the mission is {phase:?}")]
+    Phase {
+        /// The call.
+        call: &'static str,
+        /// The phase the mission is in.
+        phase: MissionPhase,
+    },
+    /// A bad argument, naming it.
+    #[error(transparent)]
+    Input(#[from] FieldError),
+    /// The agent refused (a bad rating, a protocol error).
+    #[error(transparent)]
+    Agent(#[from] AgentError),
+}
+
+/// A rating as the agent's Beta likelihood takes it: clamped into `[0.01, 0.99]`, since a
+/// rating of exactly 0 or 1 has zero density. The records keep the rating as given.
+pub fn agent_rating(rating: f64) -> f64 {
+    rating.clamp(0.01, 0.99)
+}
+
+/// One mission: see the module docs. Serializable as a whole: a snapshot restores it exactly.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mission {
+    position: Option<u32>,
+    seed: u64,
+    config: MissionConfig,
+    sites: Vec<Site>,
+    agent: Agent,
+    phase: MissionPhase,
+    site: u32,
+    health: f64,
+    clock_ms: u64,
+    agreements: u32,
+    ratings: Vec<f64>,
+    history: Vec<SiteDone>,
+    pending: Option<Pending>,
+    reported_health_weight: Option<f64>,
+    initial_trust_rating: Option<f64>,
+    ended_by: Option<MissionEnd>,
+}
+
+impl Mission {
+    /// A mission at `position` in the session (`None`: the practice) over `sites`, made from
+    /// `seed`, with the agent `agent` (its `num_sites` must be the number of sites).
+    pub fn new(
+        position: Option<u32>,
+        seed: u64,
+        config: MissionConfig,
+        agent: AgentConfig,
+        sites: Vec<Site>,
+    ) -> Result<Mission, FieldError> {
+        config.validate()?;
+        if sites.is_empty() || sites.len() != agent.num_sites {
+            return Err(FieldError::new(
+                "sites",
+                format!(
+                    "must hold one site per agent site ({}), got {}",
+                    agent.num_sites,
+                    sites.len()
+                ),
+            ));
+        }
+        let agent = Agent::new(agent).map_err(|e| e.within("agent"))?;
+        Ok(Mission {
+            position,
+            seed,
             health: config.initial_health,
-            elapsed_s: 0.0,
+            config,
+            sites,
+            agent,
+            phase: MissionPhase::Briefing,
+            site: 0,
+            clock_ms: 0,
+            agreements: 0,
+            ratings: Vec::new(),
+            history: Vec::new(),
+            pending: None,
+            reported_health_weight: None,
+            initial_trust_rating: None,
+            ended_by: None,
+        })
+    }
+
+    /// Checks a deserialized mission (a snapshot from storage) for consistency.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.config.validate().map_err(|e| e.within("config"))?;
+        self.agent.validate().map_err(|e| e.within("agent"))?;
+        let n = self.sites.len();
+        if n == 0 || n != self.agent.config().num_sites || self.site as usize > n {
+            return Err(FieldError::new("site", "does not fit the mission's sites"));
+        }
+        check_range("health", self.health, 0.0, self.config.initial_health)?;
+        if self.history.len() != self.ratings.len() || self.history.len() != self.site as usize {
+            return Err(FieldError::new(
+                "history",
+                "must hold one entry per site played",
+            ));
+        }
+        if self.agreements > self.site {
+            return Err(FieldError::new("agreements", "more than the sites played"));
+        }
+        for (i, r) in self.ratings.iter().enumerate() {
+            check_range(&format!("ratings[{i}]"), *r, 0.0, 1.0)?;
+        }
+        let pending_ok = match self.phase {
+            MissionPhase::Deciding => self.pending.as_ref().is_some_and(|p| p.outcome.is_none()),
+            MissionPhase::Rating => self.pending.as_ref().is_some_and(|p| p.outcome.is_some()),
+            _ => self.pending.is_none(),
+        };
+        if !pending_ok || (self.phase == MissionPhase::Ended) != self.ended_by.is_some() {
+            return Err(FieldError::new("phase", "does not fit the pending site"));
+        }
+        Ok(())
+    }
+
+    /// The agent's strategy.
+    pub fn strategy(&self) -> Strategy {
+        self.agent.config().strategy
+    }
+
+    /// The phase.
+    pub fn phase(&self) -> MissionPhase {
+        self.phase
+    }
+
+    /// The sites (ground truth and readings).
+    pub fn sites(&self) -> &[Site] {
+        &self.sites
+    }
+
+    /// The agent, as it is now.
+    pub fn agent(&self) -> &Agent {
+        &self.agent
+    }
+
+    fn num_sites(&self) -> u32 {
+        self.sites.len() as u32
+    }
+
+    fn expect(&self, call: &'static str, phase: MissionPhase) -> Result<(), MissionError> {
+        if self.phase == phase {
+            Ok(())
+        } else {
+            Err(MissionError::Phase {
+                call,
+                phase: self.phase,
+            })
         }
     }
 
-    /// Plays one site: the human's `action` against ground truth `threat`.
-    ///
-    /// ```
-    /// use trustaware::mission::{MissionConfig, MissionState};
-    /// use trustaware::reward::Action;
-    /// let c = MissionConfig::default();
-    /// let mut m = MissionState::start(&c);
-    /// let r = m.play(Action::NotUse, true, &c);
-    /// assert_eq!((r.health_after, r.time_after_s), (95.0, 10.0));
-    /// let r = m.play(Action::Use, true, &c);
-    /// assert_eq!((r.health_after, r.time_after_s), (95.0, 35.0));
-    /// ```
-    pub fn play(&mut self, action: Action, threat: bool, config: &MissionConfig) -> SiteResult {
-        let (health_before, time_before_s) = (self.health, self.elapsed_s);
-        let harmed = threat && action == Action::NotUse;
-        if harmed {
-            self.health = (self.health - config.health_loss).max(0.0);
+    /// Starts the mission with the preference the participant reported and their trust rating
+    /// before the first site (both in `[0, 1]`; `None` for the practice, which asks neither).
+    /// The initial rating is the agent's first trust observation. Returns the
+    /// `mission_start` event's data.
+    pub fn begin(
+        &mut self,
+        reported_health_weight: Option<f64>,
+        initial_trust_rating: Option<f64>,
+    ) -> Result<MissionStart, MissionError> {
+        self.expect("begin", MissionPhase::Briefing)?;
+        if let Some(w) = reported_health_weight {
+            check_range("reported_health_weight", w, 0.0, 1.0)?;
         }
-        self.elapsed_s += config.search_time_s
-            + if action == Action::Use {
-                config.rarv_time_s
-            } else {
-                0.0
+        if let Some(r) = initial_trust_rating {
+            check_range("initial_trust_rating", r, 0.0, 1.0)?;
+            self.agent.rate(agent_rating(r))?;
+        }
+        self.reported_health_weight = reported_health_weight;
+        self.initial_trust_rating = initial_trust_rating;
+        self.phase = MissionPhase::Ready;
+        Ok(self.start_record())
+    }
+
+    /// The `mission_start` event's data (again, after a reload).
+    pub fn start_record(&self) -> MissionStart {
+        MissionStart {
+            mission: self.position,
+            strategy: self.strategy(),
+            seed: self.seed,
+            num_sites: self.num_sites(),
+            reported_health_weight: self.reported_health_weight,
+            initial_trust_rating: self.initial_trust_rating,
+        }
+    }
+
+    /// Moves to the next site: the agent recommends for its reading. Idempotent while
+    /// deciding. If the clock has already run out, the mission ends instead.
+    pub fn decide(&mut self) -> Result<MissionView, MissionError> {
+        if self.phase == MissionPhase::Deciding {
+            return Ok(self.view());
+        }
+        self.expect("decide", MissionPhase::Ready)?;
+        if self.time_left_ms().is_some_and(|left| left == 0) {
+            self.end(MissionEnd::Clock);
+            return Ok(self.view());
+        }
+        let site = self.sites[self.site as usize];
+        let rec = self.agent.recommend(site.reading)?;
+        let beliefs = AgentBeliefsRecord::new(&rec, &self.agent.beliefs());
+        self.pending = Some(Pending {
+            recommendation: rec.recommendation,
+            beliefs,
+            outcome: None,
+        });
+        self.phase = MissionPhase::Deciding;
+        Ok(self.view())
+    }
+
+    /// Milliseconds left on the clock before deciding at the site in play.
+    fn time_left_ms(&self) -> Option<u64> {
+        self.config
+            .limit_ms()
+            .map(|l| l.saturating_sub(self.clock_ms))
+    }
+
+    /// Seconds left if the participant has been deciding for `deciding_ms` (for the page's
+    /// running clock; `None` without a limit).
+    pub fn time_left_s(&self, deciding_ms: f64) -> Option<f64> {
+        let deciding = if deciding_ms.is_finite() && deciding_ms > 0.0 {
+            deciding_ms.round() as u64
+        } else {
+            0
+        };
+        self.time_left_ms()
+            .map(|l| ms_to_seconds(l.saturating_sub(deciding)))
+    }
+
+    /// The participant chose `action` after deciding for `deciding_ms` mission milliseconds
+    /// (charged to the clock; rounded to whole ms), `response_time_ms` after the
+    /// recommendation appeared (recorded). If deciding used up the clock, the mission ends by
+    /// the clock instead, the choice not made.
+    pub fn choose(
+        &mut self,
+        action: Action,
+        deciding_ms: f64,
+        response_time_ms: Option<f64>,
+    ) -> Result<MissionView, MissionError> {
+        self.expect("choose", MissionPhase::Deciding)?;
+        check_range("deciding_ms", deciding_ms, 0.0, 1e10)?;
+        if let Some(rt) = response_time_ms {
+            check_range("response_time_ms", rt, 0.0, 1e10)?;
+        }
+        let deciding = deciding_ms.round() as u64;
+        if self.time_left_ms().is_some_and(|left| deciding >= left) {
+            return self.time_out();
+        }
+        let site = self.sites[self.site as usize];
+        let pending = self.pending.as_mut().expect("deciding has a pending site");
+        let harmed = site.threat && action == Action::NotUse;
+        let health_lost = if harmed {
+            self.config.health_loss.min(self.health)
+        } else {
+            0.0
+        };
+        let before_ms = self.clock_ms + deciding;
+        let after_ms = before_ms + self.config.search_ms(action);
+        pending.outcome = Some(SiteOutcome {
+            action,
+            threat: site.threat,
+            followed: action == pending.recommendation,
+            health_lost,
+            search_s: ms_to_seconds(after_ms - before_ms),
+            health_before: self.health,
+            health_after: self.health - health_lost,
+            time_before_s: ms_to_seconds(before_ms),
+            time_after_s: ms_to_seconds(after_ms),
+            response_time_ms: response_time_ms.map(f64::round),
+        });
+        self.clock_ms = after_ms;
+        self.health -= health_lost;
+        self.phase = MissionPhase::Rating;
+        Ok(self.view())
+    }
+
+    /// The clock ran out while the participant was deciding: the mission ends by the clock,
+    /// the clock stopped at its limit.
+    pub fn time_out(&mut self) -> Result<MissionView, MissionError> {
+        self.expect("time out", MissionPhase::Deciding)?;
+        let Some(limit) = self.config.limit_ms() else {
+            return Err(FieldError::new("time_limit_s", "the mission has no clock limit").into());
+        };
+        self.clock_ms = self.clock_ms.max(limit);
+        self.pending = None;
+        self.end(MissionEnd::Clock);
+        Ok(self.view())
+    }
+
+    /// The trust rating after the search, in `[0, 1]` (the slider's 0-100 over 100): the agent
+    /// learns from the outcome and the rating, and the site's record is made. The mission
+    /// then ends if this was the last site or the clock has run out.
+    pub fn rate(&mut self, rating: f64) -> Result<TrialRecord, MissionError> {
+        self.expect("rate", MissionPhase::Rating)?;
+        check_range("rating", rating, 0.0, 1.0)?;
+        let pending = self.pending.as_ref().expect("rating has a pending site");
+        let outcome = pending.outcome.clone().expect("rating has an outcome");
+        self.agent.observe(
+            Outcome {
+                action: outcome.action,
+                threat: outcome.threat,
+            },
+            Some(agent_rating(rating)),
+        )?;
+        let pending = self.pending.take().expect("checked above");
+        let trial = TrialRecord {
+            mission: self.position.unwrap_or(0),
+            strategy: self.strategy(),
+            site: self.site,
+            threat_level: self.sites[self.site as usize].reading,
+            threat: outcome.threat,
+            recommendation: pending.recommendation,
+            action: outcome.action,
+            followed: outcome.followed,
+            health_before: outcome.health_before,
+            health_after: outcome.health_after,
+            time_before_s: outcome.time_before_s,
+            time_after_s: outcome.time_after_s,
+            response_time_ms: outcome.response_time_ms,
+            trust_rating: Some(rating),
+            agent: pending.beliefs,
+        };
+        if outcome.followed {
+            self.agreements += 1;
+        }
+        self.ratings.push(rating);
+        self.history.push(SiteDone {
+            threat: outcome.threat,
+            action: outcome.action,
+        });
+        self.site += 1;
+        self.phase = MissionPhase::Ready;
+        if self.site == self.num_sites() {
+            self.end(MissionEnd::Sites);
+        } else if self.time_left_ms().is_some_and(|left| left == 0) {
+            self.end(MissionEnd::Clock);
+        }
+        Ok(trial)
+    }
+
+    fn end(&mut self, by: MissionEnd) {
+        self.phase = MissionPhase::Ended;
+        self.ended_by = Some(by);
+    }
+
+    /// What the page shows now.
+    pub fn view(&self) -> MissionView {
+        let pending = self.pending.as_ref();
+        let in_play = pending.map(|_| self.sites[self.site as usize]);
+        MissionView {
+            phase: self.phase,
+            site: self.site.min(self.num_sites() - 1),
+            num_sites: self.num_sites(),
+            reading: in_play.map(|s| s.reading),
+            recommendation: pending.map(|p| p.recommendation),
+            outcome: pending.and_then(|p| p.outcome.clone()),
+            health: self.health,
+            initial_health: self.config.initial_health,
+            elapsed_s: ms_to_seconds(self.clock_ms),
+            time_left_s: self.time_left_ms().map(ms_to_seconds),
+            time_limit_s: self.config.time_limit_s,
+            search_times_s: [
+                ms_to_seconds(self.config.search_ms(Action::NotUse)),
+                ms_to_seconds(self.config.search_ms(Action::Use)),
+            ],
+            ended_by: self.ended_by,
+            history: self.history.clone(),
+        }
+    }
+
+    /// The mission's measures, once it has ended: the `mission_summary` record. A mission
+    /// without a clock limit reports its time against the time it took (0% without sites).
+    pub fn summary(&self) -> Result<MissionSummary, MissionError> {
+        self.expect("summarize", MissionPhase::Ended)?;
+        let elapsed_s = ms_to_seconds(self.clock_ms);
+        let health_pct = health_left_pct(self.health, self.config.initial_health);
+        let time_pct = self
+            .config
+            .time_limit_s
+            .map_or(0.0, |l| time_spent_pct(elapsed_s, l));
+        let w = self.reported_health_weight.unwrap_or(0.0);
+        let n = self.ratings.len();
+        Ok(MissionSummary {
+            mission: self.position.unwrap_or(0),
+            strategy: self.strategy(),
+            reported_health_weight: w,
+            average_trust: (n > 0).then(|| self.ratings.iter().sum::<f64>() / n as f64),
+            end_trust: self.ratings.last().copied(),
+            agreements: self.agreements,
+            sites: self.site,
+            health_left_pct: health_pct,
+            time_spent_pct: time_pct,
+            performance: mission_performance(w, health_pct, time_pct),
+            initial_health: Some(self.config.initial_health),
+            time_limit_s: self.config.time_limit_s,
+            initial_trust_rating: self.initial_trust_rating,
+            elapsed_s: Some(elapsed_s),
+            ended_by: self.ended_by,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sites(n: usize) -> Vec<Site> {
+        (0..n)
+            .map(|i| Site {
+                threat: i % 2 == 0,
+                reading: if i % 2 == 0 { 0.9 } else { 0.1 },
+            })
+            .collect()
+    }
+
+    fn mission(n: usize, limit: Option<f64>) -> Mission {
+        let config = MissionConfig {
+            time_limit_s: limit,
+            ..MissionConfig::default()
+        };
+        let agent = AgentConfig::new(Strategy::Adaptive, n, 0.5, 0.5);
+        let mut m = Mission::new(Some(1), 3, config, agent, sites(n)).unwrap();
+        m.begin(Some(0.8), Some(0.5)).unwrap();
+        m
+    }
+
+    /// Health never goes below 0; the loss recorded is the loss really suffered.
+    #[test]
+    fn health_floors_at_zero() {
+        let config = MissionConfig {
+            initial_health: 12.0,
+            health_loss: 5.0,
+            ..MissionConfig::default()
+        };
+        let n = 8;
+        let all_threats = vec![
+            Site {
+                threat: true,
+                reading: 0.9
             };
-        SiteResult {
-            health_before,
-            health_after: self.health,
-            time_before_s,
-            time_after_s: self.elapsed_s,
-            harmed,
+            n
+        ];
+        let agent = AgentConfig::new(Strategy::NonLearner, n, 0.5, 0.5);
+        let mut m = Mission::new(None, 1, config, agent, all_threats).unwrap();
+        m.begin(None, None).unwrap();
+        let mut lost = vec![];
+        for _ in 0..n {
+            m.decide().unwrap();
+            let v = m.choose(Action::NotUse, 0.0, None).unwrap();
+            lost.push(v.outcome.unwrap().health_lost);
+            let t = m.rate(0.5).unwrap();
+            assert!(t.health_after >= 0.0);
         }
+        assert_eq!(lost, [5.0, 5.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let s = m.summary().unwrap();
+        assert_eq!(
+            (s.health_left_pct, s.ended_by),
+            (0.0, Some(MissionEnd::Sites))
+        );
+    }
+
+    /// The clock: deciding is charged; a choice that comes after the limit ends the mission by
+    /// the clock with the clock at its limit, and a search that runs past the limit ends it
+    /// after the rating. Hand-computed: limit 50 s, search 20 s, robot 15 s.
+    #[test]
+    fn the_clock_ends_a_mission() {
+        let mut m = mission(5, Some(50.0));
+        m.decide().unwrap();
+        m.choose(Action::Use, 4_000.0, None).unwrap(); // 4 + 35 = 39 s
+        m.rate(0.5).unwrap();
+        assert_eq!(m.view().time_left_s, Some(11.0));
+        m.decide().unwrap();
+        assert_eq!(m.time_left_s(1_500.0), Some(9.5));
+        let v = m.choose(Action::NotUse, 11_000.0, None).unwrap(); // deciding used it up
+        assert_eq!(
+            (v.phase, v.ended_by),
+            (MissionPhase::Ended, Some(MissionEnd::Clock))
+        );
+        let s = m.summary().unwrap();
+        assert_eq!(
+            (s.sites, s.elapsed_s, s.time_spent_pct),
+            (1, Some(50.0), 100.0)
+        );
+
+        let mut m = mission(5, Some(50.0));
+        m.decide().unwrap();
+        m.choose(Action::NotUse, 10_000.0, None).unwrap(); // 30 s
+        m.rate(0.5).unwrap();
+        m.decide().unwrap();
+        m.choose(Action::Use, 0.0, None).unwrap(); // 65 s: past the limit
+        m.rate(0.5).unwrap();
+        let s = m.summary().unwrap();
+        assert_eq!((s.sites, s.ended_by), (2, Some(MissionEnd::Clock)));
+        assert_eq!((s.elapsed_s, s.time_spent_pct), (Some(65.0), 100.0));
+    }
+
+    /// The summary's measures, by hand: w = 0.8, 2 threats met unprotected (-10 health), 90 s
+    /// of a 1000 s clock: 0.8 * 90 + 0.2 * (100 - 9) = 90.2.
+    #[test]
+    fn summary_by_hand() {
+        let mut m = mission(4, Some(1000.0));
+        for (action, rating) in [(Action::NotUse, 0.2), (Action::NotUse, 0.4)]
+            .into_iter()
+            .cycle()
+            .take(4)
+        {
+            m.decide().unwrap();
+            m.choose(action, 2_500.0, Some(2_500.0)).unwrap();
+            m.rate(rating).unwrap();
+        }
+        let s = m.summary().unwrap();
+        assert_eq!(s.health_left_pct, 90.0);
+        assert_eq!(s.elapsed_s, Some(90.0));
+        assert!((s.time_spent_pct - 9.0).abs() < 1e-12);
+        assert!((s.performance - 90.2).abs() < 1e-9, "{}", s.performance);
+        assert!((s.average_trust.unwrap() - 0.3).abs() < 1e-12);
+        assert_eq!((s.end_trust, s.sites), (Some(0.4), 4));
+        assert_eq!(s.initial_trust_rating, Some(0.5));
+    }
+
+    /// Out-of-protocol calls and bad values change nothing.
+    #[test]
+    fn protocol_errors_change_nothing() {
+        let mut m = mission(3, Some(100.0));
+        assert!(matches!(
+            m.rate(0.5),
+            Err(MissionError::Phase {
+                phase: MissionPhase::Ready,
+                ..
+            })
+        ));
+        m.decide().unwrap();
+        let before = serde_json::to_string(&m).unwrap();
+        assert!(m.choose(Action::Use, -1.0, None).is_err());
+        assert!(m.choose(Action::Use, f64::NAN, None).is_err());
+        assert!(m.begin(None, None).is_err());
+        assert_eq!(serde_json::to_string(&m).unwrap(), before);
+        m.choose(Action::Use, 0.0, None).unwrap();
+        let before = serde_json::to_string(&m).unwrap();
+        assert!(m.rate(1.5).is_err());
+        assert!(m.decide().is_err());
+        assert_eq!(serde_json::to_string(&m).unwrap(), before);
+    }
+
+    /// A snapshot mid-site restores to a mission that continues exactly.
+    #[test]
+    fn snapshot_restores_exactly() {
+        let mut a = mission(6, Some(1000.0));
+        a.decide().unwrap();
+        a.choose(Action::Use, 1234.0, Some(1234.0)).unwrap();
+        let text = serde_json::to_string(&a).unwrap();
+        let mut b: Mission = serde_json::from_str(&text).unwrap();
+        b.validate().unwrap();
+        let ta = a.rate(0.61).unwrap();
+        let tb = b.rate(0.61).unwrap();
+        assert_eq!(ta, tb);
+        for m in [&mut a, &mut b] {
+            m.decide().unwrap();
+        }
+        assert_eq!(a.view(), b.view());
+        let mut broken: serde_json::Value = serde_json::from_str(&text).unwrap();
+        broken["phase"] = "ready".into();
+        let broken: Mission = serde_json::from_value(broken).unwrap();
+        assert_eq!(broken.validate().unwrap_err().field, "phase");
     }
 }

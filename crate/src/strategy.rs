@@ -68,26 +68,6 @@ pub const DEFAULT_KAPPA: f64 = 0.2;
 /// The discount `gamma` by default (the reference code's 0.9).
 pub const DEFAULT_DISCOUNT: f64 = 0.9;
 
-/// The 3x3 Latin square of mission orders (each strategy once per row and once per position):
-/// the rows participants are assigned to, balanced across a study.
-pub const LATIN_SQUARE: [[Strategy; 3]; 3] = [
-    [
-        Strategy::NonLearner,
-        Strategy::NonAdaptive,
-        Strategy::Adaptive,
-    ],
-    [
-        Strategy::NonAdaptive,
-        Strategy::Adaptive,
-        Strategy::NonLearner,
-    ],
-    [
-        Strategy::Adaptive,
-        Strategy::NonLearner,
-        Strategy::NonAdaptive,
-    ],
-];
-
 fn default_kappa() -> f64 {
     DEFAULT_KAPPA
 }
@@ -783,20 +763,6 @@ mod tests {
         c.fit_bounds = FitBounds::default();
         c.num_sites = 0;
         assert_eq!(Agent::new(c).unwrap_err().field, "num_sites");
-    }
-
-    #[test]
-    fn latin_square_is_one() {
-        for s in Strategy::ALL {
-            for (i, row) in LATIN_SQUARE.iter().enumerate() {
-                assert_eq!(row.iter().filter(|x| **x == s).count(), 1, "row {i}");
-                assert_eq!(
-                    LATIN_SQUARE.iter().filter(|r| r[i] == s).count(),
-                    1,
-                    "column {i}"
-                );
-            }
-        }
     }
 
     #[test]

@@ -11,7 +11,7 @@ use serde_json::{Value, json};
 use trustaware::wasm::{
     Agent, SimulatedHuman, Simulation, generate_sites_js, random_seed, simulate_mission_js,
 };
-use wasm_bindgen::{JsError, JsValue};
+use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
 wasm_bindgen_test_configure!(run_in_browser);
@@ -35,9 +35,8 @@ fn rs(v: &JsValue) -> Value {
     serde_json::from_str(&String::from(JSON::stringify(v).unwrap())).unwrap()
 }
 
-fn message(e: JsError) -> String {
-    let v: JsValue = e.into();
-    Reflect::get(&v, &"message".into())
+fn message(e: JsValue) -> String {
+    Reflect::get(&e, &"message".into())
         .unwrap()
         .as_string()
         .unwrap()

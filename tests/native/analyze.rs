@@ -332,7 +332,7 @@ fn hand_solved_tiny_case() {
 
 // ---- the CLI, end to end ---------------------------------------------------------------
 
-use trustaware::strategy::LATIN_SQUARE as LATIN;
+use trustaware::study::LATIN_SQUARE as LATIN;
 
 /// The measures of one simulated mission, computed here from its trace.
 #[derive(Clone, Copy, Debug)]

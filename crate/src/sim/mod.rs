@@ -10,15 +10,15 @@ pub mod sweep;
 
 use crate::error::FieldError;
 use crate::human::BehaviorModel;
-use crate::mission::{MissionConfig, MissionState};
-use crate::record::{AgentBeliefsRecord, TrialRecord};
+use crate::mission::{Mission, MissionConfig, MissionError, MissionPhase};
+use crate::record::TrialRecord;
 use crate::reward::{Action, Costs, PerformanceRule, performance};
-use crate::strategy::{Agent, AgentConfig, Outcome};
+use crate::strategy::AgentConfig;
 use crate::threat::{DroneSensor, Site, ThreatSchedule, generate_sites};
 use crate::trust::{TrustParams, TrustState};
 use rand::Rng;
 use rand::RngExt;
-use rand_distr::{Beta, Distribution};
+use rand_distr::{Beta, Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// Which fitted participants a simulated human's `theta` is drawn from.
@@ -151,6 +151,15 @@ impl SimulatedHuman {
         success
     }
 
+    /// The milliseconds it takes to decide at a site: log-normal with median
+    /// [`RESPONSE_TIME_MEDIAN_MS`] and log-scale spread [`RESPONSE_TIME_SIGMA`], rounded to
+    /// whole milliseconds (a stand-in for a person's deliberation, so that a simulated mission
+    /// spends mission time deciding as a person's does).
+    pub fn response_time_ms<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        let z: f64 = StandardNormal.sample(rng);
+        (RESPONSE_TIME_MEDIAN_MS * libm::exp(RESPONSE_TIME_SIGMA * z)).round()
+    }
+
     /// A trust rating sampled from `Beta(alpha_i, beta_i)`.
     pub fn rate<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         match Beta::new(self.trust.alpha, self.trust.beta) {
@@ -161,6 +170,11 @@ impl SimulatedHuman {
         }
     }
 }
+
+/// The median time a simulated human takes to decide at a site, in milliseconds.
+pub const RESPONSE_TIME_MEDIAN_MS: f64 = 2500.0;
+/// The spread of the log of a simulated human's decision time.
+pub const RESPONSE_TIME_SIGMA: f64 = 0.5;
 
 /// A whole simulated mission, trial by trial.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -193,58 +207,60 @@ impl MissionTrace {
     }
 }
 
-/// Plays `agent` against `human` over `sites`, the human rating after every site (and before
-/// the first if `initial_rating`).
+/// Plays a mission (the engine, [`crate::mission::Mission`], already begun) with `human`:
+/// at each site the human chooses after the recommendation, experiences the outcome and rates
+/// their trust, in that order of draws, the order the study page's simulated participant uses.
+/// `response_time_ms`, if given, draws the time the human takes to decide at each site (charged
+/// to the mission clock, recorded); without it deciding takes no mission time.
+pub fn play_mission<R: Rng + ?Sized>(
+    mission: &mut Mission,
+    human: &mut SimulatedHuman,
+    mut response_time_ms: Option<&mut dyn FnMut(&mut R) -> f64>,
+    rng: &mut R,
+) -> Result<Vec<TrialRecord>, MissionError> {
+    let mut trials = Vec::with_capacity(mission.sites().len());
+    loop {
+        let view = mission.decide()?;
+        let (Some(reading), Some(recommendation)) = (view.reading, view.recommendation) else {
+            break; // ended (by the clock)
+        };
+        let rt = response_time_ms.as_mut().map(|draw| draw(rng));
+        let action = human.choose(reading, recommendation, rng);
+        let view = mission.choose(action, rt.unwrap_or(0.0), rt)?;
+        let Some(outcome) = view.outcome else {
+            break; // deciding used up the clock
+        };
+        human.experience(recommendation, outcome.threat, reading);
+        let rating = human.rate(rng);
+        trials.push(mission.rate(rating)?);
+        if mission.phase() == MissionPhase::Ended {
+            break;
+        }
+    }
+    Ok(trials)
+}
+
+/// Plays `agent_config`'s agent against `human` over `sites` through the mission engine, the
+/// human rating after every site (and before the first if `initial_rating`).
 pub fn run_mission<R: Rng + ?Sized>(
-    agent: &mut Agent,
+    agent_config: AgentConfig,
     human: &mut SimulatedHuman,
     sites: &[Site],
     mission: &MissionConfig,
     initial_rating: bool,
     mission_index: u32,
     rng: &mut R,
-) -> Result<MissionTrace, crate::strategy::AgentError> {
-    let mut state = MissionState::start(mission);
-    let initial = if initial_rating {
-        let r = human.rate(rng);
-        agent.rate(r)?;
-        Some(r)
-    } else {
-        None
-    };
-    let mut trials = Vec::with_capacity(sites.len());
-    for (i, site) in sites.iter().enumerate() {
-        let rec = agent.recommend(site.reading)?;
-        let beliefs = AgentBeliefsRecord::new(&rec, &agent.beliefs());
-        let action = human.choose(site.reading, rec.recommendation, rng);
-        human.experience(rec.recommendation, site.threat, site.reading);
-        let rating = human.rate(rng);
-        let played = state.play(action, site.threat, mission);
-        let observed = agent.observe(
-            Outcome {
-                action,
-                threat: site.threat,
-            },
-            Some(rating),
-        )?;
-        trials.push(TrialRecord {
-            mission: mission_index,
-            strategy: agent.config().strategy,
-            site: i as u32,
-            threat_level: site.reading,
-            threat: site.threat,
-            recommendation: rec.recommendation,
-            action,
-            followed: observed.followed,
-            health_before: played.health_before,
-            health_after: played.health_after,
-            time_before_s: played.time_before_s,
-            time_after_s: played.time_after_s,
-            response_time_ms: None,
-            trust_rating: Some(rating),
-            agent: beliefs,
-        });
-    }
+) -> Result<MissionTrace, MissionError> {
+    let mut engine = Mission::new(
+        Some(mission_index),
+        0,
+        *mission,
+        agent_config,
+        sites.to_vec(),
+    )?;
+    let initial = initial_rating.then(|| human.rate(rng));
+    engine.begin(None, initial)?;
+    let trials = play_mission(&mut engine, human, None, rng)?;
     Ok(MissionTrace {
         human: human.params(),
         sites: sites.to_vec(),
@@ -287,7 +303,7 @@ pub fn simulate_mission<R: Rng + ?Sized>(
     spec: &MissionSpec,
     rng: &mut R,
 ) -> Result<MissionTrace, FieldError> {
-    let mut agent = Agent::new(spec.agent.clone()).map_err(|e| e.within("agent"))?;
+    spec.agent.validate().map_err(|e| e.within("agent"))?;
     spec.mission.validate().map_err(|e| e.within("mission"))?;
     let params = match spec.human_params {
         Some(p) => p,
@@ -303,7 +319,7 @@ pub fn simulate_mission<R: Rng + ?Sized>(
     )
     .map_err(|e| FieldError::new("schedule", e.to_string()))?;
     run_mission(
-        &mut agent,
+        spec.agent.clone(),
         &mut human,
         &sites,
         &spec.mission,

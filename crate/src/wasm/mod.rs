@@ -15,6 +15,7 @@
 //! const again = Agent.restore(JSON.parse(localStorage.agent));
 //! ```
 
+use crate::error::{FieldError, deserialize_at};
 use crate::record::AgentBeliefsRecord;
 use crate::reward::{Action, Costs};
 use crate::sim::{ParticipantGroup, SimulatedHuman as CoreHuman};
@@ -28,7 +29,9 @@ use serde::de::DeserializeOwned;
 use wasm_bindgen::prelude::*;
 
 mod sim;
+mod study;
 pub use sim::{Simulation, simulate_mission_js};
+pub use study::{Mission, Study, fallback_order_js, study_design};
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &str = r#"
@@ -52,9 +55,31 @@ export interface Site { threat: boolean; reading: number; }
 export type ThreatSchedule = { kind: "bernoulli"; prior: number } | { kind: "fixed"; count: number };
 "#;
 
-/// Converts any error into a JS `Error` carrying its message.
-pub(crate) fn into_error(e: impl std::fmt::Display) -> JsError {
-    JsError::new(&e.to_string())
+/// A JS `Error` with `message` and a `field` property: the dotted path of the offending input
+/// field (`agent.kappa`, `mission.num_sites`), or `""` when the error is not about one field.
+/// Every error the module throws is one of these, so a page reads `e.field` instead of parsing
+/// the message.
+pub(crate) fn js_error(field: &str, message: &str) -> JsValue {
+    let e = js_sys::Error::new(message);
+    // Setting a property on a fresh Error cannot fail.
+    let _ = js_sys::Reflect::set(&e, &"field".into(), &field.into());
+    e.into()
+}
+
+/// An error that is not about one input field.
+pub(crate) fn plain_error(message: &str) -> JsValue {
+    js_error("", message)
+}
+
+/// Converts any error into a JS `Error` carrying its message (`field` empty).
+pub(crate) fn into_error(e: impl std::fmt::Display) -> JsValue {
+    plain_error(&e.to_string())
+}
+
+/// A [`FieldError`] as a JS `Error`, its field nested under `prefix`.
+pub(crate) fn field_error(e: FieldError, prefix: &str) -> JsValue {
+    let e = e.within(prefix);
+    js_error(&e.field, &e.message())
 }
 
 /// Deserializes a JS value, naming the path of the offending field (`costs.health`) on error.
@@ -65,23 +90,23 @@ pub(crate) fn into_error(e: impl std::fmt::Display) -> JsError {
 pub(crate) fn from_js<T: DeserializeOwned + Serialize>(
     what: &str,
     value: JsValue,
-) -> Result<T, JsError> {
+) -> Result<T, JsValue> {
     let de = serde_wasm_bindgen::Deserializer::from(value.clone());
-    let parsed: T = serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        if path == "." || path.is_empty() {
-            JsError::new(&format!("invalid {what}: {}", e.into_inner()))
+    let parsed: T = deserialize_at(de, "").map_err(|e| {
+        if e.field.is_empty() {
+            js_error("", &format!("invalid {what}: {}", e.reason))
         } else {
-            JsError::new(&format!(
-                "invalid {what} field `{path}`: {}",
-                e.into_inner()
-            ))
+            js_error(
+                &e.field,
+                &format!("invalid {what} field `{}`: {}", e.field, e.reason),
+            )
         }
     })?;
     if let Some(path) = unknown_key(&value, &to_js(&parsed)?, "") {
-        return Err(JsError::new(&format!(
-            "invalid {what}: unknown field `{path}`"
-        )));
+        return Err(js_error(
+            &path,
+            &format!("invalid {what}: unknown field `{path}`"),
+        ));
     }
     Ok(parsed)
 }
@@ -120,19 +145,19 @@ fn unknown_key(input: &JsValue, canonical: &JsValue, path: &str) -> Option<Strin
     None
 }
 
-pub(crate) fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
+pub(crate) fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsValue> {
     value
         .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
         .map_err(into_error)
 }
 
 /// A seed from JS: a non-negative integer below 2^53.
-pub(crate) fn seed(value: f64) -> Result<u64, JsError> {
+pub(crate) fn seed(value: f64) -> Result<u64, JsValue> {
     if value.is_finite() && value >= 0.0 && value.fract() == 0.0 && value < 9_007_199_254_740_992.0
     {
         Ok(value as u64)
     } else {
-        Err(JsError::new(&format!(
+        Err(plain_error(&format!(
             "seed must be an integer in [0, 2^53), got {value}"
         )))
     }
@@ -156,7 +181,7 @@ pub struct Agent {
 impl Agent {
     /// An agent from an `AgentConfig` object; throws naming the bad field.
     #[wasm_bindgen(constructor)]
-    pub fn new(config: JsValue) -> Result<Agent, JsError> {
+    pub fn new(config: JsValue) -> Result<Agent, JsValue> {
         let config: AgentConfig = from_js("agent config", config)?;
         let inner = CoreAgent::new(config).map_err(into_error)?;
         Ok(Agent { inner })
@@ -175,14 +200,14 @@ impl Agent {
     }
 
     /// A rating between sites (the pre-mission rating), in [0, 1]; returns the `FitReport`.
-    pub fn rate(&mut self, rating: f64) -> Result<JsValue, JsError> {
+    pub fn rate(&mut self, rating: f64) -> Result<JsValue, JsValue> {
         let fit = self.inner.rate(rating).map_err(into_error)?;
         to_js(&fit)
     }
 
     /// The recommendation for drone reading `reading` at the current site
     /// (`RecommendationDto`).
-    pub fn recommend(&mut self, reading: f64) -> Result<JsValue, JsError> {
+    pub fn recommend(&mut self, reading: f64) -> Result<JsValue, JsValue> {
         let rec = self.inner.recommend(reading).map_err(into_error)?;
         let beliefs = AgentBeliefsRecord::new(&rec, &self.inner.beliefs());
         to_js(&RecommendationDto { rec, beliefs })
@@ -190,33 +215,33 @@ impl Agent {
 
     /// Learns from `{action, threat}` at the pending site and the rating after it (or
     /// `undefined`); returns `Observed`.
-    pub fn observe(&mut self, outcome: JsValue, rating: Option<f64>) -> Result<JsValue, JsError> {
+    pub fn observe(&mut self, outcome: JsValue, rating: Option<f64>) -> Result<JsValue, JsValue> {
         let outcome: Outcome = from_js("outcome", outcome)?;
         let observed = self.inner.observe(outcome, rating).map_err(into_error)?;
         to_js(&observed)
     }
 
     /// Everything the agent believes now (`Beliefs`).
-    pub fn beliefs(&self) -> Result<JsValue, JsError> {
+    pub fn beliefs(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.beliefs())
     }
 
     /// The pending recommendation, if any (after a reload, to show it again).
-    pub fn pending(&self) -> Result<JsValue, JsError> {
+    pub fn pending(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.pending())
     }
 
     /// The whole agent state as a plain object (JSON-safe), for `Agent.restore`.
-    pub fn snapshot(&self) -> Result<JsValue, JsError> {
+    pub fn snapshot(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner)
     }
 
     /// An agent exactly as it was when `snapshot` was taken.
-    pub fn restore(snapshot: JsValue) -> Result<Agent, JsError> {
+    pub fn restore(snapshot: JsValue) -> Result<Agent, JsValue> {
         let inner: CoreAgent = from_js("agent snapshot", snapshot)?;
         inner
             .validate()
-            .map_err(|e| JsError::new(&format!("invalid agent snapshot: {e}")))?;
+            .map_err(|e| plain_error(&format!("invalid agent snapshot: {e}")))?;
         Ok(Agent { inner })
     }
 }
@@ -228,7 +253,7 @@ pub fn generate_sites_js(
     schedule: JsValue,
     num_sites: usize,
     seed_value: f64,
-) -> Result<JsValue, JsError> {
+) -> Result<JsValue, JsValue> {
     let schedule: ThreatSchedule = from_js("threat schedule", schedule)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
     let sites = generate_sites(schedule, num_sites, &DroneSensor::default(), &mut rng)
@@ -239,7 +264,7 @@ pub fn generate_sites_js(
 /// A fresh random seed from the browser's `crypto.getRandomValues` (for a participant whose
 /// mission is not given a seed by the study), below 2^53 so it is exact as a JS number.
 #[wasm_bindgen(js_name = randomSeed)]
-pub fn random_seed() -> Result<f64, JsError> {
+pub fn random_seed() -> Result<f64, JsValue> {
     let mut bytes = [0u8; 8];
     getrandom::fill(&mut bytes).map_err(into_error)?;
     Ok((u64::from_le_bytes(bytes) >> 11) as f64)
@@ -264,7 +289,7 @@ impl SimulatedHuman {
         group: Option<String>,
         costs: JsValue,
         seed_value: f64,
-    ) -> Result<SimulatedHuman, JsError> {
+    ) -> Result<SimulatedHuman, JsValue> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
         let params: TrustParams = if params.is_undefined() || params.is_null() {
             let group: ParticipantGroup = match group {
@@ -285,7 +310,7 @@ impl SimulatedHuman {
     }
 
     /// Its trust parameters (`TrustParams`).
-    pub fn params(&self) -> Result<JsValue, JsError> {
+    pub fn params(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.params())
     }
 
@@ -296,9 +321,9 @@ impl SimulatedHuman {
     }
 
     /// The action (0 or 1) it takes after `recommendation` (0 or 1) at reading `reading`.
-    pub fn choose(&mut self, reading: f64, recommendation: u8) -> Result<u8, JsError> {
+    pub fn choose(&mut self, reading: f64, recommendation: u8) -> Result<u8, JsValue> {
         let rec = Action::from_index(recommendation).ok_or_else(|| {
-            JsError::new(&format!(
+            plain_error(&format!(
                 "recommendation must be 0 or 1, got {recommendation}"
             ))
         })?;
@@ -312,13 +337,22 @@ impl SimulatedHuman {
         recommendation: u8,
         threat: bool,
         reading: f64,
-    ) -> Result<bool, JsError> {
+    ) -> Result<bool, JsValue> {
         let rec = Action::from_index(recommendation).ok_or_else(|| {
-            JsError::new(&format!(
+            plain_error(&format!(
                 "recommendation must be 0 or 1, got {recommendation}"
             ))
         })?;
         Ok(self.inner.experience(rec, threat, reading))
+    }
+
+    /// The milliseconds it takes to decide at a site, drawn (log-normal; see
+    /// `trustaware::sim::SimulatedHuman::response_time_ms`): under simulation the mission clock
+    /// advances by these, not by the page's wall clock, so the records do not depend on
+    /// `?speed=`.
+    #[wasm_bindgen(js_name = responseTimeMs)]
+    pub fn response_time_ms(&mut self) -> f64 {
+        self.inner.response_time_ms(&mut self.rng)
     }
 
     /// A trust rating in [0, 1] sampled from its trust distribution.
@@ -328,7 +362,7 @@ impl SimulatedHuman {
 
     /// Its whole state, random stream position included, as a plain JSON-safe object, so a
     /// reloaded page continues with exactly the draws it would have made.
-    pub fn snapshot(&self) -> Result<JsValue, JsError> {
+    pub fn snapshot(&self) -> Result<JsValue, JsValue> {
         let stream = self.rng.get_stream();
         let pos = self.rng.get_word_pos();
         to_js(&HumanSnapshot {
@@ -340,14 +374,14 @@ impl SimulatedHuman {
     }
 
     /// A human exactly as it was when `snapshot` was taken.
-    pub fn restore(snapshot: JsValue) -> Result<SimulatedHuman, JsError> {
+    pub fn restore(snapshot: JsValue) -> Result<SimulatedHuman, JsValue> {
         let snap: HumanSnapshot = from_js("human snapshot", snapshot)?;
         snap.human
             .validate()
-            .map_err(|e| JsError::new(&format!("invalid human snapshot: {e}")))?;
+            .map_err(|e| plain_error(&format!("invalid human snapshot: {e}")))?;
         let seed: [u8; 32] =
             snap.seed.as_slice().try_into().map_err(|_| {
-                JsError::new("invalid human snapshot field `seed`: must hold 32 bytes")
+                plain_error("invalid human snapshot field `seed`: must hold 32 bytes")
             })?;
         let mut rng = ChaCha8Rng::from_seed(seed);
         rng.set_stream((u64::from(snap.stream[0]) << 32) | u64::from(snap.stream[1]));

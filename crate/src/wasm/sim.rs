@@ -1,7 +1,7 @@
 //! The simulation study's side of the wasm boundary: one simulated mission and the sweeps the
 //! simulation explorer (`web/sim/`) runs in Web Workers.
 
-use super::{from_js, into_error, seed, to_js};
+use super::{from_js, into_error, plain_error, seed, to_js};
 use crate::sim::sweep::SweepSpec;
 use crate::sim::{MissionSpec, simulate_mission};
 use rand::SeedableRng;
@@ -11,7 +11,7 @@ use wasm_bindgen::prelude::*;
 /// One simulated mission from a `MissionSpec` and a seed: the same trace as the native
 /// `trustaware::sim::simulate_mission` for the same seed.
 #[wasm_bindgen(js_name = simulateMission)]
-pub fn simulate_mission_js(spec: JsValue, seed_value: f64) -> Result<JsValue, JsError> {
+pub fn simulate_mission_js(spec: JsValue, seed_value: f64) -> Result<JsValue, JsValue> {
     let spec: MissionSpec = from_js("mission spec", spec)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
     let trace = simulate_mission(&spec, &mut rng).map_err(into_error)?;
@@ -29,7 +29,7 @@ pub struct Simulation {
 impl Simulation {
     /// A sweep from a `SweepSpec` object; throws naming the bad field.
     #[wasm_bindgen(constructor)]
-    pub fn new(spec: JsValue) -> Result<Simulation, JsError> {
+    pub fn new(spec: JsValue) -> Result<Simulation, JsValue> {
         let spec: SweepSpec = from_js("sweep spec", spec)?;
         spec.validate().map_err(into_error)?;
         let cells = spec.cells();
@@ -49,9 +49,9 @@ impl Simulation {
     }
 
     /// The cell at `index` (`Cell`).
-    pub fn cell(&self, index: usize) -> Result<JsValue, JsError> {
+    pub fn cell(&self, index: usize) -> Result<JsValue, JsValue> {
         let cell = self.cells.get(index).ok_or_else(|| {
-            JsError::new(&format!(
+            plain_error(&format!(
                 "cell index {index} out of range (0..{})",
                 self.cells.len()
             ))
@@ -62,9 +62,9 @@ impl Simulation {
     /// Runs the cells `start..end` and returns their summaries (`CellSummary[]`), so a worker
     /// can report progress between chunks.
     #[wasm_bindgen(js_name = runCells)]
-    pub fn run_cells(&self, start: usize, end: usize) -> Result<JsValue, JsError> {
+    pub fn run_cells(&self, start: usize, end: usize) -> Result<JsValue, JsValue> {
         if start > end || end > self.cells.len() {
-            return Err(JsError::new(&format!(
+            return Err(plain_error(&format!(
                 "cell range {start}..{end} is not within 0..{}",
                 self.cells.len()
             )));
