@@ -2,7 +2,6 @@
 // hash. Every text, timing, count and choice of the study lives in the config
 // (web/studies/default.json; docs/study.md documents each field).
 
-export const STRATEGIES = ['non-learner', 'non-adaptive', 'adaptive'];
 export const INSTRUMENTS = ['demographics', 'propensity_to_trust', 'personality', 'decision_style',
   'muir_trust', 'reliance_intentions', 'nasa_tlx', 'custom'];
 const PER_MISSION = ['muir_trust', 'reliance_intentions', 'nasa_tlx', 'custom'];
@@ -22,9 +21,6 @@ const ENDPOINT_KEYS = {
 };
 const ITEM_KEYS = ['id', 'text', 'type', 'required', 'reverse', 'subscale', 'labels', 'min', 'max', 'step', 'left_label', 'right_label', 'options'];
 const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items'];
-/** Every AgentConfig field (crate/src/strategy.rs) a study sets; the page sets strategy, num_sites, threat_prior. */
-export const AGENT_KEYS = ['robot_health_weight', 'kappa', 'discount', 'costs', 'grid_step', 'health_weight_prior',
-  'initial_trust', 'fit_bounds', 'fit_options', 'performance_rule'];
 const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
 
 /** Fetches and parses the config at `url`; throws an Error whose `problems` lists what failed. */
@@ -66,8 +62,12 @@ export async function hashConfig(text) {
 /**
  * Checks a parsed config; returns a list of problems `{field, reason}` (empty when valid).
  * Fields are dotted paths into the config (`mission.num_sites`, `pre_questionnaires[1].items[3].id`).
+ * `wasm` is the loaded module's `{Study, design}`: the missions, the practice and the agent are
+ * checked by the Rust study itself (trustaware::study::StudyMissions, which plays them), and
+ * the strategy names come from it.
  */
-export function validateConfig(c) {
+export function validateConfig(c, { Study, design }) {
+  const STRATEGIES = design.strategies;
   const problems = [];
   const bad = (field, reason) => problems.push({ field, reason });
   const isObj = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
@@ -196,50 +196,21 @@ export function validateConfig(c) {
   if (!Array.isArray(c.post_mission_questionnaires)) bad('post_mission_questionnaires', 'must be a list (may be empty)');
   else c.post_mission_questionnaires.forEach((q, i) => questionnaire(q, `post_mission_questionnaires[${i}]`, { perMission: true }));
   if (obj(c.instructions, 'instructions')) { str(c.instructions.title, 'instructions.title'); texts(c.instructions.paragraphs, 'instructions.paragraphs'); known(c.instructions, 'instructions', ['title', 'paragraphs']); }
-  if (obj(c.practice, 'practice')) {
-    known(c.practice, 'practice', ['num_sites', 'threats', 'seed', 'strategy']);
-    num(c.practice.num_sites, 'practice.num_sites', 0, 20, { integer: true });
-    num(c.practice.threats, 'practice.threats', 0, c.practice.num_sites ?? 20, { integer: true });
-    num(c.practice.seed, 'practice.seed', 0, Number.MAX_SAFE_INTEGER, { integer: true });
-    if (!STRATEGIES.includes(c.practice.strategy)) bad('practice.strategy', `must be one of ${STRATEGIES.join(', ')}`);
-  }
-  if (obj(c.mission, 'mission')) {
-    const m = c.mission;
-    known(m, 'mission', ['num_sites', 'threats_per_mission', 'time_limit_s', 'initial_health', 'health_loss', 'search_time_s', 'rarv_deploy_s', 'search_playback', 'seeds']);
-    num(m.num_sites, 'mission.num_sites', 1, 200, { integer: true });
-    num(m.threats_per_mission, 'mission.threats_per_mission', 0, Number.isInteger(m.num_sites) && m.num_sites >= 1 ? m.num_sites : 200, { integer: true });
-    num(m.time_limit_s, 'mission.time_limit_s', 10, 86400);
-    num(m.initial_health, 'mission.initial_health', 1, 1e6);
-    num(m.health_loss, 'mission.health_loss', 0, m.initial_health ?? 1e6);
-    num(m.search_time_s, 'mission.search_time_s', 0, 3600);
-    num(m.rarv_deploy_s, 'mission.rarv_deploy_s', 0, 3600);
-    num(m.search_playback, 'mission.search_playback', 0, 1);
-    if (m.seeds !== undefined && m.seeds !== null) {
-      if (!Array.isArray(m.seeds) || m.seeds.length !== 3) bad('mission.seeds', 'must be null (a fresh seed per mission) or a list of 3 seeds, one per mission position');
-      else m.seeds.forEach((s, i) => num(s, `mission.seeds[${i}]`, 0, Number.MAX_SAFE_INTEGER, { integer: true }));
+  // The missions, practice and agent: one check, the engine's own (its error names the field).
+  if (isObj(c.mission) && isObj(c.practice) && isObj(c.agent)) {
+    try {
+      new Study({ mission: c.mission, practice: c.practice, agent: c.agent }).free();
+    } catch (e) {
+      bad(e.field || '(missions)', e.reason ?? e.message);
     }
+  } else {
+    for (const k of ['mission', 'practice', 'agent']) obj(c[k], k);
   }
   if (obj(c.conditions, 'conditions')) {
     const s = c.conditions.strategies;
     known(c.conditions, 'conditions', ['strategies', 'counterbalance']);
     if (!Array.isArray(s) || s.length !== 3 || STRATEGIES.some((x) => !s.includes(x))) bad('conditions.strategies', `must list ${STRATEGIES.join(', ')} (each once)`);
     if (!['latin-square', 'fixed'].includes(c.conditions.counterbalance)) bad('conditions.counterbalance', 'must be "latin-square" or "fixed"');
-  }
-  if (obj(c.agent, 'agent')) {
-    const a = c.agent;
-    for (const k of Object.keys(a)) {
-      if (['strategy', 'num_sites', 'threat_prior'].includes(k)) bad(`agent.${k}`, 'is set by the page (conditions.strategies, mission.num_sites, mission.threats_per_mission)');
-      else if (!AGENT_KEYS.includes(k)) bad(`agent.${k}`, 'unknown field');
-    }
-    num(a.robot_health_weight, 'agent.robot_health_weight', 0, 1);
-    num(a.kappa, 'agent.kappa', 0, 1000, { optional: true });
-    num(a.discount, 'agent.discount', 0, 1, { optional: true });
-    num(a.grid_step, 'agent.grid_step', 1e-4, 1, { optional: true });
-    if (a.costs !== undefined && a.costs !== null && obj(a.costs, 'agent.costs')) {
-      num(a.costs.health, 'agent.costs.health', 0, 1e6); num(a.costs.time, 'agent.costs.time', 0, 1e6);
-      known(a.costs, 'agent.costs', ['health', 'time']);
-    }
-    if (a.performance_rule !== undefined && !['observed', 'expected'].includes(a.performance_rule)) bad('agent.performance_rule', 'must be "observed" or "expected"');
   }
   if (obj(c.preference, 'preference')) {
     for (const k of ['title', 'prompt', 'left_label', 'right_label']) str(c.preference[k], `preference.${k}`);
@@ -265,51 +236,4 @@ export function resolveItem(q, raw) {
 /** `{name}` placeholders in config text filled from `values` (unknown ones left as they are). */
 export function fill(text, values) {
   return String(text).replace(/\{(\w+)\}/g, (m, k) => (k in values ? String(values[k]) : m));
-}
-
-/** The agent config (wasm `AgentConfig`) for a strategy. */
-export function agentConfig(c, strategy, numSites = c.mission.num_sites, threatPrior = c.mission.threats_per_mission / c.mission.num_sites) {
-  const a = c.agent;
-  const cfg = {
-    strategy, num_sites: numSites, robot_health_weight: a.robot_health_weight,
-    threat_prior: threatPrior,
-    costs: a.costs ?? { health: c.mission.health_loss, time: c.mission.rarv_deploy_s },
-  };
-  for (const k of AGENT_KEYS) {
-    if (k !== 'costs' && k !== 'robot_health_weight' && a[k] !== undefined && a[k] !== null) cfg[k] = a[k];
-  }
-  return cfg;
-}
-
-/**
- * A config problem from an error the wasm agent threw for the agent config: its messages name
- * the field in backticks ("invalid agent config field `grid_step`: ...", "invalid
- * `fit_bounds.ws`: ...", "unknown field `fit_options.foo`"), which becomes `agent.<field>`.
- */
-export function agentProblem(message) {
-  const m = /`([A-Za-z0-9_.[\]]+)`/.exec(String(message));
-  if (!m) return { field: 'agent', reason: String(message) };
-  const path = m[1].replace(/^\./, '');
-  const reason = String(message)
-    .replace(/^invalid agent config(?: field `[^`]*`)?:\s*/, '')
-    .replace(/^invalid `[^`]*`:\s*/, '')
-    .replace(/^Error:\s*/, '');
-  return { field: `agent.${path}`, reason: reason || String(message) };
-}
-
-/**
- * The agent settings checked by the wasm agent itself (it knows every AgentConfig rule): one
- * problem per distinct error, naming `agent.<field>`.
- */
-export function validateAgents(c, Agent) {
-  const problems = [];
-  for (const strategy of c.conditions.strategies) {
-    try {
-      new Agent(agentConfig(c, strategy)).free();
-    } catch (e) {
-      const p = agentProblem(e.message);
-      if (!problems.some((q) => q.field === p.field && q.reason === p.reason)) problems.push(p);
-    }
-  }
-  return problems;
 }

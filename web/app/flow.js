@@ -3,34 +3,15 @@
 // completion. Plain logic: it never touches `document`; it asks `ui` (the views, or anything
 // with the same methods) and records through `queue`. Its state is saved after every step, so
 // a reload resumes at the same screen, the same site and the same clock.
-import { STRATEGIES, agentConfig, fill, resolveItem } from './config.js';
+import { fill, resolveItem } from './config.js';
 import { PLATFORM_PARAMS } from './params.js';
-
-export const LATIN_SQUARE = [
-  ['non-learner', 'non-adaptive', 'adaptive'],
-  ['non-adaptive', 'adaptive', 'non-learner'],
-  ['adaptive', 'non-learner', 'non-adaptive'],
-];
-
-/** The fallback order when the endpoint cannot assign one: a Latin-square row from the id. */
-export function fallbackOrder(config, participantId) {
-  if (config.conditions.counterbalance === 'fixed') return [...config.conditions.strategies];
-  let h = 0;
-  for (const ch of String(participantId)) h = (Math.imul(h, 31) + ch.charCodeAt(0)) >>> 0;
-  return LATIN_SQUARE[h % 3];
-}
-
-/** The performance measure of DESIGN.md section 5. */
-export function performanceScore(w, healthLeftPct, timeSpentPct) {
-  return w * healthLeftPct + (1 - w) * (100 - timeSpentPct);
-}
 
 export class StudyFlow {
   /**
    * @param {object} o
    * @param {object} o.config       a validated study config
    * @param {object} o.ui           screens: consent, page, message, slider, questionnaire, mission, finishing, ...
-   * @param {object} o.wasm         {Agent, generateSites, randomSeed}
+   * @param {object} o.wasm         {study (a wasm Study of the config), Mission, randomSeed, fallbackOrder, design}
    * @param {{load(): object|null, save(state: object): void}} o.store
    * @param {import('./queue.js').RecordQueue} o.queue
    * @param {object} o.endpoint     an endpoint adapter (endpoints/index.js)
@@ -122,10 +103,11 @@ export class StudyFlow {
       this.ui.message({ title: 'You have already completed this study', paragraphs: ['Our records show that this participant ID has already completed the study. Thank you! You do not need to do it again.'], name: 'already-completed' });
       return 'stop';
     }
+    const { latin_square: latinSquare, strategies } = this.wasm.design;
     let order = started.conditionOrder;
-    if (Number.isInteger(order)) order = LATIN_SQUARE[order % 3];
-    if (!Array.isArray(order) || order.length !== 3 || STRATEGIES.some((s) => !order.includes(s))) {
-      order = fallbackOrder(this.config, env.participant.id);
+    if (Number.isInteger(order)) order = latinSquare[order % 3];
+    if (!Array.isArray(order) || order.length !== 3 || strategies.some((s) => !order.includes(s))) {
+      order = this.wasm.fallbackOrder(String(env.participant.id));
     }
     if (this.config.conditions.counterbalance === 'fixed') order = [...this.config.conditions.strategies];
     this.state.session = { sessionId: started.sessionId, order, orderSource: started.conditionOrder ? 'endpoint' : 'fallback' };
@@ -182,12 +164,17 @@ export class StudyFlow {
 
   async step_practice() {
     const p = this.config.practice;
-    const st = this.state.practice ??= {
-      index: 'practice', strategy: p.strategy, seed: p.seed, numSites: p.num_sites,
-      threats: p.threats, phase: 'sites',
-    };
-    await this.playMission(st, { practice: true, title: 'Practice' });
-    this.queue.push('event', { name: 'practice_done', sites: st.site, time_spent_s: st.time });
+    const st = this.state.practice ??= { slot: 'practice', strategy: p.strategy, seed: p.seed, phase: 'sites' };
+    if (!st.engine) {
+      const engine = this.wasm.study.mission('practice', st.strategy, st.seed);
+      engine.begin(undefined, undefined);
+      st.engine = engine.snapshot();
+      engine.free?.();
+      this.save();
+    }
+    const summary = await this.playMission(st, { practice: true, title: 'Practice' });
+    this.queue.push('event', { name: 'practice_done', sites: summary.sites, time_spent_s: summary.elapsed_s });
+    delete st.engine;
     await this.ui.page({ title: 'Practice complete', paragraphs: ['That was the practice. The three missions now follow, each with a different AI agent. Before each mission you say what matters more to you.'], button: 'Continue', name: 'practice-done' });
   }
 
@@ -197,11 +184,8 @@ export class StudyFlow {
     this.state.missions ??= {};
     let st = this.state.missions[m];
     if (!st) {
-      const seed = c.mission.seeds ? c.mission.seeds[m] : this.wasm.randomSeed();
-      st = this.state.missions[m] = {
-        index: m, strategy: order[m], seed, numSites: c.mission.num_sites,
-        threats: c.mission.threats_per_mission, phase: 'preference',
-      };
+      const seed = this.wasm.study.seed(m, this.wasm.randomSeed());
+      st = this.state.missions[m] = { slot: m, strategy: order[m], seed, phase: 'preference' };
       this.save();
     }
     const values = { ...this.texts(), mission_number: m + 1 };
@@ -214,138 +198,133 @@ export class StudyFlow {
     }
     if (st.phase === 'initial_trust') {
       const t = c.trust_rating;
-      const v = await this.ui.slider({ title: fill(`Mission {mission_number} of 3`, values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: 'A different AI agent helps you in each mission.' });
-      st.initialTrust = v / 100;
+      const v = await this.ui.slider({ title: fill('Mission {mission_number} of 3', values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: 'A different AI agent helps you in each mission.' });
+      const engine = this.wasm.study.mission(m, st.strategy, st.seed);
+      const start = engine.begin(st.preference, v / 100);
+      st.engine = engine.snapshot();
+      engine.free?.();
       st.phase = 'sites';
-      this.queue.push('event', { name: 'mission_start', mission: m, strategy: st.strategy, seed: st.seed, num_sites: st.numSites, reported_health_weight: st.preference, initial_trust_rating: st.initialTrust });
+      this.queue.push('event', { name: 'mission_start', ...start });
       this.save();
     }
-    if (st.phase === 'sites') await this.playMission(st, { practice: false, title: `Mission ${m + 1} of 3` });
+    if (st.phase === 'sites') {
+      await this.playMission(st, { practice: false, title: `Mission ${m + 1} of 3` });
+      st.phase = 'done';
+      this.save();
+    }
   }
 
-  /** The agent for a mission: restored from its snapshot, or new (with the initial rating). */
-  agentFor(st, practice) {
-    if (st.agent) return this.wasm.Agent.restore(st.agent);
-    const cfg = agentConfig(this.config, st.strategy, st.numSites, st.threats / st.numSites);
-    const agent = new this.wasm.Agent(cfg);
-    if (!practice && st.initialTrust !== undefined) agent.rate(Math.min(0.99, Math.max(0.01, st.initialTrust)));
-    return agent;
-  }
-
-  /** Plays the sites of a mission (or the practice) from where `st` left off. */
+  /**
+   * Plays the sites of a mission (or the practice) from where its engine's snapshot left off:
+   * the engine (trustaware::mission::Mission) decides, charges, scores and makes the records;
+   * this asks the participant and renders. Returns the mission's summary.
+   */
   async playMission(st, { practice, title }) {
-    const c = this.config; const mc = c.mission;
-    st.sites ??= this.wasm.generateSites({ kind: 'fixed', count: st.threats }, st.numSites, st.seed);
-    st.site ??= 0; st.health ??= mc.initial_health; st.time ??= 0; st.outcomes ??= []; st.ratings ??= [];
-    st.agreements ??= 0;
-    const agent = this.agentFor(st, practice);
+    const engine = this.wasm.Mission.restore(st.engine);
+    const persist = () => { st.engine = engine.snapshot(); this.save(); };
     const view = this.ui.mission;
-    const searchTimes = { without: mc.search_time_s, with: mc.search_time_s + mc.rarv_deploy_s };
-    view.open({ title, numSites: st.numSites, seed: st.seed, initialHealth: mc.initial_health, timeLimit: mc.time_limit_s, searchTimes });
-    view.history(st.outcomes);
-    const clock = new this.Stopwatch(this.timers, st.time);
-    const timeLeft = () => mc.time_limit_s - clock.elapsed();
-    view.hud({ site: Math.min(st.site, st.numSites - 1), health: st.health, timeLeft: timeLeft() });
-    let endedBy = 'sites';
-    let firstPass = true;
-    const resumedMidSite = (v, state, i, site) => {
-      if (!firstPass) return false;
-      firstPass = false;
-      if (!state.pending) return false;
-      v.showSite({ site: i, reading: site.reading, recommendation: state.rec.recommendation, health: state.health, timeLeft: timeLeft() });
-      v.setChoiceEnabled(false);
-      v.searching({ site: i, action: state.pending.action });
-      return true;
-    };
-    while (st.site < st.numSites) {
-      const i = st.site;
-      const site = st.sites[i];
-      if (!st.pending) {
-        if (timeLeft() <= 0) { endedBy = 'clock'; break; }
-        // Decide: the recommendation is computed before the site is shown.
-        const rec = agent.recommend(site.reading);
-        st.agent = agent.snapshot();
-        st.rec = { recommendation: rec.recommendation, beliefs: rec.beliefs };
-        this.save();
-        view.showSite({ site: i, reading: site.reading, recommendation: rec.recommendation, health: st.health, timeLeft: timeLeft() });
-        const shownAt = this.timers.realNow();
-        clock.start();
-        const tick = this.timers.every(250, () => {
-          view.hud({ timeLeft: timeLeft() });
-          st.time = clock.elapsed();
-          this.saveThrottled();
-        });
-        let cancelLimit;
-        const limit = new Promise((resolve) => { cancelLimit = this.timers.after(Math.max(0, timeLeft()) * 1000, () => resolve('clock')); });
-        const action = await Promise.race([view.waitChoice(), limit]);
-        tick(); cancelLimit();
-        clock.pause();
-        if (action === 'clock') {
-          view.cancelChoice();
-          st.time = clock.elapsed();
-          endedBy = 'clock';
-          break;
-        }
-        const seconds = mc.search_time_s + (action === 1 ? mc.rarv_deploy_s : 0);
-        // What was really lost: health never goes below 0 (the mission goes on at 0).
-        const healthLost = site.threat && action === 0 ? Math.min(st.health, mc.health_loss) : 0;
-        st.pending = {
-          action, seconds, healthLost, response_time_ms: Math.round(this.timers.realNow() - shownAt),
-          health_before: st.health, health_after: Math.max(0, st.health - healthLost),
-          time_before_s: clock.elapsed(), time_after_s: clock.elapsed() + seconds,
-        };
-        this.save();
-        // The search plays out (fast-forwarded by mission.search_playback), the clock running up.
-        view.searching({ site: i, action });
-        const playMs = seconds * 1000 * mc.search_playback;
-        const t0 = this.timers.now();
-        const anim = this.timers.every(100, () => {
-          const f = Math.min(1, (this.timers.now() - t0) / Math.max(1, playMs));
-          view.hud({ timeLeft: mc.time_limit_s - (st.pending.time_before_s + f * seconds) });
-        });
-        await this.timers.sleep(playMs);
-        anim();
-        firstPass = false;
+    let v = engine.view();
+    view.open({
+      title, numSites: v.num_sites, seed: st.seed, initialHealth: v.initial_health, timeLimit: v.time_limit_s,
+      searchTimes: { without: v.search_times_s[0], with: v.search_times_s[1] },
+    });
+    view.history(v.history);
+    view.hud({ site: v.site, health: v.health, timeLeft: v.time_left_s });
+    let resumedPastChoice = v.phase === 'rating';
+    while (v.phase !== 'ended') {
+      if (v.phase !== 'rating') {
+        v = engine.decide();
+        persist();
+        if (v.phase === 'ended') break;
+        v = await this.decide(engine, v, st);
+        persist();
+        if (v.phase === 'ended') break;
+        await this.search(v, st.leftAtChoice);
+      } else if (resumedPastChoice) {
+        // After a reload past the choice: show the site again, then the feedback.
+        view.showSite({ site: v.site, reading: v.reading, recommendation: v.recommendation, health: v.outcome.health_before, timeLeft: v.time_left_s });
+        view.setChoiceEnabled(false);
+        view.searching({ site: v.site, action: v.outcome.action });
       }
-      const p = st.pending;
-      resumedMidSite(view, st, i, site); // after a reload past the choice: show the site again
-      clock.base = p.time_after_s;
-      st.time = p.time_after_s; st.health = p.health_after;
-      view.hud({ health: st.health, timeLeft: timeLeft() });
+      resumedPastChoice = false;
+      view.hud({ health: v.health, timeLeft: v.time_left_s });
+      const o = v.outcome;
+      const c = this.config.trust_rating;
       const rating = await view.feedback({
-        site: i, reading: site.reading, recommendation: st.rec.recommendation, action: p.action,
-        threat: site.threat, seconds: p.seconds, healthLost: p.healthLost,
-        prompt: c.trust_rating.prompt, left: c.trust_rating.left_label, right: c.trust_rating.right_label,
+        site: v.site, reading: v.reading, recommendation: v.recommendation, action: o.action,
+        threat: o.threat, seconds: o.search_s, healthLost: o.health_lost,
+        prompt: c.prompt, left: c.left_label, right: c.right_label,
       });
-      const r01 = rating / 100;
-      agent.observe({ action: p.action, threat: site.threat }, Math.min(0.99, Math.max(0.01, r01)));
-      const followed = p.action === st.rec.recommendation;
-      if (followed) st.agreements += 1;
-      st.outcomes.push({ threat: site.threat, action: p.action });
-      st.ratings.push(r01);
-      const trial = {
-        mission: practice ? 0 : st.index, strategy: st.strategy, site: i,
-        threat_level: site.reading, threat: site.threat, recommendation: st.rec.recommendation,
-        action: p.action, followed, health_before: p.health_before, health_after: p.health_after,
-        time_before_s: round3(p.time_before_s), time_after_s: round3(p.time_after_s),
-        response_time_ms: p.response_time_ms, trust_rating: r01, agent: st.rec.beliefs,
-      };
+      const trial = engine.rate(rating / 100);
       if (practice) this.queue.push('event', { name: 'practice_trial', ...trial, mission: null });
       else this.queue.push('trial', trial);
-      st.site = i + 1;
-      st.pending = null; st.rec = null;
-      st.agent = agent.snapshot();
-      this.save();
+      v = engine.view();
+      persist();
     }
-    st.endedBy = st.endedBy ?? endedBy;
-    if (st.endedBy === 'clock' && !st.toldTimeout) {
+    if (v.ended_by === 'clock' && !st.toldTimeout) {
       view.ended('The mission time is up.');
-      await this.ui.page({ title: 'Time is up', paragraphs: [`The mission clock ran out after ${st.site} of ${st.numSites} sites. The remaining sites are skipped.`], button: 'Continue', name: 'timeout' });
+      await this.ui.page({ title: 'Time is up', paragraphs: [`The mission clock ran out after ${v.history.length} of ${v.num_sites} sites. The remaining sites are skipped.`], button: 'Continue', name: 'timeout' });
       st.toldTimeout = true;
     }
-    st.phase = 'done';
-    agent.free?.();
+    const summary = engine.summary();
+    engine.free?.();
     this.save();
+    return summary;
+  }
+
+  /**
+   * Shows the recommendation and waits for the choice, the mission clock running while the
+   * participant decides (from where a reload left it). A real participant's deciding time is
+   * the page's clock; a simulated one's is the simulated person's drawn response time, so its
+   * records do not depend on `?speed=`. Returns the engine's view after the choice (or after
+   * the clock ran out).
+   */
+  async decide(engine, v, st) {
+    const view = this.ui.mission;
+    view.showSite({ site: v.site, reading: v.reading, recommendation: v.recommendation, health: v.health, timeLeft: engine.timeLeft(st.decidingMs ?? 0) });
+    const shownAt = this.timers.realNow();
+    const clock = new this.Stopwatch(this.timers, (st.decidingMs ?? 0) / 1000);
+    clock.start();
+    const decidingMs = () => Math.round(clock.elapsed() * 1000);
+    const tick = this.timers.every(250, () => {
+      view.hud({ timeLeft: engine.timeLeft(decidingMs()) });
+      st.decidingMs = decidingMs();
+      this.saveThrottled();
+    });
+    const simulated = this.env.responseTimes;
+    let cancelLimit = () => {};
+    const limit = new Promise((resolve) => {
+      const left = engine.timeLeft(decidingMs());
+      // A simulated person's clock is its own response time: the engine ends the mission if
+      // that runs past the limit; the page's clock cannot.
+      if (left !== undefined && !simulated) cancelLimit = this.timers.after(left * 1000, () => resolve('clock'));
+    });
+    const action = await Promise.race([view.waitChoice(), limit]);
+    tick(); cancelLimit();
+    clock.pause();
+    st.decidingMs = 0;
+    if (action === 'clock') {
+      view.cancelChoice();
+      return engine.timeOut();
+    }
+    const ms = simulated ? simulated.take() : decidingMs();
+    st.leftAtChoice = engine.timeLeft(ms);
+    return engine.choose(action, ms, simulated ? ms : Math.round(this.timers.realNow() - shownAt));
+  }
+
+  /** The search plays out (fast-forwarded by mission.search_playback), the clock running down. */
+  async search(v, leftAtChoice) {
+    const view = this.ui.mission;
+    view.searching({ site: v.site, action: v.outcome.action });
+    const playMs = v.outcome.search_s * 1000 * this.config.mission.search_playback;
+    const t0 = this.timers.now();
+    const from = leftAtChoice ?? v.time_left_s; const to = v.time_left_s;
+    const anim = this.timers.every(100, () => {
+      const f = Math.min(1, (this.timers.now() - t0) / Math.max(1, playMs));
+      view.hud({ timeLeft: from + f * (to - from) });
+    });
+    await this.timers.sleep(playMs);
+    anim();
   }
 
   saveThrottled() {
@@ -355,24 +334,12 @@ export class StudyFlow {
 
   step_summary(m) {
     const st = this.state.missions[m];
-    const mc = this.config.mission;
-    const ratings = st.ratings;
-    const healthLeftPct = (100 * st.health) / mc.initial_health;
-    // The clock stops at its limit (a search begun just before it may run past): at most 100%,
-    // as trustaware::analysis computes it from the trials.
-    const timeSpentPct = Math.min(100, (100 * st.time) / mc.time_limit_s);
-    this.queue.push('mission_summary', {
-      mission: m, strategy: st.strategy, reported_health_weight: st.preference,
-      initial_trust_rating: st.initialTrust,
-      average_trust: ratings.length ? ratings.reduce((a, b) => a + b, 0) / ratings.length : null,
-      end_trust: ratings.length ? ratings[ratings.length - 1] : null,
-      agreements: st.agreements, sites: st.site,
-      health_left_pct: healthLeftPct, time_spent_pct: round3(timeSpentPct),
-      performance: Math.min(100, performanceScore(st.preference, healthLeftPct, timeSpentPct)),
-      initial_health: mc.initial_health, time_limit_s: mc.time_limit_s,
-      elapsed_s: st.time, ended_by: st.endedBy ?? 'sites',
-    });
-    delete st.agent; delete st.sites; // no longer needed; keeps browser storage small
+    if (st.engine) {
+      const engine = this.wasm.Mission.restore(st.engine);
+      this.queue.push('mission_summary', engine.summary());
+      engine.free?.();
+    }
+    delete st.engine; // no longer needed; keeps browser storage small
   }
 
   async step_debrief() {
@@ -443,4 +410,3 @@ export class StudyFlow {
   }
 }
 
-function round3(x) { return Math.round(x * 1000) / 1000; }

@@ -1,7 +1,7 @@
 // Composes the study page: reads the URL and the study config, validates it, loads the wasm
 // agent, builds the views, the record queue and the endpoint, and runs the flow. Nothing else.
-import init, { Agent, generateSites, randomSeed, SimulatedHuman } from '../pkg/trustaware.js';
-import { hashConfig, loadConfig, validateConfig, validateAgents } from './config.js';
+import init, { Mission, Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
+import { hashConfig, loadConfig, validateConfig } from './config.js';
 import { parseParams, identify, buildRedirect, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
@@ -50,11 +50,12 @@ async function main() {
     screens.configErrors(e.problems ?? [{ field: '(file)', reason: e.message }], params.studyUrl);
     return;
   }
-  const problems = validateConfig(config);
   try { await init(); } catch (e) { throw new LoadError(e.message); }
-  // The agent settings are checked by the agent itself too (it names the bad field).
-  if (problems.length === 0) problems.push(...validateAgents(config, Agent));
+  const design = studyDesign();
+  // The missions, practice and agent are checked by the Rust study that plays them.
+  const problems = validateConfig(config, { Study, design });
   if (problems.length > 0) { screens.configErrors(problems, params.studyUrl); return; }
+  const study = new Study({ mission: config.mission, practice: config.practice, agent: config.agent });
   document.title = config.title;
   document.getElementById('study-title').textContent = config.title;
 
@@ -117,11 +118,14 @@ async function main() {
       }
     },
   };
+  // Under simulation the mission clock advances by the simulated person's own response times
+  // (drawn by the wasm SimulatedHuman, handed over here), not by the page's sped-up clock.
+  const responseTimes = params.simulate ? { drawn: [], take() { return this.drawn.shift() ?? 0; } } : undefined;
   const flow = new StudyFlow({
     config, ui, queue, endpoint, timers, store, Stopwatch,
-    wasm: { Agent, generateSites, randomSeed },
+    wasm: { study, Mission, randomSeed, fallbackOrder, design },
     env: {
-      participant, platformIds: params.platformIds, simulated: params.simulate, speed,
+      participant, platformIds: params.platformIds, simulated: params.simulate, speed, responseTimes,
       configHash, appVersion: APP_VERSION, notices,
       client: { user_agent: navigator.userAgent, width: window.innerWidth, height: window.innerHeight, language: navigator.language },
       makeSessionId: () => randomHex(16),
@@ -149,6 +153,7 @@ async function main() {
       costs: { health: config.mission.health_loss, time: config.mission.rarv_deploy_s },
       seed: params.simSeed ?? (Number.parseInt(randomHex(4), 16) >>> 0),
       record: (name, data) => logEvent(name, data),
+      onResponseTime: (ms) => responseTimes.drawn.push(ms),
     });
   }
   window.trustaware = { flow, queue, timers, sim, version: APP_VERSION }; // for piloting and tests

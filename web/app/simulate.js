@@ -74,9 +74,10 @@ export function simulatedPerson({ SimulatedHuman, costs, seed, saved, rand }) {
 /**
  * Starts the simulated participant. `root` is the main region, `SimulatedHuman` the wasm class,
  * `costs` {health, time} (the study's health loss and RARV time), `timers` the tracked timers,
- * `record(name, data)` logs an event (who the simulated participant is, for the analysis).
+ * `record(name, data)` logs an event (who the simulated participant is, for the analysis),
+ * `onResponseTime(ms)` receives the time it took to decide at each site.
  */
-export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers, seed, storage, key, record = () => {} }) {
+export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers, seed, storage, key, record = () => {}, onResponseTime = () => {} }) {
   const rand = mulberry32(seed);
   const saved = JSON.parse(storage.getItem(key) ?? '{}');
   const person = simulatedPerson({ SimulatedHuman, costs, seed, saved, rand });
@@ -145,6 +146,9 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
         if (phase === 'decide') {
           const reading = Number(root.dataset.reading);
           const rec = Number(root.dataset.recommendation);
+          // The time it takes to decide, drawn first (the order trustaware::sim::play_mission
+          // draws in), is what the mission clock is charged, whatever the page's speed.
+          onResponseTime(human.responseTimeMs());
           const action = human.choose(reading, rec);
           persist();
           clicks += 1;

@@ -60,9 +60,16 @@ export type ThreatSchedule = { kind: "bernoulli"; prior: number } | { kind: "fix
 /// Every error the module throws is one of these, so a page reads `e.field` instead of parsing
 /// the message.
 pub(crate) fn js_error(field: &str, message: &str) -> JsValue {
+    js_error_with_reason(field, message, message)
+}
+
+/// [`js_error`] with a `reason` property besides: what is wrong, without the field's name
+/// (for a list of problems that shows the field in a column of its own).
+pub(crate) fn js_error_with_reason(field: &str, reason: &str, message: &str) -> JsValue {
     let e = js_sys::Error::new(message);
     // Setting a property on a fresh Error cannot fail.
     let _ = js_sys::Reflect::set(&e, &"field".into(), &field.into());
+    let _ = js_sys::Reflect::set(&e, &"reason".into(), &reason.into());
     e.into()
 }
 
@@ -79,7 +86,7 @@ pub(crate) fn into_error(e: impl std::fmt::Display) -> JsValue {
 /// A [`FieldError`] as a JS `Error`, its field nested under `prefix`.
 pub(crate) fn field_error(e: FieldError, prefix: &str) -> JsValue {
     let e = e.within(prefix);
-    js_error(&e.field, &e.message())
+    js_error_with_reason(&e.field, &e.reason, &e.message())
 }
 
 /// Deserializes a JS value, naming the path of the offending field (`costs.health`) on error.
@@ -96,15 +103,17 @@ pub(crate) fn from_js<T: DeserializeOwned + Serialize>(
         if e.field.is_empty() {
             js_error("", &format!("invalid {what}: {}", e.reason))
         } else {
-            js_error(
+            js_error_with_reason(
                 &e.field,
+                &e.reason,
                 &format!("invalid {what} field `{}`: {}", e.field, e.reason),
             )
         }
     })?;
     if let Some(path) = unknown_key(&value, &to_js(&parsed)?, "") {
-        return Err(js_error(
+        return Err(js_error_with_reason(
             &path,
+            "unknown field",
             &format!("invalid {what}: unknown field `{path}`"),
         ));
     }
