@@ -19,6 +19,7 @@
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
+//! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
 //!
@@ -43,6 +44,8 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod collector;
 pub mod error;
 pub mod estimate;
 pub mod human;

@@ -2,9 +2,8 @@
 //! field or flag; a failure after input was accepted exits with 1.
 
 mod analyze;
-#[path = "../collector/mod.rs"]
-mod collector;
 mod plan;
+mod serve;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -28,7 +27,7 @@ enum Command {
     /// Run simulated missions over a grid and print one row per cell.
     Simulate(simulate::SimulateArgs),
     /// Serve the study page and the collection API (SQLite); prints the URL.
-    Serve(collector::ServeArgs),
+    Serve(serve::ServeArgs),
     /// Turn the collector's JSON export into the paper's measures and statistics.
     Analyze(analyze::AnalyzeArgs),
 }
@@ -46,7 +45,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan => plan::run(),
         Command::Simulate(args) => simulate::run(args),
-        Command::Serve(args) => collector::run(args),
+        Command::Serve(args) => serve::run(args),
         Command::Analyze(args) => analyze::run(args),
     };
     match result {

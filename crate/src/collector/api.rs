@@ -2,8 +2,12 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
-use std::time::{SystemTime, UNIX_EPOCH};
 
+use crate::error::FieldError;
+use crate::record::{
+    EventRecord, MAX_ID_LEN, MissionSummary, QuestionnaireRecord, Record, RecordKind, SessionMeta,
+    TrialRecord,
+};
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -12,11 +16,8 @@ use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Map, Value};
-use trustaware::record::{
-    EventRecord, MAX_ID_LEN, MissionSummary, QuestionnaireRecord, Record, RecordKind, SessionMeta,
-    TrialRecord,
-};
 
+use super::clock::Clock;
 use super::db::{self, Db, NewRecord, NewSession};
 use super::error::ApiError;
 use super::export;
@@ -30,20 +31,21 @@ const MAX_FREEFORM_BYTES: usize = 16 * 1024;
 
 /// What every handler shares.
 pub struct AppState {
+    /// The writer thread and the path readers open.
     pub db: Db,
+    /// The accepted studies.
     pub studies: Studies,
+    /// The bearer token of the admin endpoints.
     pub admin_token: String,
+    /// Sessions silent this long stop counting for assignment.
     pub abandon_after_ms: i64,
+    /// The only source of time; read inside each database job, so timestamps follow the order
+    /// in which writes are applied.
+    pub clock: Arc<dyn Clock>,
 }
 
+/// The state as the router holds it.
 pub type Shared = Arc<AppState>;
-
-pub fn now_ms() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_millis() as i64)
-        .unwrap_or(0)
-}
 
 /// 415 unless the request says `Content-Type: application/json` (parameters allowed).
 fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
@@ -107,10 +109,9 @@ fn check_name(field: &str, value: &str, max: usize) -> Result<(), ApiError> {
     if ok {
         Ok(())
     } else {
-        Err(ApiError::field(
-            StatusCode::UNPROCESSABLE_ENTITY,
+        Err(unprocessable(
             field,
-            format!("invalid `{field}`: must be 1 to {max} characters of A-Z a-z 0-9 . _ -"),
+            &format!("must be 1 to {max} characters of A-Z a-z 0-9 . _ -"),
         ))
     }
 }
@@ -140,11 +141,7 @@ struct Participant {
 }
 
 fn unprocessable(field: &str, reason: &str) -> ApiError {
-    ApiError::field(
-        StatusCode::UNPROCESSABLE_ENTITY,
-        field,
-        format!("invalid `{field}`: {reason}"),
-    )
+    ApiError::unprocessable(FieldError::new(field, reason))
 }
 
 /// `POST /api/v1/sessions`.
@@ -198,9 +195,10 @@ pub async fn create_session(
     };
     let id = super::random_hex(16).map_err(ApiError::internal)?;
     let abandon = state.abandon_after_ms;
+    let clock = state.clock.clone();
     let assigned = state
         .db
-        .write(move |conn| db::create_session(conn, new, id, now_ms(), abandon))
+        .write(move |conn| db::create_session(conn, new, id, clock.now_ms(), abandon))
         .await?;
     let status = if assigned.resumed {
         StatusCode::OK
@@ -295,9 +293,10 @@ pub async fn post_records(
         }
         records.push(r);
     }
+    let clock = state.clock.clone();
     let acked = state
         .db
-        .write(move |conn| db::add_records(conn, &session_id, &records, now_ms()))
+        .write(move |conn| db::add_records(conn, &session_id, &records, clock.now_ms()))
         .await?;
     Ok(Json(serde_json::json!({ "acked_through": acked })))
 }
@@ -314,9 +313,10 @@ pub async fn complete(
         require_json(&headers)?;
         let _: Value = from_body(&raw)?;
     }
+    let clock = state.clock.clone();
     let (study_id, acked) = state
         .db
-        .write(move |conn| db::complete(conn, &session_id, now_ms()))
+        .write(move |conn| db::complete(conn, &session_id, clock.now_ms()))
         .await?;
     let code = state
         .studies
@@ -389,9 +389,10 @@ pub async fn status(
 ) -> Result<Json<Value>, ApiError> {
     require_admin(&headers, &state.admin_token)?;
     let abandon = state.abandon_after_ms;
+    let clock = state.clock.clone();
     let studies = state
         .db
-        .read(move |conn| db::status(conn, now_ms(), abandon))
+        .read(move |conn| db::status(conn, clock.now_ms(), abandon))
         .await?;
     let mut totals = [0i64; 3];
     let studies: Vec<Value> = studies

@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::error::ApiError;
 
-pub use trustaware::strategy::LATIN_SQUARE;
+pub use crate::strategy::LATIN_SQUARE;
 
 /// Migrations, in order; `PRAGMA user_version` is how many have run.
 const MIGRATIONS: &[&str] = &[r#"

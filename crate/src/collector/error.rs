@@ -1,16 +1,19 @@
 //! The one error an HTTP handler returns: a status and `{"error": ..., "field": ...}`.
 
+use crate::error::FieldError;
 use axum::Json;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
-use trustaware::error::FieldError;
 
 /// A failed request: the status, a message, and the dotted path of the offending field if one is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ApiError {
+    /// The HTTP status.
     pub status: StatusCode,
+    /// The message, for a person.
     pub error: String,
+    /// The dotted path of the offending field (`records[3].data.site`), if one is.
     pub field: Option<String>,
 }
 
@@ -22,6 +25,7 @@ struct Body<'a> {
 }
 
 impl ApiError {
+    /// An error about the request as a whole.
     pub fn new(status: StatusCode, error: impl Into<String>) -> Self {
         ApiError {
             status,
@@ -30,6 +34,7 @@ impl ApiError {
         }
     }
 
+    /// An error about one field.
     pub fn field(status: StatusCode, field: impl Into<String>, error: impl Into<String>) -> Self {
         ApiError {
             status,
@@ -38,20 +43,24 @@ impl ApiError {
         }
     }
 
-    /// A validation failure (422) from a [`FieldError`], its field nested under `prefix`.
-    pub fn invalid(e: FieldError, prefix: &str) -> Self {
-        let field = join(prefix, &e.field);
-        ApiError::field(
-            StatusCode::UNPROCESSABLE_ENTITY,
-            field.clone(),
-            format!("invalid `{field}`: {}", e.reason),
-        )
+    /// A validation failure (422) from a [`FieldError`]: its field, and its
+    /// [`message`](FieldError::message).
+    pub fn unprocessable(e: FieldError) -> Self {
+        let error = e.message();
+        ApiError::field(StatusCode::UNPROCESSABLE_ENTITY, e.field, error)
     }
 
+    /// A validation failure (422) from a [`FieldError`], its field nested under `prefix`.
+    pub fn invalid(e: FieldError, prefix: &str) -> Self {
+        ApiError::unprocessable(e.within(prefix))
+    }
+
+    /// 404 "`what` not found".
     pub fn not_found(what: &str) -> Self {
         ApiError::new(StatusCode::NOT_FOUND, format!("{what} not found"))
     }
 
+    /// 500 with a generic message; the cause goes to stderr only.
     pub fn internal(e: impl std::fmt::Display) -> Self {
         eprintln!("trustaware: internal error: {e}");
         ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal error")
@@ -61,16 +70,6 @@ impl ApiError {
 impl From<rusqlite::Error> for ApiError {
     fn from(e: rusqlite::Error) -> Self {
         ApiError::internal(e)
-    }
-}
-
-/// `prefix.field`, either side possibly empty.
-pub fn join(prefix: &str, field: &str) -> String {
-    match (prefix.is_empty(), field.is_empty()) {
-        (true, _) => field.to_string(),
-        (false, true) => prefix.to_string(),
-        (false, false) if field.starts_with('[') => format!("{prefix}{field}"),
-        (false, false) => format!("{prefix}.{field}"),
     }
 }
 

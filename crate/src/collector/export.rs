@@ -3,11 +3,9 @@
 //! a header row, one observation per row, `true`/`false` for booleans, empty cells for missing
 //! values.
 
+use crate::analysis::{self, MissionLimits};
+use crate::record::{ItemValue, MissionSummary, QuestionnaireRecord, SessionMeta, TrialRecord};
 use serde_json::{Value, json};
-use trustaware::analysis::{self, MissionLimits};
-use trustaware::record::{
-    ItemValue, MissionSummary, QuestionnaireRecord, SessionMeta, TrialRecord,
-};
 
 use super::db::{SessionRow, condition_order};
 use super::error::ApiError;

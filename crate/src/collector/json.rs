@@ -1,23 +1,12 @@
-//! JSON in: typed parsing that names the offending field's path.
+//! JSON in: typed parsing that names the offending field's path (through
+//! [`crate::error::deserialize_at`], the one path-to-field helper).
 
 use axum::http::StatusCode;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 
-use super::error::{ApiError, join};
-
-/// The field a serde error is about: the path (which ends at an unknown field's own name), plus
-/// the missing field's name for a missing field (the path ends at the enclosing object then).
-fn field_of(path: &serde_path_to_error::Path, message: &str) -> String {
-    let path = path.to_string();
-    let path = if path == "." { String::new() } else { path };
-    if let Some(rest) = message.strip_prefix("missing field `")
-        && let Some(name) = rest.split('`').next()
-    {
-        return join(&path, name);
-    }
-    path
-}
+use super::error::ApiError;
+use crate::error::deserialize_at;
 
 /// Parses a request body: 400 if it is not JSON, 422 naming the field if it does not fit `T`.
 pub fn from_body<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
@@ -36,14 +25,5 @@ pub fn from_body<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
 
 /// Parses a JSON value already in hand into `T`; the field is nested under `prefix`.
 pub fn from_value<T: DeserializeOwned>(value: &Value, prefix: &str) -> Result<T, ApiError> {
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = e.path().clone();
-        let message = e.into_inner().to_string();
-        let field = join(prefix, &field_of(&path, &message));
-        ApiError::field(
-            StatusCode::UNPROCESSABLE_ENTITY,
-            field.clone(),
-            format!("invalid `{field}`: {message}"),
-        )
-    })
+    deserialize_at(value, prefix).map_err(ApiError::unprocessable)
 }

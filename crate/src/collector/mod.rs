@@ -1,15 +1,40 @@
-//! `trustaware serve`: the collector. It serves the study page (`web/`) and the collection API
-//! from one origin, storing everything in an embedded SQLite database.
+//! The collector behind `trustaware serve`: it serves the study page (`web/`) and the
+//! collection API from one origin, storing everything in an embedded SQLite database.
 //!
 //! | module | what |
 //! |---|---|
-//! | [`api`] | the handlers of `/api/v1/*` and `/healthz` (contract: `docs/api.md`) |
-//! | [`db`] | schema, migrations, and the single writer thread |
-//! | [`export`] | JSON and the long-format CSV tables |
-//! | [`study`] | the `--study FILE` settings (completion code, repeats) |
-//! | [`json`] / [`error`] | JSON in with field paths; `{"error", "field"}` out |
+//! | `api` | the handlers of `/api/v1/*` and `/healthz` (contract: `docs/api.md`) |
+//! | `db` | schema, migrations, and the single writer thread |
+//! | `export` | JSON and the long-format CSV tables |
+//! | `study` | the `--study FILE` settings (completion code, repeats) |
+//! | `json` / `error` | JSON in with field paths; `{"error", "field"}` out |
+//! | `clock` | the only source of time: [`Clock`], [`SystemClock`], [`ManualClock`] |
+//!
+//! It depends on the core only for the record schema ([`crate::record`]), the Latin square
+//! ([`crate::strategy::LATIN_SQUARE`]), the per-mission measures of the export
+//! ([`crate::analysis`]) and the field-path errors ([`crate::error`]). Native only.
+//!
+//! ## Entry points
+//!
+//! - [`app`] checks a [`Config`], opens the database, resolves the admin token and returns the
+//!   whole HTTP application (API, static files, security headers) as an axum [`Router`].
+//! - [`run`] serves [`app`] on [`Config::addr`] until SIGINT or SIGTERM: `trustaware serve`
+//!   (`src/cli/serve.rs` turns its flags into a [`Config`] and a [`ServeError`] into the exit
+//!   status).
+//!
+//! ## Time is the caller's
+//!
+//! Nothing here reads the system clock: every stored timestamp, the `--abandon-after` window that
+//! frees a Latin-square row, and the status view's active/abandoned split read the [`Clock`]
+//! given to [`app`]. `trustaware serve` passes [`SystemClock`]. The scenario tests in
+//! `tests/collector/` serve [`app`] in-process on a loopback listener with a [`ManualClock`] and
+//! advance it, so abandonment and reassignment are tested without sleeping; tests of the binary
+//! itself (flags, exit codes, the admin token file, SIGKILL) still spawn `trustaware serve`.
+//! Session ids and a generated admin token come from the OS's randomness: they must be
+//! unguessable, not reproducible.
 
 mod api;
+mod clock;
 mod db;
 mod error;
 mod export;
@@ -30,107 +55,127 @@ use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::services::ServeDir;
 use tower_http::set_header::SetResponseHeaderLayer;
 
-use super::CliError;
+pub use clock::{Clock, ManualClock, SystemClock};
 
-/// Arguments of `trustaware serve`.
-#[derive(clap::Args, Debug)]
-pub struct ServeArgs {
-    /// Address to listen on (port 0 picks a free one; the URL is printed).
-    #[arg(long, default_value = "127.0.0.1:8080")]
-    addr: SocketAddr,
-    /// The SQLite database file (created with its directory if missing).
-    #[arg(long, default_value = "data/trustaware.sqlite")]
-    db: PathBuf,
-    /// The static site to serve at `/`.
-    #[arg(long, default_value = "web")]
-    web: PathBuf,
-    /// An origin allowed to call the API cross-origin (`https://host[:port]`); repeatable.
-    #[arg(long = "allow-origin", value_name = "URL")]
-    allow_origin: Vec<String>,
-    /// An origin allowed to embed the page in a frame (a survey platform); repeatable.
-    #[arg(long = "frame-ancestor", value_name = "URL")]
-    frame_ancestor: Vec<String>,
-    /// An origin the served page may send data to besides this server (DataPipe's
-    /// `https://pipe.jspsych.org`, a JATOS server); repeatable. The CSP's connect-src.
-    #[arg(long = "connect-src", value_name = "URL")]
-    connect_src: Vec<String>,
-    /// A study file (`{"study_id", "completion_code", "allow_repeats"}`); repeatable. Without
-    /// any, every study id is accepted, with no completion code and no repeats.
-    #[arg(long = "study", value_name = "FILE")]
-    study: Vec<PathBuf>,
-    /// Read the admin token from this file (when `TRUSTAWARE_ADMIN_TOKEN` is not set).
-    #[arg(long, value_name = "FILE")]
-    admin_token_file: Option<PathBuf>,
-    /// Sessions silent this long stop counting for assignment (`90s`, `30m`, `2h`).
-    #[arg(long, default_value = "2h", value_parser = parse_duration)]
-    abandon_after: Duration,
-    /// The largest request body accepted, in bytes (larger: 413).
-    #[arg(long, default_value_t = 2 * 1024 * 1024)]
-    max_body_bytes: usize,
+/// What the collector serves, where, and with which settings. Each field is one flag of
+/// `trustaware serve` (named in its error messages); [`Config::new`] gives the flags' defaults.
+#[derive(Clone)]
+pub struct Config {
+    /// Address to listen on (port 0 picks a free one); only [`run`] uses it. `--addr`.
+    pub addr: SocketAddr,
+    /// The SQLite database file, created with its directory if missing. `--db`.
+    pub db: PathBuf,
+    /// The static site served at `/`. `--web`.
+    pub web: PathBuf,
+    /// Origins allowed to call the API cross-origin (`https://host[:port]`). `--allow-origin`.
+    pub allow_origins: Vec<String>,
+    /// Origins allowed to embed the page in a frame. `--frame-ancestor`.
+    pub frame_ancestors: Vec<String>,
+    /// Origins the served page may send data to besides this server (the CSP's connect-src).
+    /// `--connect-src`.
+    pub connect_src: Vec<String>,
+    /// Study files (`{"study_id", "completion_code", "allow_repeats"}`); none: any study id is
+    /// accepted, with no completion code and no repeats. `--study`.
+    pub studies: Vec<PathBuf>,
+    /// Where the admin token (export, status) comes from.
+    pub admin_token: AdminToken,
+    /// Sessions silent this long stop counting for assignment. `--abandon-after`.
+    pub abandon_after: Duration,
+    /// The largest request body accepted, in bytes (larger: 413). `--max-body-bytes`.
+    pub max_body_bytes: usize,
 }
 
-/// `90s`, `30m`, `2h`, `500ms`, or plain seconds.
-fn parse_duration(s: &str) -> Result<Duration, String> {
-    let s = s.trim();
-    let split = s.find(|c: char| !c.is_ascii_digit()).unwrap_or(s.len());
-    let (num, unit) = s.split_at(split);
-    let n: u64 = num
-        .parse()
-        .map_err(|_| format!("invalid duration {s:?} (e.g. 90s, 30m, 2h)"))?;
-    let scale = match unit {
-        "ms" => 1,
-        "" | "s" => 1000,
-        "m" => 60_000,
-        "h" => 3_600_000,
-        _ => return Err(format!("invalid duration unit in {s:?} (ms, s, m, h)")),
-    };
-    // At most a year: longer means a typo, and the product must not overflow.
-    match n.checked_mul(scale) {
-        Some(ms) if ms <= 365 * 24 * 3_600_000 => Ok(Duration::from_millis(ms)),
-        _ => Err(format!("duration {s:?} is longer than a year")),
+impl Config {
+    /// The defaults of `trustaware serve` with the database at `db`: `127.0.0.1:8080`, the site
+    /// in `web`, no extra origins, no study files, the token file beside the database,
+    /// abandonment after 2 h, bodies up to 2 MiB.
+    pub fn new(db: impl Into<PathBuf>) -> Config {
+        Config {
+            addr: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            db: db.into(),
+            web: PathBuf::from("web"),
+            allow_origins: Vec::new(),
+            frame_ancestors: Vec::new(),
+            connect_src: Vec::new(),
+            studies: Vec::new(),
+            admin_token: AdminToken::BesideDb,
+            abandon_after: Duration::from_secs(2 * 3600),
+            max_body_bytes: 2 * 1024 * 1024,
+        }
     }
 }
 
+/// Where the admin token comes from.
+#[derive(Clone)]
+pub enum AdminToken {
+    /// The token itself, and where it was found (named if it is refused), e.g. the
+    /// `TRUSTAWARE_ADMIN_TOKEN` environment variable.
+    Given {
+        /// The token (surrounding whitespace is ignored).
+        token: String,
+        /// Where it came from, for the error message.
+        source: String,
+    },
+    /// Read from this file (`--admin-token-file`).
+    File(PathBuf),
+    /// `<db>.admin-token` beside the database, generated (mode 0600) and printed once if
+    /// missing.
+    BesideDb,
+}
+
+/// Why the collector could not start or stopped.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ServeError {
+    /// The configuration is invalid (an origin, a study file, the admin token); the message
+    /// names the flag or file. `trustaware serve` exits with 2.
+    #[error("{0}")]
+    Input(String),
+    /// Something failed after the configuration was accepted (the database, the listener, the
+    /// server). `trustaware serve` exits with 1.
+    #[error("{0}")]
+    Runtime(String),
+}
+
 /// `n` random bytes from the OS, hex-encoded.
-pub fn random_hex(n: usize) -> Result<String, String> {
+fn random_hex(n: usize) -> Result<String, String> {
     let mut buf = vec![0u8; n];
     getrandom::fill(&mut buf).map_err(|e| format!("no OS randomness: {e}"))?;
     Ok(buf.iter().map(|b| format!("{b:02x}")).collect())
 }
 
-const TOKEN_ENV: &str = "TRUSTAWARE_ADMIN_TOKEN";
-
-/// The admin token: the environment, else `--admin-token-file`, else the file beside the
-/// database, generated (and printed once) on first start.
-fn admin_token(args: &ServeArgs) -> Result<String, CliError> {
-    let check = |t: String, from: &str| {
+/// The admin token: given, else from its file, else the file beside the database, generated
+/// (and printed once) on first start.
+fn admin_token(config: &Config) -> Result<String, ServeError> {
+    let check = |t: &str, from: &str| {
         let t = t.trim().to_string();
         if t.len() < 16 || t.chars().any(|c| c.is_whitespace() || c.is_control()) {
-            Err(CliError::Input(format!(
+            Err(ServeError::Input(format!(
                 "admin token from {from} must be at least 16 characters without spaces"
             )))
         } else {
             Ok(t)
         }
     };
-    if let Ok(t) = std::env::var(TOKEN_ENV) {
-        return check(t, TOKEN_ENV);
+    match &config.admin_token {
+        AdminToken::Given { token, source } => return check(token, source),
+        AdminToken::File(p) => {
+            let t = std::fs::read_to_string(p).map_err(|e| {
+                ServeError::Input(format!("--admin-token-file {}: {e}", p.display()))
+            })?;
+            return check(&t, &p.display().to_string());
+        }
+        AdminToken::BesideDb => {}
     }
-    if let Some(p) = &args.admin_token_file {
-        let t = std::fs::read_to_string(p)
-            .map_err(|e| CliError::Input(format!("--admin-token-file {}: {e}", p.display())))?;
-        return check(t, &p.display().to_string());
-    }
-    let path = PathBuf::from(format!("{}.admin-token", args.db.display()));
+    let path = PathBuf::from(format!("{}.admin-token", config.db.display()));
     if path.exists() {
         let t = std::fs::read_to_string(&path)
-            .map_err(|e| CliError::Runtime(format!("cannot read {}: {e}", path.display())))?;
+            .map_err(|e| ServeError::Runtime(format!("cannot read {}: {e}", path.display())))?;
         println!("trustaware: admin token: in {}", path.display());
-        return check(t, &path.display().to_string());
+        return check(&t, &path.display().to_string());
     }
-    let t = random_hex(24).map_err(CliError::Runtime)?;
+    let t = random_hex(24).map_err(ServeError::Runtime)?;
     write_private(&path, &t)
-        .map_err(|e| CliError::Runtime(format!("cannot write {}: {e}", path.display())))?;
+        .map_err(|e| ServeError::Runtime(format!("cannot write {}: {e}", path.display())))?;
     println!(
         "trustaware: admin token (generated, saved to {}; shown once): {t}",
         path.display()
@@ -150,7 +195,7 @@ fn write_private(path: &Path, text: &str) -> std::io::Result<()> {
     f.sync_all()
 }
 
-fn origin(s: &str, flag: &str) -> Result<String, CliError> {
+fn origin(s: &str, flag: &str) -> Result<String, ServeError> {
     let o = s.trim_end_matches('/');
     let ok = (o.starts_with("https://") || o.starts_with("http://"))
         && !o
@@ -162,10 +207,14 @@ fn origin(s: &str, flag: &str) -> Result<String, CliError> {
     if ok {
         Ok(o.to_string())
     } else {
-        Err(CliError::Input(format!(
+        Err(ServeError::Input(format!(
             "{flag} {s:?}: must be an origin like https://example.org or http://localhost:8000"
         )))
     }
+}
+
+fn origins(list: &[String], flag: &str) -> Result<Vec<String>, ServeError> {
+    list.iter().map(|o| origin(o, flag)).collect()
 }
 
 /// The Content-Security-Policy of every response: the page's own scripts and its wasm module,
@@ -206,11 +255,11 @@ async fn json_method_errors(res: Response) -> Response {
 
 fn router(
     state: api::Shared,
-    args: &ServeArgs,
+    config: &Config,
     origins: &[String],
     frame: &[String],
     connect: &[String],
-) -> Result<Router, CliError> {
+) -> Result<Router, ServeError> {
     let api = Router::new()
         .route("/api/v1/sessions", post(api::create_session))
         .route("/api/v1/sessions/{id}/records", post(api::post_records))
@@ -221,7 +270,7 @@ fn router(
         .route("/api/{*rest}", any(api::api_not_found))
         .route("/healthz", get(api::healthz))
         .layer(axum::middleware::map_response(json_method_errors))
-        .layer(DefaultBodyLimit::max(args.max_body_bytes))
+        .layer(DefaultBodyLimit::max(config.max_body_bytes))
         .with_state(state);
     let api = if origins.is_empty() {
         api
@@ -230,7 +279,7 @@ fn router(
             .iter()
             .map(|o| {
                 HeaderValue::from_str(o)
-                    .map_err(|_| CliError::Input(format!("--allow-origin {o:?}")))
+                    .map_err(|_| ServeError::Input(format!("--allow-origin {o:?}")))
             })
             .collect::<Result<Vec<_>, _>>()?;
         api.layer(
@@ -246,8 +295,8 @@ fn router(
         )
     };
     let csp = HeaderValue::from_str(&content_security_policy(frame, connect))
-        .map_err(|_| CliError::Input("--frame-ancestor: not a header value".into()))?;
-    let static_files = ServeDir::new(&args.web).append_index_html_on_directories(true);
+        .map_err(|_| ServeError::Input("--frame-ancestor: not a header value".into()))?;
+    let static_files = ServeDir::new(&config.web).append_index_html_on_directories(true);
     Ok(api
         .fallback_service(static_files)
         .layer(SetResponseHeaderLayer::overriding(
@@ -268,60 +317,57 @@ fn router(
         )))
 }
 
-/// Runs the collector until SIGINT or SIGTERM.
-pub fn run(args: ServeArgs) -> Result<(), CliError> {
-    let origins = args
-        .allow_origin
-        .iter()
-        .map(|o| origin(o, "--allow-origin"))
-        .collect::<Result<Vec<_>, _>>()?;
-    let frame = args
-        .frame_ancestor
-        .iter()
-        .map(|o| origin(o, "--frame-ancestor"))
-        .collect::<Result<Vec<_>, _>>()?;
-    let connect = args
-        .connect_src
-        .iter()
-        .map(|o| origin(o, "--connect-src"))
-        .collect::<Result<Vec<_>, _>>()?;
-    let studies = study::Studies::load(&args.study).map_err(CliError::Input)?;
-    let conn = db::open(&args.db).map_err(CliError::Runtime)?;
-    let token = admin_token(&args)?;
-    if !args.web.is_dir() {
+/// The whole HTTP application for `config`, reading time from `clock`: checks the origins,
+/// loads the study files, opens (and migrates) the database, starts its writer thread and
+/// resolves the admin token. Serve it with `axum::serve` inside a tokio runtime, as [`run`]
+/// does.
+pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError> {
+    let allow = origins(&config.allow_origins, "--allow-origin")?;
+    let frame = origins(&config.frame_ancestors, "--frame-ancestor")?;
+    let connect = origins(&config.connect_src, "--connect-src")?;
+    let studies = study::Studies::load(&config.studies).map_err(ServeError::Input)?;
+    let conn = db::open(&config.db).map_err(ServeError::Runtime)?;
+    let token = admin_token(config)?;
+    if !config.web.is_dir() {
         eprintln!(
             "trustaware: warning: {} is not a directory; only the API is served",
-            args.web.display()
+            config.web.display()
         );
     }
     let state = Arc::new(api::AppState {
-        db: db::Db::start(conn, args.db.clone()),
+        db: db::Db::start(conn, config.db.clone()),
         studies,
         admin_token: token,
-        abandon_after_ms: args.abandon_after.as_millis() as i64,
+        abandon_after_ms: i64::try_from(config.abandon_after.as_millis()).unwrap_or(i64::MAX),
+        clock,
     });
-    let app = router(state, &args, &origins, &frame, &connect)?;
+    router(state, config, &allow, &frame, &connect)
+}
+
+/// Serves [`app`] on [`Config::addr`] until SIGINT or SIGTERM, printing the URL.
+pub fn run(config: &Config, clock: Arc<dyn Clock>) -> Result<(), ServeError> {
+    let app = app(config, clock)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .thread_name("trustaware-http")
         .build()
-        .map_err(|e| CliError::Runtime(format!("cannot start the runtime: {e}")))?;
+        .map_err(|e| ServeError::Runtime(format!("cannot start the runtime: {e}")))?;
     runtime.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(args.addr)
+        let listener = tokio::net::TcpListener::bind(config.addr)
             .await
-            .map_err(|e| CliError::Runtime(format!("cannot listen on {}: {e}", args.addr)))?;
+            .map_err(|e| ServeError::Runtime(format!("cannot listen on {}: {e}", config.addr)))?;
         let addr = listener
             .local_addr()
-            .map_err(|e| CliError::Runtime(e.to_string()))?;
+            .map_err(|e| ServeError::Runtime(e.to_string()))?;
         println!(
             "trustaware: serving {} and the API at http://{addr}/ (database {})",
-            args.web.display(),
-            args.db.display()
+            config.web.display(),
+            config.db.display()
         );
         axum::serve(listener, app)
             .with_graceful_shutdown(shutdown())
             .await
-            .map_err(|e| CliError::Runtime(format!("server failed: {e}")))
+            .map_err(|e| ServeError::Runtime(format!("server failed: {e}")))
     })
 }
 

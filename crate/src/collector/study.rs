@@ -12,6 +12,22 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::error::ApiError;
+use crate::error::deserialize_at;
+
+/// One JSON value, naming the offending field's path; trailing text is an error, not ignored.
+fn parse(text: &str) -> Result<Study, String> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    let study = deserialize_at(&mut *de, "").map_err(|e| {
+        if e.field.is_empty() {
+            format!("invalid JSON input: {}", e.reason)
+        } else {
+            e.message()
+        }
+    })?;
+    de.end()
+        .map_err(|e| format!("invalid JSON input: expected one JSON value, then {e}"))?;
+    Ok(study)
+}
 
 /// One study's collector settings.
 #[derive(Clone, Debug, Deserialize)]
@@ -50,8 +66,8 @@ impl Studies {
             let p = p.as_ref();
             let text = std::fs::read_to_string(p)
                 .map_err(|e| format!("cannot read study file {}: {e}", p.display()))?;
-            let mut study: Study = crate::cli::parse_json(&text)
-                .map_err(|e| format!("study file {}: {e}", p.display()))?;
+            let mut study: Study =
+                parse(&text).map_err(|e| format!("study file {}: {e}", p.display()))?;
             if study.completion_code.is_none() {
                 study.completion_code = study.completion.take().and_then(|c| c.code);
             }
