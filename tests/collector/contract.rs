@@ -1,5 +1,7 @@
 //! The API contract of DESIGN.md section 7, end to end on one server.
 
+use std::time::Duration;
+
 use serde_json::json;
 
 use crate::support::*;
@@ -246,29 +248,99 @@ fn repeats_when_the_study_allows_them() {
 
 #[test]
 fn abandoned_sessions_stop_counting() {
-    // Margins are one-sided where it matters: sleeps only ever last longer, so `a` (silent at
-    // least 3.1 s) is always past the 3 s limit; `b` (pinged 1.6 s before the status read)
-    // stays active unless the machine stalls for more than 1.4 s.
+    // In-process on a manual clock: the window is exact to the millisecond, no sleeps.
     let dir = TempDir::new("abandon");
-    let server = Server::start(&dir.0, &Opts::new().arg("--abandon-after").arg("3s"));
+    let server = InProcess::start(&dir.0, |c| c.abandon_after = Duration::from_secs(3));
     let a = create_session(&server, "s", "a");
     assert_eq!(a["order_row"], 0);
     let b = create_session(&server, "s", "b");
     assert_eq!(b["order_row"], 1);
     // Keep b alive, let a go silent.
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    server.clock.advance(Duration::from_millis(1500));
     let r = post_json(
         &records_url(&server, b["session_id"].as_str().unwrap()),
         &json!({"records": [env_rec(0, "event", event("ping"))]}),
     );
     assert_eq!(r.status, 200);
-    std::thread::sleep(std::time::Duration::from_millis(1600));
+    // a has been silent exactly 3 s: still active (the window is inclusive).
+    server.clock.advance(Duration::from_millis(1500));
+    let st = admin_get(&server, "/api/v1/status").json();
+    assert_eq!(st["sessions"]["active"], 2, "{st}");
+    assert_eq!(st["sessions"]["abandoned"], 0, "{st}");
+    // One millisecond later it is abandoned; b (silent 1.5 s) is not.
+    server.clock.advance(Duration::from_millis(1));
     let st = admin_get(&server, "/api/v1/status").json();
     assert_eq!(st["sessions"]["abandoned"], 1, "{st}");
     assert_eq!(st["sessions"]["active"], 1, "{st}");
+    assert_eq!(st["abandon_after_s"], 3);
+    assert_eq!(
+        st["studies"][0]["condition_orders"][0]["abandoned"], 1,
+        "{st}"
+    );
     // Row 0's only session is abandoned, so row 0 is the emptiest again.
     let c = create_session(&server, "s", "c");
     assert_eq!(c["order_row"], 0, "{c}");
+    // An abandoned participant who comes back resumes (and is active again); a new participant
+    // then gets row 2, the only row without a live session.
+    let back = create_session(&server, "s", "a");
+    assert_eq!(back["resumed"], true);
+    assert_eq!(back["session_id"], a["session_id"]);
+    let d = create_session(&server, "s", "d");
+    assert_eq!(d["order_row"], 2, "{d}");
+    let st = admin_get(&server, "/api/v1/status").json();
+    assert_eq!(st["sessions"]["abandoned"], 0, "{st}");
+    assert_eq!(st["sessions"]["active"], 4, "{st}");
+}
+
+#[test]
+fn completed_sessions_keep_counting_after_the_window() {
+    // A completed session is never abandoned: its row stays taken however long ago it ended.
+    let dir = TempDir::new("abandon-completed");
+    let server = InProcess::start(&dir.0, |c| c.abandon_after = Duration::from_secs(60));
+    let a = create_session(&server, "s", "a");
+    let sid = a["session_id"].as_str().unwrap();
+    let c = request(
+        "POST",
+        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
+        &[],
+        None,
+    );
+    assert_eq!(c.status, 200, "{}", c.body);
+    server.clock.advance(Duration::from_secs(24 * 3600));
+    let st = admin_get(&server, "/api/v1/status").json();
+    assert_eq!(st["sessions"]["completed"], 1, "{st}");
+    assert_eq!(st["sessions"]["abandoned"], 0, "{st}");
+    let b = create_session(&server, "s", "b");
+    assert_eq!(b["order_row"], 1, "row 0 is still taken: {b}");
+}
+
+#[test]
+fn timestamps_are_the_clock_s() {
+    // Every stored time is read from the injected clock, in milliseconds.
+    let dir = TempDir::new("timestamps");
+    let server = InProcess::start(&dir.0, |_| {});
+    let s = create_session(&server, "s", "p");
+    let sid = s["session_id"].as_str().unwrap();
+    server.clock.advance(Duration::from_millis(250));
+    let r = post_json(
+        &records_url(&server, sid),
+        &json!({"records": [env_rec(0, "event", event("a"))]}),
+    );
+    assert_eq!(r.status, 200, "{}", r.body);
+    server.clock.advance(Duration::from_millis(750));
+    let c = request(
+        "POST",
+        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
+        &[],
+        None,
+    );
+    assert_eq!(c.status, 200, "{}", c.body);
+    let ex = export_json(&server);
+    let sess = &ex["sessions"][0];
+    assert_eq!(sess["created_at_ms"], CLOCK_START_MS);
+    assert_eq!(sess["records"][0]["received_at_ms"], CLOCK_START_MS + 250);
+    assert_eq!(sess["completed_at_ms"], CLOCK_START_MS + 1000);
+    assert_eq!(sess["last_seen_at_ms"], CLOCK_START_MS + 1000);
 }
 
 #[test]

@@ -1,6 +1,8 @@
 #![cfg(not(target_arch = "wasm32"))]
-//! The collector against the real binary (`trustaware serve`) on loopback: the API contract, bad
-//! inputs, concurrency, a SIGKILL fault test and the export.
+//! The collector on loopback: the API contract, bad inputs, concurrency, a SIGKILL fault test
+//! and the export against the real binary (`trustaware serve`); abandonment, reassignment and
+//! timestamps against the library's app served in-process on a manual clock
+//! ([`support::InProcess`]), so they need no sleeps.
 
 mod bad_inputs;
 mod concurrency;

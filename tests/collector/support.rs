@@ -1,13 +1,16 @@
-//! Starting the server, talking to it, and valid records to send.
+//! Starting the server (the real binary, or the library's app in-process on a manual clock),
+//! talking to it, and valid records to send.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
 use serde_json::{Value, json};
+use trustaware::collector::{self, AdminToken, Config, ManualClock};
 
 pub const TOKEN: &str = "test-admin-token-0123456789";
 
@@ -124,10 +127,6 @@ impl Server {
         }
     }
 
-    pub fn url(&self, path: &str) -> String {
-        format!("{}{path}", self.base)
-    }
-
     /// The `host:port` it listens on.
     pub fn addr(&self) -> String {
         self.base.trim_start_matches("http://").to_string()
@@ -144,6 +143,97 @@ impl Drop for Server {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+/// A collector to send requests to: the binary ([`Server`]) or the app in-process
+/// ([`InProcess`]).
+pub trait Endpoint {
+    /// `http://host:port`, no trailing slash.
+    fn base(&self) -> &str;
+    fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base())
+    }
+}
+
+impl Endpoint for Server {
+    fn base(&self) -> &str {
+        &self.base
+    }
+}
+
+/// The reading a fresh [`InProcess`] clock starts at: 2023-11-14T22:13:20Z.
+pub const CLOCK_START_MS: i64 = 1_700_000_000_000;
+
+/// The library's `collector::app` served in this process on a loopback port, reading time from
+/// a [`ManualClock`] the test advances: abandonment and reassignment without sleeping. Stopped
+/// (gracefully) on drop.
+pub struct InProcess {
+    pub base: String,
+    pub clock: Arc<ManualClock>,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl InProcess {
+    /// Serves a fresh database in `dir`, with the admin token [`TOKEN`] and the settings
+    /// `configure` makes on top of the defaults of `trustaware serve`.
+    pub fn start(dir: &Path, configure: impl FnOnce(&mut Config)) -> InProcess {
+        let web = dir.join("web");
+        std::fs::create_dir_all(&web).unwrap();
+        std::fs::write(web.join("index.html"), "<!doctype html><title>t</title>").unwrap();
+        let mut config = Config::new(dir.join("db").join("t.sqlite"));
+        config.web = web;
+        config.admin_token = AdminToken::Given {
+            token: TOKEN.to_string(),
+            source: "the test".to_string(),
+        };
+        configure(&mut config);
+        let clock = Arc::new(ManualClock::new(CLOCK_START_MS));
+        let app = collector::app(&config, clock.clone()).expect("building the collector app");
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        listener.set_nonblocking(true).unwrap();
+        let base = format!("http://{}", listener.local_addr().unwrap());
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let thread = std::thread::spawn(move || {
+            let runtime = tokio::runtime::Builder::new_multi_thread()
+                .worker_threads(2)
+                .enable_all()
+                .build()
+                .unwrap();
+            runtime.block_on(async move {
+                let listener = tokio::net::TcpListener::from_std(listener).unwrap();
+                axum::serve(listener, app)
+                    .with_graceful_shutdown(async {
+                        let _ = stopped.await;
+                    })
+                    .await
+                    .unwrap();
+            });
+        });
+        InProcess {
+            base,
+            clock,
+            stop: Some(stop),
+            thread: Some(thread),
+        }
+    }
+}
+
+impl Endpoint for InProcess {
+    fn base(&self) -> &str {
+        &self.base
+    }
+}
+
+impl Drop for InProcess {
+    fn drop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
     }
 }
 
@@ -221,19 +311,19 @@ pub fn post_json(url: &str, body: &Value) -> Resp {
     )
 }
 
-pub fn admin_get(server: &Server, path: &str) -> Resp {
+pub fn admin_get(server: &impl Endpoint, path: &str) -> Resp {
     let auth = format!("Bearer {TOKEN}");
     request("GET", &server.url(path), &[("Authorization", &auth)], None)
 }
 
-pub fn export_json(server: &Server) -> Value {
+pub fn export_json(server: &impl Endpoint) -> Value {
     let r = admin_get(server, "/api/v1/export?format=json");
     assert_eq!(r.status, 200, "{}", r.body);
     r.json()
 }
 
 /// Creates a session; returns the answer.
-pub fn create_session(server: &Server, study: &str, participant: &str) -> Value {
+pub fn create_session(server: &impl Endpoint, study: &str, participant: &str) -> Value {
     let r = post_json(
         &server.url("/api/v1/sessions"),
         &json!({"study_id": study, "participant": {"platform": "prolific", "id": participant}}),
@@ -247,7 +337,7 @@ pub fn create_session(server: &Server, study: &str, participant: &str) -> Value 
     r.json()
 }
 
-pub fn records_url(server: &Server, session: &str) -> String {
+pub fn records_url(server: &impl Endpoint, session: &str) -> String {
     server.url(&format!("/api/v1/sessions/{session}/records"))
 }
 

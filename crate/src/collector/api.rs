@@ -431,3 +431,324 @@ pub async fn healthz(State(state): State<Shared>) -> Result<Json<Value>, ApiErro
 pub async fn api_not_found() -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "no such API endpoint")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collector::clock::ManualClock;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::time::Duration;
+
+    const TOKEN: &str = "unit-test-admin-token-0123";
+
+    /// A fresh database file (the readers need one) and the state over it, on a manual clock.
+    struct Fixture {
+        state: Shared,
+        clock: Arc<ManualClock>,
+        dir: std::path::PathBuf,
+    }
+
+    impl Drop for Fixture {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+
+    fn fixture(abandon_after_ms: i64) -> Fixture {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "trustaware-api-unit-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::SeqCst)
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let path = dir.join("t.sqlite");
+        let conn = db::open(&path).unwrap();
+        let clock = Arc::new(ManualClock::new(1_000_000));
+        let state = Arc::new(AppState {
+            db: Db::start(conn, path),
+            studies: Studies::default(),
+            admin_token: TOKEN.to_string(),
+            abandon_after_ms,
+            clock: clock.clone(),
+        });
+        Fixture { state, clock, dir }
+    }
+
+    fn json_headers() -> HeaderMap {
+        let mut h = HeaderMap::new();
+        h.insert(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json; charset=utf-8"),
+        );
+        h
+    }
+
+    fn admin_headers(token: &str) -> HeaderMap {
+        let mut h = HeaderMap::new();
+        h.insert(
+            header::AUTHORIZATION,
+            HeaderValue::from_str(&format!("Bearer {token}")).unwrap(),
+        );
+        h
+    }
+
+    /// The status and JSON body a response goes out with.
+    async fn sent(res: Response) -> (StatusCode, Value) {
+        let status = res.status();
+        let bytes = axum::body::to_bytes(res.into_body(), 1 << 20)
+            .await
+            .unwrap();
+        (status, serde_json::from_slice(&bytes).unwrap())
+    }
+
+    async fn create(f: &Fixture, participant: &str) -> (StatusCode, Value) {
+        let body = serde_json::json!({
+            "study_id": "s",
+            "participant": {"platform": "prolific", "id": participant}
+        });
+        match create_session(
+            State(f.state.clone()),
+            json_headers(),
+            Ok(Bytes::from(body.to_string())),
+        )
+        .await
+        {
+            Ok(res) => sent(res).await,
+            Err(e) => sent(e.into_response()).await,
+        }
+    }
+
+    async fn post(f: &Fixture, session: &str, body: Value) -> Result<Value, ApiError> {
+        post_records(
+            State(f.state.clone()),
+            Path(session.to_string()),
+            json_headers(),
+            Ok(Bytes::from(body.to_string())),
+        )
+        .await
+        .map(|Json(v)| v)
+    }
+
+    fn event(seq: i64, name: &str) -> Value {
+        serde_json::json!({"seq": seq, "kind": "event", "data": {"name": name}})
+    }
+
+    #[test]
+    fn admin_endpoints_need_the_exact_token() {
+        let e = require_admin(&HeaderMap::new(), TOKEN).unwrap_err();
+        assert_eq!(e.status, StatusCode::UNAUTHORIZED);
+        assert_eq!(
+            e.error,
+            "admin token required: Authorization: Bearer <token>"
+        );
+        let res = e.into_response();
+        assert_eq!(res.headers()[header::WWW_AUTHENTICATE], "Bearer");
+        let mut basic = HeaderMap::new();
+        basic.insert(header::AUTHORIZATION, HeaderValue::from_static("Basic xyz"));
+        assert_eq!(
+            require_admin(&basic, TOKEN).unwrap_err().status,
+            StatusCode::UNAUTHORIZED
+        );
+        for wrong in [
+            "unit-test-admin-token-012",
+            "unit-test-admin-token-0124",
+            "x",
+        ] {
+            let e = require_admin(&admin_headers(wrong), TOKEN).unwrap_err();
+            assert_eq!(e.status, StatusCode::FORBIDDEN, "{wrong}");
+            assert_eq!(e.error, "wrong admin token");
+        }
+        assert!(require_admin(&admin_headers(TOKEN), TOKEN).is_ok());
+    }
+
+    #[tokio::test]
+    async fn status_and_export_refuse_a_missing_token_before_reading() {
+        let f = fixture(60_000);
+        let e = status(State(f.state.clone()), HeaderMap::new())
+            .await
+            .unwrap_err();
+        assert_eq!(e.status, StatusCode::UNAUTHORIZED);
+        let e = export(
+            State(f.state.clone()),
+            admin_headers("not-the-token-at-all"),
+            Query(BTreeMap::new()),
+        )
+        .await
+        .unwrap_err();
+        assert_eq!(e.status, StatusCode::FORBIDDEN);
+        let ok = export(
+            State(f.state.clone()),
+            admin_headers(TOKEN),
+            Query(BTreeMap::new()),
+        )
+        .await
+        .unwrap();
+        assert_eq!(ok.headers()[header::CONTENT_TYPE], "application/json");
+        assert_eq!(sent(ok).await.1, serde_json::json!({"sessions": []}));
+    }
+
+    #[test]
+    fn bodies_must_say_they_are_json() {
+        let e = require_json(&HeaderMap::new()).unwrap_err();
+        assert_eq!(e.status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+        let mut text = HeaderMap::new();
+        text.insert(header::CONTENT_TYPE, HeaderValue::from_static("text/plain"));
+        assert!(require_json(&text).is_err());
+        assert!(require_json(&json_headers()).is_ok());
+    }
+
+    #[test]
+    fn a_bad_record_is_named_by_its_path() {
+        let bad_site = serde_json::json!({"seq": 0, "kind": "trial", "data": {"site": "x"}});
+        let e = validate_record(3, &bad_site).unwrap_err();
+        assert_eq!(e.status, StatusCode::UNPROCESSABLE_ENTITY);
+        let field = e.field.clone().unwrap();
+        assert!(field.starts_with("records[3].data."), "{field}");
+        assert!(
+            e.error.starts_with(&format!("invalid `{field}`: ")),
+            "{}",
+            e.error
+        );
+        let e = validate_record(
+            0,
+            &serde_json::json!({"seq": -1, "kind": "event", "data": {}}),
+        )
+        .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("records[0].seq"), "{e:?}");
+        let e = validate_record(
+            1,
+            &serde_json::json!({"seq": 0, "kind": "nope", "data": {}}),
+        )
+        .unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("records[1].kind"), "{e:?}");
+        let e = validate_record(2, &serde_json::json!([1, 2])).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("records[2]"));
+        let ok = validate_record(0, &event(7, "hidden")).unwrap();
+        assert_eq!((ok.seq, ok.kind), (7, "event"));
+    }
+
+    #[tokio::test]
+    async fn a_session_is_created_then_resumed_with_its_row_and_next_seq() {
+        let f = fixture(60_000);
+        let (status, first) = create(&f, "p").await;
+        assert_eq!(status, StatusCode::CREATED, "{first}");
+        assert_eq!(first["order_row"], 0);
+        assert_eq!(first["next_seq"], 0);
+        let sid = first["session_id"].as_str().unwrap().to_string();
+        assert_eq!(sid.len(), 32, "16 random bytes, hex");
+        let acked = post(
+            &f,
+            &sid,
+            serde_json::json!({"records": [event(0, "a"), event(2, "c")]}),
+        )
+        .await
+        .unwrap();
+        assert_eq!(acked, serde_json::json!({"acked_through": 0}));
+        let (status, again) = create(&f, "p").await;
+        assert_eq!(status, StatusCode::OK);
+        assert_eq!(again["session_id"], sid.as_str());
+        assert_eq!(again["resumed"], true);
+        assert_eq!(again["next_seq"], 3);
+        let (_, other) = create(&f, "q").await;
+        assert_eq!(other["order_row"], 1);
+    }
+
+    #[tokio::test]
+    async fn a_batch_repeated_is_acknowledged_and_a_changed_seq_is_a_conflict() {
+        let f = fixture(60_000);
+        let (_, s) = create(&f, "p").await;
+        let sid = s["session_id"].as_str().unwrap();
+        let batch = serde_json::json!({"records": [event(0, "a"), event(1, "b")]});
+        assert_eq!(
+            post(&f, sid, batch.clone()).await.unwrap()["acked_through"],
+            1
+        );
+        assert_eq!(post(&f, sid, batch).await.unwrap()["acked_through"], 1);
+        let e = post(
+            &f,
+            sid,
+            serde_json::json!({"records": [event(1, "changed")]}),
+        )
+        .await
+        .unwrap_err();
+        assert_eq!(e.status, StatusCode::CONFLICT);
+        assert_eq!(e.field.as_deref(), Some("records[0].seq"));
+        let e = post(
+            &f,
+            sid,
+            serde_json::json!({"records": [event(4, "x"), event(4, "x")]}),
+        )
+        .await
+        .unwrap_err();
+        assert_eq!(e.status, StatusCode::UNPROCESSABLE_ENTITY);
+        assert_eq!(e.field.as_deref(), Some("records[1].seq"));
+        assert_eq!(
+            e.error,
+            "invalid `records[1].seq`: seq 4 appears twice in the batch"
+        );
+        let e = post(&f, "no-such-session", serde_json::json!({"records": []}))
+            .await
+            .unwrap_err();
+        assert_eq!(e.status, StatusCode::NOT_FOUND);
+    }
+
+    #[tokio::test]
+    async fn the_status_view_reads_the_injected_clock() {
+        let f = fixture(60_000);
+        create(&f, "a").await;
+        let read = |f: &Fixture| {
+            let state = f.state.clone();
+            async move {
+                let Json(v) = status(State(state), admin_headers(TOKEN)).await.unwrap();
+                (
+                    v["sessions"]["active"].clone(),
+                    v["sessions"]["abandoned"].clone(),
+                )
+            }
+        };
+        f.clock.advance(Duration::from_secs(60));
+        assert_eq!(
+            read(&f).await,
+            (1.into(), 0.into()),
+            "60 s silent: the limit, still active"
+        );
+        f.clock.advance(Duration::from_millis(1));
+        assert_eq!(read(&f).await, (0.into(), 1.into()));
+        // Its row is free again.
+        let (_, b) = create(&f, "b").await;
+        assert_eq!(b["order_row"], 0);
+    }
+
+    #[tokio::test]
+    async fn complete_gives_the_ack_and_no_code_without_a_study_file() {
+        let f = fixture(60_000);
+        let (_, s) = create(&f, "p").await;
+        let sid = s["session_id"].as_str().unwrap().to_string();
+        post(&f, &sid, serde_json::json!({"records": [event(0, "a")]}))
+            .await
+            .unwrap();
+        let Json(done) = complete(
+            State(f.state.clone()),
+            Path(sid.clone()),
+            HeaderMap::new(),
+            Ok(Bytes::new()),
+        )
+        .await
+        .unwrap();
+        assert_eq!(
+            done,
+            serde_json::json!({"completed": true, "completion_code": null, "acked_through": 0})
+        );
+        // A body that is not JSON is refused even though it is ignored.
+        let e = complete(
+            State(f.state.clone()),
+            Path(sid),
+            json_headers(),
+            Ok(Bytes::from_static(b"{oops")),
+        )
+        .await
+        .unwrap_err();
+        assert_eq!(e.status, StatusCode::BAD_REQUEST);
+    }
+}

@@ -271,6 +271,7 @@ pub fn create_session(
 }
 
 /// One validated record ready to store.
+#[derive(Debug)]
 pub struct NewRecord {
     pub seq: i64,
     pub kind: &'static str,
@@ -499,4 +500,253 @@ pub fn status(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A migrated in-memory database (WAL needs a file; these tests need only the schema).
+    fn conn() -> Connection {
+        let mut conn = Connection::open_in_memory().unwrap();
+        conn.execute_batch("PRAGMA foreign_keys = ON;").unwrap();
+        migrate(&mut conn).unwrap();
+        conn
+    }
+
+    fn new_session(study: &str, participant: &str, allow_repeats: bool) -> NewSession {
+        NewSession {
+            study_id: study.into(),
+            platform: "prolific".into(),
+            participant_id: participant.into(),
+            participant_json: format!(r#"{{"id":"{participant}","platform":"prolific"}}"#),
+            config_hash: None,
+            client_json: None,
+            allow_repeats,
+        }
+    }
+
+    fn rec(seq: i64, data: &str) -> NewRecord {
+        NewRecord {
+            seq,
+            kind: "event",
+            data: format!(r#"{{"name":"{data}"}}"#),
+            extra: None,
+        }
+    }
+
+    fn stored(conn: &Connection, session: &str) -> Vec<(i64, String, i64)> {
+        load_all(conn)
+            .unwrap()
+            .into_iter()
+            .find(|s| s.id == session)
+            .unwrap()
+            .records
+            .into_iter()
+            .map(|r| (r.seq, r.data, r.received_ms))
+            .collect()
+    }
+
+    const HOUR: i64 = 3_600_000;
+
+    #[test]
+    fn migrations_run_once() {
+        let mut conn = conn();
+        migrate(&mut conn).unwrap(); // a restart: nothing left to run, nothing fails
+        let version: usize = conn
+            .query_row("PRAGMA user_version", [], |r| r.get(0))
+            .unwrap();
+        assert_eq!(version, MIGRATIONS.len());
+    }
+
+    #[test]
+    fn the_same_batch_twice_is_stored_once_and_acknowledged_again() {
+        let mut conn = conn();
+        let s =
+            create_session(&mut conn, new_session("s", "p", false), "S".into(), 0, HOUR).unwrap();
+        let batch = [rec(0, "a"), rec(1, "b")];
+        assert_eq!(
+            add_records(&mut conn, &s.session_id, &batch, 10).unwrap(),
+            1
+        );
+        assert_eq!(
+            add_records(&mut conn, &s.session_id, &batch, 20).unwrap(),
+            1
+        );
+        let rows = stored(&conn, "S");
+        assert_eq!(rows.len(), 2);
+        assert!(
+            rows.iter().all(|r| r.2 == 10),
+            "a repeat keeps the first arrival time: {rows:?}"
+        );
+    }
+
+    #[test]
+    fn a_seq_stored_with_other_content_refuses_the_whole_batch() {
+        let mut conn = conn();
+        create_session(&mut conn, new_session("s", "p", false), "S".into(), 0, HOUR).unwrap();
+        add_records(&mut conn, "S", &[rec(0, "a")], 1).unwrap();
+        let e = add_records(&mut conn, "S", &[rec(1, "new"), rec(0, "changed")], 2).unwrap_err();
+        assert_eq!(e.status, StatusCode::CONFLICT);
+        assert_eq!(e.field.as_deref(), Some("records[1].seq"));
+        assert_eq!(e.error, "seq 0 is already stored with different content");
+        // All or nothing: seq 1 of the refused batch was not kept, seq 0 is unchanged.
+        assert_eq!(
+            stored(&conn, "S"),
+            vec![(0, r#"{"name":"a"}"#.to_string(), 1)]
+        );
+    }
+
+    #[test]
+    fn acked_through_stops_at_the_first_gap_and_next_seq_is_past_the_highest() {
+        let mut conn = conn();
+        create_session(&mut conn, new_session("s", "p", false), "S".into(), 0, HOUR).unwrap();
+        assert_eq!(add_records(&mut conn, "S", &[rec(1, "b")], 1).unwrap(), -1);
+        assert_eq!(
+            add_records(&mut conn, "S", &[rec(0, "a"), rec(5, "f")], 2).unwrap(),
+            1
+        );
+        let resumed =
+            create_session(&mut conn, new_session("s", "p", false), "T".into(), 3, HOUR).unwrap();
+        assert!(resumed.resumed);
+        assert_eq!(resumed.session_id, "S", "the new id is not used on resume");
+        assert_eq!(resumed.acked_through, 1);
+        assert_eq!(resumed.next_seq, 6);
+        // Filling the gap moves the ack over everything stored after it.
+        assert_eq!(
+            add_records(&mut conn, "S", &[rec(2, "c"), rec(3, "d"), rec(4, "e")], 4).unwrap(),
+            5
+        );
+    }
+
+    #[test]
+    fn records_for_an_unknown_session_are_refused() {
+        let mut conn = conn();
+        let e = add_records(&mut conn, "nope", &[rec(0, "a")], 1).unwrap_err();
+        assert_eq!(e.status, StatusCode::NOT_FOUND);
+        assert_eq!(e.error, "session not found");
+        let e = complete(&mut conn, "nope", 1).unwrap_err();
+        assert_eq!(e.status, StatusCode::NOT_FOUND);
+    }
+
+    #[test]
+    fn completion_reports_the_stored_records_and_keeps_its_first_time() {
+        let mut conn = conn();
+        create_session(
+            &mut conn,
+            new_session("st", "p", false),
+            "S".into(),
+            0,
+            HOUR,
+        )
+        .unwrap();
+        add_records(&mut conn, "S", &[rec(0, "a"), rec(1, "b")], 5).unwrap();
+        assert_eq!(complete(&mut conn, "S", 10).unwrap(), ("st".to_string(), 1));
+        // Records that arrive after /complete (a queue draining late) are still stored.
+        add_records(&mut conn, "S", &[rec(2, "c")], 15).unwrap();
+        assert_eq!(complete(&mut conn, "S", 20).unwrap(), ("st".to_string(), 2));
+        let s = load_all(&conn).unwrap().remove(0);
+        assert_eq!(
+            s.completed_ms,
+            Some(10),
+            "the first completion time is kept"
+        );
+        assert_eq!(s.last_seen_ms, 20);
+        let again = create_session(
+            &mut conn,
+            new_session("st", "p", false),
+            "T".into(),
+            30,
+            HOUR,
+        )
+        .unwrap();
+        assert!(again.resumed && again.completed);
+    }
+
+    #[test]
+    fn the_latin_square_rows_fill_evenly() {
+        let mut conn = conn();
+        let mut rows = Vec::new();
+        for i in 0..9 {
+            let s = create_session(
+                &mut conn,
+                new_session("s", &format!("p{i}"), false),
+                format!("S{i}"),
+                i,
+                HOUR,
+            )
+            .unwrap();
+            assert!(!s.resumed);
+            assert_eq!(s.condition_order, condition_order(s.order_row));
+            rows.push(s.order_row);
+        }
+        assert_eq!(rows, vec![0, 1, 2, 0, 1, 2, 0, 1, 2]);
+        // Another study counts on its own.
+        let other = create_session(
+            &mut conn,
+            new_session("t", "p0", false),
+            "T".into(),
+            9,
+            HOUR,
+        )
+        .unwrap();
+        assert_eq!(other.order_row, 0);
+        assert!(
+            !other.resumed,
+            "the same participant id in another study is new"
+        );
+        // Each row's three orders are a rotation of the strategies.
+        for r in 0..3 {
+            let mut order = condition_order(r);
+            order.sort();
+            assert_eq!(order, vec!["adaptive", "non-adaptive", "non-learner"]);
+        }
+    }
+
+    #[test]
+    fn an_abandoned_session_frees_its_row_and_a_completed_one_does_not() {
+        let mut conn = conn();
+        let s = |conn: &mut Connection, p: &str, now: i64| {
+            create_session(
+                conn,
+                new_session("s", p, false),
+                format!("S-{p}"),
+                now,
+                HOUR,
+            )
+            .unwrap()
+            .order_row
+        };
+        assert_eq!(s(&mut conn, "a", 0), 0);
+        assert_eq!(s(&mut conn, "b", 0), 1);
+        assert_eq!(s(&mut conn, "c", 0), 2);
+        complete(&mut conn, "S-b", 0).unwrap();
+        add_records(&mut conn, "S-c", &[rec(0, "ping")], HOUR).unwrap();
+        // At HOUR + 1: a (last seen at 0) is abandoned, b is completed, c was seen at HOUR.
+        assert_eq!(s(&mut conn, "d", HOUR + 1), 0);
+        let status = status(&conn, HOUR + 1, HOUR).unwrap();
+        let (study, rows) = &status[0];
+        assert_eq!(study, "s");
+        let counts: Vec<_> = rows
+            .iter()
+            .map(|r| (r.completed, r.active, r.abandoned))
+            .collect();
+        assert_eq!(counts, vec![(0, 1, 1), (1, 0, 0), (0, 1, 0)]);
+    }
+
+    #[test]
+    fn repeats_start_a_new_session_only_when_allowed() {
+        let mut conn = conn();
+        let first =
+            create_session(&mut conn, new_session("s", "p", true), "A".into(), 0, HOUR).unwrap();
+        let second =
+            create_session(&mut conn, new_session("s", "p", true), "B".into(), 1, HOUR).unwrap();
+        assert!(!second.resumed);
+        assert_eq!(second.session_id, "B");
+        assert_ne!(first.order_row, second.order_row);
+        let third =
+            create_session(&mut conn, new_session("s", "p", false), "C".into(), 2, HOUR).unwrap();
+        assert!(third.resumed);
+        assert_eq!(third.session_id, "B", "the latest session is resumed");
+    }
 }
