@@ -102,3 +102,75 @@ impl Studies {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(texts: &[&str]) -> Result<Studies, String> {
+        static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = N.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        let dir =
+            std::env::temp_dir().join(format!("trustaware-study-unit-{}-{n}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let paths: Vec<_> = texts
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let p = dir.join(format!("study{i}.json"));
+                std::fs::write(&p, t).unwrap();
+                p
+            })
+            .collect();
+        let out = Studies::load(&paths);
+        let _ = std::fs::remove_dir_all(&dir);
+        out
+    }
+
+    #[test]
+    fn a_study_file_error_names_the_file_and_the_field() {
+        let e = load(&[r#"{"study_id": "s", "allow_repeats": "yes"}"#]).unwrap_err();
+        assert!(e.starts_with("study file "), "{e}");
+        assert!(e.contains("study0.json: invalid `allow_repeats`: "), "{e}");
+        let e = load(&[r#"{"study_id": "s"} {"second": 1}"#]).unwrap_err();
+        assert!(e.contains("expected one JSON value"), "{e}");
+        let e = load(&["not json"]).unwrap_err();
+        assert!(e.contains(": invalid JSON input: "), "{e}");
+        let e = load(&[r#"{"study_id": "a b"}"#]).unwrap_err();
+        assert!(
+            e.ends_with("invalid `study_id`: must be 1 to 128 characters of A-Z a-z 0-9 . _ -"),
+            "{e}"
+        );
+        let e = load(&[r#"{"study_id": "s"}"#, r#"{"study_id": "s"}"#]).unwrap_err();
+        assert!(e.ends_with("study1.json: duplicate study_id"), "{e}");
+    }
+
+    #[test]
+    fn the_completion_code_comes_from_either_form_and_unknown_studies_are_refused() {
+        let studies = load(&[
+            r#"{"study_id": "a", "completion_code": "TOP", "completion": {"code": "NESTED"}}"#,
+            r#"{"study_id": "b", "completion": {"code": "NESTED"}, "title": "ignored"}"#,
+            r#"{"study_id": "c", "completion_code": ""}"#,
+        ])
+        .unwrap();
+        assert_eq!(
+            studies.get("a").unwrap().completion_code.as_deref(),
+            Some("TOP")
+        );
+        assert_eq!(
+            studies.get("b").unwrap().completion_code.as_deref(),
+            Some("NESTED")
+        );
+        assert_eq!(
+            studies.get("c").unwrap().completion_code,
+            None,
+            "empty is none"
+        );
+        let e = studies.get("d").unwrap_err();
+        assert_eq!(e.status, axum::http::StatusCode::UNPROCESSABLE_ENTITY);
+        assert_eq!(e.field.as_deref(), Some("study_id"));
+        // With no study files, any study id is accepted, without code or repeats.
+        let open = Studies::default().get("anything").unwrap();
+        assert_eq!((open.completion_code, open.allow_repeats), (None, false));
+    }
+}
