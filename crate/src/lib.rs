@@ -3,7 +3,9 @@
 //! The trust-aware agent of Bhat, Lyons, Shi and Yang, "Value Alignment and Trust in
 //! Human-Robot Interaction", as a pure library: no I/O, no clock, no global randomness. The same
 //! code runs natively (simulations, the CLI, the collector) and in the browser (the wasm module
-//! in [`wasm`], compiled only for `wasm32`).
+//! in [`wasm`], compiled only for `wasm32`). The one module with I/O is [`collector`] (native
+//! only), the study's data server; it sits beside the model, uses it only for the record schema,
+//! the Latin square and the export's measures, and reads time from a clock its caller supplies.
 //!
 //! | module | model (DESIGN.md section 3) |
 //! |---|---|
@@ -20,6 +22,7 @@
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
+//! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
 //!
@@ -44,6 +47,8 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod collector;
 pub mod error;
 pub mod estimate;
 pub mod human;
