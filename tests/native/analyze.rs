@@ -465,6 +465,24 @@ type Getter = fn(&Expected) -> f64;
 fn analyze_json_matches_measures_computed_from_the_traces() {
     let (export, expected) = export();
     let v = analyze_json(&export, &[]);
+    // Each participant's measures, strategy by strategy, are the traces' own (sim::MissionTrace
+    // computes them from what it simulated, not from the records).
+    for (p, e) in expected.iter().enumerate() {
+        let row = &v["per_participant"][p];
+        assert_eq!(row["session_id"], format!("s{p:02}"));
+        for (k, e) in e.iter().enumerate() {
+            let got = |name: &str| row[name][k].as_f64().unwrap();
+            close(
+                got("average_trust"),
+                e.average_trust,
+                1e-12,
+                "average trust",
+            );
+            close(got("end_trust"), e.end_trust, 1e-12, "end trust");
+            assert_eq!(got("agreements"), e.agreements);
+            close(got("performance"), e.performance, 1e-12, "performance");
+        }
+    }
     assert_eq!(v["sessions_in_export"], 9);
     assert_eq!(v["skipped_sessions"]["simulated"], 1);
     assert_eq!(v["skipped_sessions"]["incomplete"], 1);
@@ -493,27 +511,10 @@ fn analyze_json_matches_measures_computed_from_the_traces() {
             close(d["mean"].as_f64().unwrap(), mean, 1e-12, name);
             close(d["sd"].as_f64().unwrap(), sd, 1e-12, name);
         }
-        let a = stats::rm_anova(&data).unwrap();
-        close(m["anova"]["f"].as_f64().unwrap(), a.f, 1e-12, name);
-        close(
-            m["anova"]["mauchly"]["w"].as_f64().unwrap(),
-            a.mauchly.w,
-            1e-12,
-            name,
-        );
-        let (df1, df2, p) = a.reported();
-        let rep = &m["reported"];
-        assert_eq!(rep["df_condition"].as_f64().unwrap(), df1);
-        assert_eq!(rep["df_error"].as_f64().unwrap(), df2);
-        close(rep["p"].as_f64().unwrap(), p, 1e-12, name);
-        assert_eq!(
-            rep["correction"],
-            if a.sphericity_violated {
-                "greenhouse-geisser"
-            } else {
-                "none"
-            }
-        );
+        // The tests' numbers are checked against hand-solved values in
+        // `analyze_statistics_match_a_hand_solved_export`; here only that they are there.
+        assert!(m["anova"]["f"].as_f64().unwrap().is_finite(), "{name}");
+        assert!(m["reported"]["df_condition"].as_f64().is_some(), "{name}");
         assert_eq!(m["pairwise"].as_array().unwrap().len(), 3);
         assert_eq!(m["pairwise"][2]["a"], "non-adaptive");
         assert_eq!(m["pairwise"][2]["b"], "adaptive");
@@ -665,4 +666,110 @@ fn a_restarted_session_counts_its_last_attempt_only() {
     assert_eq!(a["per_participant"], b["per_participant"]);
     assert_eq!(b["restarted_sessions"], json!(["s01"]));
     assert_eq!(a["restarted_sessions"], json!([]));
+}
+
+/// A trial of the hand-solved export: `followed` sites cost no health, the others 1 each; 30 s
+/// per site; every rating `rating`.
+fn hand_trial(mission: usize, strategy: Strategy, site: u32, followed: u32, rating: f64) -> Value {
+    let lost_before = f64::from(site.saturating_sub(followed));
+    let follows = site < followed;
+    json!({
+        "mission": mission, "strategy": strategy.name(), "site": site,
+        "threat_level": 0.5, "threat": true, "recommendation": 1,
+        "action": if follows { 1 } else { 0 }, "followed": follows,
+        "health_before": 100.0 - lost_before,
+        "health_after": 100.0 - lost_before - if follows { 0.0 } else { 1.0 },
+        "time_before_s": 30.0 * f64::from(site), "time_after_s": 30.0 * f64::from(site + 1),
+        "trust_rating": rating,
+        "agent": {"trust_estimate": 0.5,
+                  "theta_hat": {"alpha0": 10.0, "beta0": 5.0, "ws": 20.0, "wf": 30.0},
+                  "health_weight_estimate": 0.5, "posterior": [1.0],
+                  "robot_health_weight": 0.5, "q": [0.0, 0.0]}
+    })
+}
+
+/// Three participants whose agreements (of 10 sites) per strategy are the hand-solved case's
+/// rows (1, 2, 6), (2, 4, 6), (3, 3, 9): the first `a` sites followed, every rating `a / 10`,
+/// health 100 losing 1 per site not followed, 300 s of 1500, `w = 0.5`. So agreements are
+/// `a`, average and end trust `a / 10`, and performance `0.5 (90 + a) + 0.5 (100 - 20) =
+/// 85 + a / 2`: each measure is an affine function of the same rows, and every ANOVA is the one
+/// solved by hand in `hand_solved_tiny_case`: F(2, 4) = 21, p = 11.5^-2, partial eta^2 =
+/// 42/46, epsilon = 1/2 and W = 0, so sphericity is violated and the reported test is the
+/// corrected one, F(1, 2), whose tail is that of t(2) at sqrt(21): 1 - sqrt(21/23). The pair
+/// (non-learner, non-adaptive) has differences (-1, -2, 0) times the scale: t(2) = -sqrt(3),
+/// p = 1 - sqrt(3/5), Bonferroni 3p.
+#[test]
+fn analyze_statistics_match_a_hand_solved_export() {
+    let agreements = [[1u32, 2, 6], [2, 4, 6], [3, 3, 9]];
+    let sessions: Vec<Value> = agreements
+        .iter()
+        .enumerate()
+        .map(|(p, row)| {
+            let mut records = vec![json!({"kind": "session_meta", "data": {
+                "condition_order": Strategy::ALL.map(Strategy::name),
+                "app_version": "test", "simulated": false}})];
+            for (mission, (strategy, a)) in Strategy::ALL.iter().zip(row).enumerate() {
+                let rating = f64::from(*a) / 10.0;
+                for site in 0..10 {
+                    records.push(json!({"kind": "trial",
+                        "data": hand_trial(mission, *strategy, site, *a, rating)}));
+                }
+                records.push(json!({"kind": "mission_summary", "data": {
+                    "mission": mission, "strategy": strategy.name(),
+                    "reported_health_weight": 0.5, "average_trust": rating, "end_trust": rating,
+                    "agreements": a, "sites": 10, "health_left_pct": 90.0 + f64::from(*a),
+                    "time_spent_pct": 20.0, "performance": 85.0 + f64::from(*a) / 2.0,
+                    "time_limit_s": 1500.0}}));
+            }
+            for (seq, r) in records.iter_mut().enumerate() {
+                r["seq"] = json!(seq);
+            }
+            json!({"session_id": format!("h{p}"), "study_id": "hand", "completed": true,
+                   "participant": {"platform": "prolific", "id": format!("H{p}")},
+                   "records": records})
+        })
+        .collect();
+    let v = analyze_json(&json!({ "sessions": sessions }), &[]);
+    assert_eq!(v["participants"], 3);
+    // (measure, scale, offset): the measure is offset + scale * agreements.
+    let affine = [
+        ("average_trust", 0.1, 0.0),
+        ("end_trust", 0.1, 0.0),
+        ("agreements", 1.0, 0.0),
+        ("performance", 0.5, 85.0),
+    ];
+    let means = [2.0, 3.0, 7.0];
+    let sds = [1.0, 1.0, 3f64.sqrt()];
+    for (i, (name, scale, offset)) in affine.iter().enumerate() {
+        let m = &v["measures"][i];
+        assert_eq!(m["measure"], *name);
+        assert_eq!(m["n"], 3, "{name}");
+        let got = |x: &Value| x.as_f64().unwrap();
+        for k in 0..3 {
+            let d = &m["descriptives"][k];
+            close(got(&d["mean"]), offset + scale * means[k], 1e-12, name);
+            close(got(&d["sd"]), scale * sds[k], 1e-12, name);
+        }
+        let a = &m["anova"];
+        close(got(&a["f"]), 21.0, 1e-9, name);
+        close(got(&a["p"]), 11.5f64.powi(-2), 1e-8, name);
+        close(got(&a["partial_eta_squared"]), 42.0 / 46.0, 1e-9, name);
+        close(got(&a["greenhouse_geisser"]["epsilon"]), 0.5, 1e-9, name);
+        assert_eq!(a["sphericity_violated"], true, "{name}");
+        let rep = &m["reported"];
+        assert_eq!(rep["correction"], "greenhouse-geisser", "{name}");
+        close(got(&rep["df_condition"]), 1.0, 1e-9, name);
+        close(got(&rep["df_error"]), 2.0, 1e-9, name);
+        close(got(&rep["p"]), 1.0 - (21.0f64 / 23.0).sqrt(), 1e-8, name);
+        let pair = &m["pairwise"][0];
+        assert_eq!(
+            (&pair["a"], &pair["b"]),
+            (&json!("non-learner"), &json!("non-adaptive"))
+        );
+        close(got(&pair["mean_difference"]), -scale, 1e-9, name);
+        close(got(&pair["t"]), -(3f64.sqrt()), 1e-9, name);
+        let p = 1.0 - 0.6f64.sqrt();
+        close(got(&pair["p"]), p, 1e-8, name);
+        close(got(&pair["p_bonferroni"]), 3.0 * p, 1e-8, name);
+    }
 }

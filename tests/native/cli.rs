@@ -133,31 +133,35 @@ fn simulate_prints_one_row_per_cell_with_the_documented_columns() {
 
 #[test]
 fn simulate_is_identical_whatever_the_thread_count() {
-    let args = [
-        "--strategy",
-        "adaptive",
-        "--human-health-weight",
-        "0.2,0.9",
-        "--sims",
-        "6",
-        "--sites",
-        "15",
-        "--seed",
-        "3",
-        "--quiet",
-    ];
-    let one = simulate(&[&args[..], &["--threads", "1"]].concat());
-    let two = simulate(&[&args[..], &["--threads", "2"]].concat());
-    assert_eq!(one.0, 0);
-    assert_eq!(one.1, two.1);
-    let other_seed = simulate(
-        &[
-            &args[..6],
-            &["--sims", "6", "--sites", "15", "--seed", "4", "--quiet"],
-        ]
-        .concat(),
-    );
-    assert_ne!(one.1, other_seed.1, "the seed matters");
+    let with = |seed: &str, threads: &str| {
+        let (code, out, err) = simulate(&[
+            "--strategy",
+            "adaptive",
+            "--human-health-weight",
+            "0.2,0.9",
+            "--sims",
+            "6",
+            "--sites",
+            "15",
+            "--seed",
+            seed,
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+        // Every run must succeed: a refused command prints nothing, and two empty outputs
+        // would compare equal (or a refused one unequal) for the wrong reason.
+        assert_eq!(code, 0, "seed {seed}, {threads} threads: {err}");
+        assert_eq!(
+            out.lines().count(),
+            1 + 2,
+            "a header and one row per cell: {out}"
+        );
+        out
+    };
+    let one = with("3", "1");
+    assert_eq!(one, with("3", "2"), "the thread count does not matter");
+    assert_ne!(one, with("4", "1"), "the seed matters");
 }
 
 #[test]

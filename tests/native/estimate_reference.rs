@@ -5,6 +5,7 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use rand_distr::{Beta, Distribution};
+use statrs::distribution::Continuous;
 use trustaware::estimate::{FitBounds, FitOptions, RatingObservation, fit, ln_likelihood};
 use trustaware::trust::TrustParams;
 
@@ -46,7 +47,14 @@ fn fit_beats_every_point_of_a_dense_grid() {
         let start = TrustParams::new(60.0, 35.0, 13.0, 18.0).unwrap();
         let report = fit(&ratings, start, &bounds, &FitOptions::default());
         assert!(report.converged, "case {k}: {report:?}");
-        assert!(report.gradient_norm <= 1e-6 || report.iterations > 0);
+        // The start is none of the truths, so the fit must have moved and improved on it; and
+        // the likelihood it reports is the likelihood at the theta it returns.
+        assert!(report.iterations > 0, "case {k}: {report:?}");
+        assert!(
+            report.ln_likelihood > ln_likelihood(&start, &ratings),
+            "case {k}: no better than the start"
+        );
+        assert_eq!(report.ln_likelihood, ln_likelihood(&report.theta, &ratings));
         // Reference: the best of 24^4 = 331,776 log-spaced grid points over the box.
         let g_shape = log_grid(1.0, 200.0, 24);
         let g_gain = log_grid(0.1, 200.0, 24);
@@ -182,15 +190,37 @@ fn warm_start_converges_in_few_iterations_and_uses_the_latest_rating() {
     let options = FitOptions::default();
     let mut theta = TrustParams::new(60.0, 35.0, 13.0, 18.0).unwrap();
     let mut total_iterations = 0;
+    let mut moved = 0;
     for k in 1..=ratings.len() {
         let r = fit(&ratings[..k], theta, &bounds, &options);
         assert!(r.converged, "after {k} ratings: {r:?}");
         total_iterations += r.iterations;
-        // The latest rating counts: dropping it changes the optimum's likelihood.
+        // The latest rating counts: the reported likelihood exceeds that of the earlier ratings
+        // by exactly the latest rating's log density, here from statrs' Beta (an independent
+        // implementation; tolerance 1e-9 absolute on a log density).
+        let last = ratings[k - 1];
+        let state = r.theta.state_after(last.successes, last.failures);
+        let ln_pdf = statrs::distribution::Beta::new(state.alpha, state.beta)
+            .unwrap()
+            .ln_pdf(last.rating);
         let without_last = ln_likelihood(&r.theta, &ratings[..k - 1]);
-        assert!((without_last - r.ln_likelihood).abs() > 0.0);
+        assert!(
+            (r.ln_likelihood - without_last - ln_pdf).abs() < 1e-9,
+            "after {k} ratings: {} - {without_last} != {ln_pdf}",
+            r.ln_likelihood
+        );
+        if r.theta != theta {
+            moved += 1;
+        }
         theta = r.theta;
     }
+    // And it moves the estimate: a fit that ignored the new rating would stay at its warm
+    // start, the previous optimum.
+    assert_eq!(
+        moved,
+        ratings.len(),
+        "fits that did not move from the warm start"
+    );
     assert!(
         total_iterations < 41 * 30,
         "warm starts should keep fits short, took {total_iterations}"
