@@ -18,6 +18,7 @@
 //! | [`mission`] | health and time bookkeeping of a mission |
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
+//! | [`session`] | one session's records to its missions: the attempt that counts, each mission kept with its measures or excluded with its reason (the export and `analyze` alike) |
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
@@ -51,6 +52,7 @@ pub mod mission;
 pub mod planner;
 pub mod record;
 pub mod reward;
+pub mod session;
 pub mod sim;
 pub mod special;
 #[cfg(not(target_arch = "wasm32"))]
