@@ -598,9 +598,25 @@ fn analyze_rejects_bad_input_naming_the_field() {
     let mut bad = export.clone();
     bad["sessions"][3]["records"][10]["data"]["site"] = json!("ten");
     analyze_fails(&bad.to_string(), &[], "`sessions[3].records[10].data.site`");
+    // A site played twice is not malformed input but a mission the pipeline excludes: it is
+    // reported, its participant excluded listwise, and `--strict` refuses it instead.
     let mut bad = export.clone();
     bad["sessions"][2]["records"][5]["data"]["site"] = json!(3);
-    analyze_fails(&bad.to_string(), &[], "`sessions[2].records[5].data.site`");
+    let v = analyze_json(&bad, &[]);
+    assert_eq!(
+        v["excluded_missions"],
+        json!([{"session_id": "s02", "mission": 0, "strategy": LATIN[2][0].name(),
+                "exclusion": "repeated_site",
+                "reason": "site 3 played twice (records seq 4 and 5)"}])
+    );
+    assert_eq!(v["excluded_missing_strategy"], 2);
+    assert_eq!(v["measures"][0]["n"], 5);
+    assert_eq!(v["per_participant"][2]["included"], false);
+    analyze_fails(
+        &bad.to_string(),
+        &["--strict"],
+        "session s02 mission 0: site 3 played twice (records seq 4 and 5)",
+    );
     let mut bad = export.clone();
     bad["sessions"][1]["records"][4]["data"]["trust_rating"] = json!(1.5);
     analyze_fails(

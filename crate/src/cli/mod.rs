@@ -62,16 +62,15 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// Parses JSON into `T`, naming the path of the offending field on error.
+/// Parses JSON into `T`, naming the path of the offending field on error
+/// ([`trustaware::error::deserialize_at`]).
 pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    let value = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        if path == "." || path.is_empty() {
-            format!("invalid JSON input: {inner}")
+    let value = trustaware::error::deserialize_at(&mut *de, "").map_err(|e| {
+        if e.field.is_empty() {
+            format!("invalid JSON input: {}", e.reason)
         } else {
-            format!("invalid `{path}`: {inner}")
+            e.message()
         }
     })?;
     // One value only: trailing text (a second object, garbage) is an error, not ignored.

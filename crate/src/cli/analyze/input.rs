@@ -1,0 +1,92 @@
+//! The collector's JSON export as `analyze` reads it: every record typed and validated
+//! ([`SessionData::deserialize`]), then each session through the library's pipeline
+//! ([`trustaware::session::missions`]), the same one the export's `missions` table runs.
+
+use serde::Deserialize;
+use serde_json::Value;
+use trustaware::error::{FieldError, deserialize_at};
+use trustaware::record::{Record, RecordKind};
+use trustaware::session::{self, SessionData, SessionMissions};
+
+/// `{"sessions": [...]}` (GET /api/v1/export?format=json); other fields are ignored.
+#[derive(Deserialize)]
+struct Export {
+    sessions: Vec<ExportSession>,
+}
+
+#[derive(Deserialize)]
+struct ExportSession {
+    session_id: String,
+    study_id: String,
+    #[serde(default)]
+    participant: Value,
+    completed: bool,
+    records: Vec<ExportRecord>,
+}
+
+#[derive(Deserialize)]
+struct ExportRecord {
+    seq: i64,
+    kind: RecordKind,
+    data: Value,
+}
+
+/// One session of the export, its records through the pipeline.
+pub struct Session {
+    pub session_id: String,
+    pub study_id: String,
+    pub participant_id: Option<String>,
+    pub platform: Option<String>,
+    pub completed: bool,
+    /// The last `session_meta` says so, or `participant.simulated` is `true`.
+    pub simulated: bool,
+    /// The last attempt's missions, kept or excluded.
+    pub missions: SessionMissions,
+}
+
+/// Parses the export; an error names the field by its path in it
+/// (`sessions[3].records[10].data.site`).
+pub fn parse(text: &str) -> Result<Vec<Session>, FieldError> {
+    let value: Value = serde_json::from_str(text)
+        .map_err(|e| FieldError::new("", format!("invalid JSON input: {e}")))?;
+    let export: Export = deserialize_at(&value, "")?;
+    export
+        .sessions
+        .iter()
+        .enumerate()
+        .map(|(i, s)| session(i, s))
+        .collect()
+}
+
+fn session(i: usize, s: &ExportSession) -> Result<Session, FieldError> {
+    let records = s
+        .records
+        .iter()
+        .enumerate()
+        .map(|(j, r)| {
+            let at = format!("sessions[{i}].records[{j}].data");
+            Ok(Record {
+                seq: r.seq,
+                kind: r.kind,
+                data: SessionData::deserialize(r.kind, &r.data, &at)?,
+            })
+        })
+        .collect::<Result<Vec<_>, FieldError>>()?;
+    let missions = session::missions(&records);
+    let participant = |key: &str| {
+        s.participant
+            .get(key)
+            .and_then(Value::as_str)
+            .map(str::to_string)
+    };
+    Ok(Session {
+        session_id: s.session_id.clone(),
+        study_id: s.study_id.clone(),
+        participant_id: participant("id"),
+        platform: participant("platform"),
+        completed: s.completed,
+        simulated: missions.simulated == Some(true)
+            || s.participant.get("simulated") == Some(&Value::Bool(true)),
+        missions,
+    })
+}
