@@ -1,6 +1,10 @@
 //! The CSV tables parse with the documented columns and the right values.
 
-use serde_json::json;
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+use serde_json::{Value, json};
+use trustaware::strategy::Strategy;
 
 use crate::support::*;
 
@@ -172,7 +176,10 @@ fn csv_tables_have_the_columns_and_values() {
             "time_limit_s",
             "reported_health_weight",
             "performance",
-            "page_performance"
+            "page_performance",
+            "excluded",
+            "exclusion",
+            "exclusion_reason"
         ]
     );
     assert_eq!(rows.len(), 2);
@@ -188,6 +195,8 @@ fn csv_tables_have_the_columns_and_values() {
     assert!((f("time_spent_pct") - 6.0).abs() < 1e-12);
     assert!((f("performance") - 91.2).abs() < 1e-9);
     assert_eq!(&m[col(&h, "page_performance")], "94.7");
+    assert_eq!(&m[col(&h, "excluded")], "false");
+    assert_eq!(&m[col(&h, "exclusion_reason")], "");
     assert_eq!(
         &rows[1][col(&h, "performance")],
         "",
@@ -209,6 +218,9 @@ fn the_export_reports_the_order_the_page_ran() {
     summary["initial_trust_rating"] = json!(0.62);
     summary["ended_by"] = json!("clock");
     summary["elapsed_s"] = json!(1500.0);
+    // One site, followed: the summary counts what the trials hold (else it is excluded).
+    summary["sites"] = json!(1);
+    summary["agreements"] = json!(1);
     let r = post_json(
         &records_url(&server, s["session_id"].as_str().unwrap()),
         &json!({"records": [
@@ -273,4 +285,205 @@ fn a_restart_on_another_device_is_a_new_attempt() {
         "only the last attempt's trials"
     );
     assert_eq!(&rows[0][col(&h, "end_trust")], "0.8");
+}
+
+/// `trustaware analyze - ARGS` on `stdin`; its JSON report.
+fn analyze(stdin: &str, args: &[&str]) -> Value {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_trustaware"))
+        .args([&["analyze", "-", "--format", "json"], args].concat())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn the_missions_table_and_analyze_exclude_the_same_missions_for_the_same_reasons() {
+    let dir = TempDir::new("export-agree");
+    let server = Server::start(&dir.0, &Opts::new());
+    let mut restart = event(trustaware::analysis::RESTART_EVENT);
+    restart["server_next_seq"] = json!(3);
+    let mut contradicting = mission_summary(1, "non-adaptive");
+    contradicting["sites"] = json!(2);
+    let t = trial;
+    // Each session also has clean missions, whose measures must agree too.
+    let sessions: Vec<(&str, Vec<(&str, Value)>)> = vec![
+        (
+            "mixed",
+            vec![
+                ("trial", t(0, "non-learner", 0, true, 0.6)),
+                ("trial", t(0, "adaptive", 1, true, 0.7)),
+                ("trial", t(1, "non-adaptive", 0, false, 0.3)),
+                ("trial", t(1, "non-adaptive", 1, true, 0.5)),
+                ("trial", t(1, "non-adaptive", 2, true, 0.5)),
+                // 3 sites, 2 agreements: as its trials say.
+                ("mission_summary", mission_summary(1, "non-adaptive")),
+            ],
+        ),
+        (
+            "repeated-site",
+            vec![
+                ("trial", t(0, "non-learner", 0, true, 0.6)),
+                ("trial", t(0, "non-learner", 0, false, 0.2)),
+                ("trial", t(2, "adaptive", 0, true, 0.9)),
+            ],
+        ),
+        (
+            "contradicting",
+            vec![
+                ("trial", t(0, "non-learner", 0, true, 0.6)),
+                ("trial", t(0, "non-learner", 1, true, 0.6)),
+                ("mission_summary", mission_summary(0, "adaptive")),
+                ("trial", t(1, "non-adaptive", 0, true, 0.4)),
+                ("mission_summary", contradicting),
+            ],
+        ),
+        (
+            "restart",
+            vec![
+                ("trial", t(0, "non-learner", 0, true, 0.1)),
+                ("trial", t(0, "non-learner", 1, true, 0.1)),
+                ("event", restart),
+                ("trial", t(0, "non-learner", 0, false, 0.8)),
+                ("trial", t(0, "non-learner", 1, true, 0.4)),
+            ],
+        ),
+        (
+            "repeated-strategy",
+            vec![
+                ("trial", t(0, "adaptive", 0, true, 0.5)),
+                ("trial", t(1, "non-adaptive", 0, true, 0.5)),
+                ("trial", t(2, "adaptive", 0, true, 0.5)),
+            ],
+        ),
+    ];
+    let mut ids = Vec::new();
+    for (name, records) in &sessions {
+        let s = create_session(&server, "agree", name);
+        let sid = s["session_id"].as_str().unwrap().to_string();
+        let records: Vec<Value> = records
+            .iter()
+            .enumerate()
+            .map(|(i, (kind, data))| env_rec(i as i64, kind, data.clone()))
+            .collect();
+        let r = post_json(&records_url(&server, &sid), &json!({ "records": records }));
+        assert_eq!(r.status, 200, "{name}: {}", r.body);
+        ids.push(sid);
+    }
+    let name_of = |sid: &str| sessions[ids.iter().position(|i| i == sid).unwrap()].0;
+
+    let (h, rows) = table(&server, "missions");
+    let report = analyze(&export_json(&server).to_string(), &["--include-incomplete"]);
+
+    // The exclusions: the same missions, strategies, codes and words.
+    let mut from_csv: Vec<Value> = rows
+        .iter()
+        .filter(|r| &r[col(&h, "excluded")] == "true")
+        .map(|r| {
+            let strategy = &r[col(&h, "strategy")];
+            json!({
+                "session_id": &r[col(&h, "session_id")],
+                "mission": r[col(&h, "mission")].parse::<u32>().unwrap(),
+                "strategy": if strategy.is_empty() { Value::Null } else { json!(strategy) },
+                "exclusion": &r[col(&h, "exclusion")],
+                "reason": &r[col(&h, "exclusion_reason")],
+            })
+        })
+        .collect();
+    let mut from_analyze = report["excluded_missions"].as_array().unwrap().clone();
+    let key = |v: &Value| (v["session_id"].to_string(), v["mission"].as_u64());
+    from_csv.sort_by_key(key);
+    from_analyze.sort_by_key(key);
+    assert_eq!(from_csv, from_analyze);
+    // And they are the ones expected, so the agreement is not that of two empty lists.
+    let mut got: Vec<(&str, u64, &str)> = from_csv
+        .iter()
+        .map(|v| {
+            (
+                name_of(v["session_id"].as_str().unwrap()),
+                v["mission"].as_u64().unwrap(),
+                v["reason"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    got.sort();
+    assert_eq!(
+        got,
+        [
+            (
+                "contradicting",
+                0,
+                "the mission_summary's strategy is adaptive but the trials' is non-learner"
+            ),
+            (
+                "contradicting",
+                1,
+                "the mission_summary's sites is 2 but the trials' is 1"
+            ),
+            (
+                "mixed",
+                0,
+                "trials of several strategies (non-learner, adaptive)"
+            ),
+            (
+                "repeated-site",
+                0,
+                "site 0 played twice (records seq 0 and 1)"
+            ),
+            (
+                "repeated-strategy",
+                0,
+                "strategy adaptive in more than one mission (missions 0, 2)"
+            ),
+            (
+                "repeated-strategy",
+                2,
+                "strategy adaptive in more than one mission (missions 0, 2)"
+            ),
+        ]
+    );
+
+    // The kept missions: the same measures, strategy by strategy; the restart's is its
+    // last attempt (one of two sites followed, ratings 0.8 and 0.4).
+    let mut kept = 0;
+    for r in rows.iter().filter(|r| &r[col(&h, "excluded")] == "false") {
+        let sid = &r[col(&h, "session_id")];
+        let p = report["per_participant"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["session_id"] == sid)
+            .unwrap();
+        let k = Strategy::ALL
+            .iter()
+            .position(|s| s.name() == &r[col(&h, "strategy")])
+            .unwrap();
+        for m in ["agreements", "average_trust", "end_trust", "performance"] {
+            let cell = &r[col(&h, m)];
+            let csv = (!cell.is_empty()).then(|| cell.parse::<f64>().unwrap());
+            assert_eq!(p[m][k].as_f64(), csv, "{} {m}", name_of(sid));
+        }
+        if name_of(sid) == "restart" {
+            assert_eq!(&r[col(&h, "attempt")], "1");
+            assert_eq!(&r[col(&h, "agreements")], "1");
+            assert!((r[col(&h, "average_trust")].parse::<f64>().unwrap() - 0.6).abs() < 1e-12);
+        }
+        kept += 1;
+    }
+    assert_eq!(
+        kept, 4,
+        "mixed: 1, repeated-site: 1, restart: 1, repeated-strategy: 1"
+    );
+    assert_eq!(report["restarted_sessions"], json!([ids[3]]));
 }

@@ -4,10 +4,11 @@
 //! values.
 
 use serde_json::{Value, json};
-use trustaware::analysis::{self, MissionLimits};
+use trustaware::analysis::{self, MissionMeasures};
 use trustaware::record::{
-    ItemValue, MissionSummary, QuestionnaireRecord, SessionMeta, TrialRecord,
+    ItemValue, QuestionnaireRecord, Record, RecordKind, SessionMeta, TrialRecord,
 };
+use trustaware::session::{self, SessionData};
 
 use super::db::{SessionRow, condition_order};
 use super::error::ApiError;
@@ -327,9 +328,11 @@ fn questionnaires_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
     finish(w)
 }
 
-/// The per-mission columns after [`SESSION_COLUMNS`], computed from the trials by
-/// [`analysis::mission_measures`]; `page_performance` is what the page's `mission_summary` said.
-pub const MISSION_COLUMNS: [&str; 16] = [
+/// The per-mission columns after [`SESSION_COLUMNS`]: one row per mission of the last attempt,
+/// kept or excluded by [`session::missions`] (the pipeline `trustaware analyze` runs too), the
+/// measures from [`analysis::mission_measures`] (empty for an excluded mission);
+/// `page_performance` is what the page's `mission_summary` said.
+pub const MISSION_COLUMNS: [&str; 19] = [
     "attempt",
     "mission",
     "ended_by",
@@ -346,7 +349,29 @@ pub const MISSION_COLUMNS: [&str; 16] = [
     "reported_health_weight",
     "performance",
     "page_performance",
+    "excluded",
+    "exclusion",
+    "exclusion_reason",
 ];
+
+/// A session's stored records, typed for the pipeline. They were validated when they arrived,
+/// so a failure here is the collector's own.
+fn session_records(s: &SessionRow) -> Result<Vec<Record<SessionData>>, ApiError> {
+    s.records
+        .iter()
+        .map(|r| {
+            let kind = RecordKind::from_name(&r.kind)
+                .ok_or_else(|| ApiError::internal(format!("stored kind {:?}", r.kind)))?;
+            let de = &mut serde_json::Deserializer::from_str(&r.data);
+            let data = SessionData::deserialize(kind, de, "data").map_err(ApiError::internal)?;
+            Ok(Record {
+                seq: r.seq,
+                kind,
+                data,
+            })
+        })
+        .collect()
+}
 
 fn missions_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -358,56 +383,45 @@ fn missions_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
     w.write_record(&header).map_err(ApiError::internal)?;
     for s in sessions {
         let cells = session_cells(s)?;
-        // Only the session's last attempt: after a restart on another device the missions were
-        // played again, and the unfinished earlier attempt is in the trials table.
-        let attempt: std::collections::HashMap<i64, u32> =
-            s.records.iter().map(|r| r.seq).zip(attempts(s)).collect();
-        let last = attempt.values().copied().max().unwrap_or(0);
-        let in_last = |seq: &i64| attempt.get(seq).copied() == Some(last);
-        let trials: Vec<TrialRecord> = typed::<TrialRecord>(s, "trial")?
-            .into_iter()
-            .filter(|(seq, _)| in_last(seq))
-            .map(|(_, t)| t)
-            .collect();
-        let summaries: Vec<(i64, MissionSummary)> = typed::<MissionSummary>(s, "mission_summary")?
-            .into_iter()
-            .filter(|(seq, _)| in_last(seq))
-            .collect();
-        for (mission, ts) in analysis::by_mission(&trials) {
-            // The last summary of this mission, if the page sent one.
-            let summary = summaries
-                .iter()
-                .rev()
-                .map(|(_, m)| m)
-                .find(|m| m.mission == mission);
-            let limits = MissionLimits::from_summary(summary);
-            let weight = summary.map(|m| m.reported_health_weight);
-            // Stored trials were validated one by one; a mission mixing strategies is reported
-            // left out of this table (it is in the JSON export) rather than failing the whole export.
-            let Ok(m) = analysis::mission_measures(&ts, limits, weight) else {
-                continue;
-            };
+        // Only the session's last attempt (the earlier ones are in the trials table), each
+        // mission kept with its measures or excluded with its reason.
+        let decided = session::missions(&session_records(s)?);
+        for m in &decided.missions {
+            let summary = m.summary.as_ref();
+            let kept = m.measures.as_ref().ok();
+            let measure = |f: fn(&MissionMeasures) -> String| kept.map(f).unwrap_or_default();
             let mut row = cells.clone();
             row.extend([
-                last.to_string(),
+                decided.attempt.to_string(),
                 m.mission.to_string(),
                 summary
                     .and_then(|m| m.ended_by)
                     .map(|e| e.name().to_string())
                     .unwrap_or_default(),
-                m.strategy.name().to_string(),
+                m.strategy.map(|s| s.name().to_string()).unwrap_or_default(),
                 order_position(m.mission),
                 m.sites.to_string(),
-                m.agreements.to_string(),
+                measure(|x| x.agreements.to_string()),
                 opt(summary.and_then(|m| m.initial_trust_rating)),
-                opt(m.average_trust),
-                opt(m.end_trust),
-                m.health_left_pct.to_string(),
-                m.time_spent_pct.to_string(),
-                limits.time_limit_s.to_string(),
-                opt(weight),
-                opt(m.performance),
+                measure(|x| opt(x.average_trust)),
+                measure(|x| opt(x.end_trust)),
+                measure(|x| x.health_left_pct.to_string()),
+                measure(|x| x.time_spent_pct.to_string()),
+                m.limits.time_limit_s.to_string(),
+                opt(m.reported_health_weight()),
+                measure(|x| opt(x.performance)),
                 opt(summary.map(|m| m.performance)),
+                m.measures.is_err().to_string(),
+                m.measures
+                    .as_ref()
+                    .err()
+                    .map(|e| e.code().to_string())
+                    .unwrap_or_default(),
+                m.measures
+                    .as_ref()
+                    .err()
+                    .map(|e| e.to_string())
+                    .unwrap_or_default(),
             ]);
             w.write_record(&row).map_err(ApiError::internal)?;
         }
