@@ -21,6 +21,7 @@
 //! | [`study`] | the user study's design: Latin-square orders, the config's missions, practice and agent |
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
+//! | [`session`] | one session's records to its missions: the attempt that counts, each mission kept with its measures or excluded with its reason (the export and `analyze` alike) |
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
@@ -57,6 +58,7 @@ pub mod mission;
 pub mod planner;
 pub mod record;
 pub mod reward;
+pub mod session;
 pub mod sim;
 pub mod special;
 #[cfg(not(target_arch = "wasm32"))]
