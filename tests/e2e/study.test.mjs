@@ -180,12 +180,15 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     const base = `${collector.url}/?PROLIFIC_PID=${pid}&speed=${SPEED / 4}`;
     await page.goto(`${base}&simulate=1&sim_seed=13`);
     const key = `trustaware:v1:value-alignment-trust:prolific:${pid}:state`;
-    await until(async () => page.evaluate((k) => (JSON.parse(localStorage.getItem(k) ?? '{}').missions?.[1]?.site ?? 0) >= 7, key), { what: 'mission 2, site 8', every: 20 });
+    await until(async () => page.evaluate((k) => (JSON.parse(localStorage.getItem(k) ?? '{}').missions?.[1]?.engine?.site ?? 0) >= 7, key), { what: 'mission 2, site 8', every: 20 });
     // Freeze the page (the simulated participant and every timer, so nothing saves any more),
     // then read what it saved: the state the reload must resume from.
     await page.evaluate(() => { window.trustaware.sim.stop(); window.trustaware.timers.cancelAll(); });
     const saved = await page.evaluate((k) => JSON.parse(localStorage.getItem(k)), key);
-    const m = saved.missions[1];
+    // The mission engine's snapshot (trustaware::mission::Mission) and the time spent deciding.
+    const st = saved.missions[1];
+    const m = st.engine;
+    const rating = m.phase === 'rating';
     // Every value the clock shows after the reload, from the first (before the clock runs on).
     await page.addInitScript(() => {
       window.__hudTimes = [];
@@ -200,19 +203,19 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     await page.waitForFunction(() => document.querySelector('#app').dataset.phase === 'decide' || document.querySelector('dialog[open]'));
     assert.equal(await page.textContent('#mission-title'), 'Mission 2 of 3');
     assert.equal(await page.textContent('#hud-site'), `${m.site + 1} of 40`, 'the same site');
-    assert.equal(await page.textContent('#hud-health'), String(m.pending ? m.pending.health_after : m.health));
+    assert.equal(await page.textContent('#hud-health'), String(m.health));
     // Deciding: the first value shown is the saved clock; in the feedback dialog the clock is
     // paused at the end of the chosen search.
     const hudTimes = await page.evaluate(() => window.__hudTimes);
-    const [mm, ss] = (m.pending ? hudTimes.at(-1) : hudTimes[0]).split(':').map(Number);
+    const [mm, ss] = (rating ? hudTimes.at(-1) : hudTimes[0]).split(':').map(Number);
     const shownLeft = mm * 60 + ss;
-    const savedLeft = 1500 - (m.pending ? m.pending.time_after_s : m.time);
+    const savedLeft = 1500 - (m.clock_ms + (rating ? 0 : st.decidingMs ?? 0)) / 1000;
     assert.ok(Math.abs(shownLeft - savedLeft) <= 1, `the clock resumes (${shownLeft} s left shown, ${savedLeft} s saved; shown ${JSON.stringify(hudTimes)})`);
     await shot(page, 'resumed');
     assert.ok(await page.evaluate(() => document.documentElement.scrollHeight <= innerHeight && document.documentElement.scrollWidth <= innerWidth), 'the 40-site mission screen fits 1280x720 without scrolling');
     // The restored agent has the same pending recommendation it had before the reload.
-    if (!m.pending) {
-      assert.equal(await page.evaluate(() => Number(document.querySelector('#app').dataset.recommendation)), m.rec.recommendation);
+    if (m.pending) {
+      assert.equal(await page.evaluate(() => Number(document.querySelector('#app').dataset.recommendation)), m.pending.recommendation);
     }
     // Finish with the simulated participant again: every site exactly once.
     await page.goto(`${base}&simulate=1&sim_seed=14`);
