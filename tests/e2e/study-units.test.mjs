@@ -182,23 +182,27 @@ test('?study= accepts only a relative path under studies/', () => {
 
 // ---- config validation -----------------------------------------------------------------------
 import { readFileSync } from 'node:fs';
-import { validateConfig, validateAgents, agentConfig, AGENT_KEYS } from '../../web/app/config.js';
-import init, { Agent, SimulatedHuman } from '../../web/pkg/trustaware.js';
+import { validateConfig } from '../../web/app/config.js';
+import init, { Study, SimulatedHuman, studyDesign } from '../../web/pkg/trustaware.js';
 
+// The missions, practice and agent are checked by the wasm Study (validateConfig takes it).
+await init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaware_bg.wasm', import.meta.url)) });
+const WASM = { Study, design: studyDesign() };
 const DEFAULT = JSON.parse(readFileSync(new URL('../../web/studies/default.json', import.meta.url), 'utf8'));
-const fieldsOf = (c) => validateConfig(c).map((p) => p.field);
+const check = (c) => validateConfig(c, WASM);
+const fieldsOf = (c) => check(c).map((p) => p.field);
+/** The {field, reason} the wasm Study throws for `settings`, or null when it accepts them. */
+const studyProblem = (c) => {
+  try { new Study({ mission: c.mission, practice: c.practice, agent: c.agent }).free(); return null; } catch (e) { return { field: e.field, reason: e.reason }; }
+};
 
 test('unknown keys are reported in every config object, with their path', () => {
-  assert.deepEqual(validateConfig(DEFAULT), [], 'the default config is valid');
+  assert.deepEqual(check(DEFAULT), [], 'the default config is valid');
   const c = structuredClone(DEFAULT);
   c.titel = 'typo';
-  c.mission.num_site = 3;
   c.endpoint.urll = '';
   c.completion.cod = 'X';
   c.consent.agree = 'Yes';
-  c.agent.kapa = 0.3;
-  c.agent.costs = { health: 5, time: 15, money: 1 };
-  c.practice.sites = 2;
   c.conditions.order = 'x';
   c.preference.label = 'x';
   c.trust_rating.lefft_label = 'x';
@@ -210,13 +214,20 @@ test('unknown keys are reported in every config object, with their path', () => 
   c.demographics.scale = { labels: ['a', 'b'], colour: 'red' };
   c.pre_questionnaires[0].items[0].txt = 'x';
   c.demographics.items[1].options[0].labell = 'x';
-  const problems = validateConfig(c);
-  for (const f of ['titel', 'mission.num_site', 'endpoint.urll', 'completion.cod', 'consent.agree', 'agent.kapa', 'agent.costs.money',
-    'practice.sites', 'conditions.order', 'preference.label', 'trust_rating.lefft_label', 'debrief.text', 'saving.after', 'min_screen.w',
+  const problems = check(c);
+  for (const f of ['titel', 'endpoint.urll', 'completion.cod', 'consent.agree', 'conditions.order', 'preference.label', 'trust_rating.lefft_label', 'debrief.text', 'saving.after', 'min_screen.w',
     'instructions.body', 'demographics.itmes', 'demographics.scale.colour', 'pre_questionnaires[0].items[0].txt', 'demographics.items[1].options[0].labell']) {
     const p = problems.find((x) => x.field === f);
     assert.ok(p, `${f} reported: ${JSON.stringify(problems)}`);
     assert.equal(p.reason, 'unknown field');
+  }
+  // The missions, practice and agent are one check, the wasm Study's, which reports the first
+  // problem it meets: each misspelt key on its own.
+  for (const [obj, patch, f] of [['mission', { num_site: 3 }, 'mission.num_site'], ['agent', { kapa: 0.3 }, 'agent.kapa'],
+    ['agent', { costs: { health: 5, time: 15, money: 1 } }, 'agent.costs.money'], ['practice', { sites: 2 }, 'practice.sites']]) {
+    const x = structuredClone(DEFAULT);
+    Object.assign(x[obj], patch);
+    assert.deepEqual(check(x), [{ field: f, reason: 'unknown field' }], f);
   }
   const d = structuredClone(DEFAULT);
   d.agent.num_sites = 10;
@@ -241,34 +252,49 @@ test('endpoint.url must be http(s); postMessage origins must be named, never "*"
   }
   const star = structuredClone(DEFAULT);
   star.endpoint = { type: 'postmessage', target_origin: '*' };
-  assert.match(validateConfig(star)[0].reason, /not "\*"/);
+  assert.match(check(star)[0].reason, /not "\*"/);
   const parent = structuredClone(DEFAULT);
   parent.completion.parent_origin = '*';
   assert.deepEqual(fieldsOf(parent), ['completion.parent_origin']);
 });
 
-test('every AgentConfig field is passed to the agent, and its errors name agent.<field>', async () => {
-  await init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaware_bg.wasm', import.meta.url)) });
+test('every AgentConfig field is passed to the agent, and its errors name agent.<field>', () => {
   const c = structuredClone(DEFAULT);
-  Object.assign(c.agent, {
+  const given = {
     initial_trust: { alpha0: 20, beta0: 10, ws: 5, wf: 7 },
     fit_bounds: { alpha0: [1, 200], beta0: [1, 200], ws: [1, 100], wf: [1, 100] },
     fit_options: { max_iterations: 7, gradient_tolerance: 1e-5 },
     health_weight_prior: Array(21).fill(1 / 21),
-  });
-  const cfg = agentConfig(c, 'adaptive');
-  for (const k of AGENT_KEYS) if (k !== 'costs' && c.agent[k] !== null && c.agent[k] !== undefined) assert.deepEqual(cfg[k], c.agent[k], `${k} passed through`);
-  assert.deepEqual(validateAgents(c, Agent), []);
-  // The agent used them: its snapshot holds the fit options and bounds given.
-  const snap = new Agent(cfg).snapshot();
-  assert.ok(JSON.stringify(snap).includes('"max_iterations":7'), 'fit_options reached the agent');
-  const bad = (patch) => { const x = structuredClone(DEFAULT); Object.assign(x.agent, patch); assert.deepEqual(validateConfig(x), [], 'passes the page checks'); return validateAgents(x, Agent); };
-  assert.deepEqual(bad({ grid_step: 0.07 }).map((p) => p.field), ['agent.grid_step']);
-  assert.match(bad({ grid_step: 0.07 })[0].reason, /divide 1/);
-  assert.deepEqual(bad({ health_weight_prior: [1, 2] }).map((p) => p.field), ['agent.health_weight_prior']);
-  assert.deepEqual(bad({ fit_options: { max_iterations: 7 } }).map((p) => p.field), ['agent.fit_options']);
-  assert.deepEqual(bad({ fit_options: { max_iterations: 7, gradient_tolerance: 1e-5, speed: 2 } }).map((p) => p.field), ['agent.fit_options.speed']);
-  assert.deepEqual(bad({ fit_bounds: { alpha0: [5, 1], beta0: [1, 2], ws: [1, 2], wf: [1, 2] } }).map((p) => p.field.split('.').slice(0, 2).join('.')), ['agent.fit_bounds']);
+  };
+  Object.assign(c.agent, given);
+  assert.deepEqual(check(c), []);
+  assert.equal(studyProblem(c), null);
+  // The agent of every mission the study makes uses them: its snapshot's config holds each
+  // agent field given (the costs too), and the strategy and mission length the study sets.
+  const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
+  for (const strategy of DEFAULT.conditions.strategies) {
+    const engine = study.mission(0, strategy, 11);
+    const cfg = engine.snapshot().agent.config;
+    for (const [k, v] of Object.entries(c.agent)) if (v !== null && v !== undefined) assert.deepEqual(cfg[k], v, `${strategy}: ${k} passed through`);
+    assert.equal(cfg.strategy, strategy);
+    assert.equal(cfg.num_sites, c.mission.num_sites);
+    engine.free();
+  }
+  study.free();
+  const bad = (patch) => { const x = structuredClone(DEFAULT); Object.assign(x.agent, patch); return [studyProblem(x), check(x)]; };
+  const expect = (patch, field, reason) => {
+    const [thrown, problems] = bad(patch);
+    assert.ok(thrown, `${JSON.stringify(patch)} refused by the Study`);
+    assert.equal(thrown.field, field, JSON.stringify(patch));
+    if (reason) assert.match(thrown.reason, reason);
+    assert.deepEqual(problems, [thrown], 'validateConfig reports what the Study threw');
+  };
+  expect({ grid_step: 0.07 }, 'agent.grid_step', /divide 1/);
+  expect({ health_weight_prior: [1, 2] }, 'agent.health_weight_prior');
+  expect({ fit_options: { max_iterations: 7 } }, 'agent.fit_options');
+  expect({ fit_options: { max_iterations: 7, gradient_tolerance: 1e-5, speed: 2 } }, 'agent.fit_options.speed', /unknown field/);
+  const [fb] = bad({ fit_bounds: { alpha0: [5, 1], beta0: [1, 2], ws: [1, 2], wf: [1, 2] } });
+  assert.equal(fb.field.split('.').slice(0, 2).join('.'), 'agent.fit_bounds');
 });
 
 // ---- storage fallback ------------------------------------------------------------------------
@@ -305,8 +331,7 @@ test('storage: localStorage refused (or failing later) falls back to memory, onc
 // ---- the simulated participant ---------------------------------------------------------------
 import { simulatedPerson, reportedPreference, PREFERENCE_NOISE } from '../../web/app/simulate.js';
 
-test('the simulated participant is one person: w_h and theta drawn once, a fresh trust per mission', async () => {
-  await init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaware_bg.wasm', import.meta.url)) });
+test('the simulated participant is one person: w_h and theta drawn once, a fresh trust per mission', () => {
   let u = 0.37;
   const rand = () => { u = (u * 9301 + 49297) % 233280 / 233280; return u; };
   const saved = {};
