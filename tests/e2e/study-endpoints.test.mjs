@@ -74,7 +74,9 @@ test('the completion code waits until the collector has acknowledged every recor
   const pid = `ack-${Date.now()}`;
   await page.goto(`${collector.url}/?simulate=1&speed=100&sim_seed=21&PROLIFIC_PID=${pid}`);
   await waitScreen(page, 'finishing');
-  await page.waitForTimeout(700); // the page would have had ample time to show the code
+  // The page has sent the batch with the last mission's summary (held here, unanswered): all
+  // it could do before the acknowledgement is done.
+  await until(() => holding, { what: 'the last records sent and held' });
   assert.equal(await screen(page), 'finishing', 'still waiting for the acknowledgement');
   assert.equal(await page.$('#completion-code'), null, 'no code before the acknowledgement');
   assert.ok(await page.evaluate(() => window.trustaware.queue.pending) > 0, 'records wait for their acknowledgement');
@@ -161,11 +163,11 @@ test('sendBeacon on pagehide delivers records the queue could not send; the re-s
   blockFetch = true;
   await until(() => page.evaluate(() => window.trustaware.queue.pending >= 4), { what: '4 records queued while sending fails' });
   await page.evaluate(() => window.trustaware.sim.stop());
-  await page.waitForTimeout(100);
+  // No send in flight and the last one failed: nothing pending can be stored behind our back.
+  await until(() => page.evaluate(() => !window.trustaware.queue.flushing && window.trustaware.queue.lastError !== ''), { what: 'the queue idle after a failed send' });
   const pending = await page.evaluate(() => window.trustaware.queue.records.map((r) => r.seq));
   const before = sessionFor(await exportJson(collector), pid).records.map((r) => r.seq);
   assert.ok(pending.every((q) => !before.includes(q)), 'the pending records are not stored yet');
-  const closedAt = Date.now();
   await page.close({ runBeforeUnload: true });
 
   await until(async () => {
@@ -176,7 +178,11 @@ test('sendBeacon on pagehide delivers records the queue could not send; the re-s
   const { contiguous } = recordSummary(afterBeacon.records);
   assert.ok(contiguous, 'stored records are one 0..n stream');
   const delivered = afterBeacon.records.filter((r) => pending.includes(r.seq));
-  assert.ok(delivered.every((r) => r.received_at_ms >= closedAt - 50), 'they arrived as the page closed');
+  // Every fetch was refused from before they were queued, so they came by the beacon; on the
+  // collector's own clock they arrived after everything stored before the close.
+  const lastBefore = Math.max(...afterBeacon.records.filter((r) => before.includes(r.seq)).map((r) => r.received_at_ms));
+  assert.equal(delivered.length, pending.length, 'every pending record delivered');
+  assert.ok(delivered.every((r) => r.received_at_ms >= lastBefore), 'they arrived after the records stored before the close');
   // The collector answers a body that is not Content-Type: application/json with 415, so their
   // arrival is also the check that the beacon's Blob type is accepted.
   assert.ok(afterBeacon.records.some((r) => r.kind === 'event' && r.data.name === 'visibility_hidden' && r.seq > Math.max(...pending)), 'the hide itself is recorded, and sent by the beacon too');
