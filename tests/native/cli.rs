@@ -1,6 +1,7 @@
 //! The `trustaware` command as a user runs it: `plan` and `simulate`.
 
 use crate::support::run;
+use trustaware::sim::sweep::CellSummary;
 
 fn plan(input: &str) -> (i32, String, String) {
     run(&["plan"], input)
@@ -129,6 +130,35 @@ fn simulate_prints_one_row_per_cell_with_the_documented_columns() {
         first[end_col].parse::<f64>().unwrap(),
         rows[0]["end_trust_mean"].as_f64().unwrap()
     );
+}
+
+/// The CSV byte for byte: the header is `CellSummary::COLUMNS` and numbers print in Rust's
+/// shortest round-trip form (`0`, `75`, not the `csv` crate's `0.0`, `75.0`). Pins a seeded
+/// row, so a change to the model or the format shows here.
+#[test]
+fn simulate_csv_header_and_a_row_are_pinned() {
+    let (code, out, err) = simulate(&[
+        "--strategy",
+        "adaptive",
+        "--human-health-weight",
+        "0.2",
+        "--sims",
+        "1",
+        "--sites",
+        "5",
+        "--seed",
+        "3",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        out,
+        "strategy,threat_level,robot_health_weight,human_health_weight,sims,\
+end_trust_mean,end_trust_sd,avg_trust_mean,avg_trust_sd,agreements_mean,health_mean,time_mean\n\
+adaptive,0.7,0.5,0.2,1,0.7162401930146872,0,0.6041942900211683,0,5,75,50\n"
+    );
+    let header = out.lines().next().unwrap();
+    assert_eq!(header, CellSummary::COLUMNS.join(","));
 }
 
 #[test]

@@ -29,10 +29,8 @@ fn strategies(text: &str) -> Result<Strategies, String> {
     text.split(',')
         .map(|s| {
             Strategy::from_name(s.trim()).ok_or_else(|| {
-                format!(
-                    "`{}` is not one of non-learner, non-adaptive, adaptive",
-                    s.trim()
-                )
+                let names: Vec<&str> = Strategy::ALL.iter().map(|s| s.name()).collect();
+                format!("`{}` is not one of {}", s.trim(), names.join(", "))
             })
         })
         .collect::<Result<Vec<_>, _>>()
@@ -100,27 +98,6 @@ pub struct SimulateArgs {
     /// No progress on stderr.
     #[arg(long)]
     quiet: bool,
-}
-
-const COLUMNS: &str = "strategy,threat_level,robot_health_weight,human_health_weight,sims,\
-end_trust_mean,end_trust_sd,avg_trust_mean,avg_trust_sd,agreements_mean,health_mean,time_mean";
-
-fn csv_row(r: &CellSummary) -> String {
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.strategy.name(),
-        r.threat_level,
-        r.robot_health_weight,
-        r.human_health_weight,
-        r.sims,
-        r.end_trust_mean,
-        r.end_trust_sd,
-        r.avg_trust_mean,
-        r.avg_trust_sd,
-        r.agreements_mean,
-        r.health_mean,
-        r.time_mean
-    )
 }
 
 impl SimulateArgs {
@@ -220,10 +197,12 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     let write = |out: &mut dyn Write| -> std::io::Result<()> {
         match args.format {
             Format::Csv => {
-                writeln!(out, "{COLUMNS}")?;
+                let mut csv = csv::Writer::from_writer(&mut *out);
+                csv.write_record(CellSummary::COLUMNS)?;
                 for r in &rows {
-                    writeln!(out, "{}", csv_row(r))?;
+                    csv.write_record(r.fields())?;
                 }
+                csv.flush()?;
             }
             Format::Json => {
                 for r in &rows {

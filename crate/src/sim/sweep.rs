@@ -139,6 +139,46 @@ pub struct CellSummary {
     pub time_mean: f64,
 }
 
+impl CellSummary {
+    /// The columns of a summary table, in order: the fields' names, as the JSON form spells
+    /// them. `trustaware simulate` writes this CSV header and the simulation page exports the
+    /// same one (the wasm `summaryColumns`).
+    pub const COLUMNS: [&'static str; 12] = [
+        "strategy",
+        "threat_level",
+        "robot_health_weight",
+        "human_health_weight",
+        "sims",
+        "end_trust_mean",
+        "end_trust_sd",
+        "avg_trust_mean",
+        "avg_trust_sd",
+        "agreements_mean",
+        "health_mean",
+        "time_mean",
+    ];
+
+    /// The row as text, in [`COLUMNS`](Self::COLUMNS) order: the strategy's name and each
+    /// number in Rust's shortest form that reads back as the same `f64` (`0.3`, `120`,
+    /// `0.0000001`, `NaN`), not the `csv` crate's own float format (`120.0`, `1e-7`).
+    pub fn fields(&self) -> [String; 12] {
+        [
+            self.strategy.name().to_string(),
+            self.threat_level.to_string(),
+            self.robot_health_weight.to_string(),
+            self.human_health_weight.to_string(),
+            self.sims.to_string(),
+            self.end_trust_mean.to_string(),
+            self.end_trust_sd.to_string(),
+            self.avg_trust_mean.to_string(),
+            self.avg_trust_sd.to_string(),
+            self.agreements_mean.to_string(),
+            self.health_mean.to_string(),
+            self.time_mean.to_string(),
+        ]
+    }
+}
+
 /// Sample mean and SD (`n - 1`; 0 for fewer than two values).
 pub fn mean_sd(values: &[f64]) -> (f64, f64) {
     let n = values.len();
@@ -314,6 +354,50 @@ mod tests {
         assert!(parse_axis("1:0.1:0").unwrap_err().contains("before"));
         assert_eq!(parse_axis("0:0.05:1").unwrap().len(), 21);
         assert_eq!(parse_axis("0:0.1:1").unwrap()[3], 0.3);
+    }
+
+    /// The CSV columns are the struct's fields in declaration order (so the CSV and the JSON
+    /// form agree), and `fields` puts each value under its own column.
+    #[test]
+    fn columns_are_the_serialized_fields_in_order() {
+        let row = CellSummary {
+            strategy: Strategy::NonLearner,
+            threat_level: 0.1,
+            robot_health_weight: 0.2,
+            human_health_weight: 0.3,
+            sims: 4,
+            end_trust_mean: 0.5,
+            end_trust_sd: 0.6,
+            avg_trust_mean: 0.7,
+            avg_trust_sd: 0.8,
+            agreements_mean: 9.0,
+            health_mean: 10.5,
+            time_mean: f64::NAN,
+        };
+        let json = serde_json::to_string(&row).unwrap();
+        let keys: Vec<&str> = json
+            .trim_matches(|c| c == '{' || c == '}')
+            .split(',')
+            .map(|kv| kv.split(':').next().unwrap().trim_matches('"'))
+            .collect();
+        assert_eq!(keys, CellSummary::COLUMNS);
+        assert_eq!(
+            row.fields(),
+            [
+                "non-learner",
+                "0.1",
+                "0.2",
+                "0.3",
+                "4",
+                "0.5",
+                "0.6",
+                "0.7",
+                "0.8",
+                "9",
+                "10.5",
+                "NaN"
+            ]
+        );
     }
 
     #[test]
