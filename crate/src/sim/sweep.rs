@@ -30,15 +30,14 @@ pub fn parse_axis(text: &str) -> Result<Vec<f64>, String> {
         return Err("is empty".into());
     }
     let number = |s: &str| -> Result<f64, String> {
-        let v: f64 = s
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{}` is not a number", s.trim()))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(format!("`{}` is not finite", s.trim()))
-        }
+        let s = s.trim();
+        parse_decimal(s).map_err(|e| match e {
+            DecimalError::Syntax => format!("`{s}` is not a number"),
+            DecimalError::Range => format!(
+                "`{s}` has too many digits or too large an exponent for an axis \
+                 (at most 15 significant digits, exponent within ±22)"
+            ),
+        })
     };
     let parts: Vec<&str> = text.split(':').collect();
     match parts.as_slice() {
@@ -62,6 +61,94 @@ pub fn parse_axis(text: &str) -> Result<Vec<f64>, String> {
         [_] => text.split(',').map(number).collect(),
         _ => Err("must be `x`, `a,b,c` or `start:step:end`".into()),
     }
+}
+
+/// Why [`parse_decimal`] refused a number.
+#[derive(Debug, PartialEq)]
+enum DecimalError {
+    /// Not a decimal number at all.
+    Syntax,
+    /// A decimal number outside the fast path.
+    Range,
+}
+
+/// The powers of ten that are exact in an `f64`.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A decimal number (`0.25`, `-1`, `.5`, `5.`, `2.5e-3`), rounded exactly as
+/// `str::parse::<f64>` rounds it, for the numbers an axis holds.
+///
+/// Why not `str::parse`: the standard library's general float parser and its tables add some
+/// 19 KB to the wasm module, whose budget (300 KB with its JS glue) it would break, and an axis
+/// never needs more than Clinger's fast path: the significant digits as an integer `m <= 2^53`
+/// and a decimal exponent `|e| <= 22`, where `m` and `10^|e|` are exact `f64`s, so the one IEEE
+/// multiply or divide is the correctly rounded value (W. D. Clinger, "How to read floating point
+/// numbers accurately", PLDI 1990). Anything else is [`DecimalError::Range`]; `inf` and `nan`
+/// are not numbers here.
+fn parse_decimal(s: &str) -> Result<f64, DecimalError> {
+    let (negative, rest) = match s.as_bytes().first() {
+        Some(b'-') => (true, &s[1..]),
+        Some(b'+') => (false, &s[1..]),
+        _ => (false, s),
+    };
+    let (mantissa, exponent) = match rest.find(['e', 'E']) {
+        Some(i) => (&rest[..i], Some(&rest[i + 1..])),
+        None => (rest, None),
+    };
+    let (int_part, frac_part) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let all_digits = |t: &str| t.bytes().all(|c| c.is_ascii_digit());
+    if (int_part.is_empty() && frac_part.is_empty())
+        || !all_digits(int_part)
+        || !all_digits(frac_part)
+    {
+        return Err(DecimalError::Syntax);
+    }
+    let mut exp10: i64 = match exponent {
+        None => 0,
+        Some(e) => {
+            let digits = e.strip_prefix(['+', '-']).unwrap_or(e);
+            if digits.is_empty() || !all_digits(digits) {
+                return Err(DecimalError::Syntax);
+            }
+            // Saturated: any exponent this large is out of range anyway.
+            let magnitude = digits
+                .bytes()
+                .fold(0i64, |acc, c| (acc * 10 + i64::from(c - b'0')).min(1 << 32));
+            if e.starts_with('-') {
+                -magnitude
+            } else {
+                magnitude
+            }
+        }
+    };
+    exp10 -= frac_part.len() as i64;
+    let digits: Vec<u8> = int_part.bytes().chain(frac_part.bytes()).collect();
+    let first = digits.iter().position(|&c| c != b'0');
+    let Some(first) = first else {
+        return Ok(if negative { -0.0 } else { 0.0 });
+    };
+    let last = digits.iter().rposition(|&c| c != b'0').unwrap_or(first);
+    exp10 += (digits.len() - 1 - last) as i64;
+    let significant = &digits[first..=last];
+    if significant.len() > 19 {
+        return Err(DecimalError::Range);
+    }
+    let m = significant
+        .iter()
+        .fold(0u64, |acc, &c| acc * 10 + u64::from(c - b'0'));
+    if m > 1 << 53 || exp10.unsigned_abs() > 22 {
+        return Err(DecimalError::Range);
+    }
+    let m = m as f64;
+    let v = if exp10 >= 0 {
+        m * POW10[exp10 as usize]
+    } else {
+        m / POW10[(-exp10) as usize]
+    };
+    Ok(if negative { -v } else { v })
 }
 
 /// A grid of simulated missions.
@@ -398,6 +485,92 @@ mod tests {
                 "NaN"
             ]
         );
+    }
+
+    /// Reference: the standard library's correctly rounded parser. Every number
+    /// `parse_decimal` takes reads as the same bits; every non-number it refuses, std refuses
+    /// too (or reads as a non-finite value); everything within the fast path is taken.
+    #[test]
+    fn parse_decimal_matches_std_within_the_fast_path() {
+        use rand::RngExt;
+        let same = |s: &str| match parse_decimal(s) {
+            Ok(v) => assert_eq!(v.to_bits(), s.parse::<f64>().unwrap().to_bits(), "{s}"),
+            Err(e) => panic!("{s}: {e:?}"),
+        };
+        for s in [
+            "0",
+            "-0",
+            "+0",
+            "1",
+            "0.3",
+            "0.1",
+            "0.7",
+            "1e-7",
+            "0.0000001",
+            ".5",
+            "5.",
+            "+.5e1",
+            "1E+5",
+            "2.5e-3",
+            "00012.3400",
+            "9007199254740992",
+            "123456789012345e-22",
+            "1e22",
+            "4.9e-21",
+        ] {
+            same(s);
+        }
+        for s in [
+            "",
+            ".",
+            "+",
+            "-",
+            "e1",
+            "1e",
+            "1e+",
+            "1.2.3",
+            "0x10",
+            "0b1",
+            "1_0",
+            "--1",
+            "1 ",
+            "inf",
+            "-infinity",
+            "NaN",
+            "١",
+            "1e--2",
+        ] {
+            assert_eq!(parse_decimal(s), Err(DecimalError::Syntax), "{s}");
+            assert!(s.parse::<f64>().map_or(true, |v| !v.is_finite()), "{s}");
+        }
+        for s in [
+            "1e23",
+            "1e-23",
+            "9007199254740993",
+            "12345678901234567890",
+            "1e400",
+        ] {
+            assert_eq!(parse_decimal(s), Err(DecimalError::Range), "{s}");
+        }
+        // Seeded random decimals with up to 15 significant digits, the point anywhere within
+        // 22 places of them, with and without an exponent.
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for _ in 0..200_000 {
+            let n = rng.random_range(1..=15usize);
+            let digits: String = (0..n)
+                .map(|_| char::from(b'0' + rng.random_range(0..10u8)))
+                .collect();
+            let s = match rng.random_range(0..3) {
+                0 => {
+                    let point = rng.random_range(0..=n);
+                    format!("{}.{}", &digits[..point], &digits[point..])
+                }
+                // Trailing zeros move the exponent up by at most n - 1.
+                1 => format!("{digits}e{}", rng.random_range(-22..=22 - n as i32)),
+                _ => format!("0.{}{digits}", "0".repeat(rng.random_range(0..=(22 - n)))),
+            };
+            same(&s);
+        }
     }
 
     #[test]
