@@ -52,6 +52,20 @@ impl Strategy {
         }
     }
 
+    /// The paper's name for it, as the pages show it.
+    ///
+    /// ```
+    /// use trustaware::strategy::Strategy;
+    /// assert_eq!(Strategy::NonAdaptive.label(), "non-adaptive learner");
+    /// ```
+    pub fn label(self) -> &'static str {
+        match self {
+            Strategy::NonLearner => "non-learner",
+            Strategy::NonAdaptive => "non-adaptive learner",
+            Strategy::Adaptive => "adaptive learner",
+        }
+    }
+
     /// Parses [`Strategy::name`].
     pub fn from_name(name: &str) -> Option<Strategy> {
         Strategy::ALL.into_iter().find(|s| s.name() == name)

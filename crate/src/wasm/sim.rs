@@ -1,12 +1,52 @@
-//! The simulation study's side of the wasm boundary: one simulated mission and the sweeps the
-//! simulation explorer (`web/sim/`) runs in Web Workers.
+//! The simulation study's side of the wasm boundary: one simulated mission, the sweeps the
+//! simulation explorer (`web/sim/`) runs in Web Workers, and what the page would otherwise
+//! restate from the core: the axis syntax, the summary columns, the strategies.
 
 use super::{from_js, into_error, seed, to_js};
-use crate::sim::sweep::SweepSpec;
+use crate::sim::sweep::{CellSummary, SweepSpec, parse_axis};
 use crate::sim::{MissionSpec, simulate_mission};
+use crate::strategy::Strategy;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_SIM_TYPES: &str = r#"
+export interface StrategyInfo { name: StrategyName; label: string; }
+"#;
+
+/// An axis of a sweep (`x`, `a,b,c` or `start:step:end`) as `trustaware simulate` parses it,
+/// so the page's cells, and with them their seeds, are the CLI's. Throws the parser's message.
+#[wasm_bindgen(js_name = parseAxis, unchecked_return_type = "number[]")]
+pub fn parse_axis_js(text: &str) -> Result<JsValue, JsError> {
+    to_js(&parse_axis(text).map_err(|e| JsError::new(&e))?)
+}
+
+/// The columns of a sweep's summary table, in order: the CSV header `trustaware simulate`
+/// writes, and the keys of each `CellSummary` that `Simulation.runCells` returns.
+#[wasm_bindgen(js_name = summaryColumns, unchecked_return_type = "string[]")]
+pub fn summary_columns() -> Result<JsValue, JsError> {
+    // Through serde like every other value here: `Vec<String>`'s own ABI costs more code.
+    to_js(&CellSummary::COLUMNS)
+}
+
+/// A strategy as the page offers it.
+#[derive(Serialize)]
+struct StrategyInfo {
+    name: &'static str,
+    label: &'static str,
+}
+
+/// Every strategy in the paper's order: its name in specs and CSV, and the paper's label.
+#[wasm_bindgen(unchecked_return_type = "StrategyInfo[]")]
+pub fn strategies() -> Result<JsValue, JsError> {
+    let all = Strategy::ALL.map(|s| StrategyInfo {
+        name: s.name(),
+        label: s.label(),
+    });
+    to_js(&all)
+}
 
 /// One simulated mission from a `MissionSpec` and a seed: the same trace as the native
 /// `trustaware::sim::simulate_mission` for the same seed.
