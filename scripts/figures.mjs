@@ -2,13 +2,15 @@
 // Regenerates the paper's simulation figures for docs/reproduction.md: runs each preset of the
 // simulation page (web/sim/settings.js) with the native CLI, renders it with the page's own
 // plotting code (web/sim/plots.js) and writes docs/figures/<preset>.svg; prints the numbers the
-// document quotes as Markdown tables.
+// document quotes as Markdown tables. The plots take the strategies' order and labels from the
+// wasm module, as on the page, so it is loaded here too.
 //
-//   cargo build --release && node scripts/figures.mjs
+//   bash scripts/build && node scripts/figures.mjs
 import { execFileSync } from 'node:child_process';
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import init from '../web/pkg/trustaware.js';
 import { presetSettings, cliCommand } from '../web/sim/settings.js';
 import { figuresFor, fmt } from '../web/sim/plots.js';
 
@@ -16,6 +18,7 @@ const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const BIN = join(ROOT, 'target', 'release', 'trustaware');
 const OUT = join(ROOT, 'docs', 'figures');
 mkdirSync(OUT, { recursive: true });
+await init({ module_or_path: readFileSync(join(ROOT, 'web', 'pkg', 'trustaware_bg.wasm')) });
 
 // preset -> the figure of the page that shows it
 const FIGURES = { heatmap: 'heatmap', threat: 'threat', adaptive: 'strategies', 'adaptive-threat': 'threat' };

@@ -1,7 +1,9 @@
 // End-to-end: the simulation page (web/sim.html) in real headless Chromium, served as a static
 // site. A small sweep runs to completion in the page's workers and matches the native CLI
-// number for number; the plots have the expected cells and lines; CSV and SVG export work; the
-// URL re-runs the same sweep; cancel stops every worker; a screenshot of each figure is written
+// number for number; the page's CSV header is the CLI's and a bad axis shows the CLI's parser
+// message (the page takes both from the wasm module); the plots have the expected cells and
+// lines; CSV and SVG export work; the URL re-runs the same sweep; cancel stops every worker; a
+// screenshot of each figure is written
 // to tests/e2e/artifacts/ (looked at by hand when the plots change).
 //
 // Needs `bash scripts/build` first (web/pkg and target/release/trustaware).
@@ -70,13 +72,13 @@ test('a small sweep runs to completion, plots every cell, exports CSV and SVG, e
   assert.equal(csv.name, 'trustaware-sweep.csv');
   const lines = csv.text.trim().split('\n');
   assert.equal(lines.length, 31);
-  assert.match(lines[0], /^strategy,threat_level,robot_health_weight,human_health_weight,sims,end_trust_mean/);
   assert.ok(existsSync(BIN), `${BIN} is missing: run scripts/build first`);
   // The page's workers and the native CLI: same cells, same seeds, same humans and threats,
   // and the same numbers bit for bit (the core computes everything with libm, natively and in
   // wasm), so every column must print the same value.
   const native = execFileSync(BIN, SMALL_CLI, { encoding: 'utf8' }).trim().split('\n');
   assert.equal(native.length, lines.length);
+  // The header is the CLI's, every column in its order (both come from CellSummary::COLUMNS).
   assert.equal(lines[0], native[0]);
   const header = lines[0].split(',');
   for (let i = 1; i < lines.length; i++) {
@@ -117,6 +119,53 @@ test('bad settings are reported naming the field, and nothing runs', async () =>
   assert.equal(await page.locator('#status').getAttribute('data-state'), 'idle');
   assert.equal(page.workers().length, 0);
   await context.close();
+  // No strategy ticked: the first of the (generated) checkboxes is marked.
+  const none = await open('?preset=custom&strategies=');
+  await none.page.click('#run');
+  await none.page.waitForFunction(() => document.getElementById('form-error').textContent !== '');
+  assert.match(await none.page.locator('#form-error').textContent(), /^strategies: /);
+  assert.equal(await none.page.locator('input[name="strategy"]').first().getAttribute('aria-invalid'), 'true');
+  await none.context.close();
+});
+
+test('the page CSV header is the CLI\'s, whatever the strategies', async () => {
+  // Every strategy the form offers (the checkboxes come from the core's list), one tiny cell each.
+  const { page, context, errors } = await open('?preset=custom&strategies=non-learner,non-adaptive,adaptive&wr=0.5&wh=0.5&d=0.7&sims=1&sites=3&run=1');
+  await waitDone(page);
+  const boxes = await page.locator('input[name="strategy"]').evaluateAll((els) => els.map((e) => [e.value, e.checked]));
+  assert.deepEqual(boxes, [['non-learner', true], ['non-adaptive', true], ['adaptive', true]]);
+  const csv = await downloadText(page, () => page.click('#csv'));
+  const native = execFileSync(BIN, ['simulate', '--quiet', '--strategy', 'non-learner,non-adaptive,adaptive',
+    '--robot-health-weight', '0.5', '--human-health-weight', '0.5', '--threat-level', '0.7', '--sims', '1',
+    '--sites', '3', '--seed', '0'], { encoding: 'utf8' });
+  const [pageHeader, ...pageRows] = csv.text.trim().split('\n');
+  const [cliHeader, ...cliRows] = native.trim().split('\n');
+  assert.equal(pageHeader, cliHeader);
+  assert.deepEqual(pageRows.map((r) => r.split(',')[0]), cliRows.map((r) => r.split(',')[0]));
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a bad axis is reported with the core parser\'s message, the CLI\'s', async () => {
+  // `0b1` is a number to JavaScript's Number() (1) but not to Rust's f64 parser.
+  for (const [axis, flag] of [['0b1', '--robot-health-weight'], ['0:0:1', '--robot-health-weight']]) {
+    const { page, context } = await open(`?preset=custom&wr=${encodeURIComponent(axis)}&wh=0.5&d=0.7`);
+    await page.click('#run');
+    await page.waitForFunction(() => document.getElementById('form-error').textContent !== '');
+    const shown = await page.locator('#form-error').textContent();
+    assert.match(shown, /^wr: /);
+    let cli = null;
+    try {
+      execFileSync(BIN, ['simulate', '--quiet', flag, axis], { encoding: 'utf8', stdio: 'pipe' });
+    } catch (e) {
+      cli = e;
+    }
+    assert.equal(cli?.status, 2, `the CLI rejects ${axis}`);
+    assert.ok(cli.stderr.includes(`': ${shown.slice('wr: '.length)}\n`), `CLI said ${cli.stderr}, the page ${shown}`);
+    assert.equal(await page.locator('#wr').getAttribute('aria-invalid'), 'true');
+    assert.equal(page.workers().length, 0);
+    await context.close();
+  }
 });
 
 test('cancel stops every worker and the page stays responsive while running', async () => {

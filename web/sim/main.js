@@ -1,8 +1,10 @@
-// Composes the simulation page: settings <-> form <-> URL, the worker pool, the figures.
-// No DOM access here (view.js owns it); `location` and `history` only for the shareable URL.
+// Composes the simulation page: the wasm module, settings <-> form <-> URL, the worker pool,
+// the figures. No DOM access here (view.js owns it); `location` and `history` only for the
+// shareable URL.
+import init, { strategies } from '../pkg/trustaware.js';
 import * as view from './view.js';
 import { cliCommand, fromQuery, presetSettings, toCsv, toQuery, toSpec, PRESETS, SettingsError } from './settings.js';
-import { runSweep, Cancelled } from './runner.js';
+import { runSweep, wasmModule, Cancelled } from './runner.js';
 import { figuresFor } from './plots.js';
 
 let running = null;
@@ -47,10 +49,10 @@ async function run() {
   view.clearResults();
   view.setRunning(true);
   view.setStatus('running', 'Starting the workers…');
-  running = runSweep(spec, { onProgress: view.showProgress });
   const started = performance.now();
-  const workers = running.size;
   try {
+    running = runSweep(spec, { onProgress: view.showProgress });
+    const workers = running.size;
     const rows = await running.done;
     const elapsedMs = performance.now() - started;
     result = { rows, settings: s };
@@ -67,10 +69,20 @@ async function run() {
 
 // Read before sync() rewrites the query (which drops `run`).
 const autoRun = new URLSearchParams(location.search).get('run') === '1';
-view.init();
+// The page's settings, plots and checks call the core, so it loads first (the same compiled
+// module the workers get; the Run button stays disabled until then).
+try {
+  await init({ module_or_path: await wasmModule() });
+} catch (e) {
+  view.setStatus('error', `Could not load the simulation module: ${e.message}`);
+  throw e;
+}
+view.init(strategies());
 const initial = fromQuery(location.search);
 view.fill(initial);
 sync();
+view.setRunning(false);
+view.setStatus('idle', 'Ready.');
 
 view.bindPreset((name) => {
   if (name === 'custom') { sync(); return; }

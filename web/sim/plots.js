@@ -9,16 +9,14 @@
 //   strategyFigure  trust against w^h_h, one panel per d, one line per (strategy, w^r_h), with
 //                   +/- 1 SD bands (the paper's adaptive-vs-non-adaptive figure)
 //   figuresFor      the figures a sweep's axes support, in that order
+//
+// Strategy order and labels are the core's (`strategies` from the wasm module, which the caller
+// initializes: main.js in the page, scripts/figures.mjs under node).
+import { strategies } from '../pkg/trustaware.js';
 
 export const METRICS = {
   end_trust: { mean: 'end_trust_mean', sd: 'end_trust_sd', label: 'End-of-mission trust' },
   avg_trust: { mean: 'avg_trust_mean', sd: 'avg_trust_sd', label: 'Average trust' },
-};
-
-const STRATEGY_LABEL = {
-  'non-learner': 'Non-learner',
-  'non-adaptive': 'Non-adaptive learner',
-  adaptive: 'Adaptive learner',
 };
 
 // Okabe-Ito: distinguishable for the common colour-vision deficiencies.
@@ -57,8 +55,9 @@ function hex(h) {
 
 const uniq = (xs) => [...new Set(xs)].sort((a, b) => a - b);
 const uniqStr = (xs) => [...new Set(xs)];
+/** The rows' strategies, in the paper's order. */
 const strategyOrder = (rows) => {
-  const order = ['non-learner', 'non-adaptive', 'adaptive'];
+  const order = strategies().map((s) => s.name);
   return uniqStr(rows.map((r) => r.strategy)).sort((a, b) => order.indexOf(a) - order.indexOf(b));
 };
 
@@ -111,7 +110,11 @@ function catTicks(values) {
   return values.map((v, i) => ({ v, i })).filter(({ i }) => i % every === 0 || (n <= 6));
 }
 
-const strategyLabel = (s) => STRATEGY_LABEL[s] ?? s;
+/** The paper's label for a strategy, capitalized for a title or a legend. */
+const strategyLabel = (name) => {
+  const label = strategies().find((s) => s.name === name)?.label ?? name;
+  return label.charAt(0).toUpperCase() + label.slice(1);
+};
 
 /**
  * The weight-sweep heatmap: x = the human's health weight, y = the robot's, colour = trust in

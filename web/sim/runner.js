@@ -3,6 +3,7 @@
 // more; progress and a time-left estimate are reported after every chunk; cancel terminates
 // every worker at once. Rows come back in cell order whatever the worker count, and every cell
 // is seeded by its own coordinates, so the numbers do not depend on it either.
+import { Simulation } from '../pkg/trustaware.js';
 
 const WASM_URL = new URL('../pkg/trustaware_bg.wasm', import.meta.url);
 let compiled = null;
@@ -23,12 +24,6 @@ export function wasmModule() {
   return compiled;
 }
 
-/** Cells in a spec (strategies x d x w_r x w_h), as `Simulation.numCells` counts them. */
-export function countCells(spec) {
-  return spec.strategies.length * spec.threat_levels.length
-    * spec.robot_health_weights.length * spec.human_health_weights.length;
-}
-
 export class Cancelled extends Error {
   constructor() {
     super('cancelled');
@@ -39,7 +34,9 @@ export class Cancelled extends Error {
 const defaultWorker = () => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
 
 /**
- * Starts a sweep. Returns {done: Promise<CellSummary[]>, cancel(), size, workers}.
+ * Starts a sweep (the wasm module must be initialized on this thread: the spec is checked and
+ * its cells counted by the core's `Simulation` here, so a bad spec throws, naming the field,
+ * before any worker starts). Returns {done: Promise<CellSummary[]>, cancel(), size, workers}.
  * `onProgress({missionsDone, totalMissions, cellsDone, numCells, elapsedMs, remainingMs, workers})`
  * `now()` is injected for the estimate (performance.now in the page).
  */
@@ -49,8 +46,9 @@ export function runSweep(spec, {
   now = () => performance.now(),
   makeWorker = defaultWorker,
 } = {}) {
-  const numCells = countCells(spec);
-  const totalMissions = numCells * spec.sims;
+  const sweep = new Simulation(spec);
+  const { numCells, totalMissions } = sweep;
+  sweep.free();
   const count = Math.max(1, Math.min(workers, numCells));
   // About 16 chunks per worker: progress moves smoothly and the queue balances the load, while
   // each message still carries enough work (tens of missions) to make its cost negligible.

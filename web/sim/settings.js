@@ -1,5 +1,7 @@
 // The settings of a sweep: defaults and the paper's presets, parsing, the URL form and the
-// `SweepSpec` the wasm `Simulation` takes. Plain logic, no DOM.
+// `SweepSpec` the wasm `Simulation` takes. Plain logic, no DOM. The axis syntax, the strategies
+// and the CSV columns are the core's, from the wasm module (initialized by main.js).
+import { parseAxis, strategies, summaryColumns } from '../pkg/trustaware.js';
 
 /** Every setting, as the form and the URL hold it (strings for axes, numbers otherwise). */
 export const DEFAULTS = Object.freeze({
@@ -40,7 +42,6 @@ export const PRESETS = {
   custom: { label: 'Custom' },
 };
 
-export const STRATEGIES = ['non-learner', 'non-adaptive', 'adaptive'];
 export const GROUPS = ['all', 'bayesian-decision-maker', 'disbeliever', 'oscillator'];
 
 /** A field's problem, naming the field (the form shows it beside the input). */
@@ -50,33 +51,6 @@ export class SettingsError extends Error {
     this.name = 'SettingsError';
     this.field = field;
   }
-}
-
-/**
- * Parses an axis exactly as `trustaware::sim::sweep::parse_axis` does, so the page's cells (and
- * so their seeds) match the CLI's: `x`, `a,b,c` or `start:step:end`, values rounded to 12
- * decimals.
- */
-export function parseAxis(text) {
-  const t = String(text).trim();
-  if (!t) throw new Error('is empty');
-  const number = (s) => {
-    const v = Number(s.trim());
-    if (s.trim() === '' || Number.isNaN(v)) throw new Error(`\`${s.trim()}\` is not a number`);
-    if (!Number.isFinite(v)) throw new Error(`\`${s.trim()}\` is not finite`);
-    return v;
-  };
-  const parts = t.split(':');
-  if (parts.length === 3) {
-    const [start, step, end] = parts.map(number);
-    if (step <= 0) throw new Error(`step must be positive, got ${step}`);
-    if (end < start) throw new Error(`end ${end} is before start ${start}`);
-    const n = Math.floor((end - start) / step + 1e-9) + 1;
-    if (n > 100000) throw new Error(`has ${n} points; at most 100000`);
-    return Array.from({ length: n }, (_, i) => Math.round((start + i * step) * 1e12) / 1e12);
-  }
-  if (parts.length === 1) return t.split(',').map(number);
-  throw new Error('must be `x`, `a,b,c` or `start:step:end`');
 }
 
 const NUMBER_FIELDS = {
@@ -101,11 +75,13 @@ export function presetSettings(name) {
  */
 export function toSpec(s) {
   if (!s.strategies.length) throw new SettingsError('strategies', 'choose at least one strategy');
-  for (const st of s.strategies) if (!STRATEGIES.includes(st)) throw new SettingsError('strategies', `unknown strategy ${st}`);
+  const names = strategies().map((st) => st.name);
+  for (const st of s.strategies) if (!names.includes(st)) throw new SettingsError('strategies', `unknown strategy ${st}`);
+  // The core's parser, so the page's cells (and so their seeds) are the CLI's.
   const axis = (field) => {
     let values;
     try {
-      values = parseAxis(s[field]);
+      values = parseAxis(String(s[field]));
     } catch (e) {
       throw new SettingsError(field, e.message);
     }
@@ -183,12 +159,8 @@ export function fromQuery(search) {
   return s;
 }
 
-/** The columns of `trustaware simulate` (CSV), in its order. */
-export const COLUMNS = ['strategy', 'threat_level', 'robot_health_weight', 'human_health_weight', 'sims',
-  'end_trust_mean', 'end_trust_sd', 'avg_trust_mean', 'avg_trust_sd', 'agreements_mean', 'health_mean',
-  'time_mean'];
-
-/** The rows as CSV with the CLI's header and column order. */
+/** The rows as CSV with the CLI's header and column order (`CellSummary::COLUMNS`). */
 export function toCsv(rows) {
-  return `${[COLUMNS.join(','), ...rows.map((r) => COLUMNS.map((c) => String(r[c])).join(','))].join('\n')}\n`;
+  const columns = summaryColumns();
+  return `${[columns.join(','), ...rows.map((r) => columns.map((c) => String(r[c])).join(','))].join('\n')}\n`;
 }

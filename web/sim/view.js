@@ -1,19 +1,29 @@
 // The page's DOM: every selector lives here. The controller (main.js) reads and writes settings,
 // progress and figures through these functions and binds handlers with bindX.
-import { PRESETS, STRATEGIES, GROUPS } from './settings.js';
+import { PRESETS, GROUPS } from './settings.js';
 
 const $ = (id) => document.getElementById(id);
 const NUMBER_INPUTS = ['sims', 'sites', 'seed', 'kappa', 'discount', 'health_cost', 'time_cost'];
 const TEXT_INPUTS = ['wr', 'wh', 'd'];
 
-/** Fills the select lists once (from the settings module, so the form and the logic agree). */
-export function init() {
+/**
+ * Fills the select lists and the strategy checkboxes once, from the settings module and the
+ * core's `strategies` ([{name, label}]), so the form offers what the logic accepts.
+ */
+export function init(strategies) {
   const preset = $('preset');
   for (const [name, { label }] of Object.entries(PRESETS)) preset.append(new Option(label, name));
   const group = $('group');
   for (const g of GROUPS) group.append(new Option(g === 'all' ? 'all 45 fitted participants (31/9/5)' : g, g));
-  for (const s of STRATEGIES) {
-    if (!document.querySelector(`input[name="strategy"][value="${s}"]`)) throw new Error(`no checkbox for ${s}`);
+  const boxes = $('strategy-boxes');
+  for (const { name, label } of strategies) {
+    const box = document.createElement('input');
+    box.type = 'checkbox';
+    box.name = 'strategy';
+    box.value = name;
+    const wrap = document.createElement('label');
+    wrap.append(box, ` ${label}`);
+    boxes.append(wrap);
   }
 }
 
