@@ -1,7 +1,8 @@
 //! Per-mission measures from trial records (DESIGN.md section 5): average trust,
 //! end-of-mission trust, agreements, and
-//! `Performance = w^hat_h * (%health left) + (1 - w^hat_h) * (100 - %time spent)`
-//! with the reported preference `w^hat_h`. The collector's export uses these, so the numbers a
+//! `Performance = w^pref_h * (%health left) + (1 - w^pref_h) * (100 - %time spent)`
+//! with the participant's reported preference `w^pref_h` (the preference slider; not the agent's
+//! IRL estimate `w^hat_h`). The collector's export uses these, so the numbers a
 //! researcher downloads are computed in one place.
 //!
 //! ```
@@ -95,7 +96,7 @@ pub struct MissionMeasures {
 
 /// Measures one mission from its trials (in any order; sorted by site here).
 ///
-/// `reported_health_weight` is the preference slider's `w^hat_h` for this mission.
+/// `reported_health_weight` is the preference slider's `w^pref_h` for this mission.
 /// Errors (naming the field) if there are no trials, they mix missions or strategies, the
 /// limits are not positive, or the weight is outside `[0, 1]`.
 pub fn mission_measures(

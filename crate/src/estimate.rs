@@ -6,9 +6,8 @@
 //! parameters), and the shapes are affine in `theta`, so the objective is concave in `theta`:
 //! any point satisfying the box's KKT conditions is a global maximum. The solver is a projected
 //! Newton method (Bertsekas 1982) with a backtracking line search along the projection arc,
-//! warm-started from the previous fit. The gradient is exact (digamma); the Hessian uses trigamma
-//! as a central difference of digamma (relative error below 1e-8, enough for Newton steps;
-//! convergence is judged on the exact gradient).
+//! warm-started from the previous fit. The gradient (digamma) and the Hessian (trigamma) are
+//! exact, from `crate::special`; convergence is judged on the projected gradient.
 
 // Dense 4x4 linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -46,6 +45,7 @@ impl RatingObservation {
 
 /// The box the fit searches: `[lower, upper]` for each parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct FitBounds {
     /// Bounds on `alpha_0`.
@@ -118,6 +118,7 @@ impl FitBounds {
 
 /// Stopping rules.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct FitOptions {
     /// Most Newton iterations per fit.
@@ -138,6 +139,7 @@ impl Default for FitOptions {
 
 /// The outcome of one fit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct FitReport {
     /// `theta^hat`.
     pub theta: TrustParams,

@@ -25,6 +25,7 @@
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
+//! | [`schema`] | the TypeScript declarations of the records, configs and views, generated from these types (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
 //!
 //! Randomness is always the caller's: functions take `&mut impl Rng`, and every simulation is
@@ -58,6 +59,8 @@ pub mod mission;
 pub mod planner;
 pub mod record;
 pub mod reward;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod schema;
 pub mod session;
 pub mod sim;
 pub mod special;

@@ -46,6 +46,7 @@ use serde::{Deserialize, Serialize};
 /// per unprotected threat, 20 s per search, 15 s more to deploy the robot; no clock limit
 /// unless one is given (the paper's simulations have none, the study 25 minutes).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct MissionConfig {
     /// Health at the start.
@@ -132,6 +133,7 @@ fn ms_to_seconds(ms: u64) -> f64 {
 
 /// Where a mission is in its protocol.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum MissionPhase {
     /// Created; [`Mission::begin`] not called yet.
@@ -148,6 +150,7 @@ pub enum MissionPhase {
 
 /// What the participant chose at the site in play, and what it cost.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct SiteOutcome {
     /// `a^h`.
@@ -172,17 +175,9 @@ pub struct SiteOutcome {
     pub response_time_ms: Option<f64>,
 }
 
-/// The recommendation at the site in play and what the agent believed when it made it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Pending {
-    recommendation: Action,
-    beliefs: AgentBeliefsRecord,
-    outcome: Option<SiteOutcome>,
-}
-
 /// One past site, as the map shows it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct SiteDone {
     /// Whether there was a threat.
@@ -193,6 +188,7 @@ pub struct SiteDone {
 
 /// Everything the page shows of a mission now: one read-only answer to "what is on screen".
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct MissionView {
     /// Where the mission is.
     pub phase: MissionPhase,
@@ -226,12 +222,14 @@ pub struct MissionView {
 
 /// What [`Mission::begin`] records: the `mission_start` event's data.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct MissionStart {
     /// Position in the session (`None` for the practice).
     pub mission: Option<u32>,
     /// The agent's strategy.
     pub strategy: Strategy,
     /// The seed of the site sequence.
+    #[cfg_attr(not(target_arch = "wasm32"), ts(type = "number"))]
     pub seed: u64,
     /// Sites in the mission.
     pub num_sites: u32,
@@ -266,9 +264,63 @@ pub fn agent_rating(rating: f64) -> f64 {
     rating.clamp(0.01, 0.99)
 }
 
-/// One mission: see the module docs. Serializable as a whole: a snapshot restores it exactly.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+/// One call a mission accepted, as its log keeps it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+// Externally tagged (`"decide"`, `{"rate": {"rating": 0.7}}`): an internally tagged enum costs
+// the wasm module about 15 KB more to read.
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum MissionStep {
+    /// [`Mission::begin`].
+    Begin {
+        /// The reported preference.
+        reported_health_weight: Option<f64>,
+        /// The rating before the first site.
+        initial_trust_rating: Option<f64>,
+    },
+    /// [`Mission::decide`] (when it moved on).
+    Decide,
+    /// [`Mission::choose`].
+    Choose {
+        /// The action.
+        action: Action,
+        /// Mission milliseconds spent deciding.
+        deciding_ms: f64,
+        /// Milliseconds from the recommendation to the choice.
+        response_time_ms: Option<f64>,
+    },
+    /// [`Mission::time_out`].
+    TimeOut,
+    /// [`Mission::rate`].
+    Rate {
+        /// The rating.
+        rating: f64,
+    },
+}
+
+/// What a mission is made of: which one, its seed and the calls it accepted. Replaying the log
+/// on the same study's mission ([`crate::study::StudyMissions::restore`]) gives the same
+/// mission bit for bit, the agent included, because the engine is deterministic; and a
+/// snapshot edited in the browser's storage cannot make a mission the rules would not (a
+/// rating out of range, health that did not drop, a clock that did not run).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
+pub struct MissionSnapshot {
+    /// Position in the session (`None` for the practice).
+    pub mission: Option<u32>,
+    /// The agent's strategy.
+    pub strategy: Strategy,
+    /// The seed of the sites.
+    #[cfg_attr(not(target_arch = "wasm32"), ts(type = "number"))]
+    pub seed: u64,
+    /// The calls, in order.
+    pub log: Vec<MissionStep>,
+}
+
+/// One mission: see the module docs. [`Mission::snapshot`] and
+/// [`crate::study::StudyMissions::restore`] store and restore it exactly.
+#[derive(Clone, Debug, Serialize)]
 pub struct Mission {
     position: Option<u32>,
     seed: u64,
@@ -282,10 +334,13 @@ pub struct Mission {
     agreements: u32,
     ratings: Vec<f64>,
     history: Vec<SiteDone>,
-    pending: Option<Pending>,
+    /// The choice at the site in play, while it is rated (the recommendation itself is the
+    /// agent's pending one).
+    outcome: Option<SiteOutcome>,
     reported_health_weight: Option<f64>,
     initial_trust_rating: Option<f64>,
     ended_by: Option<MissionEnd>,
+    log: Vec<MissionStep>,
 }
 
 impl Mission {
@@ -323,41 +378,49 @@ impl Mission {
             agreements: 0,
             ratings: Vec::new(),
             history: Vec::new(),
-            pending: None,
+            outcome: None,
             reported_health_weight: None,
             initial_trust_rating: None,
             ended_by: None,
+            log: Vec::new(),
         })
     }
 
-    /// Checks a deserialized mission (a snapshot from storage) for consistency.
-    pub fn validate(&self) -> Result<(), FieldError> {
-        self.config.validate().map_err(|e| e.within("config"))?;
-        self.agent.validate().map_err(|e| e.within("agent"))?;
-        let n = self.sites.len();
-        if n == 0 || n != self.agent.config().num_sites || self.site as usize > n {
-            return Err(FieldError::new("site", "does not fit the mission's sites"));
+    /// The mission's snapshot: which mission, its seed and its log.
+    pub fn snapshot(&self) -> MissionSnapshot {
+        MissionSnapshot {
+            mission: self.position,
+            strategy: self.strategy(),
+            seed: self.seed,
+            log: self.log.clone(),
         }
-        check_range("health", self.health, 0.0, self.config.initial_health)?;
-        if self.history.len() != self.ratings.len() || self.history.len() != self.site as usize {
-            return Err(FieldError::new(
-                "history",
-                "must hold one entry per site played",
-            ));
-        }
-        if self.agreements > self.site {
-            return Err(FieldError::new("agreements", "more than the sites played"));
-        }
-        for (i, r) in self.ratings.iter().enumerate() {
-            check_range(&format!("ratings[{i}]"), *r, 0.0, 1.0)?;
-        }
-        let pending_ok = match self.phase {
-            MissionPhase::Deciding => self.pending.as_ref().is_some_and(|p| p.outcome.is_none()),
-            MissionPhase::Rating => self.pending.as_ref().is_some_and(|p| p.outcome.is_some()),
-            _ => self.pending.is_none(),
-        };
-        if !pending_ok || (self.phase == MissionPhase::Ended) != self.ended_by.is_some() {
-            return Err(FieldError::new("phase", "does not fit the pending site"));
+    }
+
+    /// Applies `steps` in order (a new mission made like the one that logged them).
+    pub fn replay(&mut self, steps: &[MissionStep]) -> Result<(), MissionError> {
+        for (i, step) in steps.iter().enumerate() {
+            let applied = match *step {
+                MissionStep::Begin {
+                    reported_health_weight,
+                    initial_trust_rating,
+                } => self
+                    .begin(reported_health_weight, initial_trust_rating)
+                    .map(drop),
+                MissionStep::Decide => self.decide().map(drop),
+                MissionStep::Choose {
+                    action,
+                    deciding_ms,
+                    response_time_ms,
+                } => self.choose(action, deciding_ms, response_time_ms).map(drop),
+                MissionStep::TimeOut => self.time_out().map(drop),
+                MissionStep::Rate { rating } => self.rate(rating).map(drop),
+            };
+            applied.map_err(|e| match e {
+                MissionError::Input(f) => MissionError::Input(f.within(&format!("log[{i}]"))),
+                other => {
+                    MissionError::Input(FieldError::new(format!("log[{i}]"), other.to_string()))
+                }
+            })?;
         }
         Ok(())
     }
@@ -417,6 +480,10 @@ impl Mission {
         self.reported_health_weight = reported_health_weight;
         self.initial_trust_rating = initial_trust_rating;
         self.phase = MissionPhase::Ready;
+        self.log.push(MissionStep::Begin {
+            reported_health_weight,
+            initial_trust_rating,
+        });
         Ok(self.start_record())
     }
 
@@ -441,17 +508,13 @@ impl Mission {
         self.expect("decide", MissionPhase::Ready)?;
         if self.time_left_ms().is_some_and(|left| left == 0) {
             self.end(MissionEnd::Clock);
+            self.log.push(MissionStep::Decide);
             return Ok(self.view());
         }
         let site = self.sites[self.site as usize];
-        let rec = self.agent.recommend(site.reading)?;
-        let beliefs = AgentBeliefsRecord::new(&rec, &self.agent.beliefs());
-        self.pending = Some(Pending {
-            recommendation: rec.recommendation,
-            beliefs,
-            outcome: None,
-        });
+        self.agent.recommend(site.reading)?;
         self.phase = MissionPhase::Deciding;
+        self.log.push(MissionStep::Decide);
         Ok(self.view())
     }
 
@@ -494,7 +557,9 @@ impl Mission {
             return self.time_out();
         }
         let site = self.sites[self.site as usize];
-        let pending = self.pending.as_mut().expect("deciding has a pending site");
+        let recommendation = self
+            .recommendation()
+            .expect("deciding has a recommendation");
         let harmed = site.threat && action == Action::NotUse;
         let health_lost = if harmed {
             self.config.health_loss.min(self.health)
@@ -503,10 +568,10 @@ impl Mission {
         };
         let before_ms = self.clock_ms + deciding;
         let after_ms = before_ms + self.config.search_ms(action);
-        pending.outcome = Some(SiteOutcome {
+        self.outcome = Some(SiteOutcome {
             action,
             threat: site.threat,
-            followed: action == pending.recommendation,
+            followed: action == recommendation,
             health_lost,
             search_s: ms_to_seconds(after_ms - before_ms),
             health_before: self.health,
@@ -518,6 +583,11 @@ impl Mission {
         self.clock_ms = after_ms;
         self.health -= health_lost;
         self.phase = MissionPhase::Rating;
+        self.log.push(MissionStep::Choose {
+            action,
+            deciding_ms,
+            response_time_ms,
+        });
         Ok(self.view())
     }
 
@@ -529,8 +599,8 @@ impl Mission {
             return Err(FieldError::new("time_limit_s", "the mission has no clock limit").into());
         };
         self.clock_ms = self.clock_ms.max(limit);
-        self.pending = None;
         self.end(MissionEnd::Clock);
+        self.log.push(MissionStep::TimeOut);
         Ok(self.view())
     }
 
@@ -540,8 +610,14 @@ impl Mission {
     pub fn rate(&mut self, rating: f64) -> Result<TrialRecord, MissionError> {
         self.expect("rate", MissionPhase::Rating)?;
         check_range("rating", rating, 0.0, 1.0)?;
-        let pending = self.pending.as_ref().expect("rating has a pending site");
-        let outcome = pending.outcome.clone().expect("rating has an outcome");
+        let outcome = self.outcome.clone().expect("rating has an outcome");
+        let rec = self
+            .agent
+            .pending()
+            .expect("rating has a recommendation")
+            .clone();
+        // What the agent believed when it recommended: nothing changes it until it observes.
+        let beliefs = AgentBeliefsRecord::new(&rec, &self.agent.beliefs());
         self.agent.observe(
             Outcome {
                 action: outcome.action,
@@ -549,14 +625,14 @@ impl Mission {
             },
             Some(agent_rating(rating)),
         )?;
-        let pending = self.pending.take().expect("checked above");
+        self.outcome = None;
         let trial = TrialRecord {
             mission: self.position.unwrap_or(0),
             strategy: self.strategy(),
             site: self.site,
             threat_level: self.sites[self.site as usize].reading,
             threat: outcome.threat,
-            recommendation: pending.recommendation,
+            recommendation: rec.recommendation,
             action: outcome.action,
             followed: outcome.followed,
             health_before: outcome.health_before,
@@ -565,7 +641,7 @@ impl Mission {
             time_after_s: outcome.time_after_s,
             response_time_ms: outcome.response_time_ms,
             trust_rating: Some(rating),
-            agent: pending.beliefs,
+            agent: beliefs,
         };
         if outcome.followed {
             self.agreements += 1;
@@ -577,12 +653,23 @@ impl Mission {
         });
         self.site += 1;
         self.phase = MissionPhase::Ready;
+        self.log.push(MissionStep::Rate { rating });
         if self.site == self.num_sites() {
             self.end(MissionEnd::Sites);
         } else if self.time_left_ms().is_some_and(|left| left == 0) {
             self.end(MissionEnd::Clock);
         }
         Ok(trial)
+    }
+
+    /// The recommendation at the site in play (while deciding or rating).
+    fn recommendation(&self) -> Option<Action> {
+        match self.phase {
+            MissionPhase::Deciding | MissionPhase::Rating => {
+                self.agent.pending().map(|r| r.recommendation)
+            }
+            _ => None,
+        }
     }
 
     fn end(&mut self, by: MissionEnd) {
@@ -592,15 +679,15 @@ impl Mission {
 
     /// What the page shows now.
     pub fn view(&self) -> MissionView {
-        let pending = self.pending.as_ref();
-        let in_play = pending.map(|_| self.sites[self.site as usize]);
+        let recommendation = self.recommendation();
+        let in_play = recommendation.map(|_| self.sites[self.site as usize]);
         MissionView {
             phase: self.phase,
             site: self.site.min(self.num_sites() - 1),
             num_sites: self.num_sites(),
             reading: in_play.map(|s| s.reading),
-            recommendation: pending.map(|p| p.recommendation),
-            outcome: pending.and_then(|p| p.outcome.clone()),
+            recommendation,
+            outcome: self.outcome.clone(),
             health: self.health,
             initial_health: self.config.initial_health,
             elapsed_s: ms_to_seconds(self.clock_ms),
@@ -789,15 +876,29 @@ mod tests {
         assert_eq!(serde_json::to_string(&m).unwrap(), before);
     }
 
-    /// A snapshot mid-site restores to a mission that continues exactly.
+    /// A snapshot mid-site restores, by replaying its log, to a mission that continues
+    /// exactly; a log that breaks the rules does not restore.
     #[test]
-    fn snapshot_restores_exactly() {
+    fn snapshot_replays_exactly() {
         let mut a = mission(6, Some(1000.0));
         a.decide().unwrap();
         a.choose(Action::Use, 1234.0, Some(1234.0)).unwrap();
-        let text = serde_json::to_string(&a).unwrap();
-        let mut b: Mission = serde_json::from_str(&text).unwrap();
-        b.validate().unwrap();
+        let snap: MissionSnapshot =
+            serde_json::from_str(&serde_json::to_string(&a.snapshot()).unwrap()).unwrap();
+        let fresh = || {
+            let config = MissionConfig {
+                time_limit_s: Some(1000.0),
+                ..MissionConfig::default()
+            };
+            let agent = AgentConfig::new(Strategy::Adaptive, 6, 0.5, 0.5);
+            Mission::new(Some(1), 3, config, agent, sites(6)).unwrap()
+        };
+        let mut b = fresh();
+        b.replay(&snap.log).unwrap();
+        assert_eq!(
+            serde_json::to_value(&a).unwrap(),
+            serde_json::to_value(&b).unwrap()
+        );
         let ta = a.rate(0.61).unwrap();
         let tb = b.rate(0.61).unwrap();
         assert_eq!(ta, tb);
@@ -805,9 +906,15 @@ mod tests {
             m.decide().unwrap();
         }
         assert_eq!(a.view(), b.view());
-        let mut broken: serde_json::Value = serde_json::from_str(&text).unwrap();
-        broken["phase"] = "ready".into();
-        let broken: Mission = serde_json::from_value(broken).unwrap();
-        assert_eq!(broken.validate().unwrap_err().field, "phase");
+        // An edited log: a rating out of range, a choice before the recommendation.
+        let mut bad = snap.log.clone();
+        bad.push(MissionStep::Rate { rating: 7.0 });
+        assert_eq!(
+            fresh().replay(&bad).unwrap_err().to_string(),
+            "invalid `log[3].rating`: must be a number in [0, 1], got 7"
+        );
+        let bad = [snap.log[0].clone(), snap.log[2].clone()];
+        let e = fresh().replay(&bad).unwrap_err().to_string();
+        assert!(e.contains("log[1]") && e.contains("cannot choose"), "{e}");
     }
 }

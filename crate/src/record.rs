@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 /// What the agent believed when it recommended at a site.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct AgentBeliefsRecord {
     /// The agent's trust estimate (mean) at the site.
@@ -45,8 +46,20 @@ pub struct AgentBeliefsRecord {
     pub fit: Option<FitDiagnostics>,
 }
 
+/// A recommendation with the beliefs behind it: what the wasm `Agent.recommend` returns.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+pub struct RecommendationRecord {
+    /// The recommendation.
+    #[serde(flatten)]
+    pub rec: Recommendation,
+    /// What the agent believed when it made it.
+    pub beliefs: AgentBeliefsRecord,
+}
+
 /// The end state of the last trust fit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct FitDiagnostics {
     /// Newton iterations.
@@ -78,6 +91,7 @@ impl AgentBeliefsRecord {
 
 /// One site of one mission: kind `trial` in the collector.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct TrialRecord {
     /// Position of the mission in the session (0-based).
@@ -188,6 +202,7 @@ fn check_str(field: &str, value: &str, min: usize, max: usize) -> Result<(), Fie
 
 /// What a record's `data` is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum RecordKind {
     /// [`SessionMeta`].
@@ -234,8 +249,11 @@ impl RecordKind {
 /// `kind`. Extra envelope fields (a client timestamp) are not part of this type; the collector
 /// keeps them as sent.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+#[cfg_attr(not(target_arch = "wasm32"), ts(rename = "RecordEnvelope"))]
 pub struct Record<D> {
     /// Position in the session's stream, from 0; unique per session.
+    #[cfg_attr(not(target_arch = "wasm32"), ts(type = "number"))]
     pub seq: i64,
     /// What `data` is.
     pub kind: RecordKind,
@@ -266,6 +284,7 @@ impl<D> Record<D> {
 
 /// The browser window's inner size in CSS pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct WindowSize {
     /// `window.innerWidth`.
@@ -277,6 +296,7 @@ pub struct WindowSize {
 /// Kind `session_meta`: who, in which order, with which build and config, on what client.
 /// Sent once at the start of a session (again if something changes; the export uses the last).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct SessionMeta {
     /// The platform's URL parameters as they appeared (`PROLIFIC_PID`, `STUDY_ID`,
@@ -337,6 +357,7 @@ impl SessionMeta {
 
 /// The questionnaire (instrument) a [`QuestionnaireRecord`] answers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum Instrument {
     /// Demographics (age, gender, field of study, nationality, games, AI/ML familiarity).
@@ -383,6 +404,7 @@ impl Instrument {
 
 /// One answer: a number (slider, Likert point, age) or a string (a choice's value, free text).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(untagged)]
 pub enum ItemValue {
     /// A numeric answer.
@@ -393,6 +415,7 @@ pub enum ItemValue {
 
 /// One item of a questionnaire.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct QuestionnaireItem {
     /// The item's id in the study config (`muir_1`, `age`), unique in the record.
@@ -418,6 +441,7 @@ pub struct QuestionnaireItem {
 
 /// Kind `questionnaire`: the answers to one instrument.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct QuestionnaireRecord {
     /// Which instrument.
@@ -491,13 +515,15 @@ impl QuestionnaireRecord {
 /// ([`crate::analysis`]); this record carries the reported preference and lets the two be
 /// compared. Trust values are on the `[0, 1]` scale of [`TrialRecord::trust_rating`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct MissionSummary {
     /// Position of the mission in the session (0-based).
     pub mission: u32,
     /// The agent's strategy in it.
     pub strategy: Strategy,
-    /// `w^hat_h` reported on the preference slider before the mission, in `[0, 1]`.
+    /// `w^pref_h`, the health weight the participant reported on the preference slider before
+    /// the mission, in `[0, 1]` (not the agent's IRL estimate `w^hat_h`).
     pub reported_health_weight: f64,
     /// Mean of the post-site trust ratings.
     #[serde(default)]
@@ -513,7 +539,7 @@ pub struct MissionSummary {
     pub health_left_pct: f64,
     /// Mission time spent, percent of the time limit.
     pub time_spent_pct: f64,
-    /// `w^hat_h * health_left_pct + (1 - w^hat_h) * (100 - time_spent_pct)`.
+    /// `w^pref_h * health_left_pct + (1 - w^pref_h) * (100 - time_spent_pct)`.
     pub performance: f64,
     /// Health at the start (defaults to the first trial's `health_before`).
     #[serde(default)]
@@ -536,6 +562,7 @@ pub struct MissionSummary {
 
 /// Why a mission ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum MissionEnd {
     /// Every site was searched.
@@ -599,6 +626,7 @@ impl MissionSummary {
 /// Kind `event`: free-form paradata (a visibility change, a resize, a practice attempt).
 /// Only `name` is required; every other field is kept as sent.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct EventRecord {
     /// What happened (`visibility_hidden`, `resize`, `practice_done`), 1 to 128 characters.
     pub name: String,

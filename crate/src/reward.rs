@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 
 /// What the agent recommends or the human does at a site.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(into = "u8", try_from = "u8")]
+#[cfg_attr(not(target_arch = "wasm32"), ts(type = "0 | 1"))]
 pub enum Action {
     /// Search the site without the armored robot (0): fast, unprotected.
     NotUse = 0,
@@ -58,6 +60,7 @@ impl TryFrom<u8> for Action {
 /// The costs `H` (health lost to an unprotected threat) and `C` (time to deploy the robot),
 /// in reward units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct Costs {
     /// `H`: the cost of meeting a threat without the armored robot.
     pub health: f64,
@@ -103,6 +106,7 @@ pub fn expected_rewards(health_weight: f64, threat_probability: f64, costs: Cost
 
 /// How a recommendation's performance `P_i` is judged after a site.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "kebab-case")]
 pub enum PerformanceRule {
     /// `P = 1` iff `R(a^r, D) >= R(1 - a^r, D)` with the observed outcome `D` (the paper's rule).

@@ -6,7 +6,7 @@
 //! likelihood is flat, so those bits moved `theta_hat` by up to 5e-7 between the two builds.
 //! `libm` is the same code everywhere. `ln_gamma` is libm's `lgamma`; digamma and trigamma are
 //! the standard recurrence plus asymptotic series (Abramowitz & Stegun 6.3.18 and 6.4.12),
-//! checked against `statrs` in the tests to 1e-13.
+//! checked against `statrs` in the tests (digamma to 1e-13 relative, trigamma to 1e-12).
 
 /// `ln x`.
 #[inline]

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 /// How the agent treats the human's health weight.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "kebab-case")]
 pub enum Strategy {
     /// Assumes the human's weights equal its own.
@@ -99,6 +100,7 @@ fn default_initial_trust() -> TrustParams {
 /// Everything that configures an agent. Every field but `strategy`, `num_sites`,
 /// `robot_health_weight` and `threat_prior` has the reference code's default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct AgentConfig {
     /// Which strategy.
@@ -262,6 +264,7 @@ pub enum AgentError {
 
 /// A recommendation at the current site.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct Recommendation {
     /// 0-based site index.
     pub site: usize,
@@ -281,6 +284,7 @@ pub struct Recommendation {
 
 /// What the human did and what was there.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Outcome {
     /// `a^h`.
@@ -291,6 +295,7 @@ pub struct Outcome {
 
 /// What [`Agent::observe`] concluded.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct Observed {
     /// Whether the human followed the recommendation.
     pub followed: bool,
@@ -302,6 +307,7 @@ pub struct Observed {
 
 /// Everything the agent believes, for logging.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct Beliefs {
     /// The next site to recommend at (0-based); equals `num_sites` when done.
     pub site: usize,

@@ -20,7 +20,7 @@
 
 use crate::error::{FieldError, check_range};
 use crate::estimate::{FitBounds, FitOptions};
-use crate::mission::{Mission, MissionConfig};
+use crate::mission::{Mission, MissionConfig, MissionSnapshot};
 use crate::reward::{Costs, PerformanceRule};
 use crate::strategy::{AgentConfig, Strategy};
 use crate::threat::{DroneSensor, ThreatSchedule, generate_sites};
@@ -48,6 +48,26 @@ pub const LATIN_SQUARE: [[Strategy; 3]; 3] = [
         Strategy::NonAdaptive,
     ],
 ];
+
+/// The study's design as the page reads it: the strategy names and the Latin square.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+pub struct StudyDesign {
+    /// The three strategies.
+    pub strategies: [Strategy; 3],
+    /// The three counterbalanced mission orders.
+    pub latin_square: [[Strategy; 3]; 3],
+}
+
+impl StudyDesign {
+    /// The design of this study.
+    pub fn get() -> Self {
+        StudyDesign {
+            strategies: Strategy::ALL,
+            latin_square: LATIN_SQUARE,
+        }
+    }
+}
 
 /// The order a participant gets when no endpoint assigns one: a Latin-square row from a hash
 /// of their id (31-multiplier string hash over the first UTF-16 unit of each character,
@@ -82,6 +102,7 @@ fn default_playback() -> f64 {
 
 /// The study config's `mission` object: the three missions' length, threats, clock and costs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct MissionSettings {
     /// Sites per mission (default 40).
@@ -110,11 +131,16 @@ pub struct MissionSettings {
     pub search_playback: f64,
     /// One seed per mission position, or `None` for a fresh seed per participant.
     #[serde(default)]
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        ts(type = "[number, number, number] | null")
+    )]
     pub seeds: Option<[u64; 3]>,
 }
 
 /// The study config's `practice` object.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct PracticeSettings {
     /// Practice sites (0: no practice).
@@ -122,6 +148,7 @@ pub struct PracticeSettings {
     /// Threats among them.
     pub threats: u32,
     /// The practice's seed (the same practice for everyone).
+    #[cfg_attr(not(target_arch = "wasm32"), ts(type = "number"))]
     pub seed: u64,
     /// The agent of the practice.
     pub strategy: Strategy,
@@ -131,6 +158,7 @@ pub struct PracticeSettings {
 /// per mission (`strategy`, `num_sites`, `threat_prior`). `costs` defaults to the mission's
 /// health loss and robot deployment time.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct AgentSettings {
     /// `w^r_h`.
@@ -167,6 +195,7 @@ pub struct AgentSettings {
 
 /// Which mission of a session.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum MissionSlot {
     /// The practice before the missions.
@@ -177,6 +206,7 @@ pub enum MissionSlot {
 
 /// The missions of a study: its config's `mission`, `practice` and `agent` objects.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct StudyMissions {
     /// The three missions.
@@ -342,6 +372,29 @@ impl StudyMissions {
             self.agent_config(slot, strategy),
             sites,
         )
+    }
+}
+
+impl StudyMissions {
+    /// The mission a [`MissionSnapshot`] was taken of: made again from its slot, strategy and
+    /// seed, its log replayed. The error names the first step the rules refuse (`log[3]`).
+    pub fn restore(&self, snapshot: &MissionSnapshot) -> Result<Mission, FieldError> {
+        let slot = match snapshot.mission {
+            None => MissionSlot::Practice,
+            Some(p) if p < 3 => MissionSlot::Position(p),
+            Some(p) => {
+                return Err(FieldError::new(
+                    "mission",
+                    format!("must be 0, 1 or 2 (or null for the practice), got {p}"),
+                ));
+            }
+        };
+        let mut mission = self.mission(slot, snapshot.strategy, snapshot.seed)?;
+        mission.replay(&snapshot.log).map_err(|e| match e {
+            crate::mission::MissionError::Input(f) => f,
+            other => FieldError::new("log", other.to_string()),
+        })?;
+        Ok(mission)
     }
 }
 

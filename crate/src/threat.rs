@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 /// One search site as the mission knows it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct Site {
     /// `D_i`: whether a threat is present.
     pub threat: bool,
@@ -22,6 +23,7 @@ pub struct Site {
 
 /// How the ground truth of a mission is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum ThreatSchedule {
     /// `D_i ~ Bernoulli(prior)` independently at every site.

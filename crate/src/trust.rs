@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// `theta = (alpha_0, beta_0, v^s, v^f)`: a person's trust dynamics.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct TrustParams {
     /// `alpha_0`, the initial success pseudo-count.
@@ -74,6 +75,7 @@ impl TrustParams {
 
 /// `Beta(alpha, beta)`: the current trust distribution.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
 pub struct TrustState {
     /// `alpha_i`.
     pub alpha: f64,

@@ -1,16 +1,15 @@
 //! The browser suite: the wasm module through its real JS-facing API, in headless Chromium
-//! (`wasm-pack test --headless --chrome crate --test browser`). It checks that a seeded
-//! mission gives the same numbers as the native build (`tests/fixtures/seeded-mission.json`,
-//! pinned by the native test `stability::seeded_mission_trace_is_pinned`), that the agent
-//! handle reproduces it step by step and survives snapshot/restore through JSON, and that bad
-//! input reaches JS as an `Error` naming the problem.
+//! (`wasm-pack test --headless --chrome crate --test browser`). It checks that the agent handle
+//! reproduces a seeded native mission step by step (`tests/fixtures/seeded-mission.json`,
+//! pinned by `stability::seeded_mission_trace_is_pinned`), that a study's mission played through
+//! the `Study`, `Mission` and `SimulatedHuman` handles gives the native records bit for bit and
+//! survives snapshot/restore through JSON (`tests/fixtures/seeded-study-mission.json`), and that
+//! bad input reaches JS as an `Error` naming the problem (its `field` property the path).
 #![cfg(target_arch = "wasm32")]
 
 use js_sys::{JSON, Reflect};
 use serde_json::{Value, json};
-use trustaware::wasm::{
-    Agent, SimulatedHuman, Simulation, generate_sites_js, random_seed, simulate_mission_js,
-};
+use trustaware::wasm::{Agent, SimulatedHuman, Simulation, Study, random_seed};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -51,17 +50,10 @@ fn pinned_spec() -> Value {
     })
 }
 
+/// Replays the pinned native trace through the Agent handle: same recommendations, Q-values and
+/// beliefs at every site, bit for bit.
 #[wasm_bindgen_test]
-fn seeded_mission_matches_the_native_build() {
-    let trace = simulate_mission_js(js(&pinned_spec()), 42.0).unwrap();
-    let pinned: Value = serde_json::from_str(FIXTURE).unwrap();
-    close("trace", &rs(&trace), &pinned);
-}
-
-/// Replays the pinned trace through the Agent handle: same recommendations, Q-values and
-/// beliefs at every site, with a snapshot -> JSON -> restore in the middle.
-#[wasm_bindgen_test]
-fn agent_handle_reproduces_the_trace_across_a_restore() {
+fn agent_handle_reproduces_the_native_trace() {
     let pinned: Value = serde_json::from_str(FIXTURE).unwrap();
     let config = pinned_spec()["agent"].clone();
     let mut agent = Agent::new(js(&config)).unwrap();
@@ -69,10 +61,6 @@ fn agent_handle_reproduces_the_trace_across_a_restore() {
         .rate(pinned["initial_rating"].as_f64().unwrap())
         .unwrap();
     for (i, trial) in pinned["trials"].as_array().unwrap().iter().enumerate() {
-        if i == 17 {
-            let stored = String::from(JSON::stringify(&agent.snapshot().unwrap()).unwrap());
-            agent = Agent::restore(JSON::parse(&stored).unwrap()).unwrap();
-        }
         assert_eq!(agent.site(), i);
         let rec = rs(&agent
             .recommend(trial["threat_level"].as_f64().unwrap())
@@ -153,46 +141,56 @@ fn bad_input_throws_errors_that_name_the_problem() {
             .unwrap(),
     );
     assert!(e.contains("rating"), "{e}");
-    assert!(message(Agent::restore(js(&json!({"site": 3}))).err().unwrap()).contains("snapshot"));
-    // A tampered snapshot is refused, naming what does not add up.
-    let mut snap = rs(&agent.snapshot().unwrap());
-    snap["successes"] = json!(7);
-    let e = message(Agent::restore(js(&snap)).err().unwrap());
-    assert!(e.contains("snapshot") && e.contains("successes"), "{e}");
-    assert!(
-        message(
-            generate_sites_js(js(&json!({"kind": "fixed", "count": 41})), 40, 1.0)
-                .err()
-                .unwrap()
-        )
-        .contains("41")
+    // A study's settings: the error is an Error whose `field` is the study config's path.
+    let settings = json!({
+        "mission": {"num_sites": 40, "threats_per_mission": 41},
+        "practice": {"num_sites": 0, "threats": 0, "seed": 1, "strategy": "adaptive"},
+        "agent": {"robot_health_weight": 0.5}
+    });
+    let e = Study::new(js(&settings)).err().unwrap();
+    assert_eq!(
+        Reflect::get(&e, &"field".into())
+            .unwrap()
+            .as_string()
+            .unwrap(),
+        "mission.threats_per_mission"
     );
+    assert!(message(e).contains("41"));
+    let mut settings = settings;
+    settings["mission"]["threats_per_mission"] = json!(4);
+    settings["agent"]["kapa"] = json!(1);
+    let e = Study::new(js(&settings)).err().unwrap();
+    assert_eq!(
+        Reflect::get(&e, &"field".into())
+            .unwrap()
+            .as_string()
+            .unwrap(),
+        "agent.kapa"
+    );
+    settings["agent"] = json!({"robot_health_weight": 0.5});
+    let study = Study::new(js(&settings)).unwrap();
     assert!(
         message(
-            generate_sites_js(js(&json!({"kind": "fixed", "count": 4})), 40, -1.0)
+            study
+                .mission(JsValue::from(0), "adaptive", -1.0)
                 .err()
                 .unwrap()
         )
         .contains("seed")
     );
+    assert!(
+        message(
+            study
+                .mission(JsValue::from(3), "adaptive", 1.0)
+                .err()
+                .unwrap()
+        )
+        .contains("position")
+    );
 }
 
 #[wasm_bindgen_test]
 fn sites_and_humans_are_seeded() {
-    let schedule = js(&json!({"kind": "fixed", "count": 23}));
-    let a = rs(&generate_sites_js(schedule.clone(), 40, 7.0).unwrap());
-    let b = rs(&generate_sites_js(schedule.clone(), 40, 7.0).unwrap());
-    let c = rs(&generate_sites_js(schedule, 40, 8.0).unwrap());
-    assert_eq!(a, b);
-    assert_ne!(a, c);
-    assert_eq!(
-        a.as_array()
-            .unwrap()
-            .iter()
-            .filter(|s| s["threat"] == json!(true))
-            .count(),
-        23
-    );
     let seed = random_seed().unwrap();
     assert!((0.0..9_007_199_254_740_992.0).contains(&seed) && seed.fract() == 0.0);
     let mut h1 =
@@ -223,12 +221,16 @@ fn sites_and_humans_are_seeded() {
         assert_eq!(h3.choose(0.3, 0).unwrap(), h1.choose(0.3, 0).unwrap());
         assert_eq!(h3.rate(), h1.rate());
     }
+    // Its snapshot is 25 numbers: the human's 11 parts, then the generator's words.
     let mut bad = rs(&h1.snapshot().unwrap());
-    bad["seed"] = json!([1, 2, 3]);
-    assert!(message(SimulatedHuman::restore(js(&bad)).err().unwrap()).contains("seed"));
+    bad.as_array_mut().unwrap().truncate(20);
+    assert!(message(SimulatedHuman::restore(js(&bad)).err().unwrap()).contains("25 numbers"));
     let mut bad = rs(&h1.snapshot().unwrap());
-    bad["human"]["health_weight"] = json!(3.0);
+    bad[6] = json!(3.0);
     assert!(message(SimulatedHuman::restore(js(&bad)).err().unwrap()).contains("health_weight"));
+    let mut bad = rs(&h1.snapshot().unwrap());
+    bad[12] = json!(0.5);
+    assert!(message(SimulatedHuman::restore(js(&bad)).err().unwrap()).contains("32-bit word"));
 }
 
 #[wasm_bindgen_test]
@@ -245,6 +247,10 @@ fn simulation_runs_in_chunks_with_the_native_numbers() {
     let first = rs(&sim.run_cells(0, 1).unwrap());
     let rest = rs(&sim.run_cells(1, 4).unwrap());
     let all = rs(&sim.run_cells(0, 4).unwrap());
+    // The native numbers: tests/native/stability.rs::seeded_sweep_is_pinned runs this spec.
+    let native: Value =
+        serde_json::from_str(include_str!("../fixtures/seeded-sweep.json")).unwrap();
+    close("sweep", &all, &native);
     assert_eq!(all[0], first[0]);
     assert_eq!(all[3], rest[2]);
     assert_eq!(all[0]["sims"], json!(3));
@@ -252,4 +258,74 @@ fn simulation_runs_in_chunks_with_the_native_numbers() {
     let mut bad = spec.clone();
     bad["human_health_weights"] = json!([]);
     assert!(message(Simulation::new(js(&bad)).err().unwrap()).contains("human_health_weights"));
+}
+
+const STUDY_FIXTURE: &str = include_str!("../fixtures/seeded-study-mission.json");
+
+fn get(v: &JsValue, key: &str) -> JsValue {
+    Reflect::get(v, &key.into()).unwrap()
+}
+
+/// The mission engine in the browser gives the native records bit for bit: the pinned study
+/// mission of `tests/native/stability.rs::seeded_study_mission_is_pinned`, played through the
+/// wasm `Study`, `Mission` and `SimulatedHuman` handles in the order web/app/simulate.js and
+/// web/app/flow.js call them (response time, choice, outcome, rating), restored from its
+/// snapshot halfway.
+#[wasm_bindgen_test]
+fn study_mission_matches_the_native_build() {
+    let pinned: Value = serde_json::from_str(STUDY_FIXTURE).unwrap();
+    let settings = json!({
+        "mission": {"num_sites": 40, "threats_per_mission": 23, "time_limit_s": 1500,
+                    "initial_health": 100, "health_loss": 5, "search_time_s": 20, "rarv_deploy_s": 15},
+        "practice": {"num_sites": 3, "threats": 2, "seed": 20240601, "strategy": "non-learner"},
+        "agent": {"robot_health_weight": 0.7, "costs": {"health": 10, "time": 10}}
+    });
+    let study = Study::new(js(&settings)).unwrap();
+    let mut human = SimulatedHuman::new(
+        0.3,
+        js(&json!({"alpha0": 60.0, "beta0": 37.0, "ws": 13.0, "wf": 18.0})),
+        None,
+        js(&json!({"health": 5.0, "time": 15.0})),
+        11.0,
+    )
+    .unwrap();
+    let initial = human.rate();
+    let mut mission = study.mission(JsValue::from(1), "adaptive", 7.0).unwrap();
+    mission.begin(Some(0.35), Some(initial)).unwrap();
+    let mut trials = vec![];
+    loop {
+        if trials.len() == 20 {
+            let stored = String::from(JSON::stringify(&mission.snapshot().unwrap()).unwrap());
+            mission = study.restore(JSON::parse(&stored).unwrap()).unwrap();
+        }
+        let view = mission.decide().unwrap();
+        if get(&view, "phase").as_string().unwrap() == "ended" {
+            break;
+        }
+        let reading = get(&view, "reading").as_f64().unwrap();
+        let rec = get(&view, "recommendation").as_f64().unwrap() as u8;
+        let rt = human.response_time_ms();
+        let action = human.choose(reading, rec).unwrap();
+        let view = mission.choose(action, rt, Some(rt)).unwrap();
+        if get(&view, "phase").as_string().unwrap() == "ended" {
+            break;
+        }
+        let threat = get(&get(&view, "outcome"), "threat").as_bool().unwrap();
+        human.experience(rec, threat, reading).unwrap();
+        trials.push(rs(&mission.rate(human.rate()).unwrap()));
+        if get(&mission.view().unwrap(), "phase").as_string().unwrap() == "ended" {
+            break;
+        }
+    }
+    let got = json!({
+        "initial_rating": initial,
+        "trials": trials,
+        "summary": rs(&mission.summary().unwrap()),
+    });
+    close("study mission", &got, &pinned);
+    // A snapshot the rules refuse names the step.
+    let mut snap = rs(&mission.snapshot().unwrap());
+    snap["log"][3]["rating"] = json!(7);
+    let e = study.restore(js(&snap)).err().unwrap();
+    assert_eq!(get(&e, "field").as_string().unwrap(), "log[3].rating");
 }

@@ -269,12 +269,12 @@ test('every AgentConfig field is passed to the agent, and its errors name agent.
   Object.assign(c.agent, given);
   assert.deepEqual(check(c), []);
   assert.equal(studyProblem(c), null);
-  // The agent of every mission the study makes uses them: its snapshot's config holds each
-  // agent field given (the costs too), and the strategy and mission length the study sets.
+  // The agent of every mission the study makes uses them: its config holds each agent field
+  // given (the costs too), and the strategy and mission length the study sets.
   const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
   for (const strategy of DEFAULT.conditions.strategies) {
     const engine = study.mission(0, strategy, 11);
-    const cfg = engine.snapshot().agent.config;
+    const cfg = engine.agentConfig();
     for (const [k, v] of Object.entries(c.agent)) if (v !== null && v !== undefined) assert.deepEqual(cfg[k], v, `${strategy}: ${k} passed through`);
     assert.equal(cfg.strategy, strategy);
     assert.equal(cfg.num_sites, c.mission.num_sites);

@@ -180,15 +180,25 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     const base = `${collector.url}/?PROLIFIC_PID=${pid}&speed=${SPEED / 4}`;
     await page.goto(`${base}&simulate=1&sim_seed=13`);
     const key = `trustaware:v1:value-alignment-trust:prolific:${pid}:state`;
-    await until(async () => page.evaluate((k) => (JSON.parse(localStorage.getItem(k) ?? '{}').missions?.[1]?.engine?.site ?? 0) >= 7, key), { what: 'mission 2, site 8', every: 20 });
+    // The saved mission is its log (trustaware::mission::MissionSnapshot): a `rate` step per site.
+    const sitesDone = (st) => (st?.engine?.log ?? []).filter((x) => x.rate).length;
+    await until(async () => page.evaluate((k) => ((JSON.parse(localStorage.getItem(k) ?? '{}').missions?.[1]?.engine?.log ?? []).filter((x) => x.rate).length) >= 7, key), { what: 'mission 2, site 8', every: 20 });
     // Freeze the page (the simulated participant and every timer, so nothing saves any more),
     // then read what it saved: the state the reload must resume from.
     await page.evaluate(() => { window.trustaware.sim.stop(); window.trustaware.timers.cancelAll(); });
     const saved = await page.evaluate((k) => JSON.parse(localStorage.getItem(k)), key);
-    // The mission engine's snapshot (trustaware::mission::Mission) and the time spent deciding.
+    const shownBefore = await page.evaluate(() => ({
+      health: document.getElementById('hud-health').textContent,
+      recommendation: document.querySelector('#app').dataset.recommendation,
+    }));
+    // What the reload must resume from, worked out from the log independently of the engine:
+    // the site after the rated ones; the clock is every choice's deciding time plus its search
+    // (20 s, 35 s with the RARV), plus the time spent deciding at this site if not yet chosen.
     const st = saved.missions[1];
-    const m = st.engine;
-    const rating = m.phase === 'rating';
+    const log = st.engine.log;
+    const site = sitesDone(st);
+    const rating = 'choose' in (log.at(-1) ?? {});
+    const clockMs = log.filter((x) => x.choose).reduce((t, { choose: c }) => t + c.deciding_ms + (c.action === 1 ? 35000 : 20000), 0);
     // Every value the clock shows after the reload, from the first (before the clock runs on).
     await page.addInitScript(() => {
       window.__hudTimes = [];
@@ -202,21 +212,19 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     await waitScreen(page, 'mission');
     await page.waitForFunction(() => document.querySelector('#app').dataset.phase === 'decide' || document.querySelector('dialog[open]'));
     assert.equal(await page.textContent('#mission-title'), 'Mission 2 of 3');
-    assert.equal(await page.textContent('#hud-site'), `${m.site + 1} of 40`, 'the same site');
-    assert.equal(await page.textContent('#hud-health'), String(m.health));
+    assert.equal(await page.textContent('#hud-site'), `${site + 1} of 40`, 'the same site');
+    assert.equal(await page.textContent('#hud-health'), shownBefore.health, 'the same health');
     // Deciding: the first value shown is the saved clock; in the feedback dialog the clock is
     // paused at the end of the chosen search.
     const hudTimes = await page.evaluate(() => window.__hudTimes);
     const [mm, ss] = (rating ? hudTimes.at(-1) : hudTimes[0]).split(':').map(Number);
     const shownLeft = mm * 60 + ss;
-    const savedLeft = 1500 - (m.clock_ms + (rating ? 0 : st.decidingMs ?? 0)) / 1000;
+    const savedLeft = 1500 - (clockMs + (rating ? 0 : st.decidingMs ?? 0)) / 1000;
     assert.ok(Math.abs(shownLeft - savedLeft) <= 1, `the clock resumes (${shownLeft} s left shown, ${savedLeft} s saved; shown ${JSON.stringify(hudTimes)})`);
     await shot(page, 'resumed');
     assert.ok(await page.evaluate(() => document.documentElement.scrollHeight <= innerHeight && document.documentElement.scrollWidth <= innerWidth), 'the 40-site mission screen fits 1280x720 without scrolling');
     // The restored agent has the same pending recommendation it had before the reload.
-    if (m.pending) {
-      assert.equal(await page.evaluate(() => Number(document.querySelector('#app').dataset.recommendation)), m.pending.recommendation);
-    }
+    assert.equal(await page.evaluate(() => document.querySelector('#app').dataset.recommendation), shownBefore.recommendation);
     // Finish with the simulated participant again: every site exactly once.
     await page.goto(`${base}&simulate=1&sim_seed=14`);
     await until(async () => (await screen(page)) === 'completion', { ms: 90000, what: 'completion after the reload' });

@@ -12,9 +12,15 @@ use serde_json::Value;
 #[path = "../support/json_compare.rs"]
 mod json_compare;
 use json_compare::assert_same;
-use trustaware::sim::{MissionSpec, ParticipantGroup, simulate_mission};
+use trustaware::reward::Costs;
+use trustaware::sim::sweep::SweepSpec;
+use trustaware::sim::{
+    MissionSpec, ParticipantGroup, SimulatedHuman, play_mission, simulate_mission,
+};
 use trustaware::strategy::{AgentConfig, Strategy};
+use trustaware::study::{MissionSlot, StudyMissions};
 use trustaware::threat::ThreatSchedule;
+use trustaware::trust::TrustParams;
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -50,6 +56,103 @@ fn seeded_mission_trace_is_pinned() {
     // The same seed gives the same trace twice in one process, too.
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     assert_eq!(simulate_mission(&pinned_spec(), &mut rng).unwrap(), trace);
+}
+
+const STUDY_FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../tests/fixtures/seeded-study-mission.json"
+);
+
+/// The pinned study mission: the default study's mission settings, the adaptive agent, a
+/// simulated participant with fixed `theta` deciding in its own drawn response times (the
+/// page's `?simulate=1` person). `tests/browser` plays the same through the wasm `Study`,
+/// `Mission` and `SimulatedHuman` handles, in the order web/app/simulate.js calls them, and must
+/// get these records bit for bit: the page and the native build run one engine.
+pub fn pinned_study() -> StudyMissions {
+    serde_json::from_str(
+        r#"{"mission": {"num_sites": 40, "threats_per_mission": 23, "time_limit_s": 1500,
+             "initial_health": 100, "health_loss": 5, "search_time_s": 20, "rarv_deploy_s": 15},
+            "practice": {"num_sites": 3, "threats": 2, "seed": 20240601, "strategy": "non-learner"},
+            "agent": {"robot_health_weight": 0.7, "costs": {"health": 10, "time": 10}}}"#,
+    )
+    .unwrap()
+}
+
+#[test]
+fn seeded_study_mission_is_pinned() {
+    let study = pinned_study();
+    study.validate().unwrap();
+    let mut mission = study
+        .mission(MissionSlot::Position(1), Strategy::Adaptive, 7)
+        .unwrap();
+    let params = TrustParams::new(60.0, 37.0, 13.0, 18.0).unwrap();
+    let costs = Costs {
+        health: 5.0,
+        time: 15.0,
+    };
+    let mut human = SimulatedHuman::new(params, 0.3, costs).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let initial = human.rate(&mut rng);
+    mission.begin(Some(0.35), Some(initial)).unwrap();
+    let trials = play_mission(&mut mission, &mut human, true, &mut rng).unwrap();
+    assert!(trials.iter().all(|t| t.response_time_ms.is_some()));
+    let got = serde_json::json!({
+        "initial_rating": initial,
+        "trials": trials,
+        "summary": mission.summary().unwrap(),
+    });
+    if std::env::var_os("TRUSTAWARE_UPDATE_FIXTURES").is_some() {
+        std::fs::write(
+            STUDY_FIXTURE,
+            serde_json::to_string_pretty(&got).unwrap() + "\n",
+        )
+        .unwrap();
+    }
+    let text = std::fs::read_to_string(STUDY_FIXTURE).unwrap_or_else(|e| {
+        panic!("{STUDY_FIXTURE}: {e}; run with TRUSTAWARE_UPDATE_FIXTURES=1 to create it")
+    });
+    let pinned: Value = serde_json::from_str(&text).unwrap();
+    assert_same("study mission", &got, &pinned);
+    // Restored from its snapshot, the mission is the same one.
+    let again = study.restore(&mission.snapshot()).unwrap();
+    assert_eq!(again.summary().unwrap(), mission.summary().unwrap());
+}
+
+const SWEEP_FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../tests/fixtures/seeded-sweep.json"
+);
+
+/// A small sweep's cell summaries, pinned: `tests/browser` runs the same spec through the wasm
+/// `Simulation` in chunks and must get these numbers bit for bit.
+#[test]
+fn seeded_sweep_is_pinned() {
+    let spec: SweepSpec = serde_json::from_value(serde_json::json!({
+        "strategies": ["non-adaptive", "adaptive"], "threat_levels": [0.7],
+        "robot_health_weights": [0.5], "human_health_weights": [0.2, 0.9],
+        "sims": 3, "num_sites": 12, "seed": 11,
+        "agent": {"strategy": "adaptive", "num_sites": 12, "robot_health_weight": 0.5, "threat_prior": 0.5}
+    }))
+    .unwrap();
+    spec.validate().unwrap();
+    let rows: Vec<_> = spec
+        .cells()
+        .iter()
+        .map(|c| spec.run_cell(c).unwrap())
+        .collect();
+    let got = serde_json::to_value(&rows).unwrap();
+    if std::env::var_os("TRUSTAWARE_UPDATE_FIXTURES").is_some() {
+        std::fs::write(
+            SWEEP_FIXTURE,
+            serde_json::to_string_pretty(&got).unwrap() + "\n",
+        )
+        .unwrap();
+    }
+    let text = std::fs::read_to_string(SWEEP_FIXTURE).unwrap_or_else(|e| {
+        panic!("{SWEEP_FIXTURE}: {e}; run with TRUSTAWARE_UPDATE_FIXTURES=1 to create it")
+    });
+    let pinned: Value = serde_json::from_str(&text).unwrap();
+    assert_same("sweep", &got, &pinned);
 }
 
 #[test]

@@ -43,9 +43,7 @@ export async function loadConfig(url, fetchImpl = fetch) {
 }
 
 export function configError(problems) {
-  const err = new Error(`invalid study config: ${problems.map((p) => `${p.field}: ${p.reason}`).join('; ')}`);
-  err.problems = problems;
-  return err;
+  return Object.assign(new Error(`invalid study config: ${problems.map((p) => `${p.field}: ${p.reason}`).join('; ')}`), { problems });
 }
 
 /** `sha256:<hex>` of the config text (FNV-1a when SubtleCrypto is unavailable, e.g. over http). */

@@ -1,8 +1,11 @@
 // The study flow: consent, demographics, pre-study questionnaires, instructions, practice,
 // three missions (preference, initial trust, the sites, post-mission questionnaires), debrief,
 // completion. Plain logic: it never touches `document`; it asks `ui` (the views, or anything
-// with the same methods) and records through `queue`. Its state is saved after every step, so
-// a reload resumes at the same screen, the same site and the same clock.
+// with the same methods) and records through `queue`. A mission's rules (health, the clock,
+// agreements, performance, the records) are the wasm mission engine's, not this file's. Its
+// state is saved after every step, so a reload resumes at the same screen, the same site and
+// the same clock.
+// @ts-check
 import { fill, resolveItem } from './config.js';
 import { PLATFORM_PARAMS } from './params.js';
 
@@ -11,32 +14,42 @@ export class StudyFlow {
    * @param {object} o
    * @param {object} o.config       a validated study config
    * @param {object} o.ui           screens: consent, page, message, slider, questionnaire, mission, finishing, ...
-   * @param {object} o.wasm         {study (a wasm Study of the config), Mission, randomSeed, fallbackOrder, design}
+   * @param {{study: import('../pkg/trustaware.js').Study, randomSeed: () => number, fallbackOrder: (id: string) => import('../pkg/types.js').Strategy[], design: import('../pkg/types.js').StudyDesign}} o.wasm
+   *   the study's missions (a wasm `Study` of the config) and the study design from the module
    * @param {{load(): object|null, save(state: object): void}} o.store
    * @param {import('./queue.js').RecordQueue} o.queue
    * @param {object} o.endpoint     an endpoint adapter (endpoints/index.js)
    * @param {import('./timers.js').Timers} o.timers
-   * @param {object} o.env          {participant, platformIds, urlParams, simulated, speed, configHash, appVersion, client, makeSessionId}
+   * @param {object} o.env          {participant, platformIds, simulated, speed, responseTimes (under simulation), configHash, appVersion, notices, client, makeSessionId}
+   * @param {typeof import('./timers.js').Stopwatch} o.Stopwatch
    */
   constructor({ config, ui, wasm, store, queue, endpoint, timers, env, Stopwatch }) {
-    Object.assign(this, { config, ui, wasm, store, queue, endpoint, timers, env, Stopwatch });
+    this.config = config; this.ui = ui; this.wasm = wasm; this.store = store; this.queue = queue;
+    this.endpoint = endpoint; this.timers = timers; this.env = env; this.Stopwatch = Stopwatch;
     this.state = store.load() ?? { v: 1, step: 0, answered: {} };
   }
 
   save() { this.store.save(this.state); }
 
+  /**
+   * The study's steps in order, each a function (a reload resumes at `state.step`, the index):
+   * consent, session, demographics, pre-study questionnaires, instructions, practice, then per
+   * mission its sites, post-mission questionnaires and summary, then debrief and completion.
+   * @returns {Array<() => any>} each returns 'stop' to end the study there
+   */
   steps() {
     const c = this.config;
-    const steps = [['consent'], ['session'], ['questionnaire', c.demographics, null]];
-    c.pre_questionnaires.forEach((q) => steps.push(['questionnaire', q, null]));
-    steps.push(['instructions']);
-    if (c.practice.num_sites > 0) steps.push(['practice']);
+    /** @type {Array<() => any>} */
+    const steps = [() => this.step_consent(), () => this.step_session(), () => this.step_questionnaire(c.demographics, null)];
+    c.pre_questionnaires.forEach((q) => steps.push(() => this.step_questionnaire(q, null)));
+    steps.push(() => this.step_instructions());
+    if (c.practice.num_sites > 0) steps.push(() => this.step_practice());
     for (let m = 0; m < 3; m++) {
-      steps.push(['mission', m]);
-      c.post_mission_questionnaires.forEach((q) => steps.push(['questionnaire', q, m]));
-      steps.push(['summary', m]);
+      steps.push(() => this.step_mission(m));
+      c.post_mission_questionnaires.forEach((q) => steps.push(() => this.step_questionnaire(q, m)));
+      steps.push(() => this.step_summary(m));
     }
-    steps.push(['debrief'], ['complete']);
+    steps.push(() => this.step_debrief(), () => this.step_complete());
     return steps;
   }
 
@@ -50,8 +63,7 @@ export class StudyFlow {
       this.recordNotices(); // this load's notices (a reload may differ: storage, ignored switches)
     }
     while (this.state.step < steps.length) {
-      const [kind, ...args] = steps[this.state.step];
-      const outcome = await this[`step_${kind}`](...args);
+      const outcome = await steps[this.state.step]();
       if (outcome === 'stop') return;
       this.state.step += 1;
       this.save();
@@ -110,7 +122,7 @@ export class StudyFlow {
       order = this.wasm.fallbackOrder(String(env.participant.id));
     }
     if (this.config.conditions.counterbalance === 'fixed') order = [...this.config.conditions.strategies];
-    this.state.session = { sessionId: started.sessionId, order, orderSource: started.conditionOrder ? 'endpoint' : 'fallback' };
+    this.state.session = { sessionId: started.sessionId, order, orderSource: started.conditionOrder !== undefined && started.conditionOrder !== null ? 'endpoint' : 'fallback' };
     this.save();
     // This browser has no state for the session, but the endpoint may hold records of it (the
     // participant began in another browser or device, or storage was cleared). The study starts
@@ -220,7 +232,7 @@ export class StudyFlow {
    * this asks the participant and renders. Returns the mission's summary.
    */
   async playMission(st, { practice, title }) {
-    const engine = this.wasm.Mission.restore(st.engine);
+    const engine = this.wasm.study.restore(st.engine);
     const persist = () => { st.engine = engine.snapshot(); this.save(); };
     const view = this.ui.mission;
     let v = engine.view();
@@ -335,7 +347,7 @@ export class StudyFlow {
   step_summary(m) {
     const st = this.state.missions[m];
     if (st.engine) {
-      const engine = this.wasm.Mission.restore(st.engine);
+      const engine = this.wasm.study.restore(st.engine);
       this.queue.push('mission_summary', engine.summary());
       engine.free?.();
     }

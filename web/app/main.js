@@ -1,6 +1,7 @@
-// Composes the study page: reads the URL and the study config, validates it, loads the wasm
-// agent, builds the views, the record queue and the endpoint, and runs the flow. Nothing else.
-import init, { Mission, Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
+// Composes the study page: reads the URL and the study config, loads the wasm module (the
+// study's mission engine), validates the config, builds the views, the record queue and the
+// endpoint, and runs the flow. Nothing else.
+import init, { Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
 import { hashConfig, loadConfig, validateConfig } from './config.js';
 import { parseParams, identify, buildRedirect, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
@@ -123,7 +124,7 @@ async function main() {
   const responseTimes = params.simulate ? { drawn: [], take() { return this.drawn.shift() ?? 0; } } : undefined;
   const flow = new StudyFlow({
     config, ui, queue, endpoint, timers, store, Stopwatch,
-    wasm: { study, Mission, randomSeed, fallbackOrder, design },
+    wasm: { study, randomSeed, fallbackOrder, design },
     env: {
       participant, platformIds: params.platformIds, simulated: params.simulate, speed, responseTimes,
       configHash, appVersion: APP_VERSION, notices,
@@ -156,7 +157,7 @@ async function main() {
       onResponseTime: (ms) => responseTimes.drawn.push(ms),
     });
   }
-  window.trustaware = { flow, queue, timers, sim, version: APP_VERSION }; // for piloting and tests
+  /** @type {any} */ (window).trustaware = { flow, queue, timers, sim, version: APP_VERSION }; // for piloting and tests
   await flow.run();
 }
 

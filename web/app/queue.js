@@ -15,7 +15,8 @@ export const MAX_CONFLICTS = 8;
 export class RecordQueue {
   /**
    * @param {object} o
-   * @param {Storage} o.storage      localStorage (or a stand-in)
+   * @param {{getItem(key: string): string|null, setItem(key: string, value: string): void, removeItem(key: string): void}} o.storage
+   *   localStorage (or a stand-in: web/app/storage.js's SafeStorage)
    * @param {string} o.key           storage key of this session's queue
    * @param {import('./timers.js').Timers} o.timers
    * @param {(status: {state: 'saving'|'saved'|'retrying'|'offline'|'error', pending: number, error?: string}) => void} o.onStatus

@@ -77,6 +77,12 @@ export function simulatedPerson({ SimulatedHuman, costs, seed, saved, rand }) {
  * `record(name, data)` logs an event (who the simulated participant is, for the analysis),
  * `onResponseTime(ms)` receives the time it took to decide at each site.
  */
+/**
+ * @param {{root: HTMLElement, SimulatedHuman: typeof import('../pkg/trustaware.js').SimulatedHuman,
+ *   costs: {health: number, time: number}, timers: import('./timers.js').Timers, seed: number,
+ *   storage: {getItem(key: string): string|null, setItem(key: string, value: string): void}, key: string,
+ *   record?: (name: string, data: object) => void, onResponseTime?: (ms: number) => void}} o
+ */
 export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers, seed, storage, key, record = () => {}, onResponseTime = () => {} }) {
   const rand = mulberry32(seed);
   const saved = JSON.parse(storage.getItem(key) ?? '{}');
@@ -107,13 +113,13 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
       case 'consent': click('#consent-agree'); break;
       case 'page': case 'instructions': case 'practice-done': case 'timeout': case 'debrief': click('#page-continue'); break;
       case 'questionnaire': {
-        for (const item of root.querySelectorAll('[data-item]')) {
+        for (const item of /** @type {NodeListOf<HTMLElement>} */ (root.querySelectorAll('[data-item]'))) {
           const type = item.dataset.type;
           if (type === 'likert' || type === 'choice') {
-            const radios = item.querySelectorAll('input[type=radio]');
+            const radios = /** @type {NodeListOf<HTMLInputElement>} */ (item.querySelectorAll('input[type=radio]'));
             radios[Math.floor(rand() * radios.length)].click();
           } else if (type === 'slider') {
-            const input = item.querySelector('input[type=range]');
+            const input = /** @type {HTMLInputElement} */ (item.querySelector('input[type=range]'));
             const min = Number(input.min); const max = Number(input.max); const step = Number(input.step);
             setRange(input, min + Math.round((rand() * (max - min)) / step) * step);
           } else if (type === 'number') {
@@ -154,12 +160,12 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
           clicks += 1;
           // Alternate keyboard and buttons, so both paths are exercised.
           if (clicks % 2 === 0) press(action === 1 ? 'u' : 'n');
-          else root.querySelector(action === 1 ? '#choose-use' : '#choose-no').click();
+          else /** @type {HTMLElement} */ (root.querySelector(action === 1 ? '#choose-use' : '#choose-no')).click();
           lastAct = token;
         } else if (phase === 'feedback') {
           const dialog = root.querySelector('dialog[open]');
           if (!dialog) break;
-          const threat = dialog.querySelector('#fb-truth').dataset.threat === 'true';
+          const threat = /** @type {HTMLElement} */ (dialog.querySelector('#fb-truth')).dataset.threat === 'true';
           human.experience(Number(root.dataset.recommendation), threat, Number(root.dataset.reading));
           setRange(dialog.querySelector('input[type=range]'), Math.round(human.rate() * 50) * 2);
           persist();

@@ -46,7 +46,8 @@ export class Timers {
 }
 
 /**
- * A pausable stopwatch over a Timers, counting study seconds: the mission clock.
+ * A pausable stopwatch over a Timers, counting study seconds: the time a participant spends
+ * deciding at a site, which the flow charges to the mission engine's clock when they choose.
  * `elapsed()` is `base` plus the running stretch; `pause()` folds the stretch into `base`.
  */
 export class Stopwatch {

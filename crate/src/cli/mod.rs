@@ -30,6 +30,9 @@ enum Command {
     Serve(serve::ServeArgs),
     /// Turn the collector's JSON export into the paper's measures and statistics.
     Analyze(analyze::AnalyzeArgs),
+    /// Print the TypeScript declarations of the records, configs and views (scripts/build
+    /// writes them to web/pkg/types.d.ts).
+    Schema,
 }
 
 /// What went wrong, and so which exit status.
@@ -47,6 +50,10 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Serve(args) => serve::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Schema => {
+            print!("{}", trustaware::schema::typescript());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -102,6 +102,59 @@ impl SimulatedHuman {
         Ok(())
     }
 
+    /// Its whole state as numbers, for a compact snapshot: `theta` (4), the trust state (2),
+    /// the health weight, `kappa`, the costs (2) and the performance rule (0 observed, 1
+    /// expected). [`SimulatedHuman::from_parts`] reads it back, validated.
+    pub fn to_parts(&self) -> [f64; 11] {
+        let p = self.params;
+        [
+            p.alpha0,
+            p.beta0,
+            p.v_s,
+            p.v_f,
+            self.trust.alpha,
+            self.trust.beta,
+            self.health_weight,
+            self.behavior.kappa,
+            self.behavior.costs.health,
+            self.behavior.costs.time,
+            match self.rule {
+                PerformanceRule::Observed => 0.0,
+                PerformanceRule::Expected => 1.0,
+            },
+        ]
+    }
+
+    /// The human [`SimulatedHuman::to_parts`] described; the error names the bad part.
+    pub fn from_parts(parts: &[f64]) -> Result<Self, FieldError> {
+        let [a0, b0, vs, vf, alpha, beta, w, kappa, h, c, rule] = parts else {
+            return Err(FieldError::new("parts", "must hold 11 numbers"));
+        };
+        let rule = match *rule {
+            0.0 => PerformanceRule::Observed,
+            1.0 => PerformanceRule::Expected,
+            _ => return Err(FieldError::new("rule", "must be 0 or 1")),
+        };
+        let human = SimulatedHuman {
+            params: TrustParams::new_unchecked(*a0, *b0, *vs, *vf),
+            trust: TrustState {
+                alpha: *alpha,
+                beta: *beta,
+            },
+            health_weight: *w,
+            behavior: BehaviorModel {
+                kappa: *kappa,
+                costs: Costs {
+                    health: *h,
+                    time: *c,
+                },
+            },
+            rule,
+        };
+        human.validate()?;
+        Ok(human)
+    }
+
     /// Its trust dynamics.
     pub fn params(&self) -> TrustParams {
         self.params
@@ -210,12 +263,14 @@ impl MissionTrace {
 /// Plays a mission (the engine, [`crate::mission::Mission`], already begun) with `human`:
 /// at each site the human chooses after the recommendation, experiences the outcome and rates
 /// their trust, in that order of draws, the order the study page's simulated participant uses.
-/// `response_time_ms`, if given, draws the time the human takes to decide at each site (charged
-/// to the mission clock, recorded); without it deciding takes no mission time.
+/// With `response_times`, the human first draws the time it takes to decide at each site
+/// ([`SimulatedHuman::response_time_ms`], charged to the mission clock and recorded), as the
+/// page's simulated participant does; without, deciding takes no mission time (the paper's
+/// simulations, which have no clock).
 pub fn play_mission<R: Rng + ?Sized>(
     mission: &mut Mission,
     human: &mut SimulatedHuman,
-    mut response_time_ms: Option<&mut dyn FnMut(&mut R) -> f64>,
+    response_times: bool,
     rng: &mut R,
 ) -> Result<Vec<TrialRecord>, MissionError> {
     let mut trials = Vec::with_capacity(mission.sites().len());
@@ -224,7 +279,7 @@ pub fn play_mission<R: Rng + ?Sized>(
         let (Some(reading), Some(recommendation)) = (view.reading, view.recommendation) else {
             break; // ended (by the clock)
         };
-        let rt = response_time_ms.as_mut().map(|draw| draw(rng));
+        let rt = response_times.then(|| human.response_time_ms(rng));
         let action = human.choose(reading, recommendation, rng);
         let view = mission.choose(action, rt.unwrap_or(0.0), rt)?;
         let Some(outcome) = view.outcome else {
@@ -260,7 +315,7 @@ pub fn run_mission<R: Rng + ?Sized>(
     )?;
     let initial = initial_rating.then(|| human.rate(rng));
     engine.begin(None, initial)?;
-    let trials = play_mission(&mut engine, human, None, rng)?;
+    let trials = play_mission(&mut engine, human, false, rng)?;
     Ok(MissionTrace {
         human: human.params(),
         sites: sites.to_vec(),

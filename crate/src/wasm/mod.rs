@@ -4,23 +4,28 @@
 //! in the error), library calls, JS values out. No model logic lives here.
 //!
 //! ```js
-//! import init, { Agent, generateSites, SimulatedHuman, Simulation } from './pkg/trustaware.js';
+//! import init, { Agent, Study, SimulatedHuman, Simulation } from './pkg/trustaware.js';
 //! await init();
+//! // A whole mission of a study (the page's way; see study.rs): sites, clock, health, records.
+//! const study = new Study({ mission: config.mission, practice: config.practice, agent: config.agent });
+//! const mission = study.mission(0, 'adaptive', 42);
+//! // Or the agent alone, for one's own task:
 //! const agent = new Agent({ strategy: 'adaptive', num_sites: 40, robot_health_weight: 0.5,
 //!                           threat_prior: 0.575 });
 //! agent.rate(0.6);                                   // pre-mission rating
 //! const rec = agent.recommend(0.92);                 // { recommendation, q, beliefs, ... }
 //! agent.observe({ action: 1, threat: true }, 0.7);   // what the participant did, their rating
-//! localStorage.agent = JSON.stringify(agent.snapshot());
-//! const again = Agent.restore(JSON.parse(localStorage.agent));
 //! ```
+//!
+//! Every byte here counts against the module's 300 KB budget (docs/benchmarks.md): what a
+//! page stores (a mission, a simulated person) is kept as small plain data (a mission's log, an
+//! array of numbers) because each type read from JS costs the module its own serde code.
 
 use crate::error::{FieldError, deserialize_at};
-use crate::record::AgentBeliefsRecord;
+use crate::record::{AgentBeliefsRecord, RecommendationRecord};
 use crate::reward::{Action, Costs};
 use crate::sim::{ParticipantGroup, SimulatedHuman as CoreHuman};
-use crate::strategy::{Agent as CoreAgent, AgentConfig, Outcome, Recommendation};
-use crate::threat::{DroneSensor, ThreatSchedule, generate_sites};
+use crate::strategy::{Agent as CoreAgent, AgentConfig, Outcome};
 use crate::trust::TrustParams;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -30,29 +35,22 @@ use wasm_bindgen::prelude::*;
 
 mod sim;
 mod study;
-pub use sim::{Simulation, simulate_mission_js};
+pub use sim::Simulation;
 pub use study::{Mission, Study, fallback_order_js, study_design};
 
+// The records, configs and views are declared in `types.d.ts`, generated from the Rust types
+// (`trustaware schema`, crate/src/schema.rs; scripts/build writes it beside this module's own
+// declarations), not restated here.
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &str = r#"
-/** 0 = search without the armored robot, 1 = deploy it. */
-export type Action = 0 | 1;
-export type StrategyName = "non-learner" | "non-adaptive" | "adaptive";
-export interface TrustParams { alpha0: number; beta0: number; ws: number; wf: number; }
-export interface AgentConfig {
-  strategy: StrategyName; num_sites: number; robot_health_weight: number; threat_prior: number;
-  kappa?: number; discount?: number; costs?: { health: number; time: number };
-  grid_step?: number; health_weight_prior?: number[] | null; initial_trust?: TrustParams;
-  fit_bounds?: { alpha0: [number, number]; beta0: [number, number]; ws: [number, number]; wf: [number, number] };
-  fit_options?: { max_iterations: number; gradient_tolerance: number };
-  performance_rule?: "observed" | "expected";
-}
-export interface FitReport { theta: TrustParams; ln_likelihood: number; iterations: number; gradient_norm: number; converged: boolean; }
-export interface AgentBeliefs { trust_estimate: number; theta_hat: TrustParams; health_weight_estimate: number; posterior: number[]; robot_health_weight: number; q: [number, number]; }
-export interface RecommendationDto { site: number; recommendation: Action; q: [number, number]; reading: number; trust_estimate: number; health_weight_estimate: number; robot_health_weight: number; beliefs: AgentBeliefs; }
-export interface Observed { followed: boolean; success: boolean; fit: FitReport | null; }
-export interface Site { threat: boolean; reading: number; }
-export type ThreatSchedule = { kind: "bernoulli"; prior: number } | { kind: "fixed"; count: number };
+export type * from "./types.js";
+import type {
+  Action, AgentBeliefsRecord, AgentConfig, Beliefs, FitReport, MissionStart, MissionSummary,
+  MissionSnapshot, MissionView, Observed, Recommendation, RecommendationRecord, Site, Strategy, StudyDesign,
+  StudyMissions, TrialRecord, TrustParams,
+} from "./types.js";
+/** The strategy names (`Strategy` in types.d.ts). */
+export type StrategyName = Strategy;
 "#;
 
 /// A JS `Error` with `message` and a `field` property: the dotted path of the offending input
@@ -99,7 +97,11 @@ pub(crate) fn from_js<T: DeserializeOwned + Serialize>(
     value: JsValue,
 ) -> Result<T, JsValue> {
     let de = serde_wasm_bindgen::Deserializer::from(value.clone());
-    let parsed: T = deserialize_at(de, "").map_err(|e| {
+    let parsed: T = deserialize_at(de, "").map_err(|mut e| {
+        // serde_wasm_bindgen's errors are JS errors, whose text starts "Error: ".
+        if let Some(rest) = e.reason.strip_prefix("Error: ") {
+            e.reason = rest.to_string();
+        }
         if e.field.is_empty() {
             js_error("", &format!("invalid {what}: {}", e.reason))
         } else {
@@ -172,14 +174,6 @@ pub(crate) fn seed(value: f64) -> Result<u64, JsValue> {
     }
 }
 
-/// A recommendation with the beliefs behind it (what a trial record logs).
-#[derive(Serialize)]
-struct RecommendationDto {
-    #[serde(flatten)]
-    rec: Recommendation,
-    beliefs: AgentBeliefsRecord,
-}
-
 /// The trust-aware agent for one mission.
 #[wasm_bindgen]
 pub struct Agent {
@@ -209,6 +203,7 @@ impl Agent {
     }
 
     /// A rating between sites (the pre-mission rating), in [0, 1]; returns the `FitReport`.
+    #[wasm_bindgen(unchecked_return_type = "FitReport")]
     pub fn rate(&mut self, rating: f64) -> Result<JsValue, JsValue> {
         let fit = self.inner.rate(rating).map_err(into_error)?;
         to_js(&fit)
@@ -216,58 +211,38 @@ impl Agent {
 
     /// The recommendation for drone reading `reading` at the current site
     /// (`RecommendationDto`).
+    #[wasm_bindgen(unchecked_return_type = "RecommendationRecord")]
     pub fn recommend(&mut self, reading: f64) -> Result<JsValue, JsValue> {
         let rec = self.inner.recommend(reading).map_err(into_error)?;
         let beliefs = AgentBeliefsRecord::new(&rec, &self.inner.beliefs());
-        to_js(&RecommendationDto { rec, beliefs })
+        to_js(&RecommendationRecord { rec, beliefs })
     }
 
     /// Learns from `{action, threat}` at the pending site and the rating after it (or
     /// `undefined`); returns `Observed`.
-    pub fn observe(&mut self, outcome: JsValue, rating: Option<f64>) -> Result<JsValue, JsValue> {
+    #[wasm_bindgen(unchecked_return_type = "Observed")]
+    pub fn observe(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "{ action: Action; threat: boolean }")]
+        outcome: JsValue,
+        rating: Option<f64>,
+    ) -> Result<JsValue, JsValue> {
         let outcome: Outcome = from_js("outcome", outcome)?;
         let observed = self.inner.observe(outcome, rating).map_err(into_error)?;
         to_js(&observed)
     }
 
     /// Everything the agent believes now (`Beliefs`).
+    #[wasm_bindgen(unchecked_return_type = "Beliefs")]
     pub fn beliefs(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.beliefs())
     }
 
     /// The pending recommendation, if any (after a reload, to show it again).
+    #[wasm_bindgen(unchecked_return_type = "Recommendation | null")]
     pub fn pending(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.pending())
     }
-
-    /// The whole agent state as a plain object (JSON-safe), for `Agent.restore`.
-    pub fn snapshot(&self) -> Result<JsValue, JsValue> {
-        to_js(&self.inner)
-    }
-
-    /// An agent exactly as it was when `snapshot` was taken.
-    pub fn restore(snapshot: JsValue) -> Result<Agent, JsValue> {
-        let inner: CoreAgent = from_js("agent snapshot", snapshot)?;
-        inner
-            .validate()
-            .map_err(|e| plain_error(&format!("invalid agent snapshot: {e}")))?;
-        Ok(Agent { inner })
-    }
-}
-
-/// The ground truth and drone readings of a mission (`Site[]`), from a `ThreatSchedule` and a
-/// seed.
-#[wasm_bindgen(js_name = generateSites)]
-pub fn generate_sites_js(
-    schedule: JsValue,
-    num_sites: usize,
-    seed_value: f64,
-) -> Result<JsValue, JsValue> {
-    let schedule: ThreatSchedule = from_js("threat schedule", schedule)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
-    let sites = generate_sites(schedule, num_sites, &DroneSensor::default(), &mut rng)
-        .map_err(into_error)?;
-    to_js(&sites)
 }
 
 /// A fresh random seed from the browser's `crypto.getRandomValues` (for a participant whose
@@ -319,6 +294,7 @@ impl SimulatedHuman {
     }
 
     /// Its trust parameters (`TrustParams`).
+    #[wasm_bindgen(unchecked_return_type = "TrustParams")]
     pub fn params(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.params())
     }
@@ -374,45 +350,48 @@ impl SimulatedHuman {
     pub fn snapshot(&self) -> Result<JsValue, JsValue> {
         let stream = self.rng.get_stream();
         let pos = self.rng.get_word_pos();
-        to_js(&HumanSnapshot {
-            human: self.inner.clone(),
-            seed: self.rng.get_seed().to_vec(),
-            stream: [(stream >> 32) as u32, stream as u32],
-            word_pos: [0, 1, 2, 3].map(|i| (pos >> (96 - 32 * i)) as u32),
-        })
+        // One array of numbers (a struct here cost the module 12 KB to read): the human's
+        // parts, then the 32-bit words of the seed (8), the stream (2) and the word position
+        // (4), most significant first, since JS numbers are exact only below 2^53.
+        let mut words: Vec<f64> = self.inner.to_parts().to_vec();
+        let seed = self.rng.get_seed();
+        words.extend(
+            seed.chunks(4)
+                .map(|c| f64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]]))),
+        );
+        words.extend([(stream >> 32) as u32, stream as u32].map(f64::from));
+        words.extend([0, 1, 2, 3].map(|i| f64::from((pos >> (96 - 32 * i)) as u32)));
+        to_js(&words)
     }
 
     /// A human exactly as it was when `snapshot` was taken.
     pub fn restore(snapshot: JsValue) -> Result<SimulatedHuman, JsValue> {
-        let snap: HumanSnapshot = from_js("human snapshot", snapshot)?;
-        snap.human
-            .validate()
+        let words: Vec<f64> = from_js("human snapshot", snapshot)?;
+        if words.len() != 11 + 8 + 2 + 4 {
+            return Err(plain_error("invalid human snapshot: must hold 25 numbers"));
+        }
+        let inner = CoreHuman::from_parts(&words[..11])
             .map_err(|e| plain_error(&format!("invalid human snapshot: {e}")))?;
-        let seed: [u8; 32] =
-            snap.seed.as_slice().try_into().map_err(|_| {
-                plain_error("invalid human snapshot field `seed`: must hold 32 bytes")
-            })?;
+        let word = |x: f64| -> Result<u32, JsValue> {
+            if (0.0..=f64::from(u32::MAX)).contains(&x) && x.fract() == 0.0 {
+                Ok(x as u32)
+            } else {
+                Err(plain_error(&format!(
+                    "invalid human snapshot: {x} is not a 32-bit word"
+                )))
+            }
+        };
+        let mut seed = [0u8; 32];
+        for (i, w) in words[11..19].iter().enumerate() {
+            seed[4 * i..4 * i + 4].copy_from_slice(&word(*w)?.to_le_bytes());
+        }
         let mut rng = ChaCha8Rng::from_seed(seed);
-        rng.set_stream((u64::from(snap.stream[0]) << 32) | u64::from(snap.stream[1]));
-        rng.set_word_pos(
-            snap.word_pos
-                .iter()
-                .fold(0u128, |acc, w| (acc << 32) | u128::from(*w)),
-        );
-        Ok(SimulatedHuman {
-            inner: snap.human,
-            rng,
-        })
+        rng.set_stream((u64::from(word(words[19])?) << 32) | u64::from(word(words[20])?));
+        let mut pos = 0u128;
+        for w in &words[21..25] {
+            pos = (pos << 32) | u128::from(word(*w)?);
+        }
+        rng.set_word_pos(pos);
+        Ok(SimulatedHuman { inner, rng })
     }
-}
-
-/// What `SimulatedHuman.snapshot` stores; the 64- and 128-bit stream counters as 32-bit words
-/// (most significant first), because JS numbers are exact only below 2^53.
-#[derive(serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct HumanSnapshot {
-    human: CoreHuman,
-    seed: Vec<u8>,
-    stream: [u32; 2],
-    word_pos: [u32; 4],
 }

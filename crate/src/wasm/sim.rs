@@ -1,13 +1,10 @@
-//! The simulation study's side of the wasm boundary: one simulated mission, the sweeps the
+//! The simulation study's side of the wasm boundary: the sweeps the
 //! simulation explorer (`web/sim/`) runs in Web Workers, and what the page would otherwise
 //! restate from the core: the axis syntax, the summary columns, the strategies.
 
-use super::{from_js, into_error, plain_error, seed, to_js};
+use super::{from_js, into_error, plain_error, to_js};
 use crate::sim::sweep::{CellSummary, SweepSpec, parse_axis};
-use crate::sim::{MissionSpec, simulate_mission};
 use crate::strategy::Strategy;
-use rand::SeedableRng;
-use rand::rngs::ChaCha8Rng;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
@@ -46,16 +43,6 @@ pub fn strategies() -> Result<JsValue, JsValue> {
         label: s.label(),
     });
     to_js(&all)
-}
-
-/// One simulated mission from a `MissionSpec` and a seed: the same trace as the native
-/// `trustaware::sim::simulate_mission` for the same seed.
-#[wasm_bindgen(js_name = simulateMission)]
-pub fn simulate_mission_js(spec: JsValue, seed_value: f64) -> Result<JsValue, JsValue> {
-    let spec: MissionSpec = from_js("mission spec", spec)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
-    let trace = simulate_mission(&spec, &mut rng).map_err(into_error)?;
-    to_js(&trace)
 }
 
 /// A simulation sweep a Web Worker runs cell by cell.

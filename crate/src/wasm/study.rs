@@ -8,15 +8,14 @@
 //! let view = m.decide();                   // { phase: 'deciding', reading, recommendation, ... }
 //! view = m.choose(1, decidingMs, responseTimeMs);  // { phase: 'rating', outcome, ... }
 //! const trial = m.rate(0.7);               // the TrialRecord of the site
-//! localStorage.mission = JSON.stringify(m.snapshot());
+//! localStorage.mission = JSON.stringify(m.snapshot());  // later: study.restore(JSON.parse(...))
 //! ```
 
 use super::{field_error, from_js, into_error, seed, to_js};
-use crate::mission::{Mission as CoreMission, MissionError};
+use crate::mission::{Mission as CoreMission, MissionError, MissionSnapshot};
 use crate::reward::Action;
 use crate::strategy::Strategy;
-use crate::study::{LATIN_SQUARE, MissionSlot, StudyMissions, fallback_order};
-use serde::Serialize;
+use crate::study::{MissionSlot, StudyDesign, StudyMissions, fallback_order};
 use wasm_bindgen::prelude::*;
 
 fn mission_error(e: MissionError) -> JsValue {
@@ -56,25 +55,16 @@ fn slot(value: &JsValue) -> Result<MissionSlot, JsValue> {
     }
 }
 
-#[derive(Serialize)]
-struct Design {
-    strategies: [Strategy; 3],
-    latin_square: [[Strategy; 3]; 3],
-}
-
 /// The study's design: `{strategies, latin_square}` (the strategy names and the three
 /// counterbalanced mission orders), the same the collector assigns.
-#[wasm_bindgen(js_name = studyDesign)]
+#[wasm_bindgen(js_name = studyDesign, unchecked_return_type = "StudyDesign")]
 pub fn study_design() -> Result<JsValue, JsValue> {
-    to_js(&Design {
-        strategies: Strategy::ALL,
-        latin_square: LATIN_SQUARE,
-    })
+    to_js(&StudyDesign::get())
 }
 
 /// The mission order of a participant no endpoint assigned one: a Latin-square row from their
 /// id.
-#[wasm_bindgen(js_name = fallbackOrder)]
+#[wasm_bindgen(js_name = fallbackOrder, unchecked_return_type = "[Strategy, Strategy, Strategy]")]
 pub fn fallback_order_js(participant_id: &str) -> Result<JsValue, JsValue> {
     to_js(&fallback_order(participant_id))
 }
@@ -90,7 +80,9 @@ pub struct Study {
 impl Study {
     /// Checks and keeps the settings.
     #[wasm_bindgen(constructor)]
-    pub fn new(settings: JsValue) -> Result<Study, JsValue> {
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "StudyMissions")] settings: JsValue,
+    ) -> Result<Study, JsValue> {
         let inner: StudyMissions = from_js("study config", settings)?;
         inner.validate().map_err(|e| field_error(e, ""))?;
         Ok(Study { inner })
@@ -118,6 +110,17 @@ impl Study {
             .map_err(|e| field_error(e, ""))?;
         Ok(Mission { inner })
     }
+
+    /// The mission a `snapshot()` was taken of, made again and its log replayed: bit for bit
+    /// the same; a log the rules refuse throws naming the step (`log[3].rating`).
+    pub fn restore(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "MissionSnapshot")] snapshot: JsValue,
+    ) -> Result<Mission, JsValue> {
+        let snap: MissionSnapshot = from_js("mission snapshot", snapshot)?;
+        let inner = self.inner.restore(&snap).map_err(|e| field_error(e, ""))?;
+        Ok(Mission { inner })
+    }
 }
 
 /// One mission: the engine of `trustaware::mission::Mission`.
@@ -130,6 +133,7 @@ pub struct Mission {
 impl Mission {
     /// Starts it with the reported preference and the initial trust rating (both in [0, 1],
     /// `undefined` for the practice); returns the `mission_start` event's data.
+    #[wasm_bindgen(unchecked_return_type = "MissionStart")]
     pub fn begin(
         &mut self,
         reported_health_weight: Option<f64>,
@@ -143,12 +147,13 @@ impl Mission {
     }
 
     /// The `mission_start` event's data.
-    #[wasm_bindgen(js_name = startRecord)]
+    #[wasm_bindgen(js_name = startRecord, unchecked_return_type = "MissionStart")]
     pub fn start_record(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.start_record())
     }
 
     /// The next site's recommendation (idempotent while deciding); the view.
+    #[wasm_bindgen(unchecked_return_type = "MissionView")]
     pub fn decide(&mut self) -> Result<JsValue, JsValue> {
         let view = self.inner.decide().map_err(mission_error)?;
         to_js(&view)
@@ -156,6 +161,7 @@ impl Mission {
 
     /// The participant chose `action` (0 or 1) after deciding for `deciding_ms` mission
     /// milliseconds, `response_time_ms` after the recommendation appeared; the view.
+    #[wasm_bindgen(unchecked_return_type = "MissionView")]
     pub fn choose(
         &mut self,
         action_value: u8,
@@ -170,19 +176,21 @@ impl Mission {
     }
 
     /// The clock ran out while deciding; the view.
-    #[wasm_bindgen(js_name = timeOut)]
+    #[wasm_bindgen(js_name = timeOut, unchecked_return_type = "MissionView")]
     pub fn time_out(&mut self) -> Result<JsValue, JsValue> {
         let view = self.inner.time_out().map_err(mission_error)?;
         to_js(&view)
     }
 
     /// The trust rating after the search, in [0, 1]; returns the site's `TrialRecord`.
+    #[wasm_bindgen(unchecked_return_type = "TrialRecord")]
     pub fn rate(&mut self, rating: f64) -> Result<JsValue, JsValue> {
         let trial = self.inner.rate(rating).map_err(mission_error)?;
         to_js(&trial)
     }
 
     /// What to show now (`MissionView`).
+    #[wasm_bindgen(unchecked_return_type = "MissionView")]
     pub fn view(&self) -> Result<JsValue, JsValue> {
         to_js(&self.inner.view())
     }
@@ -195,22 +203,23 @@ impl Mission {
     }
 
     /// The `MissionSummary` record, once the mission has ended.
+    #[wasm_bindgen(unchecked_return_type = "MissionSummary")]
     pub fn summary(&self) -> Result<JsValue, JsValue> {
         let summary = self.inner.summary().map_err(mission_error)?;
         to_js(&summary)
     }
 
-    /// The whole mission, agent included, as a plain JSON-safe object.
-    pub fn snapshot(&self) -> Result<JsValue, JsValue> {
-        to_js(&self.inner)
+    /// The agent's configuration in this mission (`AgentConfig`): the study's agent settings
+    /// with the strategy, the mission's length and its threat prior.
+    #[wasm_bindgen(js_name = agentConfig, unchecked_return_type = "AgentConfig")]
+    pub fn agent_config(&self) -> Result<JsValue, JsValue> {
+        to_js(self.inner.agent().config())
     }
 
-    /// A mission exactly as it was when `snapshot` was taken.
-    pub fn restore(snapshot: JsValue) -> Result<Mission, JsValue> {
-        let inner: CoreMission = from_js("mission snapshot", snapshot)?;
-        inner
-            .validate()
-            .map_err(|e| field_error(e, "mission snapshot"))?;
-        Ok(Mission { inner })
+    /// Which mission, its seed and its log (`MissionSnapshot`), a plain JSON-safe object for
+    /// `Study.restore`.
+    #[wasm_bindgen(unchecked_return_type = "MissionSnapshot")]
+    pub fn snapshot(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.snapshot())
     }
 }

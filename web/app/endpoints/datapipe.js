@@ -28,9 +28,7 @@ export function datapipeEndpoint({ experiment_id: experimentId, api = DATAPIPE_A
     let data = null;
     try { data = JSON.parse(text); } catch { /* not JSON */ }
     if (!res.ok) {
-      const err = new Error(`DataPipe answered HTTP ${res.status}${data?.error ? `: ${data.error}` : ''}`);
-      err.code = data?.error ?? null;
-      throw err;
+      throw Object.assign(new Error(`DataPipe answered HTTP ${res.status}${data?.error ? `: ${data.error}` : ''}`), { code: data?.error ?? null });
     }
     return data;
   };

@@ -12,7 +12,7 @@ export function makeEndpoint(config) {
     case 'datapipe': return datapipeEndpoint(config);
     case 'jatos': return jatosEndpoint(config);
     case 'postmessage': return postMessageEndpoint(config);
-    case 'download': return downloadEndpoint(config);
+    case 'download': return downloadEndpoint();
     default: throw new Error(`unknown endpoint type ${config.type}`);
   }
 }

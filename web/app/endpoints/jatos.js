@@ -15,6 +15,7 @@ function loadScript(src) {
   });
 }
 
+/** @param {{script?: string}} [config] */
 export function jatosEndpoint({ script = 'jatos.js' } = {}) {
   let loading = null;
   // jatos.js is loaded once, on first use: at the start, or after a reload mid-study (resume).

@@ -7,6 +7,10 @@
 // The parent answers each request by its `id`; no answer within the timeout counts as a failure
 // and is retried like a network error.
 
+/**
+ * @param {{target_origin?: string, timeout_ms?: number}} [config]
+ * @param {{win?: Window}} [deps]
+ */
 export function postMessageEndpoint({ target_origin: targetOrigin, timeout_ms: timeoutMs = 5000 } = {}, { win = window } = {}) {
   // Records and the completion code go to one named origin only (the config validation says so
   // too): with '*', any page framing the study would receive them.

@@ -169,7 +169,7 @@ export class MissionView {
     });
   }
 
-  /** The search playing out: team moves to the site, the clock runs up. `progress(f)` with f in [0,1]. */
+  /** The search playing out: the team moves to the site; the flow runs the clock down through `hud`. */
   searching({ site, action }) {
     const p = this.points[site];
     this.team.setAttribute('transform', `translate(${p.x.toFixed(1)} ${(p.y + 20).toFixed(1)})`);
