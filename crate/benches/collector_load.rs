@@ -105,6 +105,7 @@ mod bench {
                         "{base}/api/v1/sessions/{}/records",
                         s["session_id"].as_str().unwrap()
                     );
+                    let auth = format!("Bearer {}", s["session_token"].as_str().unwrap());
                     let mut latencies = Vec::new();
                     let mut sent = 0;
                     while sent < per_client && start.elapsed() < MAX_TIME {
@@ -116,6 +117,7 @@ mod bench {
                         let r: Value = agent
                             .post(&url)
                             .set("Content-Type", "application/json")
+                            .set("Authorization", &auth)
                             .send_string(&body)
                             .unwrap()
                             .into_json()

@@ -441,6 +441,67 @@ fn cases() -> Vec<Case> {
             404,
             None,
         ),
+        Case {
+            auth: Some("-"),
+            ..case(
+                "records without a session token",
+                R,
+                one(env_rec(1, "event", event("x"))),
+                401,
+                None,
+            )
+        },
+        Case {
+            auth: Some("Bearer 0000000000000000000000000000000000000000000000000000000000000000"),
+            ..case(
+                "records with a guessed session token",
+                R,
+                one(env_rec(1, "event", event("x"))),
+                403,
+                None,
+            )
+        },
+        Case {
+            auth: Some("Bearer {other_token}"),
+            ..case(
+                "records with another session's token",
+                R,
+                one(env_rec(1, "event", event("x"))),
+                403,
+                None,
+            )
+        },
+        Case {
+            auth: Some("-"),
+            ..case(
+                "complete without a session token",
+                "/api/v1/sessions/{sid}/complete",
+                json!({}),
+                401,
+                None,
+            )
+        },
+        case(
+            "complete before the records meet the rule",
+            "/api/v1/sessions/{sid}/complete",
+            json!({}),
+            409,
+            Some("records"),
+        ),
+        case(
+            "a simulated participant where simulation is off",
+            S,
+            json!({"study_id": "bad", "participant": {"platform": "prolific", "id": "sim", "simulated": true}}),
+            422,
+            Some("participant.simulated"),
+        ),
+        case(
+            "an id of invisible characters only",
+            S,
+            participant(json!("\u{200B}\u{FEFF}")),
+            422,
+            Some("participant.id"),
+        ),
         case(
             "complete unknown session",
             "/api/v1/sessions/nope/complete",
@@ -571,11 +632,10 @@ fn bad_inputs_are_refused_and_nothing_is_stored() {
     );
     let s = create_session(&server, "bad", "baseline");
     let sid = s["session_id"].as_str().unwrap().to_string();
-    let r = post_json(
-        &records_url(&server, &sid),
-        &one(env_rec(0, "event", event("first"))),
-    );
+    let r = post_records(&server, &s, &one(env_rec(0, "event", event("first"))));
     assert_eq!(r.status, 200);
+    let other = create_session(&server, "bad", "other");
+    let other_sid = other["session_id"].as_str().unwrap().to_string();
     let before = export_json(&server);
 
     let cases = cases();
@@ -584,7 +644,17 @@ fn bad_inputs_are_refused_and_nothing_is_stored() {
     for c in &cases {
         assert!(names.insert(c.name), "duplicate case name {}", c.name);
         let path = c.path.replace("{sid}", &sid);
-        let auth = c.auth.map(|a| a.replace("{token}", TOKEN));
+        // Session paths carry the session's token unless the case says otherwise ("-": none).
+        let session_path = c.path.starts_with("/api/v1/sessions/");
+        let auth = match c.auth {
+            Some("-") => None,
+            Some(a) => Some(
+                a.replace("{token}", TOKEN)
+                    .replace("{other_token}", other["session_token"].as_str().unwrap()),
+            ),
+            None if session_path => Some(bearer(&s)),
+            None => None,
+        };
         let mut headers: Vec<(&str, &str)> = Vec::new();
         if let Some(ct) = c.content_type {
             headers.push(("Content-Type", ct));
@@ -611,8 +681,16 @@ fn bad_inputs_are_refused_and_nothing_is_stored() {
     }
     let after = export_json(&server);
     assert_eq!(before, after, "a rejected request stored something");
-    assert_eq!(after["sessions"].as_array().unwrap().len(), 1);
+    assert_eq!(after["sessions"].as_array().unwrap().len(), 2);
     assert_eq!(stored_seqs(&after, &sid), vec![0]);
+    assert_eq!(stored_seqs(&after, &other_sid), Vec::<i64>::new());
+    assert!(
+        after["sessions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s["completed"] == false)
+    );
     // An injection-looking participant id is data, stored verbatim, and breaks nothing.
     let evil = "Robert'); DROP TABLE records;-- <script>";
     let s2 = create_session(&server, "bad", evil);

@@ -20,10 +20,12 @@ fn concurrent_retries_of_one_batch_store_it_once() {
     let barrier = Arc::new(Barrier::new(threads));
     let handles: Vec<_> = (0..threads)
         .map(|_| {
-            let (url, batch, barrier) = (url.clone(), batch.clone(), barrier.clone());
+            let (url, batch, barrier, s) = (url.clone(), batch.clone(), barrier.clone(), s.clone());
             std::thread::spawn(move || {
                 barrier.wait();
-                (0..3).map(|_| post_json(&url, &batch)).collect::<Vec<_>>()
+                (0..3)
+                    .map(|_| post_as(&url, &s, &batch))
+                    .collect::<Vec<_>>()
             })
         })
         .collect();
@@ -38,7 +40,7 @@ fn concurrent_retries_of_one_batch_store_it_once() {
     // And a conflicting retry racing the same ones is refused, leaving the first content.
     let mut changed = batch.clone();
     changed["records"][7]["data"]["trust_rating"] = json!(0.01);
-    assert_eq!(post_json(&url, &changed).status, 409);
+    assert_eq!(post_as(&url, &s, &changed).status, 409);
     let ex = export_json(&server);
     assert_eq!(ex["sessions"][0]["records"][7]["data"]["trust_rating"], 0.5);
 }

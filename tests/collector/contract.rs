@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use serde_json::json;
 
-use crate::support::*;
+use crate::support::{self, *};
 
 #[test]
 fn a_whole_session() {
@@ -12,8 +12,7 @@ fn a_whole_session() {
     let study = dir.0.join("study.json");
     std::fs::write(
         &study,
-        r#"{"study_id": "trust-1", "completion_code": "C0DE42", "allow_repeats": false,
-            "missions": {"sites": 40}, "title": "extra fields are ignored"}"#,
+        r#"{"study_id": "trust-1", "completion_code": "C0DE42", "allow_repeats": false}"#,
     )
     .unwrap();
     let server = Server::start(
@@ -41,8 +40,12 @@ fn a_whole_session() {
     );
     assert_eq!(s["acked_through"], -1);
     assert_eq!(s["resumed"], false);
+    assert_eq!(s["attempt"], 0);
+    let token = s["session_token"].as_str().unwrap().to_string();
+    assert_eq!(token.len(), 64);
 
     let url = records_url(&server, &sid);
+    let post_json = |url: &str, body: &serde_json::Value| post_as(url, &s, body);
     // seq 0..=4 in two batches, the second with a gap first.
     let r = post_json(
         &url,
@@ -81,31 +84,50 @@ fn a_whole_session() {
         6
     );
 
-    // Resume before completion: same session, same order.
-    let r = post_json(
+    // Resume before completion, with the token this browser kept: same session, same order.
+    let r = support::post_json(
         &server.url("/api/v1/sessions"),
-        &json!({"study_id": "trust-1", "participant": {"platform": "prolific", "id": "P1"}}),
+        &json!({"study_id": "trust-1", "participant": {"platform": "prolific", "id": "P1"},
+                "resume": {"session_id": sid, "session_token": token}}),
     );
     assert_eq!(r.status, 200, "{}", r.body);
     assert_eq!(r.json()["session_id"], sid.as_str());
     assert_eq!(r.json()["resumed"], true);
     assert_eq!(r.json()["acked_through"], 6);
-
-    let c = request(
-        "POST",
-        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
-        &[],
-        None,
+    assert!(
+        r.json().get("session_token").is_none(),
+        "the token is given once"
     );
+
+    // One mission's summary of three: not complete yet, and no code.
+    let c = complete(&server, &s);
+    assert_eq!(c.status, 409, "{}", c.body);
+    assert_eq!(c.json()["field"], "records");
+    assert!(
+        c.json()["error"]
+            .as_str()
+            .unwrap()
+            .contains("mission_summary of mission 1")
+    );
+    assert!(!c.body.contains("C0DE42"));
+    let r = post_json(
+        &url,
+        &json!({"records": [env_rec(7, "mission_summary", mission_summary(1, "non-adaptive")),
+                            env_rec(8, "mission_summary", mission_summary(2, "adaptive"))]}),
+    );
+    assert_eq!(r.status, 200, "{}", r.body);
+    let c = complete(&server, &s);
     assert_eq!(c.status, 200, "{}", c.body);
     assert_eq!(c.json()["completion_code"], "C0DE42");
     assert_eq!(c.json()["completed"], true);
-    let r = post_json(
+    assert_eq!(c.json()["pilot"], false);
+    // Whoever comes back with the id is told it completed: no session, no code.
+    let r = support::post_json(
         &server.url("/api/v1/sessions"),
         &json!({"study_id": "trust-1", "participant": {"platform": "prolific", "id": "P1"}}),
     );
-    assert_eq!(r.json()["completed"], true);
-    assert_eq!(r.json()["completion_code"], "C0DE42");
+    assert_eq!(r.status, 200);
+    assert_eq!(r.json(), json!({"completed": true, "session_id": null}));
 
     // A second participant gets the next row.
     let s2 = create_session(&server, "trust-1", "P2");
@@ -132,7 +154,7 @@ fn a_whole_session() {
     assert_eq!(sess["client"]["w"], 1280);
     assert_eq!(sess["completed"], true);
     assert_eq!(sess["condition_order"][2], "adaptive");
-    assert_eq!(stored_seqs(&ex, &sid), vec![0, 1, 2, 3, 4, 5, 6]);
+    assert_eq!(stored_seqs(&ex, &sid), vec![0, 1, 2, 3, 4, 5, 6, 7, 8]);
     let recs = sess["records"].as_array().unwrap();
     assert_eq!(recs[0]["kind"], "session_meta");
     assert_eq!(
@@ -223,7 +245,7 @@ fn repeats_when_the_study_allows_them() {
     let study = dir.0.join("study.json");
     std::fs::write(
         &study,
-        r#"{"study_id": "rep", "allow_repeats": true, "completion": {"code": "NESTED", "redirect_url": ""}}"#,
+        r#"{"study_id": "rep", "allow_repeats": true, "completion_code": "REP"}"#,
     )
     .unwrap();
     let server = Server::start(
@@ -235,15 +257,18 @@ fn repeats_when_the_study_allows_them() {
     assert_ne!(a["session_id"], b["session_id"]);
     assert_eq!(b["resumed"], false);
     assert_ne!(a["condition_order"], b["condition_order"]);
-    // The page's study config form of the completion code is understood.
-    let sid = b["session_id"].as_str().unwrap();
-    let c = request(
-        "POST",
-        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
-        &[],
-        None,
+    // Each participation completes with its own records and gets the code.
+    for s in [&a, &b] {
+        let r = post_records(&server, s, &json!({"records": three_summaries(0)}));
+        assert_eq!(r.status, 200, "{}", r.body);
+        let c = complete(&server, s);
+        assert_eq!(c.json()["completion_code"], "REP", "{}", c.body);
+    }
+    let again = create_session(&server, "rep", "same");
+    assert_eq!(
+        (again["resumed"].clone(), again["attempt"].clone()),
+        (false.into(), 0.into())
     );
-    assert_eq!(c.json()["completion_code"], "NESTED");
 }
 
 #[test]
@@ -257,8 +282,9 @@ fn abandoned_sessions_stop_counting() {
     assert_eq!(b["order_row"], 1);
     // Keep b alive, let a go silent.
     server.clock.advance(Duration::from_millis(1500));
-    let r = post_json(
-        &records_url(&server, b["session_id"].as_str().unwrap()),
+    let r = post_records(
+        &server,
+        &b,
         &json!({"records": [env_rec(0, "event", event("ping"))]}),
     );
     assert_eq!(r.status, 200);
@@ -280,9 +306,14 @@ fn abandoned_sessions_stop_counting() {
     // Row 0's only session is abandoned, so row 0 is the emptiest again.
     let c = create_session(&server, "s", "c");
     assert_eq!(c["order_row"], 0, "{c}");
-    // An abandoned participant who comes back resumes (and is active again); a new participant
-    // then gets row 2, the only row without a live session.
-    let back = create_session(&server, "s", "a");
+    // An abandoned participant who comes back (with its token) resumes and is active again; a
+    // new participant then gets row 2, the only row without a live session.
+    let back = post_json(
+        &server.url("/api/v1/sessions"),
+        &json!({"study_id": "s", "participant": {"platform": "prolific", "id": "a"},
+                "resume": {"session_id": a["session_id"], "session_token": a["session_token"]}}),
+    )
+    .json();
     assert_eq!(back["resumed"], true);
     assert_eq!(back["session_id"], a["session_id"]);
     let d = create_session(&server, "s", "d");
@@ -298,13 +329,9 @@ fn completed_sessions_keep_counting_after_the_window() {
     let dir = TempDir::new("abandon-completed");
     let server = InProcess::start(&dir.0, |c| c.abandon_after = Duration::from_secs(60));
     let a = create_session(&server, "s", "a");
-    let sid = a["session_id"].as_str().unwrap();
-    let c = request(
-        "POST",
-        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
-        &[],
-        None,
-    );
+    let r = post_records(&server, &a, &json!({"records": three_summaries(0)}));
+    assert_eq!(r.status, 200, "{}", r.body);
+    let c = complete(&server, &a);
     assert_eq!(c.status, 200, "{}", c.body);
     server.clock.advance(Duration::from_secs(24 * 3600));
     let st = admin_get(&server, "/api/v1/status").json();
@@ -320,20 +347,11 @@ fn timestamps_are_the_clock_s() {
     let dir = TempDir::new("timestamps");
     let server = InProcess::start(&dir.0, |_| {});
     let s = create_session(&server, "s", "p");
-    let sid = s["session_id"].as_str().unwrap();
     server.clock.advance(Duration::from_millis(250));
-    let r = post_json(
-        &records_url(&server, sid),
-        &json!({"records": [env_rec(0, "event", event("a"))]}),
-    );
+    let r = post_records(&server, &s, &json!({"records": three_summaries(0)}));
     assert_eq!(r.status, 200, "{}", r.body);
     server.clock.advance(Duration::from_millis(750));
-    let c = request(
-        "POST",
-        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
-        &[],
-        None,
-    );
+    let c = complete(&server, &s);
     assert_eq!(c.status, 200, "{}", c.body);
     let ex = export_json(&server);
     let sess = &ex["sessions"][0];
@@ -345,20 +363,25 @@ fn timestamps_are_the_clock_s() {
 
 #[test]
 fn a_resumed_session_says_where_numbering_continues() {
-    // A participant back on another device has no local queue: `next_seq` tells it where to
-    // continue so its records never collide with the ones already stored.
+    // A participant back with its token but without its local queue (a crash before it was
+    // saved): `next_seq` tells it where to continue so its records never collide.
     let dir = TempDir::new("next-seq");
     let server = Server::start(&dir.0, &Opts::new());
     let s = create_session(&server, "s", "p");
     assert_eq!(s["next_seq"], 0);
-    let url = records_url(&server, s["session_id"].as_str().unwrap());
-    let r = post_json(
-        &url,
+    let r = post_records(
+        &server,
+        &s,
         &json!({"records": [env_rec(0, "event", event("a")), env_rec(1, "event", event("b")),
                             env_rec(5, "event", event("c"))]}),
     );
     assert_eq!(r.status, 200, "{}", r.body);
-    let again = create_session(&server, "s", "p");
+    let again = post_json(
+        &server.url("/api/v1/sessions"),
+        &json!({"study_id": "s", "participant": {"platform": "prolific", "id": "p"},
+                "resume": {"session_id": s["session_id"], "session_token": s["session_token"]}}),
+    )
+    .json();
     assert_eq!(again["resumed"], true);
     assert_eq!(again["acked_through"], 1);
     assert_eq!(

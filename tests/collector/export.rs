@@ -32,8 +32,9 @@ fn csv_tables_have_the_columns_and_values() {
     let s = create_session(&server, "ex", "P,\"1\"");
     let sid = s["session_id"].as_str().unwrap().to_string();
     // Mission 0 (non-learner in row 0): three sites, ratings 0.6, 0.6, 0.9, site 1 not followed.
-    let r = post_json(
-        &records_url(&server, &sid),
+    let r = post_records(
+        &server,
+        &s,
         &json!({"records": [
             env_rec(0, "session_meta", session_meta(true)),
             env_rec(1, "trial", trial(0, "non-learner", 0, true, 0.6)),
@@ -45,8 +46,9 @@ fn csv_tables_have_the_columns_and_values() {
     );
     assert_eq!(r.status, 200, "{}", r.body);
     let other = create_session(&server, "ex", "P2");
-    let r = post_json(
-        &records_url(&server, other["session_id"].as_str().unwrap()),
+    let r = post_records(
+        &server,
+        &other,
         &json!({"records": [env_rec(0, "trial", trial(0, "non-adaptive", 0, true, 0.4))]}),
     );
     assert_eq!(r.status, 200);
@@ -221,8 +223,9 @@ fn the_export_reports_the_order_the_page_ran() {
     // One site, followed: the summary counts what the trials hold (else it is excluded).
     summary["sites"] = json!(1);
     summary["agreements"] = json!(1);
-    let r = post_json(
-        &records_url(&server, s["session_id"].as_str().unwrap()),
+    let r = post_records(
+        &server,
+        &s,
         &json!({"records": [
             env_rec(0, "session_meta", meta),
             env_rec(1, "trial", trial(0, "adaptive", 0, true, 0.7)),
@@ -263,8 +266,9 @@ fn a_restart_on_another_device_is_a_new_attempt() {
     let s = create_session(&server, "s", "p");
     let mut restart = event(trustaware::analysis::RESTART_EVENT);
     restart["server_next_seq"] = json!(2);
-    let r = post_json(
-        &records_url(&server, s["session_id"].as_str().unwrap()),
+    let r = post_records(
+        &server,
+        &s,
         &json!({"records": [
             env_rec(0, "trial", trial(0, "non-learner", 0, true, 0.2)),
             env_rec(1, "trial", trial(0, "non-learner", 1, true, 0.2)),
@@ -377,7 +381,7 @@ fn the_missions_table_and_analyze_exclude_the_same_missions_for_the_same_reasons
             .enumerate()
             .map(|(i, (kind, data))| env_rec(i as i64, kind, data.clone()))
             .collect();
-        let r = post_json(&records_url(&server, &sid), &json!({ "records": records }));
+        let r = post_records(&server, &s, &json!({ "records": records }));
         assert_eq!(r.status, 200, "{name}: {}", r.body);
         ids.push(sid);
     }

@@ -34,6 +34,7 @@ fn sigkill_loses_no_acknowledged_record() {
     let s = create_session(&first, "fault", "p");
     let sid = s["session_id"].as_str().unwrap().to_string();
     let url = records_url(&first, &sid);
+    let auth = bearer(&s);
 
     let total: i64 = 3000;
     let client = std::thread::spawn(move || {
@@ -49,7 +50,10 @@ fn sigkill_loses_no_acknowledged_record() {
             match try_request(
                 "POST",
                 &url,
-                &[("Content-Type", "application/json")],
+                &[
+                    ("Content-Type", "application/json"),
+                    ("Authorization", &auth),
+                ],
                 Some(body.as_bytes()),
             ) {
                 Ok(r) if r.status == 200 => {

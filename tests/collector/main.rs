@@ -9,4 +9,5 @@ mod concurrency;
 mod contract;
 mod export;
 mod fault;
+mod ownership;
 mod support;

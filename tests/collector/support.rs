@@ -341,6 +341,59 @@ pub fn records_url(server: &impl Endpoint, session: &str) -> String {
     server.url(&format!("/api/v1/sessions/{session}/records"))
 }
 
+/// `Bearer <session_token>` of a session's creation answer.
+pub fn bearer(session: &Value) -> String {
+    format!(
+        "Bearer {}",
+        session["session_token"].as_str().expect("a session token")
+    )
+}
+
+/// POSTs JSON to `url` with the session's token.
+pub fn post_as(url: &str, session: &Value, body: &Value) -> Resp {
+    request(
+        "POST",
+        url,
+        &[
+            ("Content-Type", "application/json"),
+            ("Authorization", &bearer(session)),
+        ],
+        Some(body.to_string().as_bytes()),
+    )
+}
+
+/// POSTs a batch to the session (`session`: its creation answer), with its token.
+pub fn post_records(server: &impl Endpoint, session: &Value, body: &Value) -> Resp {
+    let sid = session["session_id"].as_str().unwrap();
+    post_as(&records_url(server, sid), session, body)
+}
+
+/// `POST /complete` for the session, with its token.
+pub fn complete(server: &impl Endpoint, session: &Value) -> Resp {
+    let sid = session["session_id"].as_str().unwrap();
+    request(
+        "POST",
+        &server.url(&format!("/api/v1/sessions/{sid}/complete")),
+        &[("Authorization", &bearer(session))],
+        None,
+    )
+}
+
+/// The three missions' summaries, from `seq`: what the default completion rule asks for.
+pub fn three_summaries(seq: i64) -> Vec<Value> {
+    ["non-learner", "non-adaptive", "adaptive"]
+        .iter()
+        .enumerate()
+        .map(|(m, s)| {
+            env_rec(
+                seq + m as i64,
+                "mission_summary",
+                mission_summary(m as u32, s),
+            )
+        })
+        .collect()
+}
+
 /// A valid trial record's data.
 pub fn trial(mission: u32, strategy: &str, site: u32, followed: bool, rating: f64) -> Value {
     let recommendation = 1;

@@ -34,7 +34,7 @@ pub struct AppState {
     /// The writer thread and the path readers open.
     pub db: Db,
     /// The accepted studies.
-    pub studies: Studies,
+    pub studies: Arc<Studies>,
     /// The bearer token of the admin endpoints.
     pub admin_token: String,
     /// Sessions silent this long stop counting for assignment.
@@ -90,14 +90,36 @@ fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
                 "admin token required: Authorization: Bearer <token>",
             )
         })?;
-    // Compare without an early exit, so timing does not tell how much of a guess was right.
-    let (a, b) = (given.as_bytes(), token.as_bytes());
-    let diff = a.iter().zip(b).fold(0u8, |d, (x, y)| d | (x ^ y));
-    if a.len() == b.len() && diff == 0 {
+    if same_secret(given, token) {
         Ok(())
     } else {
         Err(ApiError::new(StatusCode::FORBIDDEN, "wrong admin token"))
     }
+}
+
+/// `given == secret`, compared without an early exit, so timing does not tell how much of a
+/// guess was right (only, at most, the length, which is public: 64 hex digits for a session).
+pub fn same_secret(given: &str, secret: &str) -> bool {
+    let (a, b) = (given.as_bytes(), secret.as_bytes());
+    let diff = a.iter().zip(b).fold(0u8, |d, (x, y)| d | (x ^ y));
+    a.len() == b.len() && diff == 0
+}
+
+/// The session token of a write: `Authorization: Bearer <token>`, else the body's
+/// `session_token` (a beacon cannot set headers). 401 without either.
+fn session_token(headers: &HeaderMap, in_body: Option<String>) -> Result<String, ApiError> {
+    let header = headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(|t| t.trim().to_string());
+    header.or(in_body).filter(|t| !t.is_empty()).ok_or_else(|| {
+        ApiError::new(
+            StatusCode::UNAUTHORIZED,
+            "session token required: Authorization: Bearer <session_token>, or `session_token` \
+             in the body",
+        )
+    })
 }
 
 fn check_name(field: &str, value: &str, max: usize) -> Result<(), ApiError> {
@@ -130,6 +152,16 @@ struct CreateSession {
     config_hash: Option<String>,
     #[serde(default)]
     client: Option<Map<String, Value>>,
+    /// The session this browser opened before, and its token: resumes it.
+    #[serde(default)]
+    resume: Option<Resume>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Resume {
+    session_id: String,
+    session_token: String,
 }
 
 #[derive(Deserialize)]
@@ -184,41 +216,60 @@ pub async fn create_session(
         return Err(unprocessable("client", "is over 16 KiB"));
     }
     let study = state.studies.get(&req.study_id)?;
+    let key = db::participant_key(&req.participant.platform, pid);
+    if key.is_empty() {
+        return Err(unprocessable("participant.id", "has no visible characters"));
+    }
+    let pilot = req.participant.rest.get("simulated") == Some(&Value::Bool(true));
+    if pilot && !study.allow_simulation {
+        return Err(unprocessable(
+            "participant.simulated",
+            "simulated participants are off for this study (allow_simulation in its study file)",
+        ));
+    }
     let new = NewSession {
         study_id: req.study_id,
         platform: req.participant.platform,
         participant_id: req.participant.id,
+        participant_key: key,
         participant_json,
         config_hash: req.config_hash,
         client_json,
         allow_repeats: study.allow_repeats,
+        pilot,
+        resume: req.resume.map(|r| (r.session_id, r.session_token)),
     };
     let id = super::random_hex(16).map_err(ApiError::internal)?;
+    let token = super::random_hex(32).map_err(ApiError::internal)?;
     let abandon = state.abandon_after_ms;
     let clock = state.clock.clone();
-    let assigned = state
+    let opened = state
         .db
-        .write(move |conn| db::create_session(conn, new, id, clock.now_ms(), abandon))
+        .write(move |conn| db::create_session(conn, new, id, token, clock.now_ms(), abandon))
         .await?;
+    let assigned = match opened {
+        db::Opened::Completed => {
+            // No session, no token and no code: the code is only ever given by /complete.
+            let body = serde_json::json!({"completed": true, "session_id": null});
+            return Ok((StatusCode::OK, Json(body)).into_response());
+        }
+        db::Opened::Session(s) => s,
+    };
     let status = if assigned.resumed {
         StatusCode::OK
     } else {
         StatusCode::CREATED
     };
-    let mut value = serde_json::to_value(&assigned).map_err(ApiError::internal)?;
-    if assigned.completed {
-        value["completion_code"] = study
-            .completion_code
-            .map(Value::String)
-            .unwrap_or(Value::Null);
-    }
-    Ok((status, Json(value)).into_response())
+    Ok((status, Json(assigned)).into_response())
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Batch {
     records: Vec<Value>,
+    /// For a beacon, which cannot send `Authorization`.
+    #[serde(default)]
+    session_token: Option<String>,
 }
 
 /// Validates one envelope and its data against the record type its kind names.
@@ -253,6 +304,8 @@ fn validate_record(i: usize, value: &Value) -> Result<NewRecord, ApiError> {
                 .map_err(invalid)?
         }
     }
+    let simulated = env.kind == RecordKind::SessionMeta
+        && env.data.get("simulated") == Some(&Value::Bool(true));
     let extra: Map<String, Value> = map
         .iter()
         .filter(|(k, _)| !matches!(k.as_str(), "seq" | "kind" | "data"))
@@ -263,6 +316,7 @@ fn validate_record(i: usize, value: &Value) -> Result<NewRecord, ApiError> {
         kind: env.kind.name(),
         data: env.data.to_string(),
         extra: (!extra.is_empty()).then(|| Value::Object(extra).to_string()),
+        simulated,
     })
 }
 
@@ -275,6 +329,7 @@ pub async fn post_records(
 ) -> Result<Json<Value>, ApiError> {
     require_json(&headers)?;
     let batch: Batch = from_body(&body(raw)?)?;
+    let token = session_token(&headers, batch.session_token)?;
     if batch.records.len() > MAX_BATCH {
         return Err(unprocessable(
             "records",
@@ -296,12 +351,14 @@ pub async fn post_records(
     let clock = state.clock.clone();
     let acked = state
         .db
-        .write(move |conn| db::add_records(conn, &session_id, &records, clock.now_ms()))
+        .write(move |conn| db::add_records(conn, &session_id, &token, &records, clock.now_ms()))
         .await?;
     Ok(Json(serde_json::json!({ "acked_through": acked })))
 }
 
-/// `POST /api/v1/sessions/{id}/complete` (the body, if any, must be JSON and is ignored).
+/// `POST /api/v1/sessions/{id}/complete` (the body, if any, must be JSON; only its
+/// `session_token` is read). The code only when the session's records meet the study's
+/// completion rule, and never to a pilot (simulated) session.
 pub async fn complete(
     State(state): State<Shared>,
     Path(session_id): Path<String>,
@@ -309,24 +366,51 @@ pub async fn complete(
     raw: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
     let raw = body(raw)?;
+    let mut in_body = None;
     if !raw.is_empty() {
         require_json(&headers)?;
-        let _: Value = from_body(&raw)?;
+        let v: Value = from_body(&raw)?;
+        in_body = v
+            .get("session_token")
+            .and_then(Value::as_str)
+            .map(str::to_string);
     }
+    let token = session_token(&headers, in_body)?;
     let clock = state.clock.clone();
-    let (study_id, acked) = state
+    let studies = state.studies.clone();
+    let done = state
         .db
-        .write(move |conn| db::complete(conn, &session_id, clock.now_ms()))
+        .write(move |conn| {
+            let study_id: String = conn
+                .query_row(
+                    "SELECT study_id FROM sessions WHERE id = ?1",
+                    [&session_id],
+                    |r| r.get(0),
+                )
+                .map_err(|e| match e {
+                    rusqlite::Error::QueryReturnedNoRows => ApiError::not_found("session"),
+                    e => ApiError::internal(e),
+                })?;
+            let study = studies.get(&study_id).ok();
+            let rule = studies.rule(&study_id);
+            let repeats = study.as_ref().is_some_and(|s| s.allow_repeats);
+            db::complete(conn, &session_id, &token, &rule, repeats, clock.now_ms())
+        })
         .await?;
-    let code = state
-        .studies
-        .get(&study_id)
-        .ok()
-        .and_then(|s| s.completion_code);
+    let code = if done.pilot {
+        None
+    } else {
+        state
+            .studies
+            .get(&done.study_id)
+            .ok()
+            .and_then(|s| s.completion_code)
+    };
     Ok(Json(serde_json::json!({
         "completed": true,
         "completion_code": code,
-        "acked_through": acked,
+        "pilot": done.pilot,
+        "acked_through": done.acked_through,
     })))
 }
 
@@ -394,7 +478,7 @@ pub async fn status(
         .db
         .read(move |conn| db::status(conn, clock.now_ms(), abandon))
         .await?;
-    let mut totals = [0i64; 3];
+    let mut totals = [0i64; 4];
     let studies: Vec<Value> = studies
         .into_iter()
         .map(|(study_id, rows)| {
@@ -402,6 +486,7 @@ pub async fn status(
                 totals[0] += r.completed;
                 totals[1] += r.active;
                 totals[2] += r.abandoned;
+                totals[3] += r.pilot;
             }
             serde_json::json!({ "study_id": study_id, "condition_orders": rows })
         })
@@ -412,6 +497,7 @@ pub async fn status(
             "completed": totals[0],
             "active": totals[1],
             "abandoned": totals[2],
+            "pilot": totals[3],
         },
         "abandon_after_s": state.abandon_after_ms / 1000,
         "studies": studies,
@@ -467,7 +553,7 @@ mod tests {
         let clock = Arc::new(ManualClock::new(1_000_000));
         let state = Arc::new(AppState {
             db: Db::start(conn, path),
-            studies: Studies::default(),
+            studies: Arc::new(Studies::default()),
             admin_token: TOKEN.to_string(),
             abandon_after_ms,
             clock: clock.clone(),
@@ -503,10 +589,22 @@ mod tests {
     }
 
     async fn create(f: &Fixture, participant: &str) -> (StatusCode, Value) {
-        let body = serde_json::json!({
+        create_with(f, participant, None).await
+    }
+
+    /// Opens a session, resuming `(session_id, session_token)` if given.
+    async fn create_with(
+        f: &Fixture,
+        participant: &str,
+        resume: Option<(&str, &str)>,
+    ) -> (StatusCode, Value) {
+        let mut body = serde_json::json!({
             "study_id": "s",
             "participant": {"platform": "prolific", "id": participant}
         });
+        if let Some((id, token)) = resume {
+            body["resume"] = serde_json::json!({"session_id": id, "session_token": token});
+        }
         match create_session(
             State(f.state.clone()),
             json_headers(),
@@ -519,11 +617,28 @@ mod tests {
         }
     }
 
-    async fn post(f: &Fixture, session: &str, body: Value) -> Result<Value, ApiError> {
+    fn bearer(token: &str) -> HeaderMap {
+        let mut h = json_headers();
+        h.insert(
+            header::AUTHORIZATION,
+            HeaderValue::from_str(&format!("Bearer {token}")).unwrap(),
+        );
+        h
+    }
+
+    /// The id and token of a session's creation answer.
+    fn ids(s: &Value) -> (String, String) {
+        (
+            s["session_id"].as_str().unwrap().to_string(),
+            s["session_token"].as_str().unwrap().to_string(),
+        )
+    }
+
+    async fn post(f: &Fixture, session: &str, token: &str, body: Value) -> Result<Value, ApiError> {
         post_records(
             State(f.state.clone()),
             Path(session.to_string()),
-            json_headers(),
+            bearer(token),
             Ok(Bytes::from(body.to_string())),
         )
         .await
@@ -629,45 +744,59 @@ mod tests {
     }
 
     #[tokio::test]
-    async fn a_session_is_created_then_resumed_with_its_row_and_next_seq() {
+    async fn a_session_is_created_then_resumed_with_its_token_and_next_seq() {
         let f = fixture(60_000);
         let (status, first) = create(&f, "p").await;
         assert_eq!(status, StatusCode::CREATED, "{first}");
         assert_eq!(first["order_row"], 0);
         assert_eq!(first["next_seq"], 0);
-        let sid = first["session_id"].as_str().unwrap().to_string();
+        assert_eq!(first["attempt"], 0);
+        let (sid, token) = ids(&first);
         assert_eq!(sid.len(), 32, "16 random bytes, hex");
+        assert_eq!(token.len(), 64, "32 random bytes, hex");
         let acked = post(
             &f,
             &sid,
+            &token,
             serde_json::json!({"records": [event(0, "a"), event(2, "c")]}),
         )
         .await
         .unwrap();
         assert_eq!(acked, serde_json::json!({"acked_through": 0}));
-        let (status, again) = create(&f, "p").await;
+        let (status, again) = create_with(&f, "p", Some((&sid, &token))).await;
         assert_eq!(status, StatusCode::OK);
         assert_eq!(again["session_id"], sid.as_str());
         assert_eq!(again["resumed"], true);
         assert_eq!(again["next_seq"], 3);
-        let (_, other) = create(&f, "q").await;
-        assert_eq!(other["order_row"], 1);
+        assert!(again.get("session_token").is_none(), "given once: {again}");
+        // Without the token: a new attempt of the same participant, in the same row.
+        let (status, other) = create(&f, "P").await;
+        assert_eq!(status, StatusCode::CREATED);
+        assert_ne!(other["session_id"], sid.as_str());
+        assert_eq!(
+            (other["attempt"].clone(), other["order_row"].clone()),
+            (1.into(), 0.into())
+        );
+        let (_, q) = create(&f, "q").await;
+        assert_eq!(q["order_row"], 1);
     }
 
     #[tokio::test]
     async fn a_batch_repeated_is_acknowledged_and_a_changed_seq_is_a_conflict() {
         let f = fixture(60_000);
         let (_, s) = create(&f, "p").await;
-        let sid = s["session_id"].as_str().unwrap();
+        let (sid, token) = ids(&s);
+        let (sid, t) = (sid.as_str(), token.as_str());
         let batch = serde_json::json!({"records": [event(0, "a"), event(1, "b")]});
         assert_eq!(
-            post(&f, sid, batch.clone()).await.unwrap()["acked_through"],
+            post(&f, sid, t, batch.clone()).await.unwrap()["acked_through"],
             1
         );
-        assert_eq!(post(&f, sid, batch).await.unwrap()["acked_through"], 1);
+        assert_eq!(post(&f, sid, t, batch).await.unwrap()["acked_through"], 1);
         let e = post(
             &f,
             sid,
+            t,
             serde_json::json!({"records": [event(1, "changed")]}),
         )
         .await
@@ -677,6 +806,7 @@ mod tests {
         let e = post(
             &f,
             sid,
+            t,
             serde_json::json!({"records": [event(4, "x"), event(4, "x")]}),
         )
         .await
@@ -687,10 +817,52 @@ mod tests {
             e.error,
             "invalid `records[1].seq`: seq 4 appears twice in the batch"
         );
-        let e = post(&f, "no-such-session", serde_json::json!({"records": []}))
+        let e = post(&f, "no-such-session", t, serde_json::json!({"records": []}))
             .await
             .unwrap_err();
         assert_eq!(e.status, StatusCode::NOT_FOUND);
+    }
+
+    #[tokio::test]
+    async fn writes_need_the_session_token_in_the_header_or_the_body() {
+        let f = fixture(60_000);
+        let (_, s) = create(&f, "p").await;
+        let (sid, token) = ids(&s);
+        let batch = serde_json::json!({"records": [event(0, "a")]});
+        let e = post_records(
+            State(f.state.clone()),
+            Path(sid.clone()),
+            json_headers(),
+            Ok(Bytes::from(batch.to_string())),
+        )
+        .await
+        .unwrap_err();
+        assert_eq!(e.status, StatusCode::UNAUTHORIZED);
+        let e = post(&f, &sid, &"0".repeat(64), batch.clone())
+            .await
+            .unwrap_err();
+        assert_eq!(e.status, StatusCode::FORBIDDEN);
+        // A beacon carries it in the body.
+        let mut beacon = batch.clone();
+        beacon["session_token"] = token.clone().into();
+        let Json(ok) = post_records(
+            State(f.state.clone()),
+            Path(sid.clone()),
+            json_headers(),
+            Ok(Bytes::from(beacon.to_string())),
+        )
+        .await
+        .unwrap();
+        assert_eq!(ok["acked_through"], 0);
+        let e = complete(
+            State(f.state.clone()),
+            Path(sid),
+            HeaderMap::new(),
+            Ok(Bytes::new()),
+        )
+        .await
+        .unwrap_err();
+        assert_eq!(e.status, StatusCode::UNAUTHORIZED);
     }
 
     #[tokio::test]
@@ -721,34 +893,54 @@ mod tests {
     }
 
     #[tokio::test]
-    async fn complete_gives_the_ack_and_no_code_without_a_study_file() {
+    async fn complete_needs_the_three_summaries_and_gives_no_code_without_a_study_file() {
         let f = fixture(60_000);
         let (_, s) = create(&f, "p").await;
-        let sid = s["session_id"].as_str().unwrap().to_string();
-        post(&f, &sid, serde_json::json!({"records": [event(0, "a")]}))
-            .await
-            .unwrap();
-        let Json(done) = complete(
-            State(f.state.clone()),
-            Path(sid.clone()),
-            HeaderMap::new(),
-            Ok(Bytes::new()),
+        let (sid, token) = ids(&s);
+        let done = |body: &'static [u8]| {
+            let (state, sid, headers) = (f.state.clone(), sid.clone(), bearer(&token));
+            async move {
+                complete(
+                    State(state),
+                    Path(sid),
+                    headers,
+                    Ok(Bytes::from_static(body)),
+                )
+                .await
+            }
+        };
+        let e = done(b"").await.unwrap_err();
+        assert_eq!(e.status, StatusCode::CONFLICT, "nothing stored yet");
+        assert_eq!(e.field.as_deref(), Some("records"));
+        let summary = |seq: i64, mission: u32| {
+            serde_json::json!({"seq": seq, "kind": "mission_summary", "data": {
+                "mission": mission, "strategy": "adaptive", "reported_health_weight": 0.5,
+                "agreements": 1, "sites": 1, "health_left_pct": 100.0, "time_spent_pct": 2.0,
+                "performance": 99.0}})
+        };
+        post(
+            &f,
+            &sid,
+            &token,
+            serde_json::json!({"records": [summary(0, 0), summary(1, 1), summary(2, 2)]}),
         )
         .await
         .unwrap();
+        let Json(ok) = done(b"").await.unwrap();
         assert_eq!(
-            done,
-            serde_json::json!({"completed": true, "completion_code": null, "acked_through": 0})
+            ok,
+            serde_json::json!({"completed": true, "completion_code": null, "pilot": false,
+                               "acked_through": 2})
         );
-        // A body that is not JSON is refused even though it is ignored.
-        let e = complete(
-            State(f.state.clone()),
-            Path(sid),
-            json_headers(),
-            Ok(Bytes::from_static(b"{oops")),
-        )
-        .await
-        .unwrap_err();
+        // A body that is not JSON is refused.
+        let e = done(b"{oops").await.unwrap_err();
         assert_eq!(e.status, StatusCode::BAD_REQUEST);
+        // Completed: the participant is told so, with no session and no code.
+        let (status, again) = create(&f, "p").await;
+        assert_eq!(status, StatusCode::OK);
+        assert_eq!(
+            again,
+            serde_json::json!({"completed": true, "session_id": null})
+        );
     }
 }

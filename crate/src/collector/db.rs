@@ -14,11 +14,13 @@ use rusqlite::{Connection, OptionalExtension, params};
 use serde::Serialize;
 
 use super::error::ApiError;
+use super::study::CompletionRule;
 
 pub use crate::study::LATIN_SQUARE;
 
 /// Migrations, in order; `PRAGMA user_version` is how many have run.
-const MIGRATIONS: &[&str] = &[r#"
+const MIGRATIONS: &[&str] = &[
+    r#"
 CREATE TABLE sessions (
     id              TEXT PRIMARY KEY,
     study_id        TEXT NOT NULL,
@@ -43,7 +45,19 @@ CREATE TABLE records (
     received_ms INTEGER NOT NULL,
     PRIMARY KEY (session_id, seq)
 ) WITHOUT ROWID;
-"#];
+"#,
+    r#"
+-- Who may write a session, which attempt of a participant it is, and whether it counts.
+ALTER TABLE sessions ADD COLUMN participant_key TEXT;  -- participant_id normalized (participant_key())
+ALTER TABLE sessions ADD COLUMN token TEXT;            -- the write secret; NULL: read-only (made before tokens)
+ALTER TABLE sessions ADD COLUMN attempt INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE sessions ADD COLUMN attempt_of TEXT;       -- the participant's attempt 0, NULL for it
+ALTER TABLE sessions ADD COLUMN pilot INTEGER NOT NULL DEFAULT 0;  -- simulated: no live code, not counted
+ALTER TABLE sessions ADD COLUMN rule_met INTEGER;      -- 1: completed with the completion rule met
+UPDATE sessions SET participant_key = participant_id;
+CREATE INDEX sessions_participant_key ON sessions (study_id, platform, participant_key);
+"#,
+];
 
 /// Opens (creating if needed) the database and runs the migrations it lacks.
 pub fn open(path: &Path) -> Result<Connection, String> {
@@ -74,8 +88,24 @@ fn migrate(conn: &mut Connection) -> rusqlite::Result<()> {
     for (i, sql) in MIGRATIONS.iter().enumerate().skip(version) {
         let tx = conn.transaction()?;
         tx.execute_batch(sql)?;
+        if i == 1 {
+            normalize_keys(&tx)?;
+        }
         tx.execute_batch(&format!("PRAGMA user_version = {}", i + 1))?;
         tx.commit()?;
+    }
+    Ok(())
+}
+
+/// Migration 2's data step: the repeat check's key of every session stored before it.
+fn normalize_keys(tx: &rusqlite::Transaction<'_>) -> rusqlite::Result<()> {
+    let rows: Vec<(String, String, String)> = tx
+        .prepare("SELECT id, platform, participant_id FROM sessions")?
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)))?
+        .collect::<rusqlite::Result<_>>()?;
+    let mut set = tx.prepare("UPDATE sessions SET participant_key = ?2 WHERE id = ?1")?;
+    for (id, platform, pid) in rows {
+        set.execute(params![id, participant_key(&platform, &pid)])?;
     }
     Ok(())
 }
@@ -145,107 +175,217 @@ impl Db {
     }
 }
 
+/// The participant id the repeat check compares: trimmed, without invisible characters
+/// (zero-width spaces and joiners, soft hyphens, bidi marks, BOMs, variation selectors, tags),
+/// and for platforms whose ids are case-insensitive (`prolific`, `mturk`, `sona`: hex,
+/// alphanumeric or numeric ids) without any whitespace and lower-cased. The id as sent is kept
+/// beside it (`participant_id`).
+pub fn participant_key(platform: &str, id: &str) -> String {
+    let invisible = |c: char| {
+        matches!(c,
+            '\u{00AD}' | '\u{034F}' | '\u{061C}' | '\u{115F}' | '\u{1160}' | '\u{17B4}'
+            | '\u{17B5}' | '\u{180B}'..='\u{180F}' | '\u{200B}'..='\u{200F}'
+            | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{206F}' | '\u{3164}'
+            | '\u{FE00}'..='\u{FE0F}' | '\u{FEFF}' | '\u{FFA0}' | '\u{1D173}'..='\u{1D17A}'
+            | '\u{E0000}'..='\u{E0FFF}')
+    };
+    let folded = matches!(
+        platform.to_ascii_lowercase().as_str(),
+        "prolific" | "mturk" | "sona"
+    );
+    let kept: String = id
+        .chars()
+        .filter(|&c| !(invisible(c) || (folded && c.is_whitespace())))
+        .collect();
+    let kept = kept.trim();
+    if folded {
+        kept.to_lowercase()
+    } else {
+        kept.to_string()
+    }
+}
+
 /// A validated session creation request.
 pub struct NewSession {
     pub study_id: String,
     pub platform: String,
+    /// As sent.
     pub participant_id: String,
+    /// [`participant_key`] of it: what the repeat check compares.
+    pub participant_key: String,
     pub participant_json: String,
     pub config_hash: Option<String>,
     pub client_json: Option<String>,
     pub allow_repeats: bool,
+    /// A simulated participant: never the live code, never counted for the balance.
+    pub pilot: bool,
+    /// The session id and token this browser kept, if any: resumes that session.
+    pub resume: Option<(String, String)>,
 }
 
-/// What `POST /sessions` answers.
+/// What `POST /sessions` answers for a session to write to.
 #[derive(Serialize, Debug)]
 pub struct SessionAssigned {
     pub session_id: String,
+    /// The secret every write to the session needs; only in the answer that made it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub session_token: Option<String>,
+    /// 0, or how many earlier attempts (sessions) of this participant there are.
+    pub attempt: i64,
     pub condition_order: Vec<&'static str>,
     pub order_row: usize,
     pub resumed: bool,
     pub completed: bool,
+    pub pilot: bool,
     pub acked_through: i64,
-    /// The highest stored seq + 1 (0 when none): where a client without local state (another
-    /// browser, cleared storage) must continue numbering so nothing collides.
+    /// The highest stored seq + 1 (0 when none): where a resuming client continues numbering.
     pub next_seq: i64,
+}
+
+/// The outcome of `POST /sessions`.
+#[derive(Debug)]
+pub enum Opened {
+    /// A session to write to: new, a new attempt, or resumed with its token.
+    Session(SessionAssigned),
+    /// The participant has completed the study (and repeats are off): nothing to write.
+    Completed,
 }
 
 pub fn condition_order(row: usize) -> Vec<&'static str> {
     LATIN_SQUARE[row % 3].iter().map(|s| s.name()).collect()
 }
 
-/// Resumes the participant's session, or assigns the least-used Latin square row.
+/// Resumes the session whose token the browser kept; else, for a participant who already has
+/// sessions (and no repeats), says they completed or opens a new attempt in the same Latin
+/// square row; else assigns the least-used row. Only participations that count take part in
+/// the balance: never a pilot one, a completed one only when the completion rule was met, an
+/// unfinished one while it is active (seen within `abandon_after_ms`); a participant's
+/// attempts count once.
 pub fn create_session(
     conn: &mut Connection,
     req: NewSession,
     id: String,
+    token: String,
     now_ms: i64,
     abandon_after_ms: i64,
-) -> Result<SessionAssigned, ApiError> {
+) -> Result<Opened, ApiError> {
     let tx = conn.transaction()?;
-    if !req.allow_repeats {
-        let existing = tx
+    type Row = (String, i64, bool, i64, Option<String>, i64, bool);
+    let read = |r: &rusqlite::Row<'_>| -> rusqlite::Result<Row> {
+        Ok((
+            r.get(0)?,
+            r.get(1)?,
+            r.get(2)?,
+            r.get(3)?,
+            r.get(4)?,
+            r.get(5)?,
+            r.get(6)?,
+        ))
+    };
+    const COLUMNS: &str = "id, order_row, completed_ms IS NOT NULL, acked_through, token, \
+                           attempt, pilot";
+    if let Some((rid, rtoken)) = &req.resume {
+        let found: Option<Row> = tx
             .query_row(
-                "SELECT id, order_row, completed_ms IS NOT NULL, acked_through FROM sessions
-                 WHERE study_id = ?1 AND platform = ?2 AND participant_id = ?3
-                 ORDER BY created_ms DESC LIMIT 1",
-                params![req.study_id, req.platform, req.participant_id],
-                |r| {
-                    Ok((
-                        r.get::<_, String>(0)?,
-                        r.get::<_, i64>(1)?,
-                        r.get::<_, bool>(2)?,
-                        r.get::<_, i64>(3)?,
-                    ))
-                },
+                &format!(
+                    "SELECT {COLUMNS} FROM sessions WHERE id = ?1 AND study_id = ?2
+                     AND platform = ?3 AND participant_key = ?4"
+                ),
+                params![rid, req.study_id, req.platform, req.participant_key],
+                read,
             )
             .optional()?;
-        if let Some((id, row, completed, acked)) = existing {
+        if let Some((sid, row, completed, acked, Some(stored), attempt, pilot)) = found
+            && super::api::same_secret(rtoken, &stored)
+        {
+            if completed {
+                return Ok(Opened::Completed);
+            }
             tx.execute(
                 "UPDATE sessions SET last_seen_ms = ?2 WHERE id = ?1",
-                params![id, now_ms],
+                params![sid, now_ms],
             )?;
             let next_seq: i64 = tx.query_row(
                 "SELECT COALESCE(MAX(seq) + 1, 0) FROM records WHERE session_id = ?1",
-                params![id],
+                params![sid],
                 |r| r.get(0),
             )?;
             tx.commit()?;
             let row = row as usize;
-            return Ok(SessionAssigned {
-                session_id: id,
+            return Ok(Opened::Session(SessionAssigned {
+                session_id: sid,
+                session_token: None,
+                attempt,
                 condition_order: condition_order(row),
                 order_row: row,
                 resumed: true,
-                completed,
+                completed: false,
+                pilot,
                 acked_through: acked,
                 next_seq,
-            });
+            }));
         }
     }
-    let mut counts = [0i64; 3];
-    {
-        let mut stmt = tx.prepare_cached(
-            "SELECT order_row, COUNT(*) FROM sessions
-             WHERE study_id = ?1 AND (completed_ms IS NOT NULL OR last_seen_ms >= ?2)
-             GROUP BY order_row",
+    let mut attempt = 0i64;
+    let mut attempt_of: Option<String> = None;
+    let mut row: Option<usize> = None;
+    if !req.allow_repeats {
+        let completed: bool = tx.query_row(
+            "SELECT EXISTS (SELECT 1 FROM sessions WHERE study_id = ?1 AND platform = ?2
+                            AND participant_key = ?3 AND completed_ms IS NOT NULL)",
+            params![req.study_id, req.platform, req.participant_key],
+            |r| r.get(0),
         )?;
-        let rows = stmt.query_map(params![req.study_id, now_ms - abandon_after_ms], |r| {
-            Ok((r.get::<_, i64>(0)?, r.get::<_, i64>(1)?))
-        })?;
-        for row in rows {
-            let (row, n) = row?;
-            if let Some(c) = counts.get_mut(row as usize) {
-                *c = n;
-            }
+        if completed {
+            return Ok(Opened::Completed);
+        }
+        // Without the token, a participant who has sessions gets a new attempt: a session of
+        // its own, which cannot alter what the earlier ones stored.
+        let first: Option<(String, i64, i64)> = tx
+            .query_row(
+                "SELECT COALESCE(attempt_of, id), order_row,
+                        (SELECT MAX(attempt) FROM sessions WHERE study_id = ?1 AND platform = ?2
+                         AND participant_key = ?3)
+                 FROM sessions WHERE study_id = ?1 AND platform = ?2 AND participant_key = ?3
+                 ORDER BY attempt LIMIT 1",
+                params![req.study_id, req.platform, req.participant_key],
+                |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+            )
+            .optional()?;
+        if let Some((first, first_row, max_attempt)) = first {
+            attempt = max_attempt + 1;
+            attempt_of = Some(first);
+            row = Some(first_row as usize);
         }
     }
-    // The fewest sessions; ties go to the lowest row.
-    let row = (0..3).min_by_key(|&r| (counts[r], r)).unwrap_or(0);
+    let row = match row {
+        Some(r) => r,
+        None => {
+            let mut counts = [0i64; 3];
+            let mut stmt = tx.prepare_cached(
+                "SELECT order_row, COUNT(DISTINCT COALESCE(attempt_of, id)) FROM sessions
+                 WHERE study_id = ?1 AND pilot = 0
+                   AND (rule_met = 1 OR (completed_ms IS NULL AND last_seen_ms >= ?2))
+                 GROUP BY order_row",
+            )?;
+            let rows = stmt.query_map(params![req.study_id, now_ms - abandon_after_ms], |r| {
+                Ok((r.get::<_, i64>(0)?, r.get::<_, i64>(1)?))
+            })?;
+            for r in rows {
+                let (r, n) = r?;
+                if let Some(c) = counts.get_mut(r as usize) {
+                    *c = n;
+                }
+            }
+            // The fewest participations; ties go to the lowest row.
+            (0..3).min_by_key(|&r| (counts[r], r)).unwrap_or(0)
+        }
+    };
     tx.execute(
         "INSERT INTO sessions (id, study_id, platform, participant_id, participant, config_hash,
-                               client, order_row, created_ms, last_seen_ms)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?9)",
+                               client, order_row, created_ms, last_seen_ms, participant_key,
+                               token, attempt, attempt_of, pilot)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?9, ?10, ?11, ?12, ?13, ?14)",
         params![
             id,
             req.study_id,
@@ -255,19 +395,50 @@ pub fn create_session(
             req.config_hash,
             req.client_json,
             row as i64,
-            now_ms
+            now_ms,
+            req.participant_key,
+            token,
+            attempt,
+            attempt_of,
+            req.pilot,
         ],
     )?;
     tx.commit()?;
-    Ok(SessionAssigned {
+    Ok(Opened::Session(SessionAssigned {
         session_id: id,
+        session_token: Some(token),
+        attempt,
         condition_order: condition_order(row),
         order_row: row,
         resumed: false,
         completed: false,
+        pilot: req.pilot,
         acked_through: -1,
         next_seq: 0,
-    })
+    }))
+}
+
+/// 404 for an unknown session, 403 unless `token` is the session's; its `acked_through`.
+fn authorize(
+    tx: &rusqlite::Transaction<'_>,
+    session_id: &str,
+    token: &str,
+) -> Result<i64, ApiError> {
+    let (acked, stored): (i64, Option<String>) = tx
+        .query_row(
+            "SELECT acked_through, token FROM sessions WHERE id = ?1",
+            params![session_id],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )
+        .optional()?
+        .ok_or_else(|| ApiError::not_found("session"))?;
+    match stored {
+        Some(stored) if super::api::same_secret(token, &stored) => Ok(acked),
+        _ => Err(ApiError::new(
+            StatusCode::FORBIDDEN,
+            "wrong session token: only the browser that opened this session may write to it",
+        )),
+    }
 }
 
 /// One validated record ready to store.
@@ -277,27 +448,23 @@ pub struct NewRecord {
     pub kind: &'static str,
     pub data: String,
     pub extra: Option<String>,
+    /// A `session_meta` that says `simulated: true`: the session becomes a pilot one.
+    pub simulated: bool,
 }
 
-/// Stores a batch in one transaction: all or nothing. A repeat of a stored `(session, seq)` with
-/// the same kind and data is acknowledged again; with different content the batch is refused
-/// (409). Returns `acked_through`: the highest `n` with every seq `0..=n` stored, -1 if seq 0
-/// is not.
+/// Stores a batch in one transaction: all or nothing, only with the session's `token`. A
+/// repeat of a stored `(session, seq)` with the same kind and data is acknowledged again; with
+/// different content the batch is refused (409). Returns `acked_through`: the highest `n` with
+/// every seq `0..=n` stored, -1 if seq 0 is not.
 pub fn add_records(
     conn: &mut Connection,
     session_id: &str,
+    token: &str,
     records: &[NewRecord],
     now_ms: i64,
 ) -> Result<i64, ApiError> {
     let tx = conn.transaction()?;
-    let acked: i64 = tx
-        .query_row(
-            "SELECT acked_through FROM sessions WHERE id = ?1",
-            params![session_id],
-            |r| r.get(0),
-        )
-        .optional()?
-        .ok_or_else(|| ApiError::not_found("session"))?;
+    let acked = authorize(&tx, session_id, token)?;
     {
         let mut find =
             tx.prepare_cached("SELECT kind, data FROM records WHERE session_id = ?1 AND seq = ?2")?;
@@ -335,35 +502,128 @@ pub fn add_records(
         }
     }
     tx.execute(
-        "UPDATE sessions SET acked_through = ?2, last_seen_ms = ?3 WHERE id = ?1",
-        params![session_id, acked, now_ms],
+        "UPDATE sessions SET acked_through = ?2, last_seen_ms = ?3,
+                             pilot = pilot OR ?4 WHERE id = ?1",
+        params![
+            session_id,
+            acked,
+            now_ms,
+            records.iter().any(|r| r.simulated)
+        ],
     )?;
     tx.commit()?;
     Ok(acked)
 }
 
-/// Marks a session complete (once; later calls keep the first time). Returns its study id and
-/// `acked_through`.
+/// What the completion rule's check reads: the session's summaries and questionnaires.
+fn missing(
+    tx: &rusqlite::Transaction<'_>,
+    session_id: &str,
+    rule: &CompletionRule,
+) -> Result<Vec<String>, ApiError> {
+    let mut stmt = tx.prepare_cached(
+        "SELECT kind, data FROM records WHERE session_id = ?1
+         AND kind IN ('mission_summary', 'questionnaire')",
+    )?;
+    let rows = stmt
+        .query_map(params![session_id], |r| {
+            Ok((r.get::<_, String>(0)?, r.get::<_, String>(1)?))
+        })?
+        .collect::<rusqlite::Result<Vec<_>>>()?;
+    Ok(rule.missing(rows.iter().map(|(k, d)| (k.as_str(), d.as_str()))))
+}
+
+/// A completed session, as `/complete` reports it.
+#[derive(Debug, PartialEq, Eq)]
+pub struct Completed {
+    pub study_id: String,
+    pub acked_through: i64,
+    /// A simulated session: it gets no live code.
+    pub pilot: bool,
+}
+
+/// Marks a session complete (once; later calls keep the first time), only with its `token` and
+/// only when its stored records meet `rule` (else 409 listing what is missing); and, unless
+/// repeats are allowed, not when another attempt of the participant already completed (409).
 pub fn complete(
     conn: &mut Connection,
     session_id: &str,
+    token: &str,
+    rule: &CompletionRule,
+    allow_repeats: bool,
     now_ms: i64,
-) -> Result<(String, i64), ApiError> {
+) -> Result<Completed, ApiError> {
     let tx = conn.transaction()?;
-    let found: Option<(String, i64)> = tx
+    let acked_through = authorize(&tx, session_id, token)?;
+    let (study_id, done, pilot, platform, key): (String, bool, bool, String, String) = tx
         .query_row(
-            "SELECT study_id, acked_through FROM sessions WHERE id = ?1",
+            "SELECT study_id, completed_ms IS NOT NULL, pilot, platform, participant_key
+             FROM sessions WHERE id = ?1",
             params![session_id],
-            |r| Ok((r.get(0)?, r.get(1)?)),
-        )
-        .optional()?;
-    let found = found.ok_or_else(|| ApiError::not_found("session"))?;
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)),
+        )?;
+    if !done {
+        let lacking = missing(&tx, session_id, rule)?;
+        if !lacking.is_empty() {
+            return Err(ApiError::field(
+                StatusCode::CONFLICT,
+                "records",
+                format!(
+                    "the session is not complete: its stored records lack {}",
+                    lacking.join(", ")
+                ),
+            ));
+        }
+        let other: bool = tx.query_row(
+            "SELECT EXISTS (SELECT 1 FROM sessions WHERE study_id = ?1 AND platform = ?2
+                            AND participant_key = ?3 AND id <> ?4 AND completed_ms IS NOT NULL)",
+            params![study_id, platform, key, session_id],
+            |r| r.get(0),
+        )?;
+        if other && !allow_repeats {
+            return Err(ApiError::field(
+                StatusCode::CONFLICT,
+                "participant",
+                "this participant already completed the study in another session",
+            ));
+        }
+    }
     tx.execute(
-        "UPDATE sessions SET completed_ms = COALESCE(completed_ms, ?2), last_seen_ms = ?2 WHERE id = ?1",
+        "UPDATE sessions SET completed_ms = COALESCE(completed_ms, ?2), rule_met = 1,
+                             last_seen_ms = ?2 WHERE id = ?1",
         params![session_id, now_ms],
     )?;
     tx.commit()?;
-    Ok(found)
+    Ok(Completed {
+        study_id,
+        acked_through,
+        pilot,
+    })
+}
+
+/// Sessions marked complete before the completion rule existed (`rule_met` NULL) are checked
+/// against their study's rule once, so only those whose data meet it keep counting for the
+/// balance. Returns how many were checked.
+pub fn check_old_completions(
+    conn: &mut Connection,
+    rule_of: impl Fn(&str) -> CompletionRule,
+) -> Result<usize, ApiError> {
+    let tx = conn.transaction()?;
+    let old: Vec<(String, String)> = tx
+        .prepare(
+            "SELECT id, study_id FROM sessions WHERE completed_ms IS NOT NULL AND rule_met IS NULL",
+        )?
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?
+        .collect::<rusqlite::Result<_>>()?;
+    for (id, study) in &old {
+        let met = missing(&tx, id, &rule_of(study))?.is_empty();
+        tx.execute(
+            "UPDATE sessions SET rule_met = ?2 WHERE id = ?1",
+            params![id, met],
+        )?;
+    }
+    tx.commit()?;
+    Ok(old.len())
 }
 
 /// A session as the export reads it.
@@ -380,6 +640,14 @@ pub struct SessionRow {
     pub last_seen_ms: i64,
     pub completed_ms: Option<i64>,
     pub acked_through: i64,
+    /// [`participant_key`] of `participant_id`.
+    pub participant_key: String,
+    /// 0, or the participant's attempt number (a new session opened without the token).
+    pub attempt: i64,
+    /// The participant's attempt 0, for a later attempt.
+    pub attempt_of: Option<String>,
+    /// Simulated: no live code, not counted for the balance.
+    pub pilot: bool,
     pub records: Vec<RecordRow>,
 }
 
@@ -400,7 +668,8 @@ pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
     {
         let mut stmt = tx.prepare(
             "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
-                    order_row, created_ms, last_seen_ms, completed_ms, acked_through
+                    order_row, created_ms, last_seen_ms, completed_ms, acked_through,
+                    COALESCE(participant_key, participant_id), attempt, attempt_of, pilot
              FROM sessions ORDER BY created_ms, id",
         )?;
         let rows = stmt.query_map([], |r| {
@@ -417,6 +686,10 @@ pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
                 last_seen_ms: r.get(9)?,
                 completed_ms: r.get(10)?,
                 acked_through: r.get(11)?,
+                participant_key: r.get(12)?,
+                attempt: r.get(13)?,
+                attempt_of: r.get(14)?,
+                pilot: r.get(15)?,
                 records: Vec::new(),
             })
         })?;
@@ -456,9 +729,12 @@ pub struct RowCounts {
     pub completed: i64,
     pub active: i64,
     pub abandoned: i64,
+    /// Simulated sessions, counted apart (never for the balance).
+    pub pilot: i64,
 }
 
-/// Per study, per row: completed, active (seen within `abandon_after_ms`), abandoned.
+/// Per study, per row: completed, active (seen within `abandon_after_ms`), abandoned, and
+/// apart from those three the pilot (simulated) sessions.
 pub fn status(
     conn: &Connection,
     now_ms: i64,
@@ -466,9 +742,10 @@ pub fn status(
 ) -> Result<Vec<(String, Vec<RowCounts>)>, ApiError> {
     let mut stmt = conn.prepare(
         "SELECT study_id, order_row,
-                SUM(completed_ms IS NOT NULL),
-                SUM(completed_ms IS NULL AND last_seen_ms >= ?1),
-                SUM(completed_ms IS NULL AND last_seen_ms < ?1)
+                SUM(pilot = 0 AND completed_ms IS NOT NULL),
+                SUM(pilot = 0 AND completed_ms IS NULL AND last_seen_ms >= ?1),
+                SUM(pilot = 0 AND completed_ms IS NULL AND last_seen_ms < ?1),
+                SUM(pilot)
          FROM sessions GROUP BY study_id, order_row ORDER BY study_id, order_row",
     )?;
     let rows = stmt.query_map(params![now_ms - abandon_after_ms], |r| {
@@ -478,11 +755,12 @@ pub fn status(
             r.get::<_, i64>(2)?,
             r.get::<_, i64>(3)?,
             r.get::<_, i64>(4)?,
+            r.get::<_, i64>(5)?,
         ))
     })?;
     let mut out: Vec<(String, Vec<RowCounts>)> = Vec::new();
     for row in rows {
-        let (study, order_row, completed, active, abandoned) = row?;
+        let (study, order_row, completed, active, abandoned, pilot) = row?;
         if out.last().map(|(s, _)| s != &study).unwrap_or(true) {
             let empty = (0..3)
                 .map(|r| RowCounts {
@@ -497,6 +775,7 @@ pub fn status(
             c.completed = completed;
             c.active = active;
             c.abandoned = abandoned;
+            c.pilot = pilot;
         }
     }
     Ok(out)
@@ -505,6 +784,7 @@ pub fn status(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::record::Instrument;
 
     /// A migrated in-memory database (WAL needs a file; these tests need only the schema).
     fn conn() -> Connection {
@@ -519,10 +799,33 @@ mod tests {
             study_id: study.into(),
             platform: "prolific".into(),
             participant_id: participant.into(),
+            participant_key: participant_key("prolific", participant),
             participant_json: format!(r#"{{"id":"{participant}","platform":"prolific"}}"#),
             config_hash: None,
             client_json: None,
             allow_repeats,
+            pilot: false,
+            resume: None,
+        }
+    }
+
+    /// Opens a session with id `id` and token `tok-<id>`; panics unless there is one to write.
+    fn open(conn: &mut Connection, req: NewSession, id: &str, now: i64) -> SessionAssigned {
+        match create_session(conn, req, id.into(), format!("tok-{id}"), now, HOUR).unwrap() {
+            Opened::Session(s) => s,
+            Opened::Completed => panic!("{id}: the participant completed"),
+        }
+    }
+
+    fn tok(id: &str) -> String {
+        format!("tok-{id}")
+    }
+
+    /// A rule every session meets: for the tests that are about something else.
+    fn no_rule() -> CompletionRule {
+        CompletionRule {
+            mission_summaries: 0,
+            ..CompletionRule::default()
         }
     }
 
@@ -532,6 +835,17 @@ mod tests {
             kind: "event",
             data: format!(r#"{{"name":"{data}"}}"#),
             extra: None,
+            simulated: false,
+        }
+    }
+
+    fn summary(seq: i64, mission: u32) -> NewRecord {
+        NewRecord {
+            seq,
+            kind: "mission_summary",
+            data: format!(r#"{{"mission":{mission}}}"#),
+            extra: None,
+            simulated: false,
         }
     }
 
@@ -560,17 +874,85 @@ mod tests {
     }
 
     #[test]
+    fn migration_2_keys_the_sessions_stored_before_it() {
+        let mut conn = Connection::open_in_memory().unwrap();
+        conn.execute_batch(MIGRATIONS[0]).unwrap();
+        conn.execute_batch("PRAGMA user_version = 1").unwrap();
+        conn.execute(
+            "INSERT INTO sessions (id, study_id, platform, participant_id, participant,
+                                   order_row, created_ms, last_seen_ms, completed_ms)
+             VALUES ('old', 's', 'prolific', ' 5F8E1', '{}', 0, 0, 0, 5)",
+            [],
+        )
+        .unwrap();
+        migrate(&mut conn).unwrap();
+        let s = load_all(&conn).unwrap().remove(0);
+        assert_eq!(
+            (s.participant_id.as_str(), s.participant_key.as_str()),
+            (" 5F8E1", "5f8e1")
+        );
+        // It was completed before the rule existed: checked once, it lacks its summaries.
+        assert_eq!(
+            check_old_completions(&mut conn, |_| CompletionRule::default()).unwrap(),
+            1
+        );
+        let met: Option<bool> = conn
+            .query_row("SELECT rule_met FROM sessions", [], |r| r.get(0))
+            .unwrap();
+        assert_eq!(met, Some(false));
+        assert_eq!(
+            check_old_completions(&mut conn, |_| no_rule()).unwrap(),
+            0,
+            "once"
+        );
+        // Made before tokens: nobody can write to it.
+        let e = add_records(&mut conn, "old", "", &[rec(0, "x")], 1).unwrap_err();
+        assert_eq!(e.status, StatusCode::FORBIDDEN);
+    }
+
+    #[test]
+    fn participant_ids_are_compared_normalized() {
+        for same in [
+            "5f8e1",
+            "5F8E1",
+            " 5f8e1",
+            "5f8e1\t",
+            "5f\u{200B}8e1",
+            "\u{FEFF}5F8E1\u{2060}",
+        ] {
+            assert_eq!(participant_key("prolific", same), "5f8e1", "{same:?}");
+            assert_eq!(participant_key("mturk", same), "5f8e1", "{same:?}");
+        }
+        // A lab's ids keep their case (and inner spaces); invisible characters still go.
+        assert_eq!(participant_key("lab", " P 01\u{200D} "), "P 01");
+        let mut conn = conn();
+        let first = open(&mut conn, new_session("s", "5F8E1", false), "A", 0);
+        assert_eq!(first.attempt, 0);
+        let again = open(&mut conn, new_session("s", " 5f\u{200B}8e1", false), "B", 1);
+        assert_eq!(
+            again.attempt, 1,
+            "the same participant: a new attempt, not a new one"
+        );
+        assert_eq!(again.order_row, first.order_row);
+        let s = load_all(&conn).unwrap();
+        assert_eq!(
+            s[1].participant_id, " 5f\u{200B}8e1",
+            "the id as sent is kept"
+        );
+        assert_eq!(s[1].attempt_of.as_deref(), Some("A"));
+    }
+
+    #[test]
     fn the_same_batch_twice_is_stored_once_and_acknowledged_again() {
         let mut conn = conn();
-        let s =
-            create_session(&mut conn, new_session("s", "p", false), "S".into(), 0, HOUR).unwrap();
+        open(&mut conn, new_session("s", "p", false), "S", 0);
         let batch = [rec(0, "a"), rec(1, "b")];
         assert_eq!(
-            add_records(&mut conn, &s.session_id, &batch, 10).unwrap(),
+            add_records(&mut conn, "S", &tok("S"), &batch, 10).unwrap(),
             1
         );
         assert_eq!(
-            add_records(&mut conn, &s.session_id, &batch, 20).unwrap(),
+            add_records(&mut conn, "S", &tok("S"), &batch, 20).unwrap(),
             1
         );
         let rows = stored(&conn, "S");
@@ -584,9 +966,16 @@ mod tests {
     #[test]
     fn a_seq_stored_with_other_content_refuses_the_whole_batch() {
         let mut conn = conn();
-        create_session(&mut conn, new_session("s", "p", false), "S".into(), 0, HOUR).unwrap();
-        add_records(&mut conn, "S", &[rec(0, "a")], 1).unwrap();
-        let e = add_records(&mut conn, "S", &[rec(1, "new"), rec(0, "changed")], 2).unwrap_err();
+        open(&mut conn, new_session("s", "p", false), "S", 0);
+        add_records(&mut conn, "S", &tok("S"), &[rec(0, "a")], 1).unwrap();
+        let e = add_records(
+            &mut conn,
+            "S",
+            &tok("S"),
+            &[rec(1, "new"), rec(0, "changed")],
+            2,
+        )
+        .unwrap_err();
         assert_eq!(e.status, StatusCode::CONFLICT);
         assert_eq!(e.field.as_deref(), Some("records[1].seq"));
         assert_eq!(e.error, "seq 0 is already stored with different content");
@@ -600,51 +989,127 @@ mod tests {
     #[test]
     fn acked_through_stops_at_the_first_gap_and_next_seq_is_past_the_highest() {
         let mut conn = conn();
-        create_session(&mut conn, new_session("s", "p", false), "S".into(), 0, HOUR).unwrap();
-        assert_eq!(add_records(&mut conn, "S", &[rec(1, "b")], 1).unwrap(), -1);
+        open(&mut conn, new_session("s", "p", false), "S", 0);
         assert_eq!(
-            add_records(&mut conn, "S", &[rec(0, "a"), rec(5, "f")], 2).unwrap(),
+            add_records(&mut conn, "S", &tok("S"), &[rec(1, "b")], 1).unwrap(),
+            -1
+        );
+        assert_eq!(
+            add_records(&mut conn, "S", &tok("S"), &[rec(0, "a"), rec(5, "f")], 2).unwrap(),
             1
         );
-        let resumed =
-            create_session(&mut conn, new_session("s", "p", false), "T".into(), 3, HOUR).unwrap();
+        let mut req = new_session("s", "p", false);
+        req.resume = Some(("S".into(), tok("S")));
+        let resumed = open(&mut conn, req, "T", 3);
         assert!(resumed.resumed);
         assert_eq!(resumed.session_id, "S", "the new id is not used on resume");
+        assert_eq!(resumed.session_token, None, "the token is given once");
         assert_eq!(resumed.acked_through, 1);
         assert_eq!(resumed.next_seq, 6);
         // Filling the gap moves the ack over everything stored after it.
         assert_eq!(
-            add_records(&mut conn, "S", &[rec(2, "c"), rec(3, "d"), rec(4, "e")], 4).unwrap(),
+            add_records(
+                &mut conn,
+                "S",
+                &tok("S"),
+                &[rec(2, "c"), rec(3, "d"), rec(4, "e")],
+                4
+            )
+            .unwrap(),
             5
         );
     }
 
     #[test]
+    fn only_the_token_writes_and_without_it_a_participant_gets_a_new_attempt() {
+        let mut conn = conn();
+        let a = open(&mut conn, new_session("s", "p", false), "A", 0);
+        assert_eq!(a.session_token.as_deref(), Some("tok-A"));
+        add_records(&mut conn, "A", &tok("A"), &[rec(0, "mine")], 1).unwrap();
+        for wrong in ["", "tok-B", "tok-a", "tok-AA"] {
+            let e = add_records(&mut conn, "A", wrong, &[rec(1, "theirs")], 2).unwrap_err();
+            assert_eq!(e.status, StatusCode::FORBIDDEN, "{wrong:?}");
+            let e = complete(&mut conn, "A", wrong, &no_rule(), false, 2).unwrap_err();
+            assert_eq!(e.status, StatusCode::FORBIDDEN, "{wrong:?}");
+        }
+        // A wrong token to resume with is no token: a new attempt, in the same row.
+        let mut req = new_session("s", "p", false);
+        req.resume = Some(("A".into(), "guess".into()));
+        let b = open(&mut conn, req, "B", 3);
+        assert_eq!(
+            (b.session_id.as_str(), b.attempt, b.resumed),
+            ("B", 1, false)
+        );
+        assert_eq!(b.order_row, a.order_row);
+        assert_eq!(b.next_seq, 0, "its own seqs: nothing collides with A's");
+        add_records(&mut conn, "B", &tok("B"), &[rec(0, "other device")], 4).unwrap();
+        assert_eq!(
+            stored(&conn, "A"),
+            vec![(0, r#"{"name":"mine"}"#.into(), 1)]
+        );
+        // One participation: the two attempts count once for the balance.
+        let c = open(&mut conn, new_session("s", "q", false), "C", 5);
+        assert_eq!(c.order_row, 1);
+        let d = open(&mut conn, new_session("s", "r", false), "D", 5);
+        assert_eq!(d.order_row, 2);
+        let e = open(&mut conn, new_session("s", "t", false), "E", 5);
+        assert_eq!(e.order_row, 0);
+    }
+
+    #[test]
     fn records_for_an_unknown_session_are_refused() {
         let mut conn = conn();
-        let e = add_records(&mut conn, "nope", &[rec(0, "a")], 1).unwrap_err();
+        let e = add_records(&mut conn, "nope", "t", &[rec(0, "a")], 1).unwrap_err();
         assert_eq!(e.status, StatusCode::NOT_FOUND);
         assert_eq!(e.error, "session not found");
-        let e = complete(&mut conn, "nope", 1).unwrap_err();
+        let e = complete(&mut conn, "nope", "t", &no_rule(), false, 1).unwrap_err();
         assert_eq!(e.status, StatusCode::NOT_FOUND);
     }
 
     #[test]
-    fn completion_reports_the_stored_records_and_keeps_its_first_time() {
+    fn completion_needs_the_rule_met_and_keeps_its_first_time() {
         let mut conn = conn();
-        create_session(
+        open(&mut conn, new_session("st", "p", false), "S", 0);
+        let rule = CompletionRule {
+            mission_summaries: 2,
+            questionnaires: vec![Instrument::Demographics],
+            per_mission_questionnaires: vec![],
+        };
+        let e = complete(&mut conn, "S", &tok("S"), &rule, false, 1).unwrap_err();
+        assert_eq!(e.status, StatusCode::CONFLICT);
+        assert_eq!(
+            e.error,
+            "the session is not complete: its stored records lack mission_summary of mission \
+             0, mission_summary of mission 1, questionnaire demographics"
+        );
+        let demographics = NewRecord {
+            seq: 2,
+            kind: "questionnaire",
+            data: r#"{"instrument":"demographics","items":[]}"#.into(),
+            extra: None,
+            simulated: false,
+        };
+        add_records(
             &mut conn,
-            new_session("st", "p", false),
-            "S".into(),
-            0,
-            HOUR,
+            "S",
+            &tok("S"),
+            &[summary(0, 0), summary(1, 1), demographics],
+            5,
         )
         .unwrap();
-        add_records(&mut conn, "S", &[rec(0, "a"), rec(1, "b")], 5).unwrap();
-        assert_eq!(complete(&mut conn, "S", 10).unwrap(), ("st".to_string(), 1));
+        let done = complete(&mut conn, "S", &tok("S"), &rule, false, 10).unwrap();
+        assert_eq!(
+            (done.study_id.as_str(), done.acked_through, done.pilot),
+            ("st", 2, false)
+        );
         // Records that arrive after /complete (a queue draining late) are still stored.
-        add_records(&mut conn, "S", &[rec(2, "c")], 15).unwrap();
-        assert_eq!(complete(&mut conn, "S", 20).unwrap(), ("st".to_string(), 2));
+        add_records(&mut conn, "S", &tok("S"), &[rec(3, "c")], 15).unwrap();
+        assert_eq!(
+            complete(&mut conn, "S", &tok("S"), &rule, false, 20)
+                .unwrap()
+                .acked_through,
+            3
+        );
         let s = load_all(&conn).unwrap().remove(0);
         assert_eq!(
             s.completed_ms,
@@ -652,15 +1117,28 @@ mod tests {
             "the first completion time is kept"
         );
         assert_eq!(s.last_seen_ms, 20);
+        // Completed: whoever comes back with this id gets no session (and no code).
         let again = create_session(
             &mut conn,
-            new_session("st", "p", false),
+            new_session("st", "P ", false),
             "T".into(),
+            "t".into(),
             30,
             HOUR,
         )
         .unwrap();
-        assert!(again.resumed && again.completed);
+        assert!(matches!(again, Opened::Completed), "{again:?}");
+    }
+
+    #[test]
+    fn a_second_attempt_cannot_complete_after_the_first_did() {
+        let mut conn = conn();
+        open(&mut conn, new_session("s", "p", false), "A", 0);
+        open(&mut conn, new_session("s", "p", false), "B", 1);
+        complete(&mut conn, "A", &tok("A"), &no_rule(), false, 2).unwrap();
+        let e = complete(&mut conn, "B", &tok("B"), &no_rule(), false, 3).unwrap_err();
+        assert_eq!(e.status, StatusCode::CONFLICT);
+        assert_eq!(e.field.as_deref(), Some("participant"));
     }
 
     #[test]
@@ -668,31 +1146,22 @@ mod tests {
         let mut conn = conn();
         let mut rows = Vec::new();
         for i in 0..9 {
-            let s = create_session(
+            let s = open(
                 &mut conn,
                 new_session("s", &format!("p{i}"), false),
-                format!("S{i}"),
+                &format!("S{i}"),
                 i,
-                HOUR,
-            )
-            .unwrap();
+            );
             assert!(!s.resumed);
             assert_eq!(s.condition_order, condition_order(s.order_row));
             rows.push(s.order_row);
         }
         assert_eq!(rows, vec![0, 1, 2, 0, 1, 2, 0, 1, 2]);
         // Another study counts on its own.
-        let other = create_session(
-            &mut conn,
-            new_session("t", "p0", false),
-            "T".into(),
-            9,
-            HOUR,
-        )
-        .unwrap();
+        let other = open(&mut conn, new_session("t", "p0", false), "T", 9);
         assert_eq!(other.order_row, 0);
-        assert!(
-            !other.resumed,
+        assert_eq!(
+            other.attempt, 0,
             "the same participant id in another study is new"
         );
         // Each row's three orders are a rotation of the strategies.
@@ -707,21 +1176,13 @@ mod tests {
     fn an_abandoned_session_frees_its_row_and_a_completed_one_does_not() {
         let mut conn = conn();
         let s = |conn: &mut Connection, p: &str, now: i64| {
-            create_session(
-                conn,
-                new_session("s", p, false),
-                format!("S-{p}"),
-                now,
-                HOUR,
-            )
-            .unwrap()
-            .order_row
+            open(conn, new_session("s", p, false), &format!("S-{p}"), now).order_row
         };
         assert_eq!(s(&mut conn, "a", 0), 0);
         assert_eq!(s(&mut conn, "b", 0), 1);
         assert_eq!(s(&mut conn, "c", 0), 2);
-        complete(&mut conn, "S-b", 0).unwrap();
-        add_records(&mut conn, "S-c", &[rec(0, "ping")], HOUR).unwrap();
+        complete(&mut conn, "S-b", &tok("S-b"), &no_rule(), false, 0).unwrap();
+        add_records(&mut conn, "S-c", &tok("S-c"), &[rec(0, "ping")], HOUR).unwrap();
         // At HOUR + 1: a (last seen at 0) is abandoned, b is completed, c was seen at HOUR.
         assert_eq!(s(&mut conn, "d", HOUR + 1), 0);
         let status = status(&conn, HOUR + 1, HOUR).unwrap();
@@ -735,18 +1196,70 @@ mod tests {
     }
 
     #[test]
-    fn repeats_start_a_new_session_only_when_allowed() {
+    fn completed_without_the_rule_or_simulated_sessions_do_not_count() {
         let mut conn = conn();
-        let first =
-            create_session(&mut conn, new_session("s", "p", true), "A".into(), 0, HOUR).unwrap();
-        let second =
-            create_session(&mut conn, new_session("s", "p", true), "B".into(), 1, HOUR).unwrap();
+        // a asked to complete without its summaries: refused, so it is only an unfinished
+        // session, and stops counting once abandoned.
+        let a = open(&mut conn, new_session("s", "a", false), "A", 0);
+        assert_eq!(a.order_row, 0);
+        assert!(
+            complete(
+                &mut conn,
+                "A",
+                &tok("A"),
+                &CompletionRule::default(),
+                false,
+                0
+            )
+            .is_err()
+        );
+        // A simulated session (said at creation, or by its session_meta) never counts.
+        let mut sim = new_session("s", "sim", false);
+        sim.pilot = true;
+        let b = open(&mut conn, sim, "B", 0);
+        assert!(b.pilot);
+        assert_eq!(b.order_row, 1);
+        let c = open(&mut conn, new_session("s", "c", false), "C", 0);
+        assert_eq!(c.order_row, 1, "B does not hold row 1");
+        let meta = NewRecord {
+            seq: 0,
+            kind: "session_meta",
+            data: "{}".into(),
+            extra: None,
+            simulated: true,
+        };
+        add_records(&mut conn, "C", &tok("C"), &[meta], 1).unwrap();
+        let done = complete(&mut conn, "C", &tok("C"), &no_rule(), false, 2).unwrap();
+        assert!(done.pilot, "its session_meta said simulated");
+        let d = open(&mut conn, new_session("s", "d", false), "D", HOUR + 1);
+        assert_eq!(
+            d.order_row, 0,
+            "A is abandoned and C is a pilot: all rows empty"
+        );
+        let rows = &status(&conn, HOUR + 1, HOUR).unwrap()[0].1;
+        let pilots: Vec<_> = rows.iter().map(|r| (r.pilot, r.completed)).collect();
+        assert_eq!(pilots, vec![(0, 0), (2, 0), (0, 0)]);
+    }
+
+    #[test]
+    fn repeats_start_a_new_participation_only_when_allowed() {
+        let mut conn = conn();
+        let first = open(&mut conn, new_session("s", "p", true), "A", 0);
+        complete(&mut conn, "A", &tok("A"), &no_rule(), true, 0).unwrap();
+        let second = open(&mut conn, new_session("s", "p", true), "B", 1);
         assert!(!second.resumed);
-        assert_eq!(second.session_id, "B");
+        assert_eq!((second.session_id.as_str(), second.attempt), ("B", 0));
         assert_ne!(first.order_row, second.order_row);
-        let third =
-            create_session(&mut conn, new_session("s", "p", false), "C".into(), 2, HOUR).unwrap();
-        assert!(third.resumed);
-        assert_eq!(third.session_id, "B", "the latest session is resumed");
+        complete(&mut conn, "B", &tok("B"), &no_rule(), true, 2).unwrap();
+        let third = create_session(
+            &mut conn,
+            new_session("s", "p", false),
+            "C".into(),
+            "t".into(),
+            2,
+            HOUR,
+        )
+        .unwrap();
+        assert!(matches!(third, Opened::Completed));
     }
 }

@@ -59,6 +59,10 @@ fn json(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
             "session_id": s.id,
             "study_id": s.study_id,
             "participant": parse(&s.participant)?,
+            "participant_key": s.participant_key,
+            "attempt": s.attempt,
+            "attempt_of": s.attempt_of,
+            "pilot": s.pilot,
             "config_hash": s.config_hash,
             "client": s.client.as_deref().map(parse).transpose()?,
             "order_row": s.order_row,
@@ -139,9 +143,11 @@ fn used_order(s: &SessionRow) -> Result<Vec<&'static str>, ApiError> {
     Ok(order)
 }
 
-/// The attempt of each record (see [`analysis::attempts`]): above 0 after the participant
-/// restarted the study in the same session from another browser or device.
+/// The attempt of each record: the session's own attempt number (a session opened without
+/// the earlier one's token), plus the restarts within it that older pages recorded (see
+/// [`analysis::attempts`]).
 fn attempts(s: &SessionRow) -> Vec<u32> {
+    let base = u32::try_from(s.attempt).unwrap_or(0);
     let names: Vec<Option<String>> = s
         .records
         .iter()
@@ -158,6 +164,9 @@ fn attempts(s: &SessionRow) -> Vec<u32> {
             .zip(&names)
             .map(|(r, n)| (r.kind.as_str(), n.as_deref())),
     )
+    .into_iter()
+    .map(|a| a + base)
+    .collect()
 }
 
 /// 1-based position of a mission in the session: the order position of its strategy.
@@ -390,7 +399,7 @@ fn missions_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
             let measure = |f: fn(&MissionMeasures) -> String| kept.map(f).unwrap_or_default();
             let mut row = cells.clone();
             row.extend([
-                decided.attempt.to_string(),
+                (decided.attempt + u32::try_from(s.attempt).unwrap_or(0)).to_string(),
                 m.mission.to_string(),
                 summary
                     .and_then(|m| m.ended_by)

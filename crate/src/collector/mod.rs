@@ -6,7 +6,7 @@
 //! | `api` | the handlers of `/api/v1/*` and `/healthz` (contract: `docs/api.md`) |
 //! | `db` | schema, migrations, and the single writer thread |
 //! | `export` | JSON and the long-format CSV tables |
-//! | `study` | the `--study FILE` settings (completion code, repeats) |
+//! | `study` | the `--study FILE` settings (completion code and rule, repeats, simulation) |
 //! | `json` / `error` | JSON in with field paths; `{"error", "field"}` out |
 //! | `clock` | the only source of time: [`Clock`], [`SystemClock`], [`ManualClock`] |
 //!
@@ -30,8 +30,8 @@
 //! `tests/collector/` serve [`app`] in-process on a loopback listener with a [`ManualClock`] and
 //! advance it, so abandonment and reassignment are tested without sleeping; tests of the binary
 //! itself (flags, exit codes, the admin token file, SIGKILL) still spawn `trustaware serve`.
-//! Session ids and a generated admin token come from the OS's randomness: they must be
-//! unguessable, not reproducible.
+//! Session ids, session tokens and a generated admin token come from the OS's randomness:
+//! they must be unguessable, not reproducible.
 
 mod api;
 mod clock;
@@ -74,8 +74,9 @@ pub struct Config {
     /// Origins the served page may send data to besides this server (the CSP's connect-src).
     /// `--connect-src`.
     pub connect_src: Vec<String>,
-    /// Study files (`{"study_id", "completion_code", "allow_repeats"}`); none: any study id is
-    /// accepted, with no completion code and no repeats. `--study`.
+    /// Study files, server-side (`{"study_id", "completion_code", "allow_repeats",
+    /// "allow_simulation", "page_config", "completion_rule"}`; `study` module); none: any
+    /// study id is accepted, with no completion code, no repeats and no simulation. `--study`.
     pub studies: Vec<PathBuf>,
     /// Where the admin token (export, status) comes from.
     pub admin_token: AdminToken,
@@ -325,8 +326,10 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
     let allow = origins(&config.allow_origins, "--allow-origin")?;
     let frame = origins(&config.frame_ancestors, "--frame-ancestor")?;
     let connect = origins(&config.connect_src, "--connect-src")?;
-    let studies = study::Studies::load(&config.studies).map_err(ServeError::Input)?;
-    let conn = db::open(&config.db).map_err(ServeError::Runtime)?;
+    let studies = study::Studies::load(&config.studies, &config.web).map_err(ServeError::Input)?;
+    let mut conn = db::open(&config.db).map_err(ServeError::Runtime)?;
+    db::check_old_completions(&mut conn, |s| studies.rule(s))
+        .map_err(|e| ServeError::Runtime(format!("checking completed sessions: {}", e.error)))?;
     let token = admin_token(config)?;
     if !config.web.is_dir() {
         eprintln!(
@@ -336,7 +339,7 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
     }
     let state = Arc::new(api::AppState {
         db: db::Db::start(conn, config.db.clone()),
-        studies,
+        studies: Arc::new(studies),
         admin_token: token,
         abandon_after_ms: i64::try_from(config.abandon_after.as_millis()).unwrap_or(i64::MAX),
         clock,

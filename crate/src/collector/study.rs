@@ -1,82 +1,320 @@
-//! The study file passed with `--study FILE`: the few settings the collector needs.
+//! The study file passed with `--study FILE`: the collector's own, server-side settings.
 //!
 //! ```json
-//! {"study_id": "trust-2024", "completion_code": "C1A2B3", "allow_repeats": false}
+//! {"study_id": "trust-2024", "completion_code": "C1A2B3", "allow_repeats": false,
+//!  "allow_simulation": false, "page_config": "../../web/studies/default.json",
+//!  "completion_rule": {"mission_summaries": 3,
+//!                      "questionnaires": ["demographics", "propensity_to_trust"],
+//!                      "per_mission_questionnaires": ["muir_trust", "nasa_tlx"]}}
 //! ```
-//! Unknown fields are ignored, so the page's full study config can be passed as is; its
-//! `"completion": {"code": ...}` is used when `completion_code` is absent (an empty code is none).
+//!
+//! It is the one place a collector study's completion code lives. It must not be a file the
+//! static site serves (the collector refuses a study file under `--web`), and it is not the
+//! page's public config: that one is refused here by name, and a page config it points to
+//! (`page_config`) must not carry a `completion.code` of its own. Unknown fields are errors, so
+//! a misspelt setting never falls back to its default silently.
+//!
+//! The completion rule is what `/complete` checks before it gives the code, and what makes a
+//! completed session count for the Latin-square balance: `completion_rule` if given, else
+//! derived from `page_config` (3 mission summaries, one questionnaire record per pre-study
+//! instrument and one per post-mission instrument and mission), else 3 mission summaries.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use serde_json::Value;
 
 use super::error::ApiError;
 use crate::error::deserialize_at;
+use crate::record::Instrument;
+
+/// Keys only the page's public config has: a study file holding them is that config.
+const PAGE_CONFIG_KEYS: [&str; 4] = ["endpoint", "consent", "completion", "mission"];
 
 /// One JSON value, naming the offending field's path; trailing text is an error, not ignored.
-fn parse(text: &str) -> Result<Study, String> {
+fn parse_json(text: &str) -> Result<Value, String> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    let study = deserialize_at(&mut *de, "").map_err(|e| {
+    let value = Value::deserialize(&mut *de).map_err(|e| format!("invalid JSON input: {e}"))?;
+    de.end()
+        .map_err(|e| format!("invalid JSON input: expected one JSON value, then {e}"))?;
+    Ok(value)
+}
+
+fn parse(text: &str) -> Result<StudyFile, String> {
+    let value = parse_json(text)?;
+    if let Some(key) = PAGE_CONFIG_KEYS.iter().find(|k| value.get(**k).is_some()) {
+        return Err(format!(
+            "this is the page's public study config (it has `{key}`), which the static site \
+             serves to anyone: give the collector its own study file, outside the site \
+             (docs/collector.md, e.g. studies/server/default.json)"
+        ));
+    }
+    deserialize_at(&value, "").map_err(|e| {
         if e.field.is_empty() {
             format!("invalid JSON input: {}", e.reason)
         } else {
             e.message()
         }
-    })?;
-    de.end()
-        .map_err(|e| format!("invalid JSON input: expected one JSON value, then {e}"))?;
-    Ok(study)
+    })
 }
 
-/// One study's collector settings.
-#[derive(Clone, Debug, Deserialize)]
-pub struct Study {
-    /// The id the page sends in `POST /api/v1/sessions`.
-    pub study_id: String,
-    /// Shown to the participant on completion (a Prolific or SONA completion code).
+/// The file as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    study_id: String,
     #[serde(default)]
-    pub completion_code: Option<String>,
-    /// Whether a participant id that already has a session may start another one.
+    completion_code: Option<String>,
     #[serde(default)]
-    pub allow_repeats: bool,
-    /// The page's study config form of the code: `{"completion": {"code": "..."}}`.
-    #[serde(default, skip_serializing)]
-    completion: Option<Completion>,
+    allow_repeats: bool,
+    #[serde(default)]
+    allow_simulation: bool,
+    #[serde(default)]
+    page_config: Option<PathBuf>,
+    #[serde(default)]
+    completion_rule: Option<CompletionRule>,
 }
 
-#[derive(Clone, Debug, Default, Deserialize)]
-struct Completion {
+/// What a session's stored records must hold before `/complete` gives the code.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompletionRule {
+    /// A `mission_summary` for each mission `0..mission_summaries`.
+    #[serde(default = "three")]
+    pub mission_summaries: u32,
+    /// A `questionnaire` record of each of these instruments (once, any mission).
+    #[serde(default)]
+    pub questionnaires: Vec<Instrument>,
+    /// A `questionnaire` record of each of these instruments for each mission
+    /// `0..mission_summaries`.
+    #[serde(default)]
+    pub per_mission_questionnaires: Vec<Instrument>,
+}
+
+fn three() -> u32 {
+    3
+}
+
+impl Default for CompletionRule {
+    /// The three missions' summaries, nothing else.
+    fn default() -> Self {
+        CompletionRule {
+            mission_summaries: 3,
+            questionnaires: Vec::new(),
+            per_mission_questionnaires: Vec::new(),
+        }
+    }
+}
+
+/// The parts of the page's config the default rule and the code check read.
+#[derive(Deserialize)]
+struct PageConfig {
+    #[serde(default)]
+    endpoint: Option<PageEndpoint>,
+    #[serde(default)]
+    completion: Option<PageCompletion>,
+    #[serde(default)]
+    demographics: Option<PageQuestionnaire>,
+    #[serde(default)]
+    pre_questionnaires: Vec<PageQuestionnaire>,
+    #[serde(default)]
+    post_mission_questionnaires: Vec<PageQuestionnaire>,
+}
+
+#[derive(Deserialize)]
+struct PageEndpoint {
+    #[serde(rename = "type")]
+    kind: String,
+}
+
+#[derive(Deserialize)]
+struct PageCompletion {
     #[serde(default)]
     code: Option<String>,
 }
 
+#[derive(Deserialize)]
+struct PageQuestionnaire {
+    instrument: Instrument,
+}
+
+impl CompletionRule {
+    /// The rule the page's flow satisfies: every mission's summary, the demographics and each
+    /// pre-study questionnaire once, each post-mission questionnaire after every mission.
+    fn from_page(page: &PageConfig) -> CompletionRule {
+        CompletionRule {
+            mission_summaries: 3,
+            questionnaires: page
+                .demographics
+                .iter()
+                .chain(&page.pre_questionnaires)
+                .map(|q| q.instrument)
+                .collect(),
+            per_mission_questionnaires: page
+                .post_mission_questionnaires
+                .iter()
+                .map(|q| q.instrument)
+                .collect(),
+        }
+    }
+
+    /// What the stored records (`(kind, data)`) lack, in words; empty when the rule is met.
+    pub fn missing<'a>(
+        &self,
+        records: impl IntoIterator<Item = (&'a str, &'a str)>,
+    ) -> Vec<String> {
+        let mut summaries = std::collections::BTreeSet::new();
+        let mut answered = std::collections::BTreeSet::new();
+        for (kind, data) in records {
+            let Ok(v) = serde_json::from_str::<Value>(data) else {
+                continue;
+            };
+            let mission = v.get("mission").and_then(Value::as_u64);
+            match kind {
+                "mission_summary" => {
+                    if let Some(m) = mission {
+                        summaries.insert(m);
+                    }
+                }
+                "questionnaire" => {
+                    if let Some(i) = v.get("instrument").and_then(Value::as_str) {
+                        answered.insert((i.to_string(), mission));
+                    }
+                }
+                _ => {}
+            }
+        }
+        let name = |i: &Instrument| {
+            serde_json::to_value(i)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default()
+        };
+        let mut missing = Vec::new();
+        for m in 0..u64::from(self.mission_summaries) {
+            if !summaries.contains(&m) {
+                missing.push(format!("mission_summary of mission {m}"));
+            }
+        }
+        for i in &self.questionnaires {
+            let i = name(i);
+            if !answered.iter().any(|(a, _)| *a == i) {
+                missing.push(format!("questionnaire {i}"));
+            }
+        }
+        for m in 0..u64::from(self.mission_summaries) {
+            for i in &self.per_mission_questionnaires {
+                let i = name(i);
+                if !answered.contains(&(i.clone(), Some(m))) {
+                    missing.push(format!("questionnaire {i} of mission {m}"));
+                }
+            }
+        }
+        missing
+    }
+}
+
+/// One study's collector settings.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// Given by `/complete` once the completion rule is met (a Prolific or SONA completion
+    /// code); never to a simulated or pilot session.
+    pub completion_code: Option<String>,
+    /// Whether a participant id that already has a session may start another participation.
+    pub allow_repeats: bool,
+    /// Whether simulated sessions (`participant.simulated`) are accepted (a pilot setting).
+    pub allow_simulation: bool,
+    /// What `/complete` checks.
+    pub rule: CompletionRule,
+}
+
+impl Study {
+    /// The settings of a study no file configures.
+    fn open() -> Study {
+        Study {
+            completion_code: None,
+            allow_repeats: false,
+            allow_simulation: false,
+            rule: CompletionRule::default(),
+        }
+    }
+}
+
 /// The studies the collector accepts. With none configured it accepts any study id, with no
-/// completion code and no repeats.
+/// completion code, no repeats, no simulation and the default completion rule.
 #[derive(Clone, Debug, Default)]
 pub struct Studies {
     by_id: BTreeMap<String, Study>,
 }
 
+/// `p` made absolute and free of `..` where it exists (else as given).
+fn canonical(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
 impl Studies {
-    /// Reads each file; an error names the file and the field.
-    pub fn load(paths: &[impl AsRef<Path>]) -> Result<Studies, String> {
+    /// Reads each file; an error names the file and the field. A study file inside `web` (the
+    /// directory the collector serves) is refused: anyone could download its code.
+    pub fn load(paths: &[impl AsRef<Path>], web: &Path) -> Result<Studies, String> {
+        let web = canonical(web);
         let mut by_id = BTreeMap::new();
         for p in paths {
             let p = p.as_ref();
+            let at = |e: String| format!("study file {}: {e}", p.display());
             let text = std::fs::read_to_string(p)
                 .map_err(|e| format!("cannot read study file {}: {e}", p.display()))?;
-            let mut study: Study =
-                parse(&text).map_err(|e| format!("study file {}: {e}", p.display()))?;
-            if study.completion_code.is_none() {
-                study.completion_code = study.completion.take().and_then(|c| c.code);
+            if web.is_dir() && canonical(p).starts_with(&web) {
+                return Err(at(format!(
+                    "is inside the served site {}, so anyone could download it and its \
+                     completion code; keep it outside (e.g. studies/server/)",
+                    web.display()
+                )));
             }
-            study.completion_code = study.completion_code.filter(|c| !c.is_empty());
-            if let Err(e) = super::api::check_study_id(&study.study_id) {
-                return Err(format!("study file {}: {}", p.display(), e.error));
+            let file = parse(&text).map_err(at)?;
+            if let Err(e) = super::api::check_study_id(&file.study_id) {
+                return Err(at(e.error));
             }
-            if by_id.insert(study.study_id.clone(), study).is_some() {
-                return Err(format!("study file {}: duplicate study_id", p.display()));
+            let page = match &file.page_config {
+                None => None,
+                Some(rel) => {
+                    let path = p.parent().unwrap_or(Path::new("")).join(rel);
+                    let text = std::fs::read_to_string(&path).map_err(|e| {
+                        at(format!("page_config {}: cannot read: {e}", path.display()))
+                    })?;
+                    let page: PageConfig = parse_json(&text)
+                        .and_then(|v| {
+                            deserialize_at(&v, "").map_err(|e| format!("invalid {}", e.message()))
+                        })
+                        .map_err(|e| at(format!("page_config {}: {e}", path.display())))?;
+                    Some((path, page))
+                }
+            };
+            if let Some((path, page)) = &page {
+                let collector = page.endpoint.as_ref().is_none_or(|e| e.kind == "collector");
+                let code = page.completion.as_ref().and_then(|c| c.code.as_deref());
+                if collector && code.is_some_and(|c| !c.is_empty()) {
+                    return Err(at(format!(
+                        "page_config {} sets completion.code, which the static site serves to \
+                         anyone; a collector study's code belongs only in this file's \
+                         completion_code (set the page's to \"\")",
+                        path.display()
+                    )));
+                }
+            }
+            let rule = match (file.completion_rule, &page) {
+                (Some(rule), _) => rule,
+                (None, Some((_, page))) => CompletionRule::from_page(page),
+                (None, None) => CompletionRule::default(),
+            };
+            let study = Study {
+                completion_code: file.completion_code.filter(|c| !c.is_empty()),
+                allow_repeats: file.allow_repeats,
+                allow_simulation: file.allow_simulation,
+                rule,
+            };
+            if by_id.insert(file.study_id, study).is_some() {
+                return Err(at("duplicate study_id".into()));
             }
         }
         Ok(Studies { by_id })
@@ -86,12 +324,7 @@ impl Studies {
     /// not one of them.
     pub fn get(&self, study_id: &str) -> Result<Study, ApiError> {
         if self.by_id.is_empty() {
-            return Ok(Study {
-                study_id: study_id.to_string(),
-                completion_code: None,
-                allow_repeats: false,
-                completion: None,
-            });
+            return Ok(Study::open());
         }
         self.by_id.get(study_id).cloned().ok_or_else(|| {
             ApiError::field(
@@ -101,18 +334,33 @@ impl Studies {
             )
         })
     }
+
+    /// The completion rule of `study_id` (the default for a study no file configures).
+    pub fn rule(&self, study_id: &str) -> CompletionRule {
+        self.by_id
+            .get(study_id)
+            .map(|s| s.rule.clone())
+            .unwrap_or_default()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn load(texts: &[&str]) -> Result<Studies, String> {
+    /// Writes `texts` as study0.json, study1.json, ... (and `extra` files by name) into a fresh
+    /// directory beside an empty `web/`, and loads the study files.
+    fn load_with(texts: &[&str], extra: &[(&str, &str)]) -> Result<Studies, String> {
         static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = N.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         let dir =
             std::env::temp_dir().join(format!("trustaware-study-unit-{}-{n}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::create_dir_all(dir.join("web")).unwrap();
+        for (name, text) in extra {
+            let p = dir.join(name);
+            std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+            std::fs::write(p, text).unwrap();
+        }
         let paths: Vec<_> = texts
             .iter()
             .enumerate()
@@ -122,9 +370,13 @@ mod tests {
                 p
             })
             .collect();
-        let out = Studies::load(&paths);
+        let out = Studies::load(&paths, &dir.join("web"));
         let _ = std::fs::remove_dir_all(&dir);
         out
+    }
+
+    fn load(texts: &[&str]) -> Result<Studies, String> {
+        load_with(texts, &[])
     }
 
     #[test]
@@ -143,24 +395,76 @@ mod tests {
         );
         let e = load(&[r#"{"study_id": "s"}"#, r#"{"study_id": "s"}"#]).unwrap_err();
         assert!(e.ends_with("study1.json: duplicate study_id"), "{e}");
+        let e = load(&[r#"{"study_id": "s", "completion_kode": "X"}"#]).unwrap_err();
+        assert!(
+            e.contains("completion_kode"),
+            "a misspelt key is an error: {e}"
+        );
+        let e = load(&[r#"{"study_id": "s", "completion_rule": {"questionnaires": ["iq"]}}"#])
+            .unwrap_err();
+        assert!(e.contains("completion_rule.questionnaires"), "{e}");
     }
 
     #[test]
-    fn the_completion_code_comes_from_either_form_and_unknown_studies_are_refused() {
+    fn the_page_config_is_refused_as_a_study_file() {
+        // What scripts/serve used to pass: the public config, `completion.code` and all.
+        let e = load(&[r#"{"study_id": "s", "completion": {"code": "FREE"}, "title": "t"}"#])
+            .unwrap_err();
+        assert!(e.contains("the page's public study config"), "{e}");
+    }
+
+    #[test]
+    fn a_study_file_inside_the_served_site_is_refused() {
+        let dir = std::env::temp_dir().join(format!("trustaware-study-web-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("web/studies")).unwrap();
+        let p = dir.join("web/studies/server.json");
+        std::fs::write(&p, r#"{"study_id": "s", "completion_code": "C"}"#).unwrap();
+        let e = Studies::load(&[&p], &dir.join("web")).unwrap_err();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(e.contains("is inside the served site"), "{e}");
+    }
+
+    #[test]
+    fn one_code_only_the_page_config_may_not_hold_one_for_a_collector_study() {
+        let page = |code: &str, endpoint: &str| {
+            format!(
+                r#"{{"endpoint": {{"type": "{endpoint}"}}, "completion": {{"code": "{code}"}},
+                    "demographics": {{"instrument": "demographics"}},
+                    "pre_questionnaires": [{{"instrument": "personality"}}],
+                    "post_mission_questionnaires": [{{"instrument": "nasa_tlx"}}]}}"#
+            )
+        };
+        let study =
+            r#"{"study_id": "s", "completion_code": "SERVER", "page_config": "web/p.json"}"#;
+        let e = load_with(&[study], &[("web/p.json", &page("PAGE", "collector"))]).unwrap_err();
+        assert!(e.contains("sets completion.code"), "{e}");
+        // An empty page code is none; the rule then follows the page's questionnaires.
+        let studies = load_with(&[study], &[("web/p.json", &page("", "collector"))]).unwrap();
+        let s = studies.get("s").unwrap();
+        assert_eq!(s.completion_code.as_deref(), Some("SERVER"));
+        assert_eq!(
+            s.rule,
+            CompletionRule {
+                mission_summaries: 3,
+                questionnaires: vec![Instrument::Demographics, Instrument::Personality],
+                per_mission_questionnaires: vec![Instrument::NasaTlx],
+            }
+        );
+        // A page that ends with a download or DataPipe shows its own code: not a conflict.
+        assert!(load_with(&[study], &[("web/p.json", &page("PAGE", "datapipe"))]).is_ok());
+    }
+
+    #[test]
+    fn settings_default_to_no_code_no_repeats_no_simulation_and_three_summaries() {
         let studies = load(&[
-            r#"{"study_id": "a", "completion_code": "TOP", "completion": {"code": "NESTED"}}"#,
-            r#"{"study_id": "b", "completion": {"code": "NESTED"}, "title": "ignored"}"#,
+            r#"{"study_id": "a", "completion_code": "TOP", "allow_simulation": true}"#,
             r#"{"study_id": "c", "completion_code": ""}"#,
         ])
         .unwrap();
-        assert_eq!(
-            studies.get("a").unwrap().completion_code.as_deref(),
-            Some("TOP")
-        );
-        assert_eq!(
-            studies.get("b").unwrap().completion_code.as_deref(),
-            Some("NESTED")
-        );
+        let a = studies.get("a").unwrap();
+        assert_eq!(a.completion_code.as_deref(), Some("TOP"));
+        assert!(a.allow_simulation && !a.allow_repeats);
+        assert_eq!(a.rule, CompletionRule::default());
         assert_eq!(
             studies.get("c").unwrap().completion_code,
             None,
@@ -169,8 +473,53 @@ mod tests {
         let e = studies.get("d").unwrap_err();
         assert_eq!(e.status, axum::http::StatusCode::UNPROCESSABLE_ENTITY);
         assert_eq!(e.field.as_deref(), Some("study_id"));
-        // With no study files, any study id is accepted, without code or repeats.
         let open = Studies::default().get("anything").unwrap();
-        assert_eq!((open.completion_code, open.allow_repeats), (None, false));
+        assert_eq!(
+            (
+                open.completion_code,
+                open.allow_repeats,
+                open.allow_simulation
+            ),
+            (None, false, false)
+        );
+    }
+
+    #[test]
+    fn the_rule_names_what_is_missing() {
+        let rule = CompletionRule {
+            mission_summaries: 2,
+            questionnaires: vec![Instrument::Demographics],
+            per_mission_questionnaires: vec![Instrument::MuirTrust],
+        };
+        let records = [
+            ("mission_summary", r#"{"mission": 0}"#),
+            (
+                "questionnaire",
+                r#"{"instrument": "muir_trust", "mission": 1}"#,
+            ),
+            ("trial", r#"{"mission": 1}"#),
+        ];
+        assert_eq!(
+            rule.missing(records),
+            [
+                "mission_summary of mission 1",
+                "questionnaire demographics",
+                "questionnaire muir_trust of mission 0",
+            ]
+        );
+        let done = [
+            ("mission_summary", r#"{"mission": 0}"#),
+            ("mission_summary", r#"{"mission": 1}"#),
+            ("questionnaire", r#"{"instrument": "demographics"}"#),
+            (
+                "questionnaire",
+                r#"{"instrument": "muir_trust", "mission": 0}"#,
+            ),
+            (
+                "questionnaire",
+                r#"{"instrument": "muir_trust", "mission": 1}"#,
+            ),
+        ];
+        assert!(rule.missing(done).is_empty());
     }
 }
