@@ -384,4 +384,16 @@ fn a_simulated_participant_gets_no_live_code_and_no_row() {
         (2.into(), 0.into()),
         "{st}"
     );
+    drop(pilot);
+    // A pilot code, if the study file has one, is what a pilot sees instead.
+    let dir = TempDir::new("own-sim-code");
+    let pilot = in_process(
+        &dir.0,
+        r#"{"study_id": "s", "completion_code": "LIVE", "allow_simulation": true,
+            "pilot_completion_code": "PILOT"}"#,
+    );
+    let sim = open_as(&pilot, "s", "bot", json!({"simulated": true})).json();
+    let r = post_records(&pilot, &sim, &json!({"records": three_summaries(0)}));
+    assert_eq!(r.status, 200);
+    assert_eq!(complete(&pilot, &sim).json()["completion_code"], "PILOT");
 }

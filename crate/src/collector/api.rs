@@ -397,15 +397,14 @@ pub async fn complete(
             db::complete(conn, &session_id, &token, &rule, repeats, clock.now_ms())
         })
         .await?;
-    let code = if done.pilot {
-        None
-    } else {
-        state
-            .studies
-            .get(&done.study_id)
-            .ok()
-            .and_then(|s| s.completion_code)
-    };
+    let study = state.studies.get(&done.study_id).ok();
+    let code = study.and_then(|s| {
+        if done.pilot {
+            s.pilot_completion_code
+        } else {
+            s.completion_code
+        }
+    });
     Ok(Json(serde_json::json!({
         "completed": true,
         "completion_code": code,

@@ -2,7 +2,8 @@
 //!
 //! ```json
 //! {"study_id": "trust-2024", "completion_code": "C1A2B3", "allow_repeats": false,
-//!  "allow_simulation": false, "page_config": "../../web/studies/default.json",
+//!  "allow_simulation": false, "pilot_completion_code": null,
+//!  "page_config": "../../web/studies/default.json",
 //!  "completion_rule": {"mission_summaries": 3,
 //!                      "questionnaires": ["demographics", "propensity_to_trust"],
 //!                      "per_mission_questionnaires": ["muir_trust", "nasa_tlx"]}}
@@ -70,6 +71,8 @@ struct StudyFile {
     allow_repeats: bool,
     #[serde(default)]
     allow_simulation: bool,
+    #[serde(default)]
+    pilot_completion_code: Option<String>,
     #[serde(default)]
     page_config: Option<PathBuf>,
     #[serde(default)]
@@ -225,6 +228,9 @@ pub struct Study {
     pub allow_repeats: bool,
     /// Whether simulated sessions (`participant.simulated`) are accepted (a pilot setting).
     pub allow_simulation: bool,
+    /// Given to a simulated (pilot) session that meets the rule instead of the live code, so a
+    /// pilot sees the whole end of the study; none by default.
+    pub pilot_completion_code: Option<String>,
     /// What `/complete` checks.
     pub rule: CompletionRule,
 }
@@ -236,6 +242,7 @@ impl Study {
             completion_code: None,
             allow_repeats: false,
             allow_simulation: false,
+            pilot_completion_code: None,
             rule: CompletionRule::default(),
         }
     }
@@ -311,6 +318,7 @@ impl Studies {
                 completion_code: file.completion_code.filter(|c| !c.is_empty()),
                 allow_repeats: file.allow_repeats,
                 allow_simulation: file.allow_simulation,
+                pilot_completion_code: file.pilot_completion_code.filter(|c| !c.is_empty()),
                 rule,
             };
             if by_id.insert(file.study_id, study).is_some() {
