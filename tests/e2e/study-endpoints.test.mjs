@@ -92,7 +92,7 @@ test('the completion code waits until the collector has acknowledged every recor
   await context.close();
 });
 
-test('the collector unreachable at the end: after saving.fallback_after_s a download holds every record, then the code', async () => {
+test('the collector unreachable at the end: after saving.fallback_after_s a download holds every record, and no code the collector did not give', async () => {
   const c = shortStudy(DEFAULT);
   c.saving = { fallback_after_s: 30 };
   const context = await contextWithConfig(c, { stopSimAt: ['download'] });
@@ -114,6 +114,7 @@ test('the collector unreachable at the end: after saving.fallback_after_s a down
   assert.deepEqual(seen.slice(-3).map((x) => x.screen), ['debrief', 'finishing', 'download']);
   assert.ok(seen.every((x) => !x.code), 'no completion code before the download');
   assert.match(await page.textContent('main'), /study-team@example\.org/, 'says whom to send the file to');
+  assert.match(await page.textContent('main'), /research team will confirm/, 'and promises no code');
   await shot(page, 'download-fallback');
   const v = await seriousA11yViolations(page);
   assert.deepEqual(v.map((x) => x.id), [], 'axe on the download screen');
@@ -131,7 +132,9 @@ test('the collector unreachable at the end: after saving.fallback_after_s a down
   assert.deepEqual(file.records, inBrowser, 'the file holds every record of the session, as queued');
   assertWholeShortStudy(file.records, 'download');
   await waitScreen(page, 'completion');
-  assert.equal(await page.textContent('#completion-code'), 'SHORT-CODE', 'the code after the download');
+  // The code is the collector's to give, once the records are complete; the page's config
+  // holds none for a collector study, so none is shown.
+  assert.equal(await page.$('#completion-code'), null, 'no code after the download');
   await shot(page, 'fallback-completion');
 
   // The queue keeps trying: once the collector is reachable again, it has everything too.
@@ -390,59 +393,60 @@ test('the local download endpoint: a whole study ends with a download holding ev
   await context.close();
 });
 
-test('the same participant in a second browser: both browsers\' records are kept, no 409 loop, both complete', async () => {
+test('the same participant in a second browser gets a new attempt: neither can alter the other, only the first to finish completes', async () => {
   const pid = `two-browsers-${Date.now()}`;
   const url = (seed) => `${collector.url}/?simulate=1&speed=200&sim_seed=${seed}&PROLIFIC_PID=${pid}`;
   const conflicts = { a: 0, b: 0 };
   const open = async (name) => {
     const context = await contextWithConfig(shortStudy(DEFAULT));
     const page = await context.newPage();
-    page.on('response', (r) => { if (r.status() === 409) conflicts[name] += 1; });
+    page.on('response', (r) => { if (r.status() === 409 && !r.url().endsWith('/complete')) conflicts[name] += 1; });
     return { context, page, errors: watchErrors(page) };
   };
+  const sessionsOf = async () => (await exportJson(collector)).sessions.filter((s) => s.participant.id === pid);
   // Browser A: the first mission's first trial is stored, then A stops (left open, frozen).
   const a = await open('a');
   await a.page.goto(url(31));
-  await until(async () => (sessionFor(await exportJson(collector), pid)?.records ?? []).some((r) => r.kind === 'trial'), { what: 'a trial from browser A', every: 20 });
+  await until(async () => ((await sessionsOf())[0]?.records ?? []).some((r) => r.kind === 'trial'), { what: 'a trial from browser A', every: 20 });
   await a.page.evaluate(() => { window.trustaware.sim.stop(); window.trustaware.timers.cancelAll(); });
-  const storedByA = sessionFor(await exportJson(collector), pid).records.length;
+  const [first] = await sessionsOf();
+  const storedByA = first.records.length;
 
-  // Browser B, without A's local state: the collector returns the same session; B restarts
-  // the study from the beginning, numbering after what is stored, and completes.
+  // Browser B has no token for A's session: the collector opens a new attempt, a session of
+  // its own numbered from 0, in the same condition order; B completes it.
   const b = await open('b');
   await b.page.goto(url(32));
   await until(async () => (await screen(b.page)) === 'completion', { ms: 60000, what: 'completion in browser B' });
-  assert.equal(conflicts.b, 0, 'browser B never collided');
+  assert.equal(await b.page.textContent('#completion-code'), 'SHORT-CODE');
   const bRecords = await b.page.evaluate(() => window.trustaware.queue.all());
-  const restarted = bRecords.find((r) => r.data.name === 'restarted_without_local_state');
-  assert.ok(restarted, 'B recorded that it restarted without local state');
-  assert.ok(restarted.data.server_next_seq >= storedByA, `with the collector's next_seq (${restarted.data.server_next_seq})`);
-  assert.ok(bRecords.every((r) => r.seq >= storedByA), 'B numbered after A\'s stored records');
+  assert.equal(bRecords.find((r) => r.data.name === 'new_attempt')?.data.attempt, 1, 'B recorded its new attempt');
+  assert.ok(!bRecords.some((r) => r.data.name === 'restarted_without_local_state'));
   await shot(b.page, 'second-browser-completion');
+  const afterB = await sessionsOf();
+  assert.equal(afterB.length, 2);
+  const second = afterB.find((s) => s.session_id !== first.session_id);
+  assert.deepEqual([second.attempt, second.attempt_of], [1, first.session_id]);
+  assert.deepEqual(second.condition_order, first.condition_order, 'the same Latin-square row');
+  assert.equal(afterB.find((s) => s.session_id === first.session_id).records.length, storedByA, 'B did not touch A\'s session');
 
-  // A comes back (a reload, with its local state): its next seqs are B's now. The collector
-  // answers 409 once; A records the conflict, renumbers after the stored records, completes.
+  // A comes back (a reload, with its token): it continues its own session without a single
+  // collision; at the end the collector says another attempt completed, and A is told so.
   await a.page.goto(url(31));
-  await until(async () => (await screen(a.page)) === 'completion', { ms: 60000, what: 'completion in browser A' });
-  assert.ok(conflicts.a >= 1 && conflicts.a <= 3, `A met a few 409s, not a loop (${conflicts.a})`);
+  await until(async () => (await screen(a.page)) === 'already-completed', { ms: 60000, what: 'browser A told the study is completed' });
   const aRecords = await a.page.evaluate(() => window.trustaware.queue.all());
-  assert.ok(aRecords.some((r) => r.data.name === 'seq_conflict'), 'A recorded the conflict');
-  assert.equal(await a.page.textContent('#save-status'), 'All responses saved');
+  assert.deepEqual(conflicts, { a: 0, b: 0 }, 'no 409 on records: two sessions never collide');
 
-  const s = sessionFor(await exportJson(collector), pid);
-  const bySeq = new Map(s.records.map((r) => [r.seq, r]));
-  assert.equal(bySeq.size, s.records.length, 'each seq once');
-  assert.deepEqual([...bySeq.keys()].sort((x, y) => x - y), [...Array(s.records.length).keys()], 'seqs 0..n, no gaps');
-  for (const [name, list] of [['A', aRecords], ['B', bRecords]]) {
+  const both = await sessionsOf();
+  for (const [name, list, sid] of [['A', aRecords, first.session_id], ['B', bRecords, second.session_id]]) {
+    const s = both.find((x) => x.session_id === sid);
+    const bySeq = new Map(s.records.map((r) => [r.seq, r]));
+    assert.equal(bySeq.size, list.length, `${name}: every record once, nothing else`);
     for (const r of list) {
       const stored = bySeq.get(r.seq);
-      assert.ok(stored && stored.kind === r.kind && isDeepStrictEqual(stored.data, JSON.parse(JSON.stringify(r.data))), `${name}'s record ${r.seq} (${r.kind}) is in the export as sent`);
+      assert.ok(stored && stored.kind === r.kind && isDeepStrictEqual(stored.data, JSON.parse(JSON.stringify(r.data))), `${name}'s record ${r.seq} (${r.kind}) is in its session as sent`);
     }
   }
-  assert.equal(aRecords.length + bRecords.length, s.records.length, 'nothing else, nothing lost');
-  const trials = s.records.filter((r) => r.kind === 'trial');
-  assert.equal(trials.length, 18, 'each browser\'s 3 missions x 3 trials');
-  assert.equal(s.completed, true);
+  assert.deepEqual(both.map((s) => [s.attempt, s.completed]).sort(), [[0, false], [1, true]], 'only the first to finish completed');
   assert.deepEqual([...a.errors, ...b.errors].filter((e) => !/409/.test(e)), []);
   await a.context.close(); await b.context.close();
 });

@@ -52,6 +52,29 @@ test('?speed= without simulate=1 is ignored for a real participant, and recorded
   await context.close(); await pilot.context.close();
 });
 
+test('?simulate=1 on a deployed study is ignored and recorded; the collector would not give a pilot the live code anyway', async () => {
+  const deployed = shortStudy(DEFAULT); delete deployed.allow_simulation;
+  const { page, context } = await pageWithConfig(deployed);
+  const pid = `simoff-${Date.now()}`;
+  await page.goto(`${collector.url}/?PROLIFIC_PID=${pid}&simulate=1&speed=500`);
+  await waitScreen(page, 'consent');
+  assert.equal(await page.evaluate(() => window.trustaware.sim), null, 'no simulated participant runs');
+  assert.equal(await page.evaluate(() => window.trustaware.timers.speed), 1, 'nor does its speed');
+  await page.waitForTimeout(500);
+  assert.equal(await screen(page), 'consent', 'the study waits for a person');
+  await page.click('#consent-agree');
+  await waitScreen(page, 'questionnaire');
+  const records = await until(async () => {
+    const s = sessionFor(await exportJson(collector), pid);
+    return s?.records.some((r) => r.data.name === 'simulate_ignored') && s.records;
+  }, { what: 'the simulate_ignored event' });
+  assert.equal(records.find((r) => r.kind === 'session_meta').data.simulated, false);
+  const s = sessionFor(await exportJson(collector), pid);
+  assert.equal(s.pilot, false);
+  assert.equal(s.participant.simulated, undefined);
+  await context.close();
+});
+
 test('?study= other than a relative path under studies/ shows the config-error list naming study', async () => {
   const { page, context } = await pageWithConfig(null);
   for (const bad of ['https://evil.example/study.json', '//evil.example/study.json', 'studies/../index.html', 'studies/%2e%2e/x.json']) {

@@ -1,7 +1,22 @@
 // Helpers for the study-site end-to-end tests (study*.test.mjs), beside the shared harness.
 import { createServer } from 'node:net';
+import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { ARTIFACTS, startCollector } from './harness.mjs';
+import { ARTIFACTS, WEB, startCollector, tempDir } from './harness.mjs';
+
+/**
+ * A server-side study file (outside web/, as the collector requires) for the default study: the
+ * code `code` for a real session, `pilotCode` for a simulated one (simulation allowed, as for
+ * piloting), the completion rule from the page config. Returns `['--study', path]`.
+ */
+export function serverStudy({ code = 'SHORT-CODE', pilotCode = 'SHORT-CODE', allowSimulation = true } = {}) {
+  const path = join(tempDir('trustaware-e2e-study-'), 'study.json');
+  writeFileSync(path, JSON.stringify({
+    study_id: 'value-alignment-trust', completion_code: code, pilot_completion_code: pilotCode,
+    allow_simulation: allowSimulation, page_config: join(WEB, 'studies', 'default.json'),
+  }));
+  return ['--study', path];
+}
 
 /** A free loopback port. */
 export function freePort() {
@@ -14,10 +29,11 @@ export function freePort() {
 
 /**
  * `trustaware serve` on a given port (so it can be stopped and started again at the same
- * address, as a real server restart would be); resolves to {url, stop(signal), token}.
+ * address, as a real server restart would be), with `study` (default: serverStudy());
+ * resolves to {url, stop(signal), token}.
  */
-export function startCollectorAt(port, { db, args = [], token = 'e2e-admin-token-0123456789' }) {
-  return startCollector({ port, token, args: ['--db', db, ...args] });
+export function startCollectorAt(port, { db, args = [], study = serverStudy(), token = 'e2e-admin-token-0123456789' }) {
+  return startCollector({ port, token, args: ['--db', db, ...study, ...args] });
 }
 
 /** The collector's JSON export. */
@@ -66,7 +82,8 @@ export function shortStudy(defaults) {
   c.practice.num_sites = 1; c.practice.threats = 1;
   c.demographics.items = c.demographics.items.filter((it) => ['age', 'gender', 'field_of_study'].includes(it.id));
   for (const q of [...c.pre_questionnaires, ...c.post_mission_questionnaires]) q.items = q.items.slice(0, 2);
-  c.completion.code = 'SHORT-CODE';
+  c.completion.code = 'SHORT-CODE'; // shown by the endpoints that give no code (DataPipe, JATOS, download)
+  c.allow_simulation = true; // a piloting config: ?simulate=1 applies
   c.researcher_contact = 'study-team@example.org';
   return c;
 }

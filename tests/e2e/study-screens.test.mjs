@@ -26,6 +26,7 @@ function shortConfig() {
   c.consent.paragraphs.push('<b>not bold</b> <img src=x onerror="window.pwned=1">');
   c.completion.code = 'SHORT-CODE';
   c.allow_speed = true; // a piloting config: ?speed= applies without the simulated participant
+  c.allow_simulation = true; // and ?simulate=1 runs the simulated participant
   return c;
 }
 

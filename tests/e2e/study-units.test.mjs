@@ -4,7 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { RecordQueue, MAX_CONFLICTS } from '../../web/app/queue.js';
-import { collectorEndpoint } from '../../web/app/endpoints/collector.js';
+import { BEACON_MAX_BYTES, beaconBody, collectorEndpoint } from '../../web/app/endpoints/collector.js';
 
 /** A Storage stand-in over a Map. */
 function memoryStorage() {
@@ -24,9 +24,10 @@ function manualTimers() {
 }
 
 /**
- * The collector's records endpoint as docs/api.md states it: idempotent on (session, seq),
- * 409 for a stored seq with other content (the whole batch refused), 200 {acked_through} = the
- * highest n with 0..n all stored; an empty batch answers the current acked_through.
+ * The collector's records endpoint as docs/api.md states it: the session's token required
+ * (401 without), idempotent on (session, seq), 409 for a stored seq with other content (the
+ * whole batch refused), 200 {acked_through} = the highest n with 0..n all stored; an empty
+ * batch answers the current acked_through.
  */
 function fakeCollector() {
   const stored = new Map();
@@ -35,7 +36,8 @@ function fakeCollector() {
   const json = (status, body) => ({ ok: status < 300, status, json: async () => body });
   const fetchImpl = async (url, init) => {
     const body = JSON.parse(init.body);
-    if (/\/api\/v1\/sessions$/.test(url)) return json(201, { session_id: 's1', condition_order: ['adaptive', 'non-learner', 'non-adaptive'], acked_through: acked(), next_seq: stored.size ? Math.max(...stored.keys()) + 1 : 0 });
+    if (/\/api\/v1\/sessions$/.test(url)) return json(201, { session_id: 's1', session_token: 'tok-s1', attempt: 0, condition_order: ['adaptive', 'non-learner', 'non-adaptive'], acked_through: acked(), next_seq: stored.size ? Math.max(...stored.keys()) + 1 : 0 });
+    if (init.headers.authorization !== 'Bearer tok-s1') return json(401, { error: 'session token required' });
     posts.push(body.records.map((r) => r.seq));
     for (const [i, r] of body.records.entries()) {
       const have = stored.get(r.seq);
@@ -157,7 +159,7 @@ test('a collector that refuses every batch with 409 is given up on after a few r
 });
 
 // ---- URL switches ----------------------------------------------------------------------------
-import { parseParams, resolveSpeed, studyPath } from '../../web/app/params.js';
+import { parseParams, resolveSimulate, resolveSpeed, studyPath } from '../../web/app/params.js';
 
 test('?speed= applies only with simulate=1 or allow_speed; otherwise ignored and reported', () => {
   assert.deepEqual(resolveSpeed(parseParams('?speed=50&simulate=1'), {}), { speed: 50, ignored: null });
@@ -165,6 +167,34 @@ test('?speed= applies only with simulate=1 or allow_speed; otherwise ignored and
   assert.deepEqual(resolveSpeed(parseParams('?speed=50'), { allow_speed: true }), { speed: 50, ignored: null });
   assert.deepEqual(resolveSpeed(parseParams('?PROLIFIC_PID=x'), {}), { speed: 1, ignored: null });
   assert.deepEqual(resolveSpeed(parseParams('?speed=50&simulate=0'), { allow_speed: false }), { speed: 1, ignored: '50' });
+});
+
+test('?simulate=1 applies only with allow_simulation; otherwise ignored and reported, and its speed too', () => {
+  assert.deepEqual(resolveSimulate(parseParams('?simulate=1'), {}), { simulate: false, ignored: '1' });
+  assert.deepEqual(resolveSimulate(parseParams('?simulate=1'), { allow_simulation: 'yes' }), { simulate: false, ignored: '1' });
+  assert.deepEqual(resolveSimulate(parseParams('?simulate=1'), { allow_simulation: true }), { simulate: true, ignored: null });
+  assert.deepEqual(resolveSimulate(parseParams('?PROLIFIC_PID=x'), { allow_simulation: true }), { simulate: false, ignored: null });
+  const p = parseParams('?simulate=1&speed=50');
+  assert.deepEqual(resolveSpeed({ ...p, simulate: resolveSimulate(p, {}).simulate }, {}), { speed: 1, ignored: '50' });
+});
+
+test('the collector adapter keeps the session token: header on requests, body field on beacons, resume on start', async () => {
+  const seen = [];
+  const fetchImpl = async (url, init) => {
+    seen.push({ url, headers: init.headers, body: JSON.parse(init.body) });
+    if (/sessions$/.test(url)) return { ok: true, status: 200, json: async () => ({ session_id: 'old', resumed: true, attempt: 0, acked_through: 4, next_seq: 5 }) };
+    return { ok: true, status: 200, json: async () => ({ acked_through: 4, completed: true, completion_code: 'C' }) };
+  };
+  const endpoint = collectorEndpoint({}, { fetchImpl });
+  const started = await endpoint.start({ studyId: 'x', participant: { platform: 'p', id: '1' }, resume: { sessionId: 'old', sessionToken: 'kept' } });
+  assert.deepEqual(seen[0].body.resume, { session_id: 'old', session_token: 'kept' });
+  assert.equal(started.sessionToken, 'kept', 'a resumed session keeps the token this browser has');
+  await endpoint.send([{ seq: 5, kind: 'event', data: { name: 'a' } }]);
+  await endpoint.complete();
+  assert.deepEqual(seen.slice(1).map((r) => r.headers.authorization), ['Bearer kept', 'Bearer kept']);
+  assert.equal(JSON.parse(beaconBody([{ seq: 5 }], BEACON_MAX_BYTES, 'kept')).session_token, 'kept');
+  const big = Array.from({ length: 100 }, (_, i) => ({ seq: i, pad: 'x'.repeat(1000) }));
+  assert.ok(new TextEncoder().encode(beaconBody(big, 20000, 'k'.repeat(64))).length <= 20000, 'the token counts toward the cap');
 });
 
 test('?study= accepts only a relative path under studies/', () => {
@@ -182,23 +212,22 @@ test('?study= accepts only a relative path under studies/', () => {
 
 // ---- config validation -----------------------------------------------------------------------
 import { readFileSync } from 'node:fs';
-import { validateConfig, validateAgents, agentConfig, AGENT_KEYS } from '../../web/app/config.js';
-import init, { Agent, SimulatedHuman } from '../../web/pkg/trustaware.js';
+import { validateConfig as validateWith } from '../../web/app/config.js';
+import init, { SimulatedHuman, Study, studyDesign } from '../../web/pkg/trustaware.js';
 
 const DEFAULT = JSON.parse(readFileSync(new URL('../../web/studies/default.json', import.meta.url), 'utf8'));
+// The missions, practice and agent are checked by the wasm Study itself (config.js).
+await init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaware_bg.wasm', import.meta.url)) });
+const validateConfig = (c) => validateWith(c, { Study, design: studyDesign() });
 const fieldsOf = (c) => validateConfig(c).map((p) => p.field);
 
 test('unknown keys are reported in every config object, with their path', () => {
   assert.deepEqual(validateConfig(DEFAULT), [], 'the default config is valid');
   const c = structuredClone(DEFAULT);
   c.titel = 'typo';
-  c.mission.num_site = 3;
   c.endpoint.urll = '';
   c.completion.cod = 'X';
   c.consent.agree = 'Yes';
-  c.agent.kapa = 0.3;
-  c.agent.costs = { health: 5, time: 15, money: 1 };
-  c.practice.sites = 2;
   c.conditions.order = 'x';
   c.preference.label = 'x';
   c.trust_rating.lefft_label = 'x';
@@ -211,16 +240,20 @@ test('unknown keys are reported in every config object, with their path', () => 
   c.pre_questionnaires[0].items[0].txt = 'x';
   c.demographics.items[1].options[0].labell = 'x';
   const problems = validateConfig(c);
-  for (const f of ['titel', 'mission.num_site', 'endpoint.urll', 'completion.cod', 'consent.agree', 'agent.kapa', 'agent.costs.money',
-    'practice.sites', 'conditions.order', 'preference.label', 'trust_rating.lefft_label', 'debrief.text', 'saving.after', 'min_screen.w',
+  for (const f of ['titel', 'endpoint.urll', 'completion.cod', 'consent.agree', 'conditions.order', 'preference.label', 'trust_rating.lefft_label', 'debrief.text', 'saving.after', 'min_screen.w',
     'instructions.body', 'demographics.itmes', 'demographics.scale.colour', 'pre_questionnaires[0].items[0].txt', 'demographics.items[1].options[0].labell']) {
     const p = problems.find((x) => x.field === f);
     assert.ok(p, `${f} reported: ${JSON.stringify(problems)}`);
     assert.equal(p.reason, 'unknown field');
   }
-  const d = structuredClone(DEFAULT);
-  d.agent.num_sites = 10;
-  assert.ok(fieldsOf(d).includes('agent.num_sites'), 'a field the page sets is refused in agent');
+  // The missions, practice and agent are one check, the wasm Study's: its first problem.
+  for (const [patch, f] of [[(x) => { x.mission.num_site = 3; }, 'mission.num_site'], [(x) => { x.agent.kapa = 0.3; }, 'agent.kapa'],
+    [(x) => { x.agent.costs = { health: 5, time: 15, money: 1 }; }, 'agent.costs.money'], [(x) => { x.practice.sites = 2; }, 'practice.sites'],
+    [(x) => { x.agent.num_sites = 10; }, 'agent.num_sites']]) {
+    const d = structuredClone(DEFAULT);
+    patch(d);
+    assert.ok(fieldsOf(d).some((x) => x.startsWith(f)), `${f}: ${JSON.stringify(validateConfig(d))}`);
+  }
   const e = structuredClone(DEFAULT);
   e.endpoint = { type: 'datapipe', experiment_id: 'x', url: 'https://x' };
   assert.deepEqual(fieldsOf(e), ['endpoint.url'], 'endpoint keys depend on its type');
@@ -247,8 +280,7 @@ test('endpoint.url must be http(s); postMessage origins must be named, never "*"
   assert.deepEqual(fieldsOf(parent), ['completion.parent_origin']);
 });
 
-test('every AgentConfig field is passed to the agent, and its errors name agent.<field>', async () => {
-  await init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaware_bg.wasm', import.meta.url)) });
+test('the agent settings are checked by the wasm study, its errors naming agent.<field>', () => {
   const c = structuredClone(DEFAULT);
   Object.assign(c.agent, {
     initial_trust: { alpha0: 20, beta0: 10, ws: 5, wf: 7 },
@@ -256,19 +288,18 @@ test('every AgentConfig field is passed to the agent, and its errors name agent.
     fit_options: { max_iterations: 7, gradient_tolerance: 1e-5 },
     health_weight_prior: Array(21).fill(1 / 21),
   });
-  const cfg = agentConfig(c, 'adaptive');
-  for (const k of AGENT_KEYS) if (k !== 'costs' && c.agent[k] !== null && c.agent[k] !== undefined) assert.deepEqual(cfg[k], c.agent[k], `${k} passed through`);
-  assert.deepEqual(validateAgents(c, Agent), []);
-  // The agent used them: its snapshot holds the fit options and bounds given.
-  const snap = new Agent(cfg).snapshot();
-  assert.ok(JSON.stringify(snap).includes('"max_iterations":7'), 'fit_options reached the agent');
-  const bad = (patch) => { const x = structuredClone(DEFAULT); Object.assign(x.agent, patch); assert.deepEqual(validateConfig(x), [], 'passes the page checks'); return validateAgents(x, Agent); };
+  assert.deepEqual(validateConfig(c), []);
+  const bad = (patch) => { const x = structuredClone(DEFAULT); Object.assign(x.agent, patch); return validateConfig(x); };
   assert.deepEqual(bad({ grid_step: 0.07 }).map((p) => p.field), ['agent.grid_step']);
   assert.match(bad({ grid_step: 0.07 })[0].reason, /divide 1/);
-  assert.deepEqual(bad({ health_weight_prior: [1, 2] }).map((p) => p.field), ['agent.health_weight_prior']);
-  assert.deepEqual(bad({ fit_options: { max_iterations: 7 } }).map((p) => p.field), ['agent.fit_options']);
-  assert.deepEqual(bad({ fit_options: { max_iterations: 7, gradient_tolerance: 1e-5, speed: 2 } }).map((p) => p.field), ['agent.fit_options.speed']);
-  assert.deepEqual(bad({ fit_bounds: { alpha0: [5, 1], beta0: [1, 2], ws: [1, 2], wf: [1, 2] } }).map((p) => p.field.split('.').slice(0, 2).join('.')), ['agent.fit_bounds']);
+  assert.ok(bad({ health_weight_prior: [1, 2] })[0].field.startsWith('agent.health_weight_prior'));
+});
+
+test('allow_simulation and allow_speed must be true or false', () => {
+  for (const k of ['allow_simulation', 'allow_speed']) {
+    assert.deepEqual(fieldsOf({ ...DEFAULT, [k]: 'yes' }), [k]);
+    assert.deepEqual(fieldsOf({ ...DEFAULT, [k]: true }), []);
+  }
 });
 
 // ---- storage fallback ------------------------------------------------------------------------

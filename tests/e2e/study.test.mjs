@@ -3,8 +3,9 @@
 // reload mid-mission; an already-completed participant. Screenshots go to tests/e2e/artifacts/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { launchBrowser, tempDir } from './harness.mjs';
+import { launchBrowser, tempDir, WEB } from './harness.mjs';
 import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors } from './study-helpers.mjs';
 
 const SPEED = 200;
@@ -12,8 +13,12 @@ let browser;
 before(async () => { browser = await launchBrowser(); });
 after(async () => { await browser?.close(); });
 
+const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
+
 async function newPage() {
   const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, acceptDownloads: true });
+  // The default study as a pilot runs it: simulation allowed (a deployed study ignores ?simulate=1).
+  await context.route('**/studies/default.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify({ ...DEFAULT, allow_simulation: true }) }));
   const page = await context.newPage();
   return { context, page, errors: watchErrors(page) };
 }

@@ -11,7 +11,7 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 /** The keys each config object may hold; any other is reported as an unknown field. */
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
-  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed'];
+  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],
@@ -106,6 +106,7 @@ export function validateConfig(c, { Study, design }) {
 
   if (!isObj(c)) { bad('(file)', 'must be a JSON object'); return problems; }
   known(c, '', TOP_KEYS);
+  if (c.allow_simulation !== undefined && typeof c.allow_simulation !== 'boolean') bad('allow_simulation', 'must be true or false (true lets ?simulate=1 run the simulated participant, for piloting; leave it out for a real study)');
   if (c.allow_speed !== undefined && typeof c.allow_speed !== 'boolean') bad('allow_speed', 'must be true or false (true lets ?speed= apply without ?simulate=1, for piloting)');
   num(c.schema_version, 'schema_version', 1, 1, { integer: true });
   if (typeof c.study_id !== 'string' || !/^[A-Za-z0-9._-]{1,128}$/.test(c.study_id)) {

@@ -43,8 +43,9 @@ export class StudyFlow {
   /** Runs the study from wherever the saved state left it. */
   async run() {
     if (this.state.declined) return this.declined();
+    if (this.state.alreadyCompleted) return this.alreadyCompleted();
     const steps = this.steps();
-    if (this.state.session) this.endpoint.resume(this.state.session.sessionId, this.env.participant);
+    if (this.state.session) this.endpoint.resume(this.state.session.sessionId, this.env.participant, this.state.session);
     if (this.state.session && this.state.step > 1) {
       this.queue.attach(this.endpoint, -1);
       this.recordNotices(); // this load's notices (a reload may differ: storage, ignored switches)
@@ -85,6 +86,8 @@ export class StudyFlow {
           studyId: this.config.study_id,
           participant: { ...env.participant, ...(env.simulated ? { simulated: true } : {}) },
           configHash: env.configHash, client: env.client, makeSessionId: env.makeSessionId,
+          // A reload before this step was saved: resume the session this browser opened.
+          resume: this.state.session,
         });
         break;
       } catch (e) {
@@ -99,10 +102,7 @@ export class StudyFlow {
       const v = started.platformIds?.[name];
       if (typeof v === 'string' && v !== '' && !(name in env.platformIds)) env.platformIds = { ...env.platformIds, [name]: v.slice(0, 256) };
     }
-    if (started.completed) {
-      this.ui.message({ title: 'You have already completed this study', paragraphs: ['Our records show that this participant ID has already completed the study. Thank you! You do not need to do it again.'], name: 'already-completed' });
-      return 'stop';
-    }
+    if (started.completed) return this.alreadyCompleted();
     const { latin_square: latinSquare, strategies } = this.wasm.design;
     let order = started.conditionOrder;
     if (Number.isInteger(order)) order = latinSquare[order % 3];
@@ -110,7 +110,11 @@ export class StudyFlow {
       order = this.wasm.fallbackOrder(String(env.participant.id));
     }
     if (this.config.conditions.counterbalance === 'fixed') order = [...this.config.conditions.strategies];
-    this.state.session = { sessionId: started.sessionId, order, orderSource: started.conditionOrder ? 'endpoint' : 'fallback' };
+    // The token is the session's write secret: kept with it, so only this browser writes to it.
+    this.state.session = {
+      sessionId: started.sessionId, order, orderSource: started.conditionOrder ? 'endpoint' : 'fallback',
+      ...(started.sessionToken ? { sessionToken: started.sessionToken } : {}),
+    };
     this.save();
     // This browser has no state for the session, but the endpoint may hold records of it (the
     // participant began in another browser or device, or storage was cleared). The study starts
@@ -128,9 +132,18 @@ export class StudyFlow {
     });
     if (nextSeq > 0) {
       this.queue.push('event', { name: 'restarted_without_local_state', server_next_seq: nextSeq, server_acked_through: started.ackedThrough });
+    } else if (started.attempt > 0) {
+      // The collector opened a new attempt (this browser had no token for the earlier one).
+      this.queue.push('event', { name: 'new_attempt', attempt: started.attempt });
     }
     this.recordNotices();
     return undefined;
+  }
+
+  /** The participant completed the study (in this or another browser): nothing more to do. */
+  alreadyCompleted() {
+    this.ui.message({ title: 'You have already completed this study', paragraphs: ['Our records show that this participant ID has already completed the study. Thank you! You do not need to do it again.'], name: 'already-completed' });
+    return 'stop';
   }
 
   /** Records what the page noticed before the session was open (storage, ignored switches). */
@@ -367,6 +380,12 @@ export class StudyFlow {
             code = r.completionCode;
             break;
           } catch (e) {
+            // Another attempt of this participant (another browser) completed first.
+            if (e.status === 409 && e.body?.field === 'participant') {
+              this.state.alreadyCompleted = true;
+              this.save();
+              return this.alreadyCompleted();
+            }
             this.queue.firstFailureAt ??= this.timers.now();
             this.queue.lastError = e.message;
           }
@@ -377,7 +396,7 @@ export class StudyFlow {
           await this.ui.downloadFallback({
             contact: c.researcher_contact, filename: `trustaware-${c.study_id}-${this.state.session.sessionId}.json`,
             intro: 'We could not reach the study server to save your responses.',
-            makeBlob: () => this.dataBlob(),
+            makeBlob: () => this.dataBlob(), codeAfter: !this.endpoint.givesCode && !!c.completion.code,
           });
           downloaded = true;
           this.queue.push('event', { name: 'download_fallback' });
@@ -389,12 +408,15 @@ export class StudyFlow {
         await this.ui.downloadFallback({
           contact: c.researcher_contact, filename: `trustaware-${c.study_id}-${this.state.session.sessionId}.json`,
           intro: 'This study stores your responses on your computer.', makeBlob: () => this.dataBlob(),
+          codeAfter: !!c.completion.code,
         });
         downloaded = true;
       }
       this.state.completionDone = true;
       this.state.downloaded = downloaded;
-      this.state.completionCode = code || c.completion.code || null;
+      // The page config's code is only for endpoints that give none (DataPipe, JATOS,
+      // download); a collector's code is earned from the collector, or there is none.
+      this.state.completionCode = code || (this.endpoint.givesCode ? null : c.completion.code) || null;
       this.save();
     }
     const finalCode = this.state.completionCode;

@@ -2,7 +2,7 @@
 // agent, builds the views, the record queue and the endpoint, and runs the flow. Nothing else.
 import init, { Mission, Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
 import { hashConfig, loadConfig, validateConfig } from './config.js';
-import { parseParams, identify, buildRedirect, resolveSpeed } from './params.js';
+import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
 import { RecordQueue } from './queue.js';
@@ -59,12 +59,15 @@ async function main() {
   document.title = config.title;
   document.getElementById('study-title').textContent = config.title;
 
+  // ?simulate=1 only where the config allows simulation (piloting); else ignored, recorded.
+  const { simulate, ignored: simulateIgnored } = resolveSimulate(params, config);
+  if (simulateIgnored !== null) notices.push({ name: 'simulate_ignored', requested: simulateIgnored, reason: 'simulate applies only with allow_simulation in the config' });
   // ?speed= only for the simulated participant or a piloting config; else ignored, recorded.
-  const { speed, ignored: speedIgnored } = resolveSpeed(params, config);
+  const { speed, ignored: speedIgnored } = resolveSpeed({ ...params, simulate }, config);
   if (speedIgnored !== null) notices.push({ name: 'speed_ignored', requested: speedIgnored, reason: 'speed applies only with simulate=1 or allow_speed in the config' });
   const timers = new Timers(speed);
   document.documentElement.style.setProperty('--speed', String(speed));
-  if (params.simulate) document.documentElement.dataset.simulated = 'true';
+  if (simulate) document.documentElement.dataset.simulated = 'true';
 
   const prefix = `trustaware:v1:${config.study_id}`;
   const participant = identify(params.platformIds, storage.getItem(`${prefix}:anon`), () => {
@@ -120,12 +123,12 @@ async function main() {
   };
   // Under simulation the mission clock advances by the simulated person's own response times
   // (drawn by the wasm SimulatedHuman, handed over here), not by the page's sped-up clock.
-  const responseTimes = params.simulate ? { drawn: [], take() { return this.drawn.shift() ?? 0; } } : undefined;
+  const responseTimes = simulate ? { drawn: [], take() { return this.drawn.shift() ?? 0; } } : undefined;
   const flow = new StudyFlow({
     config, ui, queue, endpoint, timers, store, Stopwatch,
     wasm: { study, Mission, randomSeed, fallbackOrder, design },
     env: {
-      participant, platformIds: params.platformIds, simulated: params.simulate, speed, responseTimes,
+      participant, platformIds: params.platformIds, simulated: simulate, speed, responseTimes,
       configHash, appVersion: APP_VERSION, notices,
       client: { user_agent: navigator.userAgent, width: window.innerWidth, height: window.innerHeight, language: navigator.language },
       makeSessionId: () => randomHex(16),
@@ -147,7 +150,7 @@ async function main() {
 
   flowRef = flow;
   let sim = null;
-  if (params.simulate) {
+  if (simulate) {
     sim = startSimulatedParticipant({
       root, SimulatedHuman, timers, storage, key: `${key}:sim`,
       costs: { health: config.mission.health_loss, time: config.mission.rarv_deploy_s },

@@ -17,6 +17,7 @@ export function parseParams(search) {
   return {
     platformIds,
     all: Object.fromEntries(q.entries()),
+    // What the URL asks for; resolveSimulate decides whether it applies.
     simulate: q.get('simulate') === '1',
     // What the URL asks for; resolveSpeed decides whether it applies.
     speedRequested: q.has('speed') ? q.get('speed').slice(0, 32) : null,
@@ -46,8 +47,21 @@ export function studyPath(raw) {
 }
 
 /**
- * The speed the page runs at: `?speed=N` applies only with `?simulate=1` or when the study
- * config allows it (`allow_speed: true`, for piloting); a real participant's link with a
+ * Whether the simulated participant runs: `?simulate=1` applies only when the study config
+ * allows it (`allow_simulation: true`, a pilot setting, off by default); on a deployed study it
+ * is ignored (`ignored`), so nobody can let the page finish the study for them. The collector
+ * also gives a simulated session no live code and does not count it for the balance.
+ */
+export function resolveSimulate(params, config) {
+  if (!params.simulate) return { simulate: false, ignored: null };
+  if (config?.allow_simulation === true) return { simulate: true, ignored: null };
+  return { simulate: false, ignored: '1' };
+}
+
+/**
+ * The speed the page runs at: `?speed=N` applies only with `?simulate=1` (once
+ * resolveSimulate let it apply: pass its result as `params.simulate`) or when the study config
+ * allows it (`allow_speed: true`, for piloting); a real participant's link with a
  * speed is run at 1 and the ignored value recorded (`ignored`).
  */
 export function resolveSpeed(params, config) {

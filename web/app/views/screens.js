@@ -197,7 +197,7 @@ export class ScreensView {
   }
 
   /** Offers the data as a file when the endpoint stays unreachable; resolves once downloaded. */
-  downloadFallback({ contact, filename, makeBlob, intro }) {
+  downloadFallback({ contact, filename, makeBlob, intro, codeAfter = true }) {
     return new Promise((resolve) => {
       const btn = h('button', { type: 'button', class: 'primary', id: 'download-data' }, 'Download my responses');
       btn.addEventListener('click', () => {
@@ -210,7 +210,9 @@ export class ScreensView {
       this.mount('download', h('section', { class: 'card prose', 'aria-labelledby': 'dl-title' },
         h('h1', { id: 'dl-title' }, 'Please download your responses'),
         h('p', {}, intro),
-        h('p', {}, `Download the file, then send it to ${contact}. Your completion code appears after the download.`),
+        h('p', {}, codeAfter
+          ? `Download the file, then send it to ${contact}. Your completion code appears after the download.`
+          : `Download the file, then send it to ${contact}; the research team will confirm your participation when they receive it.`),
         h('p', { class: 'muted' }, 'The file is saved to your downloads folder as ', h('code', {}, filename), '.'),
         h('div', { class: 'actions' }, btn)));
     });
