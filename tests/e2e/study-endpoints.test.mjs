@@ -410,7 +410,6 @@ test('the same participant in a second browser gets a new attempt: neither can a
   await until(async () => ((await sessionsOf())[0]?.records ?? []).some((r) => r.kind === 'trial'), { what: 'a trial from browser A', every: 20 });
   await a.page.evaluate(() => { window.trustaware.sim.stop(); window.trustaware.timers.cancelAll(); });
   const [first] = await sessionsOf();
-  const storedByA = first.records.length;
 
   // Browser B has no token for A's session: the collector opens a new attempt, a session of
   // its own numbered from 0, in the same condition order; B completes it.
@@ -427,7 +426,8 @@ test('the same participant in a second browser gets a new attempt: neither can a
   const second = afterB.find((s) => s.session_id !== first.session_id);
   assert.deepEqual([second.attempt, second.attempt_of], [1, first.session_id]);
   assert.deepEqual(second.condition_order, first.condition_order, 'the same Latin-square row');
-  assert.equal(afterB.find((s) => s.session_id === first.session_id).records.length, storedByA, 'B did not touch A\'s session');
+  // (A's own session may still grow: its page, frozen but open, logs visibility events. That
+  // every record in it is A's own is checked below.)
 
   // A comes back (a reload, with its token): it continues its own session without a single
   // collision; at the end the collector says another attempt completed, and A is told so.
