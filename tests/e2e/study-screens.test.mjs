@@ -201,8 +201,8 @@ test('an invalid config shows the researcher each field and reason instead of th
   delete c.consent.title;
   c.post_mission_questionnaires[0].items[1].id = c.post_mission_questionnaires[0].items[0].id;
   c.endpoint.type = 'ftp';
-  c.agent.kappa = 'high';
-  c.mission.num_site = 3;
+  // (The missions, practice and agent are one check, the wasm Study's, which names its first
+  // problem: mission.num_sites here; the agent's own errors are in study-units.test.mjs.)
   const { page } = await pageWithConfig(c);
   await page.goto(`${collector.url}/`);
   await waitScreen(page, 'config-errors');
@@ -210,7 +210,7 @@ test('an invalid config shows the researcher each field and reason instead of th
   await a11y(page, 'config-errors', new Set());
   const rows = await page.$$eval('.problems tbody tr', (trs) => trs.map((tr) => [...tr.cells].map((td) => td.textContent)));
   const fields = rows.map((r) => r[0]);
-  for (const f of ['study_id', 'mission.num_sites', 'consent.title', 'post_mission_questionnaires[0].items[1].id', 'endpoint.type', 'agent.kappa', 'mission.num_site']) {
+  for (const f of ['study_id', 'mission.num_sites', 'consent.title', 'post_mission_questionnaires[0].items[1].id', 'endpoint.type']) {
     assert.ok(fields.includes(f), `the list names ${f}: ${JSON.stringify(rows)}`);
   }
   assert.ok(rows.every((r) => r[1].length > 5), 'every row has a reason');
