@@ -26,6 +26,7 @@ function shortConfig() {
   c.consent.paragraphs.push('<b>not bold</b> <img src=x onerror="window.pwned=1">');
   c.completion.code = 'SHORT-CODE';
   c.allow_speed = true; // a piloting config: ?speed= applies without the simulated participant
+  c.allow_simulation = true; // and ?simulate=1 runs the simulated participant
   return c;
 }
 
@@ -200,8 +201,8 @@ test('an invalid config shows the researcher each field and reason instead of th
   delete c.consent.title;
   c.post_mission_questionnaires[0].items[1].id = c.post_mission_questionnaires[0].items[0].id;
   c.endpoint.type = 'ftp';
-  c.agent.kappa = 'high';
-  c.mission.num_site = 3;
+  // (The missions, practice and agent are one check, the wasm Study's, which names its first
+  // problem: mission.num_sites here; the agent's own errors are in study-units.test.mjs.)
   const { page } = await pageWithConfig(c);
   await page.goto(`${collector.url}/`);
   await waitScreen(page, 'config-errors');

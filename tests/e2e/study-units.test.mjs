@@ -4,7 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { RecordQueue, MAX_CONFLICTS } from '../../web/app/queue.js';
-import { collectorEndpoint } from '../../web/app/endpoints/collector.js';
+import { BEACON_MAX_BYTES, beaconBody, collectorEndpoint } from '../../web/app/endpoints/collector.js';
 
 /** A Storage stand-in over a Map. */
 function memoryStorage() {
@@ -24,9 +24,10 @@ function manualTimers() {
 }
 
 /**
- * The collector's records endpoint as docs/api.md states it: idempotent on (session, seq),
- * 409 for a stored seq with other content (the whole batch refused), 200 {acked_through} = the
- * highest n with 0..n all stored; an empty batch answers the current acked_through.
+ * The collector's records endpoint as docs/api.md states it: the session's token required
+ * (401 without), idempotent on (session, seq), 409 for a stored seq with other content (the
+ * whole batch refused), 200 {acked_through} = the highest n with 0..n all stored; an empty
+ * batch answers the current acked_through.
  */
 function fakeCollector() {
   const stored = new Map();
@@ -35,7 +36,8 @@ function fakeCollector() {
   const json = (status, body) => ({ ok: status < 300, status, json: async () => body });
   const fetchImpl = async (url, init) => {
     const body = JSON.parse(init.body);
-    if (/\/api\/v1\/sessions$/.test(url)) return json(201, { session_id: 's1', condition_order: ['adaptive', 'non-learner', 'non-adaptive'], acked_through: acked(), next_seq: stored.size ? Math.max(...stored.keys()) + 1 : 0 });
+    if (/\/api\/v1\/sessions$/.test(url)) return json(201, { session_id: 's1', session_token: 'tok-s1', attempt: 0, condition_order: ['adaptive', 'non-learner', 'non-adaptive'], acked_through: acked(), next_seq: stored.size ? Math.max(...stored.keys()) + 1 : 0 });
+    if (init.headers.authorization !== 'Bearer tok-s1') return json(401, { error: 'session token required' });
     posts.push(body.records.map((r) => r.seq));
     for (const [i, r] of body.records.entries()) {
       const have = stored.get(r.seq);
@@ -157,7 +159,7 @@ test('a collector that refuses every batch with 409 is given up on after a few r
 });
 
 // ---- URL switches ----------------------------------------------------------------------------
-import { parseParams, resolveSpeed, studyPath } from '../../web/app/params.js';
+import { parseParams, resolveSimulate, resolveSpeed, studyPath } from '../../web/app/params.js';
 
 test('?speed= applies only with simulate=1 or allow_speed; otherwise ignored and reported', () => {
   assert.deepEqual(resolveSpeed(parseParams('?speed=50&simulate=1'), {}), { speed: 50, ignored: null });
@@ -165,6 +167,34 @@ test('?speed= applies only with simulate=1 or allow_speed; otherwise ignored and
   assert.deepEqual(resolveSpeed(parseParams('?speed=50'), { allow_speed: true }), { speed: 50, ignored: null });
   assert.deepEqual(resolveSpeed(parseParams('?PROLIFIC_PID=x'), {}), { speed: 1, ignored: null });
   assert.deepEqual(resolveSpeed(parseParams('?speed=50&simulate=0'), { allow_speed: false }), { speed: 1, ignored: '50' });
+});
+
+test('?simulate=1 applies only with allow_simulation; otherwise ignored and reported, and its speed too', () => {
+  assert.deepEqual(resolveSimulate(parseParams('?simulate=1'), {}), { simulate: false, ignored: '1' });
+  assert.deepEqual(resolveSimulate(parseParams('?simulate=1'), { allow_simulation: 'yes' }), { simulate: false, ignored: '1' });
+  assert.deepEqual(resolveSimulate(parseParams('?simulate=1'), { allow_simulation: true }), { simulate: true, ignored: null });
+  assert.deepEqual(resolveSimulate(parseParams('?PROLIFIC_PID=x'), { allow_simulation: true }), { simulate: false, ignored: null });
+  const p = parseParams('?simulate=1&speed=50');
+  assert.deepEqual(resolveSpeed({ ...p, simulate: resolveSimulate(p, {}).simulate }, {}), { speed: 1, ignored: '50' });
+});
+
+test('the collector adapter keeps the session token: header on requests, body field on beacons, resume on start', async () => {
+  const seen = [];
+  const fetchImpl = async (url, init) => {
+    seen.push({ url, headers: init.headers, body: JSON.parse(init.body) });
+    if (/sessions$/.test(url)) return { ok: true, status: 200, json: async () => ({ session_id: 'old', resumed: true, attempt: 0, acked_through: 4, next_seq: 5 }) };
+    return { ok: true, status: 200, json: async () => ({ acked_through: 4, completed: true, completion_code: 'C' }) };
+  };
+  const endpoint = collectorEndpoint({}, { fetchImpl });
+  const started = await endpoint.start({ studyId: 'x', participant: { platform: 'p', id: '1' }, resume: { sessionId: 'old', sessionToken: 'kept' } });
+  assert.deepEqual(seen[0].body.resume, { session_id: 'old', session_token: 'kept' });
+  assert.equal(started.sessionToken, 'kept', 'a resumed session keeps the token this browser has');
+  await endpoint.send([{ seq: 5, kind: 'event', data: { name: 'a' } }]);
+  await endpoint.complete();
+  assert.deepEqual(seen.slice(1).map((r) => r.headers.authorization), ['Bearer kept', 'Bearer kept']);
+  assert.equal(JSON.parse(beaconBody([{ seq: 5 }], BEACON_MAX_BYTES, 'kept')).session_token, 'kept');
+  const big = Array.from({ length: 100 }, (_, i) => ({ seq: i, pad: 'x'.repeat(1000) }));
+  assert.ok(new TextEncoder().encode(beaconBody(big, 20000, 'k'.repeat(64))).length <= 20000, 'the token counts toward the cap');
 });
 
 test('?study= accepts only a relative path under studies/', () => {
