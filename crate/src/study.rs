@@ -262,6 +262,15 @@ impl StudyMissions {
         Ok(())
     }
 
+    /// The costs a simulated participant judges outcomes with: the mission's own health loss
+    /// and robot deployment time (what the person sees), whatever the agent assumes.
+    pub fn human_costs(&self) -> Costs {
+        Costs {
+            health: self.mission.health_loss,
+            time: self.mission.rarv_deploy_s,
+        }
+    }
+
     /// The mission rules (health, clock, costs) every mission of the study plays by.
     pub fn rules(&self) -> MissionConfig {
         let m = &self.mission;

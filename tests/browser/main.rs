@@ -325,7 +325,7 @@ fn study_mission_matches_the_native_build() {
     close("study mission", &got, &pinned);
     // A snapshot the rules refuse names the step.
     let mut snap = rs(&mission.snapshot().unwrap());
-    snap["log"][3]["rating"] = json!(7);
+    snap["log"][3]["rate"]["rating"] = json!(7);
     let e = study.restore(js(&snap)).err().unwrap();
     assert_eq!(get(&e, "field").as_string().unwrap(), "log[3].rating");
 }

@@ -154,7 +154,7 @@ async function main() {
   if (simulate) {
     sim = startSimulatedParticipant({
       root, SimulatedHuman, timers, storage, key: `${key}:sim`,
-      costs: { health: config.mission.health_loss, time: config.mission.rarv_deploy_s },
+      costs: study.humanCosts(),
       seed: params.simSeed ?? (Number.parseInt(randomHex(4), 16) >>> 0),
       record: (name, data) => logEvent(name, data),
       onResponseTime: (ms) => responseTimes.drawn.push(ms),

@@ -93,6 +93,13 @@ impl Study {
         Ok(self.inner.seed(slot(&slot_value)?, seed(fresh)?) as f64)
     }
 
+    /// The costs a simulated participant judges with (`Costs`): the mission's health loss and
+    /// robot deployment time.
+    #[wasm_bindgen(js_name = humanCosts, unchecked_return_type = "Costs")]
+    pub fn human_costs(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.human_costs())
+    }
+
     /// A new mission `slot` (`"practice"` or 0-2) with `strategy` over the sites of `seed`.
     pub fn mission(
         &self,
