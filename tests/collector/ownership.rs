@@ -110,7 +110,7 @@ fn the_shipped_files_keep_the_code_off_the_static_site() {
     ]);
     assert!(err.contains("the page's public study config"), "{err}");
     // The server-side study file scripts/serve passes loads, its rule from the page config.
-    let server_file = root.join("studies/server/default.json");
+    let server_file = root.join("crate/studies/default.json");
     let server = InProcess::start(&dir.0, |c| {
         c.web = web.clone();
         c.studies = vec![server_file.clone()];
@@ -133,12 +133,7 @@ fn the_shipped_files_keep_the_code_off_the_static_site() {
     ] {
         assert!(err.contains(q), "{q}: {err}");
     }
-    let served = request(
-        "GET",
-        &server.url("/studies/server/default.json"),
-        &[],
-        None,
-    );
+    let served = request("GET", &server.url("/crate/studies/default.json"), &[], None);
     assert_eq!(served.status, 404, "the server file is not under the site");
 }
 

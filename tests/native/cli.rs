@@ -134,7 +134,8 @@ fn simulate_prints_one_row_per_cell_with_the_documented_columns() {
 
 /// The CSV byte for byte: the header is `CellSummary::COLUMNS` and numbers print in Rust's
 /// shortest round-trip form (`0`, `75`, not the `csv` crate's `0.0`, `75.0`). Pins a seeded
-/// row, so a change to the model or the format shows here.
+/// row, so a change to the model or the format shows here (`time_mean` 100: 5 searches of the
+/// mission's default 20 s).
 #[test]
 fn simulate_csv_header_and_a_row_are_pinned() {
     let (code, out, err) = simulate(&[
@@ -155,7 +156,7 @@ fn simulate_csv_header_and_a_row_are_pinned() {
         out,
         "strategy,threat_level,robot_health_weight,human_health_weight,sims,\
 end_trust_mean,end_trust_sd,avg_trust_mean,avg_trust_sd,agreements_mean,health_mean,time_mean\n\
-adaptive,0.7,0.5,0.2,1,0.7162401930146872,0,0.6041942900211683,0,5,75,50\n"
+adaptive,0.7,0.5,0.2,1,0.7162401930146872,0,0.6041942900211683,0,5,75,100\n"
     );
     let header = out.lines().next().unwrap();
     assert_eq!(header, CellSummary::COLUMNS.join(","));

@@ -48,7 +48,7 @@ fn parse(text: &str) -> Result<StudyFile, String> {
         return Err(format!(
             "this is the page's public study config (it has `{key}`), which the static site \
              serves to anyone: give the collector its own study file, outside the site \
-             (docs/collector.md, e.g. studies/server/default.json)"
+             (docs/collector.md, e.g. crate/studies/default.json)"
         ));
     }
     deserialize_at(&value, "").map_err(|e| {
@@ -274,7 +274,7 @@ impl Studies {
             if web.is_dir() && canonical(p).starts_with(&web) {
                 return Err(at(format!(
                     "is inside the served site {}, so anyone could download it and its \
-                     completion code; keep it outside (e.g. studies/server/)",
+                     completion code; keep it outside (e.g. crate/studies/)",
                     web.display()
                 )));
             }
