@@ -191,6 +191,7 @@ impl InProcess {
         configure(&mut config);
         let clock = Arc::new(ManualClock::new(CLOCK_START_MS));
         let app = collector::app(&config, clock.clone()).expect("building the collector app");
+        let limits = config.limits.clone();
         let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
         listener.set_nonblocking(true).unwrap();
         let base = format!("http://{}", listener.local_addr().unwrap());
@@ -203,12 +204,10 @@ impl InProcess {
                 .unwrap();
             runtime.block_on(async move {
                 let listener = tokio::net::TcpListener::from_std(listener).unwrap();
-                axum::serve(listener, app)
-                    .with_graceful_shutdown(async {
-                        let _ = stopped.await;
-                    })
-                    .await
-                    .unwrap();
+                collector::serve(listener, app, &limits, async {
+                    let _ = stopped.await;
+                })
+                .await;
             });
         });
         InProcess {

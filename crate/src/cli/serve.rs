@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use trustaware::collector::{self, AdminToken, Config, ServeError, SystemClock};
+use trustaware::collector::{self, AdminToken, Config, Limits, ServeError, SystemClock};
 
 use super::CliError;
 
@@ -48,6 +48,35 @@ pub struct ServeArgs {
     /// The largest request body accepted, in bytes (larger: 413).
     #[arg(long, default_value_t = 2 * 1024 * 1024)]
     max_body_bytes: usize,
+    /// A request's head must arrive within this; also how long an idle keep-alive connection
+    /// stays open.
+    #[arg(long, default_value = "10s", value_parser = parse_duration)]
+    header_read_timeout: Duration,
+    /// A request, body included, must be answered within this (else 408).
+    #[arg(long, default_value = "30s", value_parser = parse_duration)]
+    request_timeout: Duration,
+    /// A connection with no byte moving either way for this long is closed.
+    #[arg(long, default_value = "60s", value_parser = parse_duration)]
+    idle_timeout: Duration,
+    /// The most connections open at once (keep it well under `ulimit -n`).
+    #[arg(long, default_value_t = Limits::default().max_connections)]
+    max_connections: usize,
+    /// Session creations per minute per client address (0: unlimited).
+    #[arg(long, default_value_t = Limits::default().session_rate_per_min)]
+    session_rate: u32,
+    /// Record batches and completions per minute per client address (0: unlimited).
+    #[arg(long, default_value_t = Limits::default().upload_rate_per_min)]
+    upload_rate: u32,
+    /// The most records one session may store (more: 413).
+    #[arg(long, default_value_t = Limits::default().max_session_records)]
+    max_session_records: u64,
+    /// The most bytes of record data one session may store (more: 413).
+    #[arg(long, default_value_t = Limits::default().max_session_bytes)]
+    max_session_bytes: u64,
+    /// Behind a reverse proxy: the header that carries the client's address (its last entry),
+    /// e.g. X-Forwarded-For. Without it the connection's address is the client's.
+    #[arg(long, value_name = "NAME")]
+    client_ip_header: Option<String>,
 }
 
 /// `90s`, `30m`, `2h`, `500ms`, or plain seconds.
@@ -94,6 +123,17 @@ impl ServeArgs {
             admin_token,
             abandon_after: self.abandon_after,
             max_body_bytes: self.max_body_bytes,
+            limits: Limits {
+                header_read_timeout: self.header_read_timeout,
+                request_timeout: self.request_timeout,
+                idle_timeout: self.idle_timeout,
+                max_connections: self.max_connections,
+                session_rate_per_min: self.session_rate,
+                upload_rate_per_min: self.upload_rate,
+                max_session_records: self.max_session_records,
+                max_session_bytes: self.max_session_bytes,
+                client_ip_header: self.client_ip_header,
+            },
         }
     }
 }

@@ -12,7 +12,7 @@ use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, Query, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use serde_json::{Map, Value};
@@ -22,6 +22,7 @@ use super::db::{self, Db, NewRecord, NewSession};
 use super::error::ApiError;
 use super::export;
 use super::json::{from_body, from_value};
+use super::limits::{SessionCaps, check_session_room};
 use super::study::Studies;
 
 /// The most records one batch may hold.
@@ -42,6 +43,8 @@ pub struct AppState {
     /// The only source of time; read inside each database job, so timestamps follow the order
     /// in which writes are applied.
     pub clock: Arc<dyn Clock>,
+    /// How much one session may store.
+    pub session_caps: SessionCaps,
 }
 
 /// The state as the router holds it.
@@ -77,13 +80,15 @@ fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
     })
 }
 
-/// 401 without a bearer token, 403 with a wrong one.
+/// 401 without a bearer token, 403 with a wrong one. The scheme is case-insensitive
+/// (RFC 9110, section 11.1).
 fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
     let given = headers
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(str::trim)
+        .and_then(|v| v.trim_start().split_once(' '))
+        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+        .map(|(_, t)| t.trim())
         .ok_or_else(|| {
             ApiError::new(
                 StatusCode::UNAUTHORIZED,
@@ -294,9 +299,13 @@ pub async fn post_records(
         records.push(r);
     }
     let clock = state.clock.clone();
+    let caps = state.session_caps;
     let acked = state
         .db
-        .write(move |conn| db::add_records(conn, &session_id, &records, clock.now_ms()))
+        .write(move |conn| {
+            check_session_room(conn, &session_id, &records, caps)?;
+            db::add_records(conn, &session_id, &records, clock.now_ms())
+        })
         .await?;
     Ok(Json(serde_json::json!({ "acked_through": acked })))
 }
@@ -338,7 +347,7 @@ pub async fn export(
 ) -> Result<Response, ApiError> {
     require_admin(&headers, &state.admin_token)?;
     for key in query.keys() {
-        if !matches!(key.as_str(), "format" | "table") {
+        if !matches!(key.as_str(), "format" | "table" | "raw") {
             return Err(ApiError::field(
                 StatusCode::BAD_REQUEST,
                 key.clone(),
@@ -368,18 +377,18 @@ pub async fn export(
             ));
         }
     };
-    let (body, content_type, filename) = state
-        .db
-        .read(move |conn| export::render(&db::load_all(conn)?, kind))
-        .await?;
-    let mut res = body.into_response();
-    let h = res.headers_mut();
-    h.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
-    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
-    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{filename}\"")) {
-        h.insert(header::CONTENT_DISPOSITION, v);
-    }
-    Ok(res)
+    let raw = match query.get("raw").map(String::as_str) {
+        None | Some("false") => false,
+        Some("true") => true,
+        Some(_) => {
+            return Err(ApiError::field(
+                StatusCode::BAD_REQUEST,
+                "raw",
+                "raw must be true or false",
+            ));
+        }
+    };
+    export::stream(state.db.path(), kind, raw).await
 }
 
 /// `GET /api/v1/status` (admin): per study and condition order, completed/active/abandoned.
@@ -418,15 +427,6 @@ pub async fn status(
     })))
 }
 
-/// `GET /healthz`: the process is up and the database answers.
-pub async fn healthz(State(state): State<Shared>) -> Result<Json<Value>, ApiError> {
-    state
-        .db
-        .read(|conn| Ok(conn.query_row("SELECT 1", [], |r| r.get::<_, i64>(0))?))
-        .await?;
-    Ok(Json(serde_json::json!({ "status": "ok" })))
-}
-
 /// Any other path under `/api`.
 pub async fn api_not_found() -> ApiError {
     ApiError::new(StatusCode::NOT_FOUND, "no such API endpoint")
@@ -436,6 +436,7 @@ pub async fn api_not_found() -> ApiError {
 mod tests {
     use super::*;
     use crate::collector::clock::ManualClock;
+    use axum::http::HeaderValue;
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::time::Duration;
 
@@ -471,6 +472,10 @@ mod tests {
             admin_token: TOKEN.to_string(),
             abandon_after_ms,
             clock: clock.clone(),
+            session_caps: SessionCaps {
+                records: 50,
+                bytes: 1 << 20,
+            },
         });
         Fixture { state, clock, dir }
     }

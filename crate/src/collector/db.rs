@@ -7,7 +7,7 @@
 //! connections, which WAL lets run beside the writer.
 
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
+use std::sync::{Arc, Mutex, mpsc};
 
 use axum::http::StatusCode;
 use rusqlite::{Connection, OptionalExtension, params};
@@ -97,6 +97,8 @@ type Job = Box<dyn FnOnce(&mut Connection) + Send>;
 pub struct Db {
     jobs: mpsc::Sender<Job>,
     path: PathBuf,
+    /// Why the last write failed with a 500, until a write succeeds: `/healthz` reports it.
+    write_failure: Arc<Mutex<Option<String>>>,
 }
 
 impl Db {
@@ -112,7 +114,25 @@ impl Db {
                 }
             })
             .expect("spawning the database thread");
-        Db { jobs, path }
+        Db {
+            jobs,
+            path,
+            write_failure: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// The database file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Why the last write job failed with a 500 (the storage, not the request), if no write
+    /// has succeeded since.
+    pub fn write_failure(&self) -> Option<String> {
+        self.write_failure
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
     }
 
     /// Runs `f` on the writer connection and waits (without blocking the runtime) for its answer.
@@ -121,9 +141,20 @@ impl Db {
         f: impl FnOnce(&mut Connection) -> Result<R, ApiError> + Send + 'static,
     ) -> Result<R, ApiError> {
         let (tx, rx) = tokio::sync::oneshot::channel();
+        let failure = self.write_failure.clone();
         self.jobs
             .send(Box::new(move |conn| {
-                let _ = tx.send(f(conn));
+                let result = f(conn);
+                let mut failure = failure.lock().unwrap_or_else(|p| p.into_inner());
+                match &result {
+                    Ok(_) => *failure = None,
+                    Err(e) if e.status == StatusCode::INTERNAL_SERVER_ERROR => {
+                        *failure = Some(e.cause.clone().unwrap_or_else(|| e.error.clone()));
+                    }
+                    Err(_) => {}
+                }
+                drop(failure);
+                let _ = tx.send(result);
             }))
             .map_err(|_| ApiError::internal("database thread stopped"))?;
         rx.await
@@ -392,60 +423,64 @@ pub struct RecordRow {
     pub received_ms: i64,
 }
 
-/// Every session with its records, in creation order and seq order.
+/// Every session with its records, in creation order and seq order (the tests' view).
+#[cfg(test)]
 pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
-    let tx = conn.unchecked_transaction()?; // one snapshot for both queries
     let mut sessions = Vec::new();
-    let mut index = std::collections::HashMap::new();
-    {
-        let mut stmt = tx.prepare(
-            "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
-                    order_row, created_ms, last_seen_ms, completed_ms, acked_through
-             FROM sessions ORDER BY created_ms, id",
-        )?;
-        let rows = stmt.query_map([], |r| {
-            Ok(SessionRow {
-                id: r.get(0)?,
-                study_id: r.get(1)?,
-                platform: r.get(2)?,
-                participant_id: r.get(3)?,
-                participant: r.get(4)?,
-                config_hash: r.get(5)?,
-                client: r.get(6)?,
-                order_row: r.get::<_, i64>(7)? as usize,
-                created_ms: r.get(8)?,
-                last_seen_ms: r.get(9)?,
-                completed_ms: r.get(10)?,
-                acked_through: r.get(11)?,
-                records: Vec::new(),
-            })
-        })?;
-        for s in rows {
-            let s = s?;
-            index.insert(s.id.clone(), sessions.len());
-            sessions.push(s);
-        }
-    }
-    {
-        let mut stmt = tx.prepare(
-            "SELECT session_id, seq, kind, data, extra, received_ms FROM records
-             ORDER BY session_id, seq",
-        )?;
-        let mut rows = stmt.query([])?;
-        while let Some(r) = rows.next()? {
-            let sid: String = r.get(0)?;
-            if let Some(&i) = index.get(&sid) {
-                sessions[i].records.push(RecordRow {
-                    seq: r.get(1)?,
-                    kind: r.get(2)?,
-                    data: r.get(3)?,
-                    extra: r.get(4)?,
-                    received_ms: r.get(5)?,
-                });
-            }
-        }
-    }
+    for_each_session(conn, |s| {
+        sessions.push(s);
+        Ok(())
+    })?;
     Ok(sessions)
+}
+
+/// Hands `f` every session with its records, one at a time, in creation order and seq order,
+/// all from one snapshot: memory holds one session, whatever the database's size (the
+/// streamed export).
+pub fn for_each_session(
+    conn: &Connection,
+    mut f: impl FnMut(SessionRow) -> Result<(), ApiError>,
+) -> Result<(), ApiError> {
+    let tx = conn.unchecked_transaction()?; // one snapshot for every query
+    let mut stmt = tx.prepare(
+        "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
+                order_row, created_ms, last_seen_ms, completed_ms, acked_through
+         FROM sessions ORDER BY created_ms, id",
+    )?;
+    let mut records = tx.prepare(
+        "SELECT seq, kind, data, extra, received_ms FROM records
+         WHERE session_id = ?1 ORDER BY seq",
+    )?;
+    let mut rows = stmt.query([])?;
+    while let Some(r) = rows.next()? {
+        let mut s = SessionRow {
+            id: r.get(0)?,
+            study_id: r.get(1)?,
+            platform: r.get(2)?,
+            participant_id: r.get(3)?,
+            participant: r.get(4)?,
+            config_hash: r.get(5)?,
+            client: r.get(6)?,
+            order_row: r.get::<_, i64>(7)? as usize,
+            created_ms: r.get(8)?,
+            last_seen_ms: r.get(9)?,
+            completed_ms: r.get(10)?,
+            acked_through: r.get(11)?,
+            records: Vec::new(),
+        };
+        let mut recs = records.query(params![s.id])?;
+        while let Some(r) = recs.next()? {
+            s.records.push(RecordRow {
+                seq: r.get(0)?,
+                kind: r.get(1)?,
+                data: r.get(2)?,
+                extra: r.get(3)?,
+                received_ms: r.get(4)?,
+            });
+        }
+        f(s)?;
+    }
+    Ok(())
 }
 
 /// Counts of one Latin square row in one study.

@@ -15,6 +15,8 @@ pub struct ApiError {
     pub error: String,
     /// The dotted path of the offending field (`records[3].data.site`), if one is.
     pub field: Option<String>,
+    /// For a 500: what went wrong, for the operator (stderr, `/healthz`), never sent.
+    pub cause: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -31,6 +33,7 @@ impl ApiError {
             status,
             error: error.into(),
             field: None,
+            cause: None,
         }
     }
 
@@ -40,6 +43,7 @@ impl ApiError {
             status,
             error: error.into(),
             field: Some(field.into()),
+            cause: None,
         }
     }
 
@@ -63,7 +67,9 @@ impl ApiError {
     /// 500 with a generic message; the cause goes to stderr only.
     pub fn internal(e: impl std::fmt::Display) -> Self {
         eprintln!("trustaware: internal error: {e}");
-        ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal error")
+        let mut err = ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal error");
+        err.cause = Some(e.to_string());
+        err
     }
 }
 

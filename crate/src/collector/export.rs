@@ -2,13 +2,35 @@
 //! questionnaires, per-mission measures) that R's `read.csv` and pandas' `read_csv` read as is:
 //! a header row, one observation per row, `true`/`false` for booleans, empty cells for missing
 //! values.
+//!
+//! Streamed: a blocking task reads the sessions one at a time from one snapshot
+//! ([`db::for_each_session`]) and writes each one's JSON object or CSV rows into 64 KiB chunks
+//! that the response sends as they come (at most 8 chunks wait), so memory holds one session
+//! and a few chunks whatever the database's size. An error after the first byte aborts the
+//! response (the client sees a truncated transfer, never a short file that looks whole).
+//!
+//! CSV cells that hold text are made safe for spreadsheets unless `raw` is asked for
+//! ([`text_cell`]): a leading `=`, `+`, `-` or `@` gets a `'` (OWASP's advice for CSV
+//! injection), and control characters other than newline are written as `\u00XX`. Numeric
+//! columns are never touched, so `-3.5` stays a number.
+
+use std::io::{self, Write};
+use std::path::Path;
+use std::pin::Pin;
+use std::task::{Context, Poll};
 
 use crate::analysis::{self, MissionMeasures};
 use crate::record::{ItemValue, QuestionnaireRecord, Record, RecordKind, SessionMeta, TrialRecord};
 use crate::session::{self, SessionData};
+use axum::body::Body;
+use axum::http::{HeaderValue, header};
+use axum::response::Response;
+use bytes::Bytes;
+use rusqlite::Connection;
 use serde_json::{Value, json};
+use tokio::sync::mpsc;
 
-use super::db::{SessionRow, condition_order};
+use super::db::{self, SessionRow, condition_order};
 use super::error::ApiError;
 
 /// Which export.
@@ -20,58 +42,212 @@ pub enum Kind {
     Missions,
 }
 
-/// The body, its content type and a file name.
-pub fn render(
-    sessions: &[SessionRow],
-    kind: Kind,
-) -> Result<(Vec<u8>, &'static str, &'static str), ApiError> {
-    Ok(match kind {
-        Kind::Json => (json(sessions)?, "application/json", "trustaware.json"),
-        Kind::Trials => (trials_csv(sessions)?, CSV, "trials.csv"),
-        Kind::Questionnaires => (questionnaires_csv(sessions)?, CSV, "questionnaires.csv"),
-        Kind::Missions => (missions_csv(sessions)?, CSV, "missions.csv"),
-    })
+impl Kind {
+    /// Its content type and file name.
+    fn file(self) -> (&'static str, &'static str) {
+        match self {
+            Kind::Json => ("application/json", "trustaware.json"),
+            Kind::Trials => (CSV, "trials.csv"),
+            Kind::Questionnaires => (CSV, "questionnaires.csv"),
+            Kind::Missions => (CSV, "missions.csv"),
+        }
+    }
 }
 
 const CSV: &str = "text/csv; charset=utf-8";
+
+/// Bytes per chunk sent, and chunks that may wait for the client.
+const CHUNK: usize = 64 * 1024;
+const CHUNKS_WAITING: usize = 8;
+
+/// The export of the database at `path` as a streamed response (a 500 if it cannot be opened).
+pub async fn stream(path: &Path, kind: Kind, raw: bool) -> Result<Response, ApiError> {
+    let path = path.to_path_buf();
+    let (tx, rx) = mpsc::channel::<io::Result<Bytes>>(CHUNKS_WAITING);
+    let (opened_tx, opened) = tokio::sync::oneshot::channel::<Result<(), ApiError>>();
+    tokio::task::spawn_blocking(move || {
+        let conn = match db::open_reader(&path) {
+            Ok(c) => c,
+            Err(e) => {
+                let _ = opened_tx.send(Err(e.into()));
+                return;
+            }
+        };
+        let _ = opened_tx.send(Ok(()));
+        let mut out = Chunks {
+            buf: Vec::with_capacity(CHUNK),
+            tx: tx.clone(),
+        };
+        let done =
+            write(&conn, kind, raw, &mut out).and_then(|()| out.send().map_err(ApiError::internal));
+        if done.is_err() && !tx.is_closed() {
+            let _ = tx.blocking_send(Err(io::Error::other("the export failed")));
+        }
+    });
+    opened.await.map_err(ApiError::internal)??;
+    let (content_type, filename) = kind.file();
+    let mut res = Response::new(Body::new(ChannelBody(rx)));
+    let h = res.headers_mut();
+    h.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
+    h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{filename}\"")) {
+        h.insert(header::CONTENT_DISPOSITION, v);
+    }
+    Ok(res)
+}
+
+/// Writes the whole export of `kind` from `conn` to `out`, session by session.
+pub fn write(
+    conn: &Connection,
+    kind: Kind,
+    raw: bool,
+    out: &mut impl Write,
+) -> Result<(), ApiError> {
+    match kind {
+        Kind::Json => {
+            out.write_all(b"{\"sessions\":[")
+                .map_err(ApiError::internal)?;
+            let mut first = true;
+            db::for_each_session(conn, |s| {
+                if !first {
+                    out.write_all(b",").map_err(ApiError::internal)?;
+                }
+                first = false;
+                serde_json::to_writer(&mut *out, &session_json(&s)?).map_err(ApiError::internal)
+            })?;
+            out.write_all(b"]}").map_err(ApiError::internal)
+        }
+        Kind::Trials | Kind::Questionnaires | Kind::Missions => {
+            let mut w = csv::Writer::from_writer(out);
+            let columns: &[&str] = match kind {
+                Kind::Trials => &TRIAL_COLUMNS,
+                Kind::Questionnaires => &QUESTIONNAIRE_COLUMNS,
+                _ => &MISSION_COLUMNS,
+            };
+            let header: Vec<&str> = SESSION_COLUMNS.iter().chain(columns).copied().collect();
+            w.write_record(&header).map_err(ApiError::internal)?;
+            db::for_each_session(conn, |s| {
+                let cells = session_cells(&s, raw)?;
+                let rows = match kind {
+                    Kind::Trials => trial_rows(&s, &cells)?,
+                    Kind::Questionnaires => questionnaire_rows(&s, &cells, raw)?,
+                    _ => mission_rows(&s, &cells, raw)?,
+                };
+                for row in rows {
+                    w.write_record(&row).map_err(ApiError::internal)?;
+                }
+                Ok(())
+            })?;
+            w.flush().map_err(ApiError::internal)
+        }
+    }
+}
+
+/// An `io::Write` that sends every [`CHUNK`] bytes to the response; `BrokenPipe` once the
+/// client is gone, which stops the export.
+struct Chunks {
+    buf: Vec<u8>,
+    tx: mpsc::Sender<io::Result<Bytes>>,
+}
+
+impl Chunks {
+    fn send(&mut self) -> io::Result<()> {
+        if self.buf.is_empty() {
+            return Ok(());
+        }
+        let chunk = Bytes::from(std::mem::replace(&mut self.buf, Vec::with_capacity(CHUNK)));
+        self.tx
+            .blocking_send(Ok(chunk))
+            .map_err(|_| io::Error::new(io::ErrorKind::BrokenPipe, "the client left"))
+    }
+}
+
+impl Write for Chunks {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        self.buf.extend_from_slice(data);
+        if self.buf.len() >= CHUNK {
+            self.send()?;
+        }
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The response body: the chunks as the export task sends them.
+struct ChannelBody(mpsc::Receiver<io::Result<Bytes>>);
+
+impl http_body::Body for ChannelBody {
+    type Data = Bytes;
+    type Error = io::Error;
+
+    fn poll_frame(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+    ) -> Poll<Option<Result<http_body::Frame<Bytes>, io::Error>>> {
+        self.0
+            .poll_recv(cx)
+            .map(|chunk| chunk.map(|c| c.map(http_body::Frame::data)))
+    }
+}
+
+/// A CSV cell holding text, safe to open in a spreadsheet (unless `raw`): control characters
+/// other than `\n` become `\u00XX`, and a leading `=`, `+`, `-` or `@` gets a `'` so the
+/// spreadsheet shows the text instead of running it as a formula. (A leading tab or carriage
+/// return, the other triggers, is already escaped by then.)
+pub fn text_cell(s: &str, raw: bool) -> String {
+    if raw {
+        return s.to_string();
+    }
+    let mut out = String::with_capacity(s.len() + 1);
+    for c in s.chars() {
+        if c.is_control() && c != '\n' {
+            out.push_str(&format!("\\u{:04x}", u32::from(c)));
+        } else {
+            out.push(c);
+        }
+    }
+    if out.starts_with(['=', '+', '-', '@']) {
+        out.insert(0, '\'');
+    }
+    out
+}
 
 fn parse(text: &str) -> Result<Value, ApiError> {
     serde_json::from_str(text).map_err(ApiError::internal)
 }
 
-fn json(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
-    let mut out = Vec::with_capacity(sessions.len());
-    for s in sessions {
-        let mut records = Vec::with_capacity(s.records.len());
-        for r in &s.records {
-            let mut rec = json!({
-                "seq": r.seq,
-                "kind": r.kind,
-                "data": parse(&r.data)?,
-                "received_at_ms": r.received_ms,
-            });
-            if let Some(extra) = &r.extra {
-                rec["extra"] = parse(extra)?;
-            }
-            records.push(rec);
+fn session_json(s: &SessionRow) -> Result<Value, ApiError> {
+    let mut records = Vec::with_capacity(s.records.len());
+    for r in &s.records {
+        let mut rec = json!({
+            "seq": r.seq,
+            "kind": r.kind,
+            "data": parse(&r.data)?,
+            "received_at_ms": r.received_ms,
+        });
+        if let Some(extra) = &r.extra {
+            rec["extra"] = parse(extra)?;
         }
-        out.push(json!({
-            "session_id": s.id,
-            "study_id": s.study_id,
-            "participant": parse(&s.participant)?,
-            "config_hash": s.config_hash,
-            "client": s.client.as_deref().map(parse).transpose()?,
-            "order_row": s.order_row,
-            "condition_order": condition_order(s.order_row),
-            "created_at_ms": s.created_ms,
-            "last_seen_at_ms": s.last_seen_ms,
-            "completed": s.completed_ms.is_some(),
-            "completed_at_ms": s.completed_ms,
-            "acked_through": s.acked_through,
-            "records": records,
-        }));
+        records.push(rec);
     }
-    serde_json::to_vec(&json!({ "sessions": out })).map_err(ApiError::internal)
+    Ok(json!({
+        "session_id": s.id,
+        "study_id": s.study_id,
+        "participant": parse(&s.participant)?,
+        "config_hash": s.config_hash,
+        "client": s.client.as_deref().map(parse).transpose()?,
+        "order_row": s.order_row,
+        "condition_order": condition_order(s.order_row),
+        "created_at_ms": s.created_ms,
+        "last_seen_at_ms": s.last_seen_ms,
+        "completed": s.completed_ms.is_some(),
+        "completed_at_ms": s.completed_ms,
+        "acked_through": s.acked_through,
+        "records": records,
+    }))
 }
 
 /// The columns every CSV table starts with.
@@ -87,7 +263,7 @@ const SESSION_COLUMNS: [&str; 9] = [
     "simulated",
 ];
 
-fn session_cells(s: &SessionRow) -> Result<Vec<String>, ApiError> {
+fn session_cells(s: &SessionRow, raw: bool) -> Result<Vec<String>, ApiError> {
     // The last session_meta decides `simulated` (empty when the page sent none) and the
     // condition order the page actually ran, which differs from the collector's assignment
     // when the study counterbalances itself (`fixed`) or fell back to its own order.
@@ -97,10 +273,10 @@ fn session_cells(s: &SessionRow) -> Result<Vec<String>, ApiError> {
         simulated = meta.simulated.to_string();
     }
     Ok(vec![
-        s.id.clone(),
-        s.study_id.clone(),
-        s.platform.clone(),
-        s.participant_id.clone(),
+        text_cell(&s.id, raw),
+        text_cell(&s.study_id, raw),
+        text_cell(&s.platform, raw),
+        text_cell(&s.participant_id, raw),
         used_order(s)?.join("|"),
         s.order_row.to_string(),
         condition_order(s.order_row).join("|"),
@@ -165,10 +341,6 @@ fn order_position(mission: u32) -> String {
     (u64::from(mission) + 1).to_string()
 }
 
-fn finish(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>, ApiError> {
-    w.into_inner().map_err(ApiError::internal)
-}
-
 /// The trial columns after [`SESSION_COLUMNS`]; the posterior is in the JSON export only.
 pub const TRIAL_COLUMNS: [&str; 30] = [
     "seq",
@@ -203,16 +375,11 @@ pub const TRIAL_COLUMNS: [&str; 30] = [
     "received_at_ms",
 ];
 
-fn trials_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let header: Vec<&str> = SESSION_COLUMNS
-        .iter()
-        .chain(TRIAL_COLUMNS.iter())
-        .copied()
-        .collect();
-    w.write_record(&header).map_err(ApiError::internal)?;
-    for s in sessions {
-        let cells = session_cells(s)?;
+/// The trials table's rows of one session (every cell after the session's is a number, a
+/// boolean or a strategy name).
+fn trial_rows(s: &SessionRow, cells: &[String]) -> Result<Vec<Vec<String>>, ApiError> {
+    let mut rows = Vec::new();
+    {
         let attempt = attempts(s);
         for (r, attempt) in s
             .records
@@ -222,7 +389,7 @@ fn trials_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
         {
             let t: TrialRecord = serde_json::from_str(&r.data).map_err(ApiError::internal)?;
             let a = &t.agent;
-            let mut row = cells.clone();
+            let mut row = cells.to_vec();
             row.extend([
                 r.seq.to_string(),
                 attempt.to_string(),
@@ -255,10 +422,10 @@ fn trials_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
                 a.fit.map(|f| f.converged.to_string()).unwrap_or_default(),
                 r.received_ms.to_string(),
             ]);
-            w.write_record(&row).map_err(ApiError::internal)?;
+            rows.push(row);
         }
     }
-    finish(w)
+    Ok(rows)
 }
 
 /// The questionnaire columns after [`SESSION_COLUMNS`]: one row per item.
@@ -278,16 +445,15 @@ pub const QUESTIONNAIRE_COLUMNS: [&str; 13] = [
     "response_time_ms",
 ];
 
-fn questionnaires_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let header: Vec<&str> = SESSION_COLUMNS
-        .iter()
-        .chain(QUESTIONNAIRE_COLUMNS.iter())
-        .copied()
-        .collect();
-    w.write_record(&header).map_err(ApiError::internal)?;
-    for s in sessions {
-        let cells = session_cells(s)?;
+/// The questionnaires table's rows of one session: a text answer and the item's id and
+/// subscale are text cells, a numeric answer stays a number.
+fn questionnaire_rows(
+    s: &SessionRow,
+    cells: &[String],
+    raw: bool,
+) -> Result<Vec<Vec<String>>, ApiError> {
+    let mut rows = Vec::new();
+    {
         let order = used_order(s)?;
         for (seq, q) in typed::<QuestionnaireRecord>(s, "questionnaire")? {
             let strategy = q
@@ -297,10 +463,10 @@ fn questionnaires_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
             for (i, item) in q.items.iter().enumerate() {
                 let value = match &item.value {
                     Some(ItemValue::Number(x)) => x.to_string(),
-                    Some(ItemValue::Text(t)) => t.clone(),
+                    Some(ItemValue::Text(t)) => text_cell(t, raw),
                     None => String::new(),
                 };
-                let mut row = cells.clone();
+                let mut row = cells.to_vec();
                 row.extend([
                     seq.to_string(),
                     q.instrument.name().to_string(),
@@ -311,19 +477,22 @@ fn questionnaires_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
                         _ => String::new(),
                     },
                     i.to_string(),
-                    item.id.clone(),
+                    text_cell(&item.id, raw),
                     value,
                     opt(item.min),
                     opt(item.max),
                     item.reverse.map(|r| r.to_string()).unwrap_or_default(),
-                    item.subscale.clone().unwrap_or_default(),
+                    item.subscale
+                        .as_deref()
+                        .map(|t| text_cell(t, raw))
+                        .unwrap_or_default(),
                     opt(item.response_time_ms),
                 ]);
-                w.write_record(&row).map_err(ApiError::internal)?;
+                rows.push(row);
             }
         }
     }
-    finish(w)
+    Ok(rows)
 }
 
 /// The per-mission columns after [`SESSION_COLUMNS`]: one row per mission of the last attempt,
@@ -371,16 +540,10 @@ fn session_records(s: &SessionRow) -> Result<Vec<Record<SessionData>>, ApiError>
         .collect()
 }
 
-fn missions_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let header: Vec<&str> = SESSION_COLUMNS
-        .iter()
-        .chain(MISSION_COLUMNS.iter())
-        .copied()
-        .collect();
-    w.write_record(&header).map_err(ApiError::internal)?;
-    for s in sessions {
-        let cells = session_cells(s)?;
+/// The missions table's rows of one session (the exclusion reason is a text cell).
+fn mission_rows(s: &SessionRow, cells: &[String], raw: bool) -> Result<Vec<Vec<String>>, ApiError> {
+    let mut rows = Vec::new();
+    {
         // Only the session's last attempt (the earlier ones are in the trials table), each
         // mission kept with its measures or excluded with its reason.
         let decided = session::missions(&session_records(s)?);
@@ -388,7 +551,7 @@ fn missions_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
             let summary = m.summary.as_ref();
             let kept = m.measures.as_ref().ok();
             let measure = |f: fn(&MissionMeasures) -> String| kept.map(f).unwrap_or_default();
-            let mut row = cells.clone();
+            let mut row = cells.to_vec();
             row.extend([
                 decided.attempt.to_string(),
                 m.mission.to_string(),
@@ -418,11 +581,11 @@ fn missions_csv(sessions: &[SessionRow]) -> Result<Vec<u8>, ApiError> {
                 m.measures
                     .as_ref()
                     .err()
-                    .map(|e| e.to_string())
+                    .map(|e| text_cell(&e.to_string(), raw))
                     .unwrap_or_default(),
             ]);
-            w.write_record(&row).map_err(ApiError::internal)?;
+            rows.push(row);
         }
     }
-    finish(w)
+    Ok(rows)
 }

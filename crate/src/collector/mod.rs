@@ -3,9 +3,13 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | `api` | the handlers of `/api/v1/*` and `/healthz` (contract: `docs/api.md`) |
+//! | `api` | the handlers of `/api/v1/*` (contract: `docs/api.md`) |
 //! | `db` | schema, migrations, and the single writer thread |
-//! | `export` | JSON and the long-format CSV tables |
+//! | `export` | JSON and the long-format CSV tables, streamed from the database |
+//! | `health` | the start-up checks of the database and `/healthz` |
+//! | `limits` | [`Limits`]: timeouts, connection cap, per-address rates, per-session caps |
+//! | `conn` | the accept loop ([`serve`]) that enforces the connection-level limits |
+//! | `web` | the static site: no dotfiles, no symlinks out, `Cache-Control` |
 //! | `study` | the `--study FILE` settings (completion code, repeats) |
 //! | `json` / `error` | JSON in with field paths; `{"error", "field"}` out |
 //! | `clock` | the only source of time: [`Clock`], [`SystemClock`], [`ManualClock`] |
@@ -18,7 +22,9 @@
 //!
 //! - [`app`] checks a [`Config`], opens the database, resolves the admin token and returns the
 //!   whole HTTP application (API, static files, security headers) as an axum [`Router`].
-//! - [`run`] serves [`app`] on [`Config::addr`] until SIGINT or SIGTERM: `trustaware serve`
+//! - [`serve`] serves an app on a listener within [`Limits`] (connection cap, header-read and
+//!   idle timeouts, the client address for the rate limits) until a shutdown future completes.
+//! - [`run`] [`serve`]s [`app`] on [`Config::addr`] until SIGINT or SIGTERM: `trustaware serve`
 //!   (`src/cli/serve.rs` turns its flags into a [`Config`] and a [`ServeError`] into the exit
 //!   status).
 //!
@@ -35,11 +41,15 @@
 
 mod api;
 mod clock;
+mod conn;
 mod db;
 mod error;
 mod export;
+mod health;
 mod json;
+mod limits;
 mod study;
+mod web;
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -52,10 +62,12 @@ use axum::http::{HeaderValue, Method, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{any, get, post};
 use tower_http::cors::{AllowOrigin, CorsLayer};
-use tower_http::services::ServeDir;
 use tower_http::set_header::SetResponseHeaderLayer;
+use tower_http::timeout::TimeoutLayer;
 
 pub use clock::{Clock, ManualClock, SystemClock};
+pub use conn::serve;
+pub use limits::Limits;
 
 /// What the collector serves, where, and with which settings. Each field is one flag of
 /// `trustaware serve` (named in its error messages); [`Config::new`] gives the flags' defaults.
@@ -83,6 +95,8 @@ pub struct Config {
     pub abandon_after: Duration,
     /// The largest request body accepted, in bytes (larger: 413). `--max-body-bytes`.
     pub max_body_bytes: usize,
+    /// Timeouts, the connection cap, rates per client address, per-session caps.
+    pub limits: Limits,
 }
 
 impl Config {
@@ -101,6 +115,7 @@ impl Config {
             admin_token: AdminToken::BesideDb,
             abandon_after: Duration::from_secs(2 * 3600),
             max_body_bytes: 2 * 1024 * 1024,
+            limits: Limits::default(),
         }
     }
 }
@@ -166,7 +181,7 @@ fn admin_token(config: &Config) -> Result<String, ServeError> {
         }
         AdminToken::BesideDb => {}
     }
-    let path = PathBuf::from(format!("{}.admin-token", config.db.display()));
+    let path = token_beside(&config.db);
     if path.exists() {
         let t = std::fs::read_to_string(&path)
             .map_err(|e| ServeError::Runtime(format!("cannot read {}: {e}", path.display())))?;
@@ -181,6 +196,11 @@ fn admin_token(config: &Config) -> Result<String, ServeError> {
         path.display()
     );
     Ok(t)
+}
+
+/// `<db>.admin-token`.
+fn token_beside(db: &Path) -> PathBuf {
+    PathBuf::from(format!("{}.admin-token", db.display()))
 }
 
 fn write_private(path: &Path, text: &str) -> std::io::Result<()> {
@@ -237,20 +257,38 @@ fn content_security_policy(frame_ancestors: &[String], connect_src: &[String]) -
     )
 }
 
-/// A 405 from the router gets the same JSON body as every other error.
-async fn json_method_errors(res: Response) -> Response {
-    if res.status() == StatusCode::METHOD_NOT_ALLOWED
-        && !res.headers().contains_key(header::CONTENT_TYPE)
-    {
-        let (parts, _) = res.into_parts();
-        let mut json = error::ApiError::new(StatusCode::METHOD_NOT_ALLOWED, "method not allowed")
-            .into_response();
-        for (k, v) in parts.headers.iter() {
+/// Every 4xx goes out as the JSON error, whoever made it: axum's extractor rejections (a path
+/// that is not UTF-8 after decoding, `%ff`; a bad query string), the router's 405, the timeout's
+/// 408, the static server's 404 and 416. Their text (if any) becomes `error`; their headers
+/// (`Allow`, `WWW-Authenticate`, `Retry-After`) stay.
+async fn json_client_errors(res: Response) -> Response {
+    let status = res.status();
+    let is_json = res
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if !status.is_client_error() || is_json {
+        return res;
+    }
+    let (parts, body) = res.into_parts();
+    let text = axum::body::to_bytes(body, 4096)
+        .await
+        .ok()
+        .and_then(|b| String::from_utf8(b.to_vec()).ok())
+        .map(|t| t.trim().to_string())
+        .filter(|t| !t.is_empty());
+    let reason = status
+        .canonical_reason()
+        .unwrap_or("client error")
+        .to_lowercase();
+    let mut json = error::ApiError::new(status, text.unwrap_or(reason)).into_response();
+    for (k, v) in parts.headers.iter() {
+        if k != header::CONTENT_TYPE && k != header::CONTENT_LENGTH {
             json.headers_mut().insert(k.clone(), v.clone());
         }
-        return json;
     }
-    res
+    json
 }
 
 fn router(
@@ -260,6 +298,10 @@ fn router(
     frame: &[String],
     connect: &[String],
 ) -> Result<Router, ServeError> {
+    let rates = Arc::new(
+        limits::RateState::new(&config.limits, state.clock.clone()).map_err(ServeError::Input)?,
+    );
+    let db = state.db.clone();
     let api = Router::new()
         .route("/api/v1/sessions", post(api::create_session))
         .route("/api/v1/sessions/{id}/records", post(api::post_records))
@@ -268,8 +310,15 @@ fn router(
         .route("/api/v1/status", get(api::status))
         .route("/api", any(api::api_not_found))
         .route("/api/{*rest}", any(api::api_not_found))
-        .route("/healthz", get(api::healthz))
-        .layer(axum::middleware::map_response(json_method_errors))
+        .route("/healthz", get(move || health::healthz(db.clone())))
+        .layer(axum::middleware::from_fn_with_state(
+            rates,
+            limits::rate_limit,
+        ))
+        .layer(SetResponseHeaderLayer::if_not_present(
+            header::CACHE_CONTROL,
+            HeaderValue::from_static("no-store"),
+        ))
         .layer(DefaultBodyLimit::max(config.max_body_bytes))
         .with_state(state);
     let api = if origins.is_empty() {
@@ -296,9 +345,14 @@ fn router(
     };
     let csp = HeaderValue::from_str(&content_security_policy(frame, connect))
         .map_err(|_| ServeError::Input("--frame-ancestor: not a header value".into()))?;
-    let static_files = ServeDir::new(&config.web).append_index_html_on_directories(true);
+    let site = web::Web::new(&config.web);
     Ok(api
-        .fallback_service(static_files)
+        .fallback(move |req: axum::extract::Request| site.clone().serve(req))
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::REQUEST_TIMEOUT,
+            config.limits.request_timeout,
+        ))
+        .layer(axum::middleware::map_response(json_client_errors))
         .layer(SetResponseHeaderLayer::overriding(
             header::CONTENT_SECURITY_POLICY,
             csp,
@@ -326,7 +380,19 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
     let frame = origins(&config.frame_ancestors, "--frame-ancestor")?;
     let connect = origins(&config.connect_src, "--connect-src")?;
     let studies = study::Studies::load(&config.studies).map_err(ServeError::Input)?;
+    web::refuse_inside(&config.web, &config.db, "--db").map_err(ServeError::Input)?;
+    match &config.admin_token {
+        AdminToken::File(p) => web::refuse_inside(&config.web, p, "--admin-token-file"),
+        AdminToken::BesideDb => web::refuse_inside(
+            &config.web,
+            &token_beside(&config.db),
+            "the admin token file",
+        ),
+        AdminToken::Given { .. } => Ok(()),
+    }
+    .map_err(ServeError::Input)?;
     let conn = db::open(&config.db).map_err(ServeError::Runtime)?;
+    health::check_usable(&conn, &config.db).map_err(ServeError::Runtime)?;
     let token = admin_token(config)?;
     if !config.web.is_dir() {
         eprintln!(
@@ -340,6 +406,10 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
         admin_token: token,
         abandon_after_ms: i64::try_from(config.abandon_after.as_millis()).unwrap_or(i64::MAX),
         clock,
+        session_caps: limits::SessionCaps {
+            records: config.limits.max_session_records,
+            bytes: config.limits.max_session_bytes,
+        },
     });
     router(state, config, &allow, &frame, &connect)
 }
@@ -364,10 +434,8 @@ pub fn run(config: &Config, clock: Arc<dyn Clock>) -> Result<(), ServeError> {
             config.web.display(),
             config.db.display()
         );
-        axum::serve(listener, app)
-            .with_graceful_shutdown(shutdown())
-            .await
-            .map_err(|e| ServeError::Runtime(format!("server failed: {e}")))
+        conn::serve(listener, app, &config.limits, shutdown()).await;
+        Ok(())
     })
 }
 
