@@ -3,7 +3,7 @@
 // fallback. The fakes keep to the contracts the modules rely on (docs/api.md for the collector).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { RecordQueue, MAX_CONFLICTS } from '../../web/app/queue.js';
+import { RecordQueue, MAX_CONFLICTS, retryAfterMs } from '../../web/app/queue.js';
 import { collectorEndpoint } from '../../web/app/endpoints/collector.js';
 
 /** A Storage stand-in over a Map. */
@@ -58,6 +58,30 @@ async function attached(server, { storage = memoryStorage() } = {}) {
   const queue = new RecordQueue({ storage, key: 'q', timers, onStatus: (s) => statuses.push(s.state), random: () => 0.5 });
   return { endpoint, started, timers, queue, statuses };
 }
+
+test('a 429 with Retry-After is retried no sooner than asked, then sent', async () => {
+  const server = fakeCollector();
+  let refuse = true;
+  const inner = server.fetchImpl;
+  server.fetchImpl = async (url, init) => {
+    if (refuse && /records$/.test(url)) {
+      refuse = false;
+      return { ok: false, status: 429, json: async () => ({ error: 'too many requests from this address; retry after 20 s', retry_after_s: 20 }) };
+    }
+    return inner(url, init);
+  };
+  const { endpoint, timers, queue } = await attached(server);
+  queue.push('event', { name: 'a' });
+  queue.attach(endpoint, -1);
+  await settled(queue);
+  assert.equal(timers.due.length, 1, 'one retry scheduled');
+  assert.ok(timers.due[0].ms >= 20000, `waited ${timers.due[0].ms} ms, asked 20000`);
+  timers.runAll();
+  await settled(queue);
+  assert.equal(queue.pending, 0);
+  assert.equal(retryAfterMs({ status: 500, body: { retry_after_s: 9 } }), 0, 'only 429/503 ask to wait');
+  assert.equal(retryAfterMs({ retryAfterMs: 1500 }), 1500);
+});
 
 test('a push right after attach is sent without waiting for another record', async () => {
   const server = fakeCollector();

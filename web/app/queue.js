@@ -9,6 +9,17 @@
 // nothing collides and nothing is lost.
 
 const MAX_BATCH = 200;
+
+/**
+ * How long the endpoint asked to wait before the next try, in ms (0 if it did not): an error's
+ * `retryAfterMs`, or the collector's 429/503 body `retry_after_s` (its Retry-After header, for
+ * an endpoint whose error carries only the status and the body).
+ */
+export function retryAfterMs(error) {
+  if (Number.isFinite(error?.retryAfterMs) && error.retryAfterMs > 0) return error.retryAfterMs;
+  const s = error?.body?.retry_after_s;
+  return (error?.status === 429 || error?.status === 503) && Number.isFinite(s) && s > 0 ? s * 1000 : 0;
+}
 /** Conflicts in a row (without a successful batch between) before the queue gives up. */
 export const MAX_CONFLICTS = 8;
 
@@ -177,8 +188,10 @@ export class RecordQueue {
       this.firstFailureAt ??= this.timers.now();
       this.lastError = e.message;
       if (this.gaveUp) { this.status('error'); return false; }
-      // 0.5 s, 1 s, 2 s ... capped at 30 s, with jitter so many participants do not retry in step.
-      const delay = Math.min(30000, 500 * 2 ** (this.failures - 1)) * (0.75 + this.random() * 0.5);
+      // 0.5 s, 1 s, 2 s ... capped at 30 s, with jitter so many participants do not retry in step;
+      // never sooner than the endpoint asked (a 429 or 503 with Retry-After).
+      const backoff = Math.min(30000, 500 * 2 ** (this.failures - 1)) * (0.75 + this.random() * 0.5);
+      const delay = Math.max(backoff, retryAfterMs(e));
       this.status(this.failures >= 3 ? 'offline' : 'retrying');
       this.retryCancel?.();
       this.retryCancel = this.timers.after(delay, () => { this.retryCancel = null; this.flush(); });

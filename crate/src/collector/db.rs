@@ -7,7 +7,7 @@
 //! connections, which WAL lets run beside the writer.
 
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::mpsc;
 
 use axum::http::StatusCode;
 use rusqlite::{Connection, OptionalExtension, params};
@@ -97,8 +97,6 @@ type Job = Box<dyn FnOnce(&mut Connection) + Send>;
 pub struct Db {
     jobs: mpsc::Sender<Job>,
     path: PathBuf,
-    /// Why the last write failed with a 500, until a write succeeds: `/healthz` reports it.
-    write_failure: Arc<Mutex<Option<String>>>,
 }
 
 impl Db {
@@ -114,25 +112,12 @@ impl Db {
                 }
             })
             .expect("spawning the database thread");
-        Db {
-            jobs,
-            path,
-            write_failure: Arc::new(Mutex::new(None)),
-        }
+        Db { jobs, path }
     }
 
     /// The database file.
     pub fn path(&self) -> &Path {
         &self.path
-    }
-
-    /// Why the last write job failed with a 500 (the storage, not the request), if no write
-    /// has succeeded since.
-    pub fn write_failure(&self) -> Option<String> {
-        self.write_failure
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .clone()
     }
 
     /// Runs `f` on the writer connection and waits (without blocking the runtime) for its answer.
@@ -141,20 +126,9 @@ impl Db {
         f: impl FnOnce(&mut Connection) -> Result<R, ApiError> + Send + 'static,
     ) -> Result<R, ApiError> {
         let (tx, rx) = tokio::sync::oneshot::channel();
-        let failure = self.write_failure.clone();
         self.jobs
             .send(Box::new(move |conn| {
-                let result = f(conn);
-                let mut failure = failure.lock().unwrap_or_else(|p| p.into_inner());
-                match &result {
-                    Ok(_) => *failure = None,
-                    Err(e) if e.status == StatusCode::INTERNAL_SERVER_ERROR => {
-                        *failure = Some(e.cause.clone().unwrap_or_else(|| e.error.clone()));
-                    }
-                    Err(_) => {}
-                }
-                drop(failure);
-                let _ = tx.send(result);
+                let _ = tx.send(f(conn));
             }))
             .map_err(|_| ApiError::internal("database thread stopped"))?;
         rx.await

@@ -2,13 +2,15 @@
 //! while both the write path and the read path work.
 //!
 //! - At start ([`check_usable`]): `PRAGMA quick_check` must say `ok` (garbage pages are found
-//!   here, not at the first participant's write), and a write transaction must begin
-//!   (`BEGIN IMMEDIATE`: a read-only file or directory fails it).
-//! - `/healthz` ([`healthz`]): on the writer thread, `BEGIN IMMEDIATE` and `ROLLBACK` (the
-//!   writer answers, the file takes a write lock; no disk write); after a write failed with a
-//!   500 (disk full, I/O error, the file made read-only), a real committed write of the header
-//!   instead, so it turns healthy again only once writes work; and a read on a reader
-//!   connection. Any failure: 503 with the reason.
+//!   here, not at the first participant's write), and a write must commit.
+//! - `/healthz` ([`healthz`]): the same committed write on the writer thread (the writer
+//!   answers, the file takes a write and an fsync: a read-only file, a full disk or an I/O
+//!   error fail it), then a read on a reader connection. Any failure: 503 with the reason.
+//!
+//! The write is the header's `user_version` set to itself: one page and one fsync, nothing
+//! changed. `BEGIN IMMEDIATE` alone is not enough: SQLite grants it on a file it opened
+//! read-only (tested). `/healthz` is rate-limited like uploads, so it cannot be used to make
+//! the disk busy.
 
 use axum::Json;
 use axum::http::StatusCode;
@@ -31,7 +33,7 @@ pub fn check_usable(conn: &Connection, path: &std::path::Path) -> Result<(), Str
             problems.join("; ")
         ));
     }
-    probe_write(conn).map_err(|e| format!("--db {}: cannot write to it: {e}", path.display()))
+    commit_write(conn).map_err(|e| format!("--db {}: cannot write to it: {e}", path.display()))
 }
 
 /// What `PRAGMA quick_check` found (the first 5 problems), empty if it said `ok`.
@@ -40,12 +42,6 @@ fn quick_check(conn: &Connection) -> rusqlite::Result<Vec<String>> {
     let rows = stmt.query_map([], |r| r.get::<_, String>(0))?;
     let found = rows.collect::<rusqlite::Result<Vec<_>>>()?;
     Ok(if found == ["ok"] { Vec::new() } else { found })
-}
-
-/// Takes the write lock and lets it go: fails on a read-only file, a `query_only` connection,
-/// or a lock held elsewhere past the busy timeout. Writes nothing.
-fn probe_write(conn: &Connection) -> rusqlite::Result<()> {
-    conn.execute_batch("BEGIN IMMEDIATE; ROLLBACK;")
 }
 
 /// A committed write that changes nothing: the header's `user_version` set to itself.
@@ -68,17 +64,7 @@ fn unhealthy(what: &str, reason: &str) -> ApiError {
 
 /// `GET /healthz`: 200 `{"status": "ok"}`, or 503 with the JSON error naming what failed.
 pub async fn healthz(db: Db) -> Result<Json<Value>, ApiError> {
-    let failed_before = db.write_failure();
-    let probe = db
-        .write(move |conn| {
-            if failed_before.is_some() {
-                commit_write(conn)?;
-            } else {
-                probe_write(conn)?;
-            }
-            Ok(())
-        })
-        .await;
+    let probe = db.write(|conn| Ok(commit_write(conn)?)).await;
     if let Err(e) = probe {
         let reason = e.cause.unwrap_or(e.error);
         return Err(unhealthy("the database cannot be written", &reason));
@@ -105,7 +91,7 @@ mod tests {
     }
 
     #[tokio::test]
-    async fn a_database_that_stops_taking_writes_is_unhealthy_until_writes_work_again() {
+    async fn a_database_that_stops_taking_writes_is_unhealthy_while_it_does() {
         let (dir, db) = temp_db("query-only");
         assert!(healthz(db.clone()).await.is_ok());
         // The writer's connection refuses writes from now on, as a read-only file would.
@@ -121,24 +107,10 @@ mod tests {
             "{}",
             e.error
         );
-        // A participant's write fails with a 500 meanwhile: remembered as the write failure.
-        let failed = db
-            .write(|conn| Ok(conn.execute_batch("INSERT INTO sessions (id) VALUES ('x')")?))
-            .await
-            .unwrap_err();
-        assert_eq!(failed.status, StatusCode::INTERNAL_SERVER_ERROR);
-        assert!(db.write_failure().is_some());
-        let e = healthz(db.clone()).await.unwrap_err();
-        assert_eq!(
-            e.status,
-            StatusCode::SERVICE_UNAVAILABLE,
-            "the committed probe fails too"
-        );
-        // Writes work again: the next check commits a write, and is healthy.
+        // Writes work again: healthy again.
         db.write(|conn| Ok(conn.execute_batch("PRAGMA query_only = OFF")?))
             .await
             .unwrap();
-        assert!(db.write_failure().is_none(), "a write succeeded");
         assert!(healthz(db.clone()).await.is_ok());
         let _ = std::fs::remove_dir_all(dir);
     }

@@ -47,7 +47,8 @@ pub struct Limits {
     /// Session creations per minute per client address (the bucket holds one minute's worth);
     /// 0: unlimited. `--session-rate`, 60.
     pub session_rate_per_min: u32,
-    /// Record batches and completions per minute per client address; 0: unlimited.
+    /// Record batches, completions and health checks per minute per client address; 0:
+    /// unlimited.
     /// `--upload-rate`, 1200.
     pub upload_rate_per_min: u32,
     /// The most records one session may store (more: 413). `--max-session-records`, 5000:
@@ -157,7 +158,7 @@ impl RateLimiter {
 pub struct RateState {
     /// `POST /api/v1/sessions`.
     pub sessions: RateLimiter,
-    /// `POST /api/v1/sessions/{id}/records` and `/complete`.
+    /// `POST /api/v1/sessions/{id}/records` and `/complete`, and `GET /healthz`.
     pub uploads: RateLimiter,
     /// [`Limits::client_ip_header`], checked.
     pub client_ip_header: Option<header::HeaderName>,
@@ -209,17 +210,21 @@ pub async fn rate_limit(State(rates): State<Arc<RateState>>, req: Request, next:
     let limiter = match *req.method() {
         Method::POST if path == "/api/v1/sessions" => Some(&rates.sessions),
         Method::POST if path.starts_with("/api/v1/sessions/") => Some(&rates.uploads),
+        // It commits a write (see `health`): as costly as an upload.
+        Method::GET if path == "/healthz" => Some(&rates.uploads),
         _ => None,
     };
     if let Some(limiter) = limiter
         && let Err(wait) = limiter.take(rates.client(&req), rates.clock.now_ms())
     {
         let secs = wait.as_millis().div_ceil(1000).max(1);
-        let mut res = ApiError::new(
-            StatusCode::TOO_MANY_REQUESTS,
-            format!("too many requests from this address; retry after {secs} s"),
-        )
-        .into_response();
+        // The JSON error, with the wait also in the body: the page's endpoint error carries the
+        // status and the body, not the headers.
+        let body = serde_json::json!({
+            "error": format!("too many requests from this address; retry after {secs} s"),
+            "retry_after_s": secs,
+        });
+        let mut res = (StatusCode::TOO_MANY_REQUESTS, axum::Json(body)).into_response();
         if let Ok(v) = HeaderValue::from_str(&secs.to_string()) {
             res.headers_mut().insert(header::RETRY_AFTER, v);
         }
