@@ -1,10 +1,22 @@
-//! Load benchmark of the collector: `cargo bench --bench collector_load`.
+//! Load benchmark of the collector: `cargo bench --bench collector_load [-- throughput|flood|export]`
+//! (no argument: all three).
 //!
-//! Starts the real `trustaware serve` (the bench build) on loopback with a fresh database,
-//! then `CLIENTS` threads each stream trial records into their own session in batches, for a
-//! bounded count and time. Prints records/s and the latency distribution of the requests
-//! (each answer is sent after the commit is on disk: WAL, `synchronous = FULL`). Numbers go to
-//! `docs/benchmarks.md`; nothing here asserts a time.
+//! - `throughput`: the real `trustaware serve` (the bench build) on loopback with a fresh
+//!   database and the rate limits off; `CLIENTS` threads each stream trial records into their
+//!   own session in batches, for a bounded count and time. Prints records/s and the latency
+//!   distribution of the requests (each answer is sent after the commit is on disk: WAL,
+//!   `synchronous = FULL`).
+//! - `flood`: the default limits; `PARTICIPANTS` paced participants, each from its own loopback
+//!   address (127.0.0.10, .11, ...), first alone, then beside `FLOODERS` clients (127.0.0.2-5)
+//!   that create sessions and post 50-record batches as fast as they can, ignoring 429s.
+//!   Prints the participants' p50/p99 in both phases and their ratio (speed varies by machine;
+//!   the ratio within one invocation is the number to compare), and how much of the flood was
+//!   refused.
+//! - `export`: a database of about `EXPORT_MB` MB written directly (2000 sessions), then the
+//!   server's peak resident memory (`VmHWM`) before and after streaming the JSON and the trials
+//!   CSV export.
+//!
+//! Numbers go to `docs/benchmarks.md`; nothing here asserts a time.
 
 #[cfg(target_arch = "wasm32")]
 fn main() {}
@@ -16,8 +28,10 @@ fn main() {
 
 #[cfg(not(target_arch = "wasm32"))]
 mod bench {
-    use std::io::{BufRead, BufReader};
-    use std::process::{Command, Stdio};
+    use std::io::{BufRead, BufReader, Read, Write};
+    use std::net::{SocketAddr, TcpStream};
+    use std::path::Path;
+    use std::process::{Child, Command, Stdio};
     use std::time::{Duration, Instant};
 
     use serde_json::{Value, json};
@@ -47,16 +61,17 @@ mod bench {
         sorted[i]
     }
 
-    pub fn main() {
-        let dir = std::env::temp_dir().join(format!("trustaware-load-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
+    const TOKEN: &str = "load-benchmark-token-0123";
+
+    /// `trustaware serve` on a free loopback port with `args`; the child and its base URL.
+    fn start(dir: &Path, args: &[&str]) -> (Child, String) {
         let mut child = Command::new(env!("CARGO_BIN_EXE_trustaware"))
             .args(["serve", "--addr", "127.0.0.1:0", "--web"])
             .arg(dir.join("web"))
             .arg("--db")
             .arg(dir.join("load.sqlite"))
-            .env("TRUSTAWARE_ADMIN_TOKEN", "load-benchmark-token-0123")
+            .args(args)
+            .env("TRUSTAWARE_ADMIN_TOKEN", TOKEN)
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
@@ -73,11 +88,335 @@ mod bench {
                     .to_string();
             }
         };
+        // Keep draining stdout so the server never blocks on a full pipe.
+        std::thread::spawn(move || for _ in lines {});
+        (child, base)
+    }
+
+    fn fresh_dir(name: &str) -> std::path::PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("trustaware-load-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    pub fn main() {
+        let args: Vec<String> = std::env::args()
+            .skip(1)
+            .filter(|a| !a.starts_with('-'))
+            .collect();
+        let wants = |name: &str| args.is_empty() || args.iter().any(|a| a == name);
+        if wants("throughput") {
+            let dir = fresh_dir("throughput");
+            let (mut child, base) = start(&dir, &["--session-rate", "0", "--upload-rate", "0"]);
+            println!(
+                "collector load: {CLIENTS} clients, loopback, fresh database, WAL + synchronous=FULL"
+            );
+            for batch in [1usize, 10, 50] {
+                run(&base, batch);
+            }
+            let _ = child.kill();
+            let _ = child.wait();
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        if wants("flood") {
+            flood();
+        }
+        if wants("export") {
+            export();
+        }
+    }
+
+    /// A keep-alive HTTP/1.1 client from a chosen loopback address.
+    struct Client {
+        from: String,
+        to: SocketAddr,
+        conn: Option<BufReader<TcpStream>>,
+    }
+
+    impl Client {
+        fn new(from: &str, base: &str) -> Client {
+            Client {
+                from: from.to_string(),
+                to: base.trim_start_matches("http://").parse().unwrap(),
+                conn: None,
+            }
+        }
+
+        fn connect(&self) -> std::io::Result<BufReader<TcpStream>> {
+            let socket = socket2::Socket::new(socket2::Domain::IPV4, socket2::Type::STREAM, None)?;
+            let local: SocketAddr = format!("{}:0", self.from).parse().unwrap();
+            socket.bind(&local.into())?;
+            socket.connect_timeout(&self.to.into(), Duration::from_secs(10))?;
+            let stream: TcpStream = socket.into();
+            stream.set_read_timeout(Some(Duration::from_secs(30)))?;
+            stream.set_nodelay(true)?;
+            Ok(BufReader::new(stream))
+        }
+
+        /// POSTs `body`; the status and the body. One reconnect if the connection was closed.
+        fn post(&mut self, path: &str, body: &str) -> (u16, String) {
+            for _ in 0..2 {
+                if self.conn.is_none() {
+                    self.conn = self.connect().ok();
+                }
+                let Some(conn) = self.conn.as_mut() else {
+                    continue;
+                };
+                match exchange(conn, path, body) {
+                    Ok(r) => return r,
+                    Err(_) => self.conn = None,
+                }
+            }
+            (0, String::new())
+        }
+    }
+
+    fn exchange(
+        conn: &mut BufReader<TcpStream>,
+        path: &str,
+        body: &str,
+    ) -> std::io::Result<(u16, String)> {
+        write!(
+            conn.get_mut(),
+            "POST {path} HTTP/1.1\r\nHost: bench\r\nContent-Type: application/json\r\n\
+             Content-Length: {}\r\n\r\n{body}",
+            body.len()
+        )?;
+        let mut line = String::new();
+        conn.read_line(&mut line)?;
+        let status: u16 = line
+            .get(9..12)
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| {
+                std::io::Error::new(std::io::ErrorKind::InvalidData, "no status line")
+            })?;
+        let mut length = 0usize;
+        loop {
+            line.clear();
+            conn.read_line(&mut line)?;
+            if line == "\r\n" || line.is_empty() {
+                break;
+            }
+            if let Some((k, v)) = line.split_once(':')
+                && k.eq_ignore_ascii_case("content-length")
+            {
+                length = v.trim().parse().unwrap_or(0);
+            }
+        }
+        let mut buf = vec![0u8; length];
+        conn.read_exact(&mut buf)?;
+        Ok((status, String::from_utf8_lossy(&buf).into_owned()))
+    }
+
+    const PARTICIPANTS: usize = 20;
+    const FLOODERS: usize = 4;
+    /// Per phase; a participant sends one record, then waits `PACE` (a real one waits seconds).
+    const PHASE: Duration = Duration::from_secs(8);
+    const PACE: Duration = Duration::from_millis(100);
+
+    fn session(client: &mut Client, id: &str) -> Option<String> {
+        let body = json!({"study_id": "load", "participant": {"platform": "bench", "id": id}});
+        let (status, text) = client.post("/api/v1/sessions", &body.to_string());
+        (status == 200 || status == 201)
+            .then(|| serde_json::from_str::<Value>(&text).ok())
+            .flatten()
+            .and_then(|v| v["session_id"].as_str().map(str::to_string))
+    }
+
+    /// One phase: the participants' latencies, and the flood's (accepted, refused, other).
+    fn phase(base: &str, tag: &str, flooders: usize) -> (Vec<Duration>, [usize; 3]) {
+        let start = Instant::now();
+        let floods: Vec<_> = (0..flooders)
+            .map(|f| {
+                let base = base.to_string();
+                let tag = tag.to_string();
+                std::thread::spawn(move || {
+                    let mut c = Client::new(&format!("127.0.0.{}", 2 + f), &base);
+                    let mut counts = [0usize; 3];
+                    let mut sid = None;
+                    let mut n = 0usize;
+                    while start.elapsed() < PHASE && n < 1_000_000 {
+                        n += 1;
+                        let status = match &sid {
+                            Some(id) if !n.is_multiple_of(2) => {
+                                // New records each time (seqs 50n..50n+49), as a flood would.
+                                let recs: Vec<Value> = (50 * n..50 * n + 50).map(trial).collect();
+                                let path = format!("/api/v1/sessions/{id}/records");
+                                c.post(&path, &json!({"records": recs}).to_string()).0
+                            }
+                            _ => {
+                                let got = session(&mut c, &format!("flood-{tag}-{f}-{n}"));
+                                let status = if got.is_some() { 201 } else { 429 };
+                                sid = got.or(sid.take());
+                                status
+                            }
+                        };
+                        counts[match status {
+                            200 | 201 => 0,
+                            429 | 413 => 1,
+                            _ => 2,
+                        }] += 1;
+                    }
+                    counts
+                })
+            })
+            .collect();
+        let people: Vec<_> = (0..PARTICIPANTS)
+            .map(|p| {
+                let base = base.to_string();
+                let tag = tag.to_string();
+                std::thread::spawn(move || {
+                    let mut c = Client::new(&format!("127.0.0.{}", 10 + p), &base);
+                    let sid =
+                        session(&mut c, &format!("p-{tag}-{p}")).expect("a participant's session");
+                    let path = format!("/api/v1/sessions/{sid}/records");
+                    let mut lat = Vec::new();
+                    let mut seq = 0;
+                    while start.elapsed() < PHASE && seq < 10_000 {
+                        let body = json!({"records": [trial(seq)]}).to_string();
+                        let t = Instant::now();
+                        let (status, _) = c.post(&path, &body);
+                        lat.push(t.elapsed());
+                        assert_eq!(status, 200, "a participant was refused");
+                        seq += 1;
+                        std::thread::sleep(PACE);
+                    }
+                    lat
+                })
+            })
+            .collect();
+        let mut lat: Vec<Duration> = people.into_iter().flat_map(|h| h.join().unwrap()).collect();
+        lat.sort();
+        let mut flood = [0usize; 3];
+        for h in floods {
+            for (a, b) in flood.iter_mut().zip(h.join().unwrap()) {
+                *a += b;
+            }
+        }
+        (lat, flood)
+    }
+
+    fn flood() {
+        let dir = fresh_dir("flood");
+        let (mut child, base) = start(&dir, &[]);
         println!(
-            "collector load: {CLIENTS} clients, loopback, fresh database, WAL + synchronous=FULL"
+            "collector under flood: {PARTICIPANTS} participants (1 record, then {} ms) for {} s, \
+             default limits",
+            PACE.as_millis(),
+            PHASE.as_secs()
         );
-        for batch in [1usize, 10, 50] {
-            run(&base, batch);
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        let (quiet, _) = phase(&base, "quiet", 0);
+        let (flooded, f) = phase(&base, "flood", FLOODERS);
+        for (name, lat) in [("alone", &quiet), ("with flood", &flooded)] {
+            println!(
+                "participants {name:>10}: {} requests, p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms",
+                lat.len(),
+                ms(percentile(lat, 0.5)),
+                ms(percentile(lat, 0.99)),
+                ms(*lat.last().unwrap()),
+            );
+        }
+        println!(
+            "p99 with flood / alone: {:.2}; flood from {FLOODERS} addresses: {} accepted, {} refused \
+             (429/413), {} other",
+            ms(percentile(&flooded, 0.99)) / ms(percentile(&quiet, 0.99)),
+            f[0],
+            f[1],
+            f[2]
+        );
+        let _ = child.kill();
+        let _ = child.wait();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    const EXPORT_MB: usize = 200;
+
+    /// Peak and current resident memory of `pid`, in MB.
+    fn memory(pid: u32) -> (f64, f64) {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+        let kb = |key: &str| {
+            status
+                .lines()
+                .find(|l| l.starts_with(key))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+                / 1024.0
+        };
+        (kb("VmHWM:"), kb("VmRSS:"))
+    }
+
+    fn export() {
+        let dir = fresh_dir("export");
+        // The schema from a first start, then rows written directly (no limits in the way).
+        let (mut child, _) = start(&dir, &[]);
+        let _ = child.kill();
+        let _ = child.wait();
+        let db = dir.join("load.sqlite");
+        {
+            let mut conn = rusqlite::Connection::open(&db).unwrap();
+            let tx = conn.transaction().unwrap();
+            let sessions = 2000;
+            let per = EXPORT_MB * 1024 * 1024 / sessions / trial(0)["data"].to_string().len();
+            for s in 0..sessions {
+                let id = format!("{s:032x}");
+                tx.execute(
+                    "INSERT INTO sessions (id, study_id, platform, participant_id, participant,
+                         order_row, created_ms, last_seen_ms) VALUES (?1, 'load', 'bench', ?1,
+                         '{}', ?2, ?3, ?3)",
+                    rusqlite::params![id, (s % 3) as i64, s as i64],
+                )
+                .unwrap();
+                for seq in 0..per {
+                    tx.execute(
+                        "INSERT INTO records (session_id, seq, kind, data, received_ms)
+                         VALUES (?1, ?2, 'trial', ?3, 0)",
+                        rusqlite::params![id, seq as i64, trial(seq)["data"].to_string()],
+                    )
+                    .unwrap();
+                }
+            }
+            tx.commit().unwrap();
+            conn.execute_batch("PRAGMA wal_checkpoint(TRUNCATE)")
+                .unwrap();
+        }
+        let size = std::fs::metadata(&db).unwrap().len() as f64 / 1e6;
+        let (mut child, base) = start(&dir, &[]);
+        let pid = child.id();
+        let agent = ureq::AgentBuilder::new()
+            .timeout(Duration::from_secs(600))
+            .build();
+        let _ = agent.get(&format!("{base}/healthz")).call();
+        let (peak0, rss0) = memory(pid);
+        println!(
+            "export of a {size:.0} MB database: server at start VmHWM {peak0:.1} MB (VmRSS {rss0:.1} MB)"
+        );
+        for query in ["format=json", "format=csv&table=trials"] {
+            let t = Instant::now();
+            let res = agent
+                .get(&format!("{base}/api/v1/export?{query}"))
+                .set("Authorization", &format!("Bearer {TOKEN}"))
+                .call()
+                .unwrap();
+            let mut body = res.into_reader();
+            let mut buf = vec![0u8; 1 << 16];
+            let mut bytes = 0usize;
+            loop {
+                let n = body.read(&mut buf).unwrap();
+                if n == 0 {
+                    break;
+                }
+                bytes += n;
+            }
+            let (peak, rss) = memory(pid);
+            println!(
+                "  {query:<24} {:.0} MB in {:.1} s; server VmHWM {peak:.1} MB (VmRSS {rss:.1} MB)",
+                bytes as f64 / 1e6,
+                t.elapsed().as_secs_f64()
+            );
         }
         let _ = child.kill();
         let _ = child.wait();
