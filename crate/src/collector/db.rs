@@ -145,6 +145,11 @@ impl Db {
         Db { jobs, path }
     }
 
+    /// The database file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// Runs `f` on the writer connection and waits (without blocking the runtime) for its answer.
     pub async fn write<R: Send + 'static>(
         &self,
@@ -660,65 +665,69 @@ pub struct RecordRow {
     pub received_ms: i64,
 }
 
-/// Every session with its records, in creation order and seq order.
+/// Every session with its records, in creation order and seq order (the tests' view).
+#[cfg(test)]
 pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
-    let tx = conn.unchecked_transaction()?; // one snapshot for both queries
     let mut sessions = Vec::new();
-    let mut index = std::collections::HashMap::new();
-    {
-        let mut stmt = tx.prepare(
-            "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
-                    order_row, created_ms, last_seen_ms, completed_ms, acked_through,
-                    COALESCE(participant_key, participant_id), attempt, attempt_of, pilot
-             FROM sessions ORDER BY created_ms, id",
-        )?;
-        let rows = stmt.query_map([], |r| {
-            Ok(SessionRow {
-                id: r.get(0)?,
-                study_id: r.get(1)?,
-                platform: r.get(2)?,
-                participant_id: r.get(3)?,
-                participant: r.get(4)?,
-                config_hash: r.get(5)?,
-                client: r.get(6)?,
-                order_row: r.get::<_, i64>(7)? as usize,
-                created_ms: r.get(8)?,
-                last_seen_ms: r.get(9)?,
-                completed_ms: r.get(10)?,
-                acked_through: r.get(11)?,
-                participant_key: r.get(12)?,
-                attempt: r.get(13)?,
-                attempt_of: r.get(14)?,
-                pilot: r.get(15)?,
-                records: Vec::new(),
-            })
-        })?;
-        for s in rows {
-            let s = s?;
-            index.insert(s.id.clone(), sessions.len());
-            sessions.push(s);
-        }
-    }
-    {
-        let mut stmt = tx.prepare(
-            "SELECT session_id, seq, kind, data, extra, received_ms FROM records
-             ORDER BY session_id, seq",
-        )?;
-        let mut rows = stmt.query([])?;
-        while let Some(r) = rows.next()? {
-            let sid: String = r.get(0)?;
-            if let Some(&i) = index.get(&sid) {
-                sessions[i].records.push(RecordRow {
-                    seq: r.get(1)?,
-                    kind: r.get(2)?,
-                    data: r.get(3)?,
-                    extra: r.get(4)?,
-                    received_ms: r.get(5)?,
-                });
-            }
-        }
-    }
+    for_each_session(conn, |s| {
+        sessions.push(s);
+        Ok(())
+    })?;
     Ok(sessions)
+}
+
+/// Hands `f` every session with its records, one at a time, in creation order and seq order,
+/// all from one snapshot: memory holds one session, whatever the database's size (the
+/// streamed export).
+pub fn for_each_session(
+    conn: &Connection,
+    mut f: impl FnMut(SessionRow) -> Result<(), ApiError>,
+) -> Result<(), ApiError> {
+    let tx = conn.unchecked_transaction()?; // one snapshot for every query
+    let mut stmt = tx.prepare(
+        "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
+                order_row, created_ms, last_seen_ms, completed_ms, acked_through,
+                COALESCE(participant_key, participant_id), attempt, attempt_of, pilot
+         FROM sessions ORDER BY created_ms, id",
+    )?;
+    let mut records = tx.prepare(
+        "SELECT seq, kind, data, extra, received_ms FROM records
+         WHERE session_id = ?1 ORDER BY seq",
+    )?;
+    let mut rows = stmt.query([])?;
+    while let Some(r) = rows.next()? {
+        let mut s = SessionRow {
+            id: r.get(0)?,
+            study_id: r.get(1)?,
+            platform: r.get(2)?,
+            participant_id: r.get(3)?,
+            participant: r.get(4)?,
+            config_hash: r.get(5)?,
+            client: r.get(6)?,
+            order_row: r.get::<_, i64>(7)? as usize,
+            created_ms: r.get(8)?,
+            last_seen_ms: r.get(9)?,
+            completed_ms: r.get(10)?,
+            acked_through: r.get(11)?,
+            participant_key: r.get(12)?,
+            attempt: r.get(13)?,
+            attempt_of: r.get(14)?,
+            pilot: r.get(15)?,
+            records: Vec::new(),
+        };
+        let mut recs = records.query(params![s.id])?;
+        while let Some(r) = recs.next()? {
+            s.records.push(RecordRow {
+                seq: r.get(0)?,
+                kind: r.get(1)?,
+                data: r.get(2)?,
+                extra: r.get(3)?,
+                received_ms: r.get(4)?,
+            });
+        }
+        f(s)?;
+    }
+    Ok(())
 }
 
 /// Counts of one Latin square row in one study.
