@@ -212,7 +212,7 @@ mod tests {
             mission: 1,
             strategy: Strategy::Adaptive,
             site,
-            threat_level: 0.5,
+            reading: 0.5,
             threat: false,
             recommendation,
             action: if followed {

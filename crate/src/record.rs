@@ -100,8 +100,12 @@ pub struct TrialRecord {
     pub strategy: Strategy,
     /// 0-based site index.
     pub site: u32,
-    /// The drone's reported threat level in `[0, 1]`.
-    pub threat_level: f64,
+    /// The drone's reading: the threat level it reported at the site, in `[0, 1]` (what the
+    /// participant saw; [`crate::threat::Site::reading`]). Named `threat_level` before 0.2,
+    /// which is still read, so older exports analyze unchanged; the simulations' threat level is
+    /// the prior `d`.
+    #[serde(alias = "threat_level")]
+    pub reading: f64,
     /// Ground truth.
     pub threat: bool,
     /// `a^r`.
@@ -131,7 +135,7 @@ pub struct TrialRecord {
 impl TrialRecord {
     /// Checks ranges and internal consistency; the error names the field.
     pub fn validate(&self) -> Result<(), FieldError> {
-        check_range("threat_level", self.threat_level, 0.0, 1.0)?;
+        check_range("reading", self.reading, 0.0, 1.0)?;
         if self.followed != (self.action == self.recommendation) {
             return Err(FieldError::new(
                 "followed",

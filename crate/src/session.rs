@@ -421,7 +421,7 @@ mod tests {
             mission,
             strategy,
             site,
-            threat_level: 0.5,
+            reading: 0.5,
             threat: false,
             recommendation,
             action: if followed {

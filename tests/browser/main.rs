@@ -62,9 +62,7 @@ fn agent_handle_reproduces_the_native_trace() {
         .unwrap();
     for (i, trial) in pinned["trials"].as_array().unwrap().iter().enumerate() {
         assert_eq!(agent.site(), i);
-        let rec = rs(&agent
-            .recommend(trial["threat_level"].as_f64().unwrap())
-            .unwrap());
+        let rec = rs(&agent.recommend(trial["reading"].as_f64().unwrap()).unwrap());
         assert_eq!(rec["recommendation"], trial["recommendation"], "site {i}");
         close(&format!("site {i} q"), &rec["q"], &trial["agent"]["q"]);
         close(

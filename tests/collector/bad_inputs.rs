@@ -240,21 +240,17 @@ fn cases() -> Vec<Case> {
             one(env_rec(
                 1,
                 "trial",
-                with(t.clone(), "threat_level", json!("high")),
+                with(t.clone(), "reading", json!("high")),
             )),
             422,
-            Some("records[0].data.threat_level"),
+            Some("records[0].data.reading"),
         ),
         case(
             "trial out of range",
             R,
-            one(env_rec(
-                1,
-                "trial",
-                with(t.clone(), "threat_level", json!(1.5)),
-            )),
+            one(env_rec(1, "trial", with(t.clone(), "reading", json!(1.5)))),
             422,
-            Some("records[0].data.threat_level"),
+            Some("records[0].data.reading"),
         ),
         case(
             "trial unknown field",

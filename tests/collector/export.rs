@@ -70,7 +70,7 @@ fn csv_tables_have_the_columns_and_values() {
         "strategy",
         "order_position",
         "site",
-        "threat_level",
+        "reading",
         "threat",
         "recommendation",
         "action",
@@ -126,7 +126,7 @@ fn csv_tables_have_the_columns_and_values() {
     assert_eq!(&r3[col(&h, "simulated")], "", "no session_meta: unknown");
     for r in &rows {
         assert_eq!(r.len(), expected.len());
-        r[col(&h, "threat_level")].parse::<f64>().unwrap();
+        r[col(&h, "reading")].parse::<f64>().unwrap();
     }
 
     let (h, rows) = table(&server, "questionnaires");

@@ -402,7 +402,7 @@ pub fn trial(mission: u32, strategy: &str, site: u32, followed: bool, rating: f6
         "mission": mission,
         "strategy": strategy,
         "site": site,
-        "threat_level": 0.85,
+        "reading": 0.85,
         "threat": true,
         "recommendation": recommendation,
         "action": action,

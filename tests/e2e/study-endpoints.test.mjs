@@ -53,7 +53,7 @@ function assertWholeShortStudy(records, what) {
   assert.equal(kinds.questionnaire, 13, `${what}: demographics, 3 pre-study, 3 x 3 post-mission`);
   assert.equal(kinds.mission_summary, 3, `${what}: 3 mission summaries`);
   for (const r of records.filter((x) => x.kind === 'trial')) {
-    for (const f of ['mission', 'site', 'threat_level', 'threat', 'recommendation', 'action', 'followed', 'trust_rating', 'agent']) {
+    for (const f of ['mission', 'site', 'reading', 'threat', 'recommendation', 'action', 'followed', 'trust_rating', 'agent']) {
       assert.ok(f in r.data, `${what}: trial ${r.seq} has ${f}`);
     }
   }

@@ -121,7 +121,7 @@ test('a whole study with a simulated participant reaches the export; a returning
     const byKind = checkSession(s);
     assert.deepEqual(byKind.session_meta[0].data.platform_ids, { PROLIFIC_PID: pid, STUDY_ID: 'st1', SESSION_ID: 'se1' });
     const trial = byKind.trial[0].data;
-    for (const f of ['threat_level', 'threat', 'recommendation', 'action', 'followed', 'health_before', 'health_after', 'time_before_s', 'time_after_s', 'response_time_ms', 'trust_rating']) {
+    for (const f of ['reading', 'threat', 'recommendation', 'action', 'followed', 'health_before', 'health_after', 'time_before_s', 'time_after_s', 'response_time_ms', 'trust_rating']) {
       assert.ok(f in trial, `trial has ${f}`);
     }
     assert.equal(trial.agent.posterior.length, 21);

@@ -685,7 +685,8 @@ fn a_restarted_session_counts_its_last_attempt_only() {
 }
 
 /// A trial of the hand-solved export: `followed` sites cost no health, the others 1 each; 30 s
-/// per site; every rating `rating`.
+/// per site; every rating `rating`. Written as an export before 0.2 wrote it (the reading as
+/// `threat_level`), which analyze still reads.
 fn hand_trial(mission: usize, strategy: Strategy, site: u32, followed: u32, rating: f64) -> Value {
     let lost_before = f64::from(site.saturating_sub(followed));
     let follows = site < followed;

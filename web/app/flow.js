@@ -253,7 +253,7 @@ export class StudyFlow {
       title, numSites: v.num_sites, seed: st.seed, initialHealth: v.initial_health, timeLimit: v.time_limit_s,
       searchTimes: { without: v.search_times_s[0], with: v.search_times_s[1] },
     });
-    view.history(v.history);
+    view.history(engine.history());
     view.hud({ site: v.site, health: v.health, timeLeft: v.time_left_s });
     let resumedPastChoice = v.phase === 'rating';
     while (v.phase !== 'ended') {
@@ -286,12 +286,12 @@ export class StudyFlow {
       v = engine.view();
       persist();
     }
+    const summary = engine.summary();
     if (v.ended_by === 'clock' && !st.toldTimeout) {
       view.ended('The mission time is up.');
-      await this.ui.page({ title: 'Time is up', paragraphs: [`The mission clock ran out after ${v.history.length} of ${v.num_sites} sites. The remaining sites are skipped.`], button: 'Continue', name: 'timeout' });
+      await this.ui.page({ title: 'Time is up', paragraphs: [`The mission clock ran out after ${summary.sites} of ${v.num_sites} sites. The remaining sites are skipped.`], button: 'Continue', name: 'timeout' });
       st.toldTimeout = true;
     }
-    const summary = engine.summary();
     engine.free?.();
     this.save();
     return summary;

@@ -14,7 +14,7 @@ import { MissionView } from './views/mission-view.js';
 import { StatusView } from './views/status-view.js';
 import { startSimulatedParticipant } from './simulate.js';
 
-export const APP_VERSION = 'trustaware-web 0.1.0';
+export const APP_VERSION = 'trustaware-web 0.2.0';
 
 // For web/app/boot-check.js: the module graph loaded and runs (else it tells the participant).
 document.documentElement.dataset.appStarted = 'true';

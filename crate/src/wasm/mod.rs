@@ -46,7 +46,7 @@ const TS_TYPES: &str = r#"
 export type * from "./types.js";
 import type {
   Action, AgentBeliefsRecord, AgentConfig, Costs, Beliefs, FitReport, MissionStart, MissionSummary,
-  MissionSnapshot, MissionView, Observed, Recommendation, RecommendationRecord, Site, Strategy, StudyDesign,
+  MissionSnapshot, MissionView, Observed, SiteDone, Recommendation, RecommendationRecord, Site, Strategy, StudyDesign,
   StudyMissions, TrialRecord, TrustParams,
 } from "./types.js";
 /** The strategy names (`Strategy` in types.d.ts). */

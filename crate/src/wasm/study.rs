@@ -196,6 +196,12 @@ impl Mission {
         to_js(&trial)
     }
 
+    /// The sites played so far (`SiteDone[]`), to draw the map after a reload.
+    #[wasm_bindgen(unchecked_return_type = "SiteDone[]")]
+    pub fn history(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.history())
+    }
+
     /// What to show now (`MissionView`).
     #[wasm_bindgen(unchecked_return_type = "MissionView")]
     pub fn view(&self) -> Result<JsValue, JsValue> {
