@@ -22,6 +22,7 @@ function speedStudy() {
   const c = structuredClone(DEFAULT);
   c.mission.seeds = [101, 202, 303];
   c.endpoint = { type: 'download' };
+  c.allow_simulation = true; // a piloting config: ?simulate=1 applies
   return c;
 }
 

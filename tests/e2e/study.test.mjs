@@ -218,7 +218,14 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     await page.waitForFunction(() => document.querySelector('#app').dataset.phase === 'decide' || document.querySelector('dialog[open]'));
     assert.equal(await page.textContent('#mission-title'), 'Mission 2 of 3');
     assert.equal(await page.textContent('#hud-site'), `${site + 1} of 40`, 'the same site');
-    assert.equal(await page.textContent('#hud-health'), shownBefore.health, 'the same health');
+    // The same health; frozen during the search animation the screen still showed the health
+    // before it, while the engine (and so the reload) has the health after it: a choice without
+    // the RARV at a threat costs 5.
+    const healthShown = await page.textContent('#hud-health');
+    const chosen = rating ? log.at(-1).choose : null;
+    const healthAllowed = [shownBefore.health];
+    if (chosen?.action === 0) healthAllowed.push(String(Math.max(0, Number(shownBefore.health) - 5)));
+    assert.ok(healthAllowed.includes(healthShown), `the same health (${healthShown} shown, ${JSON.stringify(healthAllowed)} allowed)`);
     // Deciding: the first value shown is the saved clock; in the feedback dialog the clock is
     // paused at the end of the chosen search.
     const hudTimes = await page.evaluate(() => window.__hudTimes);
