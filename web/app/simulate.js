@@ -1,4 +1,4 @@
-// The simulated participant (?simulate=1): DESIGN.md's simulated human (the wasm
+// The simulated participant (?simulate=1): the model's simulated human (docs/model.md) (the wasm
 // SimulatedHuman) plays the real page through its real controls: it clicks the buttons, presses
 // U/N, sets sliders through their input elements and dispatches the same events a person's input
 // does. It reads what it needs from the screen (the threat level, the recommendation, the ground

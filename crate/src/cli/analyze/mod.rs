@@ -1,5 +1,5 @@
 //! `trustaware analyze`: the collector's JSON export in, the paper's measures and statistics
-//! out (DESIGN.md sections 4-5; docs/analysis.md).
+//! out (docs/analysis.md).
 //!
 //! | module | concern |
 //! |---|---|
