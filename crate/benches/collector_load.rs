@@ -216,17 +216,20 @@ mod bench {
     const PHASE: Duration = Duration::from_secs(8);
     const PACE: Duration = Duration::from_millis(100);
 
-    fn session(client: &mut Client, id: &str) -> Option<String> {
+    /// A new session of `id`: its id and its write token.
+    fn session(client: &mut Client, id: &str) -> Option<(String, String)> {
         let body = json!({"study_id": "load", "participant": {"platform": "bench", "id": id}});
         let (status, text) = client.post("/api/v1/sessions", &body.to_string());
-        (status == 200 || status == 201)
-            .then(|| serde_json::from_str::<Value>(&text).ok())
-            .flatten()
-            .and_then(|v| v["session_id"].as_str().map(str::to_string))
+        let v: Value = serde_json::from_str(&text).ok().filter(|_| status == 201)?;
+        Some((
+            v["session_id"].as_str()?.to_string(),
+            v["session_token"].as_str()?.to_string(),
+        ))
     }
 
-    /// One phase: the participants' latencies, and the flood's (accepted, refused, other).
-    fn phase(base: &str, tag: &str, flooders: usize) -> (Vec<Duration>, [usize; 3]) {
+    /// One phase: the participants' latencies, and the flood's requests (sessions created,
+    /// refused, other, batches accepted).
+    fn phase(base: &str, tag: &str, flooders: usize) -> (Vec<Duration>, [usize; 4]) {
         let start = Instant::now();
         let floods: Vec<_> = (0..flooders)
             .map(|f| {
@@ -234,17 +237,19 @@ mod bench {
                 let tag = tag.to_string();
                 std::thread::spawn(move || {
                     let mut c = Client::new(&format!("127.0.0.{}", 2 + f), &base);
-                    let mut counts = [0usize; 3];
+                    // Accepted session creations, refused, other, accepted batches.
+                    let mut counts = [0usize; 4];
                     let mut sid = None;
                     let mut n = 0usize;
                     while start.elapsed() < PHASE && n < 1_000_000 {
                         n += 1;
                         let status = match &sid {
-                            Some(id) if !n.is_multiple_of(2) => {
+                            Some((id, token)) if !n.is_multiple_of(2) => {
                                 // New records each time (seqs 50n..50n+49), as a flood would.
                                 let recs: Vec<Value> = (50 * n..50 * n + 50).map(trial).collect();
                                 let path = format!("/api/v1/sessions/{id}/records");
-                                c.post(&path, &json!({"records": recs}).to_string()).0
+                                let body = json!({"session_token": token, "records": recs});
+                                c.post(&path, &body.to_string()).0
                             }
                             _ => {
                                 let got = session(&mut c, &format!("flood-{tag}-{f}-{n}"));
@@ -254,7 +259,8 @@ mod bench {
                             }
                         };
                         counts[match status {
-                            200 | 201 => 0,
+                            200 => 3,
+                            201 => 0,
                             429 | 413 => 1,
                             _ => 2,
                         }] += 1;
@@ -269,13 +275,14 @@ mod bench {
                 let tag = tag.to_string();
                 std::thread::spawn(move || {
                     let mut c = Client::new(&format!("127.0.0.{}", 10 + p), &base);
-                    let sid =
+                    let (sid, token) =
                         session(&mut c, &format!("p-{tag}-{p}")).expect("a participant's session");
                     let path = format!("/api/v1/sessions/{sid}/records");
                     let mut lat = Vec::new();
                     let mut seq = 0;
                     while start.elapsed() < PHASE && seq < 10_000 {
-                        let body = json!({"records": [trial(seq)]}).to_string();
+                        let body =
+                            json!({"session_token": token, "records": [trial(seq)]}).to_string();
                         let t = Instant::now();
                         let (status, _) = c.post(&path, &body);
                         lat.push(t.elapsed());
@@ -289,7 +296,7 @@ mod bench {
             .collect();
         let mut lat: Vec<Duration> = people.into_iter().flat_map(|h| h.join().unwrap()).collect();
         lat.sort();
-        let mut flood = [0usize; 3];
+        let mut flood = [0usize; 4];
         for h in floods {
             for (a, b) in flood.iter_mut().zip(h.join().unwrap()) {
                 *a += b;
@@ -299,37 +306,56 @@ mod bench {
     }
 
     fn flood() {
-        let dir = fresh_dir("flood");
-        let (mut child, base) = start(&dir, &[]);
         println!(
-            "collector under flood: {PARTICIPANTS} participants (1 record, then {} ms) for {} s, \
-             default limits",
+            "collector under flood: {PARTICIPANTS} participants (1 record, then {} ms) for {} s \
+             alone, then {} s beside {FLOODERS} flooding addresses",
             PACE.as_millis(),
+            PHASE.as_secs(),
             PHASE.as_secs()
         );
         let ms = |d: Duration| d.as_secs_f64() * 1e3;
-        let (quiet, _) = phase(&base, "quiet", 0);
-        let (flooded, f) = phase(&base, "flood", FLOODERS);
-        for (name, lat) in [("alone", &quiet), ("with flood", &flooded)] {
+        // The same binary without the record rate stands for the previous defaults (requests
+        // counted, not records), so the two are compared on the same machine in one run.
+        let mut p99s = Vec::new();
+        for (name, args) in [
+            (
+                "--record-rate 0 (the previous limits)",
+                &["--record-rate", "0"][..],
+            ),
+            ("default limits", &[][..]),
+        ] {
+            let dir = fresh_dir("flood");
+            let (mut child, base) = start(&dir, args);
+            let (quiet, _) = phase(&base, "quiet", 0);
+            let (flooded, f) = phase(&base, "flood", FLOODERS);
+            println!("{name}:");
+            for (phase, lat) in [("alone", &quiet), ("with flood", &flooded)] {
+                println!(
+                    "  participants {phase:>10}: {} requests, p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms",
+                    lat.len(),
+                    ms(percentile(lat, 0.5)),
+                    ms(percentile(lat, 0.99)),
+                    ms(*lat.last().unwrap()),
+                );
+            }
+            p99s.push(ms(percentile(&flooded, 0.99)));
             println!(
-                "participants {name:>10}: {} requests, p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms",
-                lat.len(),
-                ms(percentile(lat, 0.5)),
-                ms(percentile(lat, 0.99)),
-                ms(*lat.last().unwrap()),
+                "  p99 with flood / alone: {:.2}; flood: {} requests accepted ({} of them 50-record \
+                 batches), {} refused (429/413), {} other",
+                ms(percentile(&flooded, 0.99)) / ms(percentile(&quiet, 0.99)),
+                f[0] + f[3],
+                f[3],
+                f[1],
+                f[2]
             );
+            let _ = child.kill();
+            let _ = child.wait();
+            let _ = std::fs::remove_dir_all(&dir);
         }
         println!(
-            "p99 with flood / alone: {:.2}; flood from {FLOODERS} addresses: {} accepted, {} refused \
-             (429/413), {} other",
-            ms(percentile(&flooded, 0.99)) / ms(percentile(&quiet, 0.99)),
-            f[0],
-            f[1],
-            f[2]
+            "participants' p99 beside the flood, default limits / previous limits: {:.2}",
+            p99s[1] / p99s[0]
         );
-        let _ = child.kill();
-        let _ = child.wait();
-        let _ = std::fs::remove_dir_all(&dir);
     }
 
     const EXPORT_MB: usize = 200;

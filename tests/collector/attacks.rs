@@ -182,6 +182,51 @@ fn an_upload_flood_gets_429_and_the_page_s_retry_is_accepted_later() {
 }
 
 #[test]
+fn an_upload_flood_is_counted_in_records_not_requests() {
+    let dir = TempDir::new("record-rate");
+    // 6 records a minute: one every 10 s.
+    let server = InProcess::start(&dir.0, |c| c.limits.record_rate_per_min = 6);
+    let s = create_session(&server, "s", "p");
+    let url = records_url(&server, s["session_id"].as_str().unwrap());
+    let recs = |seqs: std::ops::Range<i64>| json!({"records": seqs.map(|i| env_rec(i, "event", event("x"))).collect::<Vec<_>>()});
+    assert_eq!(post_as(&url, &s, &recs(0..4)).json()["acked_through"], 3);
+    // Two requests were made, but the bucket lost four records: three more do not fit.
+    let r = post_as(&url, &s, &recs(4..7));
+    assert_eq!(r.status, 429, "{}", r.body);
+    assert_eq!(r.header("retry-after"), Some("10"));
+    assert_eq!(r.json()["retry_after_s"], 10);
+    assert!(stored_seqs(&export_json(&server), s["session_id"].as_str().unwrap()).len() == 4);
+    // The page waits as told and sends the same batch again.
+    server.clock.advance(Duration::from_secs(10));
+    assert_eq!(post_as(&url, &s, &recs(4..7)).json()["acked_through"], 6);
+    // A batch larger than the bucket costs the whole bucket, so it can still be sent.
+    server.clock.advance(Duration::from_secs(60));
+    assert_eq!(post_as(&url, &s, &recs(7..17)).json()["acked_through"], 16);
+    assert_eq!(post_as(&url, &s, &recs(17..18)).status, 429);
+}
+
+#[test]
+fn a_session_s_cap_counts_what_it_stored_before_a_restart() {
+    let dir = TempDir::new("session-cap-restart");
+    let caps = |c: &mut trustaware::collector::Config| c.limits.max_session_records = 3;
+    let recs = |seqs: std::ops::Range<i64>| json!({"records": seqs.map(|i| env_rec(i, "event", event("x"))).collect::<Vec<_>>()});
+    let s = {
+        let server = InProcess::start(&dir.0, caps);
+        let s = create_session(&server, "s", "p");
+        let url = records_url(&server, s["session_id"].as_str().unwrap());
+        assert_eq!(post_as(&url, &s, &recs(0..2)).json()["acked_through"], 1);
+        s
+    };
+    let server = InProcess::start(&dir.0, caps);
+    let url = records_url(&server, s["session_id"].as_str().unwrap());
+    assert_eq!(post_as(&url, &s, &recs(2..3)).json()["acked_through"], 2);
+    let r = post_as(&url, &s, &recs(3..4));
+    assert_eq!(r.status, 413, "{}", r.body);
+    // A refused batch is not counted: a batch sent again that is all stored still fits.
+    assert_eq!(post_as(&url, &s, &recs(0..3)).status, 200);
+}
+
+#[test]
 fn a_session_stops_at_its_record_and_byte_caps() {
     let dir = TempDir::new("session-cap");
     let server = InProcess::start(&dir.0, |c| {

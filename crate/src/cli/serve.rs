@@ -67,6 +67,9 @@ pub struct ServeArgs {
     /// Record batches and completions per minute per client address (0: unlimited).
     #[arg(long, default_value_t = Limits::default().upload_rate_per_min)]
     upload_rate: u32,
+    /// Records per minute per client address, counted in the batches (0: unlimited).
+    #[arg(long, default_value_t = Limits::default().record_rate_per_min)]
+    record_rate: u32,
     /// The most records one session may store (more: 413).
     #[arg(long, default_value_t = Limits::default().max_session_records)]
     max_session_records: u64,
@@ -130,6 +133,7 @@ impl ServeArgs {
                 max_connections: self.max_connections,
                 session_rate_per_min: self.session_rate,
                 upload_rate_per_min: self.upload_rate,
+                record_rate_per_min: self.record_rate,
                 max_session_records: self.max_session_records,
                 max_session_bytes: self.max_session_bytes,
                 client_ip_header: self.client_ip_header,

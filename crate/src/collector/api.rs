@@ -11,7 +11,7 @@ use crate::record::{
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
-use axum::extract::{Path, Query, State};
+use axum::extract::{Extension, Path, Query, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
@@ -22,7 +22,7 @@ use super::db::{self, Db, NewRecord, NewSession};
 use super::error::ApiError;
 use super::export;
 use super::json::{from_body, from_value};
-use super::limits::{SessionCaps, check_session_room};
+use super::limits::{ClientKey, RateLimiter, SessionRoom};
 use super::study::Studies;
 
 /// The most records one batch may hold.
@@ -43,8 +43,10 @@ pub struct AppState {
     /// The only source of time; read inside each database job, so timestamps follow the order
     /// in which writes are applied.
     pub clock: Arc<dyn Clock>,
-    /// How much one session may store.
-    pub session_caps: SessionCaps,
+    /// How much one session may store, and what each stores.
+    pub session_room: SessionRoom,
+    /// Records per minute per client address ([`super::Limits::record_rate_per_min`]).
+    pub record_rate: Arc<RateLimiter>,
 }
 
 /// The state as the router holds it.
@@ -329,6 +331,7 @@ fn validate_record(i: usize, value: &Value) -> Result<NewRecord, ApiError> {
 pub async fn post_records(
     State(state): State<Shared>,
     Path(session_id): Path<String>,
+    client: Option<Extension<ClientKey>>,
     headers: HeaderMap,
     raw: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
@@ -353,13 +356,22 @@ pub async fn post_records(
         }
         records.push(r);
     }
-    let clock = state.clock.clone();
-    let caps = state.session_caps;
+    // Counted in records, not requests: a batch of 50 costs the writer about 50 times one.
+    if let Some(Extension(client)) = client {
+        let n = u32::try_from(records.len()).unwrap_or(u32::MAX);
+        if let Err(wait) = state.record_rate.take_n(client, n, state.clock.now_ms()) {
+            return Err(ApiError::too_many("records", wait));
+        }
+    }
+    let shared = state.clone();
     let acked = state
         .db
         .write(move |conn| {
-            check_session_room(conn, &session_id, &records, caps)?;
-            db::add_records(conn, &session_id, &token, &records, clock.now_ms())
+            let totals = shared.session_room.check(conn, &session_id, &records)?;
+            let acked =
+                db::add_records(conn, &session_id, &token, &records, shared.clock.now_ms())?;
+            shared.session_room.stored(&session_id, totals);
+            Ok(acked)
         })
         .await?;
     Ok(Json(serde_json::json!({ "acked_through": acked })))
@@ -519,6 +531,7 @@ pub async fn api_not_found() -> ApiError {
 
 #[cfg(test)]
 mod tests {
+    use super::super::limits::SessionCaps;
     use super::*;
     use crate::collector::clock::ManualClock;
     use axum::http::HeaderValue;
@@ -557,10 +570,11 @@ mod tests {
             admin_token: TOKEN.to_string(),
             abandon_after_ms,
             clock: clock.clone(),
-            session_caps: SessionCaps {
+            session_room: SessionRoom::new(SessionCaps {
                 records: 50,
                 bytes: 1 << 20,
-            },
+            }),
+            record_rate: Arc::new(RateLimiter::new(0)),
         });
         Fixture { state, clock, dir }
     }
@@ -642,6 +656,7 @@ mod tests {
         post_records(
             State(f.state.clone()),
             Path(session.to_string()),
+            None,
             bearer(token),
             Ok(Bytes::from(body.to_string())),
         )
@@ -836,6 +851,7 @@ mod tests {
         let e = post_records(
             State(f.state.clone()),
             Path(sid.clone()),
+            None,
             json_headers(),
             Ok(Bytes::from(batch.to_string())),
         )
@@ -852,6 +868,7 @@ mod tests {
         let Json(ok) = post_records(
             State(f.state.clone()),
             Path(sid.clone()),
+            None,
             json_headers(),
             Ok(Bytes::from(beacon.to_string())),
         )

@@ -17,6 +17,10 @@ pub struct ApiError {
     pub field: Option<String>,
     /// For a 500: what went wrong, for the operator (stderr, `/healthz`), never sent.
     pub cause: Option<String>,
+    /// For a 429: whole seconds until the client may try again (`Retry-After`, and
+    /// `retry_after_s` in the body: the page's endpoint error carries the body, not the
+    /// headers).
+    pub retry_after_s: Option<u64>,
 }
 
 #[derive(Serialize)]
@@ -24,6 +28,8 @@ struct Body<'a> {
     error: &'a str,
     #[serde(skip_serializing_if = "Option::is_none")]
     field: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    retry_after_s: Option<u64>,
 }
 
 impl ApiError {
@@ -34,6 +40,7 @@ impl ApiError {
             error: error.into(),
             field: None,
             cause: None,
+            retry_after_s: None,
         }
     }
 
@@ -44,6 +51,7 @@ impl ApiError {
             error: error.into(),
             field: Some(field.into()),
             cause: None,
+            retry_after_s: None,
         }
     }
 
@@ -62,6 +70,20 @@ impl ApiError {
     /// 404 "`what` not found".
     pub fn not_found(what: &str) -> Self {
         ApiError::new(StatusCode::NOT_FOUND, format!("{what} not found"))
+    }
+
+    /// 429: `what` from this client address is over its rate; retry after `wait` (rounded up
+    /// to whole seconds, at least 1).
+    pub fn too_many(what: &str, wait: std::time::Duration) -> Self {
+        let secs = u64::try_from(wait.as_millis().div_ceil(1000))
+            .unwrap_or(u64::MAX)
+            .max(1);
+        let mut err = ApiError::new(
+            StatusCode::TOO_MANY_REQUESTS,
+            format!("too many {what} from this address; retry after {secs} s"),
+        );
+        err.retry_after_s = Some(secs);
+        err
     }
 
     /// 500 with a generic message; the cause goes to stderr only.
@@ -84,6 +106,7 @@ impl IntoResponse for ApiError {
         let body = Body {
             error: &self.error,
             field: self.field.as_deref(),
+            retry_after_s: self.retry_after_s,
         };
         let mut res = (self.status, Json(body)).into_response();
         if self.status == StatusCode::UNAUTHORIZED {
@@ -91,6 +114,11 @@ impl IntoResponse for ApiError {
                 axum::http::header::WWW_AUTHENTICATE,
                 axum::http::HeaderValue::from_static("Bearer"),
             );
+        }
+        if let Some(secs) = self.retry_after_s
+            && let Ok(v) = axum::http::HeaderValue::from_str(&secs.to_string())
+        {
+            res.headers_mut().insert(axum::http::header::RETRY_AFTER, v);
         }
         res
     }

@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use axum::extract::{Request, State};
-use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::http::{Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use rusqlite::{Connection, params};
@@ -51,6 +51,11 @@ pub struct Limits {
     /// unlimited.
     /// `--upload-rate`, 1200.
     pub upload_rate_per_min: u32,
+    /// Records per minute per client address, counted in the batches' records, so a client
+    /// cannot make the single writer commit large batches fast (the bucket holds one minute's
+    /// worth; a batch larger than that costs the whole bucket); 0: unlimited.
+    /// `--record-rate`, 600: four whole studies a minute from one address.
+    pub record_rate_per_min: u32,
     /// The most records one session may store (more: 413). `--max-session-records`, 5000:
     /// about 30 times a whole study.
     pub max_session_records: u64,
@@ -76,6 +81,7 @@ impl Default for Limits {
             max_connections: 512,
             session_rate_per_min: 60,
             upload_rate_per_min: 1200,
+            record_rate_per_min: 600,
             max_session_records: DEFAULT_MAX_SESSION_RECORDS,
             max_session_bytes: DEFAULT_MAX_SESSION_RECORDS * 2048,
             client_ip_header: None,
@@ -127,10 +133,38 @@ impl RateLimiter {
 
     /// Takes one token of `key`'s bucket at `now_ms`, or says how long until one is there.
     pub fn take(&self, key: ClientKey, now_ms: i64) -> Result<(), Duration> {
+        self.take_n(key, 1, now_ms)
+    }
+
+    /// How long until `key`'s bucket holds a token at `now_ms` (zero: it holds one now); takes
+    /// nothing.
+    pub fn wait(&self, key: ClientKey, now_ms: i64) -> Duration {
+        if self.per_min == 0 {
+            return Duration::ZERO;
+        }
+        let per_ms = f64::from(self.per_min) / 60_000.0;
+        let buckets = self.buckets.lock().unwrap_or_else(|p| p.into_inner());
+        match buckets.get(&key) {
+            None => Duration::ZERO,
+            Some(b) => {
+                let tokens = b.tokens + (now_ms - b.at_ms).max(0) as f64 * per_ms;
+                if tokens >= 1.0 {
+                    Duration::ZERO
+                } else {
+                    Duration::from_millis(((1.0 - tokens) / per_ms).ceil() as u64)
+                }
+            }
+        }
+    }
+
+    /// Takes `n` tokens of `key`'s bucket at `now_ms` (all or none; at most the whole bucket),
+    /// or says how long until they are there.
+    pub fn take_n(&self, key: ClientKey, n: u32, now_ms: i64) -> Result<(), Duration> {
         if self.per_min == 0 {
             return Ok(());
         }
         let cap = f64::from(self.per_min);
+        let n = f64::from(n.min(self.per_min));
         let per_ms = cap / 60_000.0;
         let mut buckets = self.buckets.lock().unwrap_or_else(|p| p.into_inner());
         if buckets.len() > PRUNE_ABOVE {
@@ -143,12 +177,12 @@ impl RateLimiter {
         let elapsed = (now_ms - b.at_ms).max(0) as f64;
         b.tokens = (b.tokens + elapsed * per_ms).min(cap);
         b.at_ms = b.at_ms.max(now_ms);
-        if b.tokens >= 1.0 {
-            b.tokens -= 1.0;
+        if b.tokens >= n {
+            b.tokens -= n;
             Ok(())
         } else {
             Err(Duration::from_millis(
-                ((1.0 - b.tokens) / per_ms).ceil() as u64
+                ((n - b.tokens) / per_ms).ceil() as u64
             ))
         }
     }
@@ -160,6 +194,10 @@ pub struct RateState {
     pub sessions: RateLimiter,
     /// `POST /api/v1/sessions/{id}/records` and `/complete`, and `GET /healthz`.
     pub uploads: RateLimiter,
+    /// The records of `POST /api/v1/sessions/{id}/records`, taken by the handler once it has
+    /// counted them; here, a batch from a client whose bucket is empty is refused before its
+    /// body is read.
+    pub records: Arc<RateLimiter>,
     /// [`Limits::client_ip_header`], checked.
     pub client_ip_header: Option<header::HeaderName>,
     /// The collector's clock.
@@ -167,8 +205,13 @@ pub struct RateState {
 }
 
 impl RateState {
-    /// The limiters of `limits` on `clock`; `Err` names a bad `--client-ip-header`.
-    pub fn new(limits: &Limits, clock: Arc<dyn Clock>) -> Result<RateState, String> {
+    /// The limiters of `limits` on `clock`, with `records` (the handler's); `Err` names a bad
+    /// `--client-ip-header`.
+    pub fn new(
+        limits: &Limits,
+        records: Arc<RateLimiter>,
+        clock: Arc<dyn Clock>,
+    ) -> Result<RateState, String> {
         let client_ip_header = limits
             .client_ip_header
             .as_deref()
@@ -180,6 +223,7 @@ impl RateState {
         Ok(RateState {
             sessions: RateLimiter::new(limits.session_rate_per_min),
             uploads: RateLimiter::new(limits.upload_rate_per_min),
+            records,
             client_ip_header,
             clock,
         })
@@ -214,22 +258,22 @@ pub async fn rate_limit(State(rates): State<Arc<RateState>>, req: Request, next:
         Method::GET if path == "/healthz" => Some(&rates.uploads),
         _ => None,
     };
+    let client = rates.client(&req);
+    let now = rates.clock.now_ms();
     if let Some(limiter) = limiter
-        && let Err(wait) = limiter.take(rates.client(&req), rates.clock.now_ms())
+        && let Err(wait) = limiter.take(client, now)
     {
-        let secs = wait.as_millis().div_ceil(1000).max(1);
-        // The JSON error, with the wait also in the body: the page's endpoint error carries the
-        // status and the body, not the headers.
-        let body = serde_json::json!({
-            "error": format!("too many requests from this address; retry after {secs} s"),
-            "retry_after_s": secs,
-        });
-        let mut res = (StatusCode::TOO_MANY_REQUESTS, axum::Json(body)).into_response();
-        if let Ok(v) = HeaderValue::from_str(&secs.to_string()) {
-            res.headers_mut().insert(header::RETRY_AFTER, v);
-        }
-        return res;
+        return ApiError::too_many("requests", wait).into_response();
     }
+    if *req.method() == Method::POST && path.ends_with("/records") {
+        let wait = rates.records.wait(client, now);
+        if !wait.is_zero() {
+            return ApiError::too_many("records", wait).into_response();
+        }
+    }
+    // The handlers that count more than requests (records) read the client from here.
+    let mut req = req;
+    req.extensions_mut().insert(client);
     next.run(req).await
 }
 
@@ -242,43 +286,103 @@ pub struct SessionCaps {
     pub bytes: u64,
 }
 
-/// 413 if storing the new records of `batch` would take `session_id` past `caps`. Run on the
-/// writer connection just before the batch is stored, in the same job, so no other write
-/// comes between. Records already stored (a batch sent again) do not count twice.
-pub fn check_session_room(
-    conn: &Connection,
-    session_id: &str,
-    batch: &[NewRecord],
-    caps: SessionCaps,
-) -> Result<(), ApiError> {
-    let (count, bytes): (i64, i64) = conn.query_row(
-        "SELECT COUNT(*),
-                COALESCE(SUM(LENGTH(CAST(data AS BLOB)) + COALESCE(LENGTH(CAST(extra AS BLOB)), 0)), 0)
-         FROM records WHERE session_id = ?1",
-        params![session_id],
-        |r| Ok((r.get(0)?, r.get(1)?)),
-    )?;
-    let mut stored =
-        conn.prepare_cached("SELECT 1 FROM records WHERE session_id = ?1 AND seq = ?2")?;
-    let (mut count, mut bytes) = (count.max(0) as u64, bytes.max(0) as u64);
-    for r in batch {
-        if !stored.exists(params![session_id, r.seq])? {
-            count += 1;
-            bytes += (r.data.len() + r.extra.as_ref().map_or(0, String::len)) as u64;
+/// The per-session caps and what each session holds so far, so that checking a batch costs
+/// no scan of the session's records (a session near its cap holds megabytes, and the check
+/// runs on the single writer). The totals are read from the database the first time a
+/// session is written after a start, then kept; only the writer thread touches them.
+pub struct SessionRoom {
+    /// The caps.
+    pub caps: SessionCaps,
+    stored: Mutex<HashMap<String, Totals>>,
+}
+
+/// What one session stores: records, and bytes of record data (`data` and `extra`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Totals {
+    /// Records.
+    pub records: u64,
+    /// Bytes of record data.
+    pub bytes: u64,
+}
+
+/// Past this many sessions the totals are forgotten (and read again when needed).
+const FORGET_TOTALS_ABOVE: usize = 100_000;
+
+impl SessionRoom {
+    /// No totals known yet.
+    pub fn new(caps: SessionCaps) -> SessionRoom {
+        SessionRoom {
+            caps,
+            stored: Mutex::new(HashMap::new()),
         }
     }
-    if count > caps.records || bytes > caps.bytes {
-        return Err(ApiError::field(
-            StatusCode::PAYLOAD_TOO_LARGE,
-            "records",
-            format!(
-                "this session may store at most {} records and {} bytes of record data; \
-                 with this batch it would hold {count} records and {bytes} bytes",
-                caps.records, caps.bytes
-            ),
-        ));
+
+    /// What `session_id` stores: the kept totals, or the database's.
+    fn totals(&self, conn: &Connection, session_id: &str) -> Result<Totals, ApiError> {
+        if let Some(t) = self.lock().get(session_id) {
+            return Ok(*t);
+        }
+        let (records, bytes): (i64, i64) = conn.query_row(
+            "SELECT COUNT(*),
+                    COALESCE(SUM(LENGTH(CAST(data AS BLOB)) + COALESCE(LENGTH(CAST(extra AS BLOB)), 0)), 0)
+             FROM records WHERE session_id = ?1",
+            params![session_id],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )?;
+        Ok(Totals {
+            records: records.max(0) as u64,
+            bytes: bytes.max(0) as u64,
+        })
     }
-    Ok(())
+
+    /// 413 if storing the new records of `batch` would take `session_id` past the caps; else
+    /// the session's totals with the batch stored, for [`SessionRoom::stored`] once it is.
+    /// Run on the writer connection just before the batch is stored, in the same job, so no
+    /// other write comes between. Records already stored (a batch sent again) do not count
+    /// twice.
+    pub fn check(
+        &self,
+        conn: &Connection,
+        session_id: &str,
+        batch: &[NewRecord],
+    ) -> Result<Totals, ApiError> {
+        let mut t = self.totals(conn, session_id)?;
+        let mut stored =
+            conn.prepare_cached("SELECT 1 FROM records WHERE session_id = ?1 AND seq = ?2")?;
+        for r in batch {
+            if !stored.exists(params![session_id, r.seq])? {
+                t.records += 1;
+                t.bytes += (r.data.len() + r.extra.as_ref().map_or(0, String::len)) as u64;
+            }
+        }
+        let caps = self.caps;
+        if t.records > caps.records || t.bytes > caps.bytes {
+            return Err(ApiError::field(
+                StatusCode::PAYLOAD_TOO_LARGE,
+                "records",
+                format!(
+                    "this session may store at most {} records and {} bytes of record data; \
+                     with this batch it would hold {} records and {} bytes",
+                    caps.records, caps.bytes, t.records, t.bytes
+                ),
+            ));
+        }
+        Ok(t)
+    }
+
+    /// Keeps `totals` (from [`SessionRoom::check`]) as what `session_id` now stores, once its
+    /// batch is committed.
+    pub fn stored(&self, session_id: &str, totals: Totals) {
+        let mut map = self.lock();
+        if map.len() >= FORGET_TOTALS_ABOVE {
+            map.clear();
+        }
+        map.insert(session_id.to_string(), totals);
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<String, Totals>> {
+        self.stored.lock().unwrap_or_else(|p| p.into_inner())
+    }
 }
 
 #[cfg(test)]
@@ -302,6 +406,30 @@ mod tests {
         assert!(limiter.take(b, 1000).is_ok());
         // A clock that goes back never adds tokens.
         assert!(limiter.take(a, 0).is_err());
+    }
+
+    #[test]
+    fn a_batch_takes_all_its_tokens_or_none_and_wait_only_looks() {
+        let limiter = RateLimiter::new(60);
+        let a = ClientKey::of("10.0.0.1".parse().unwrap());
+        assert_eq!(limiter.wait(a, 0), Duration::ZERO);
+        assert!(limiter.take_n(a, 50, 0).is_ok());
+        // 10 left: 20 more need 10 s of refill, and a refusal takes nothing.
+        assert_eq!(limiter.take_n(a, 20, 0), Err(Duration::from_secs(10)));
+        assert!(limiter.take_n(a, 10, 0).is_ok());
+        assert_eq!(limiter.wait(a, 0), Duration::from_secs(1));
+        assert_eq!(
+            limiter.wait(a, 0),
+            Duration::from_secs(1),
+            "waiting took a token"
+        );
+        // More than the bucket costs the whole bucket, once it is full.
+        assert_eq!(
+            limiter.take_n(a, 1000, 30_000),
+            Err(Duration::from_secs(30))
+        );
+        assert!(limiter.take_n(a, 1000, 60_000).is_ok());
+        assert!(limiter.take_n(a, 1, 60_000).is_err());
     }
 
     #[test]

@@ -300,7 +300,12 @@ fn router(
     connect: &[String],
 ) -> Result<Router, ServeError> {
     let rates = Arc::new(
-        limits::RateState::new(&config.limits, state.clock.clone()).map_err(ServeError::Input)?,
+        limits::RateState::new(
+            &config.limits,
+            state.record_rate.clone(),
+            state.clock.clone(),
+        )
+        .map_err(ServeError::Input)?,
     );
     let db = state.db.clone();
     let api = Router::new()
@@ -409,10 +414,11 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
         admin_token: token,
         abandon_after_ms: i64::try_from(config.abandon_after.as_millis()).unwrap_or(i64::MAX),
         clock,
-        session_caps: limits::SessionCaps {
+        session_room: limits::SessionRoom::new(limits::SessionCaps {
             records: config.limits.max_session_records,
             bytes: config.limits.max_session_bytes,
-        },
+        }),
+        record_rate: Arc::new(limits::RateLimiter::new(config.limits.record_rate_per_min)),
     });
     router(state, config, &allow, &frame, &connect)
 }
