@@ -323,6 +323,81 @@ fn repeat_participation_compares_normalized_ids_and_keeps_the_original() {
 }
 
 #[test]
+fn a_returning_participant_can_be_told_they_completed_before_consent_and_nothing_else() {
+    let dir = TempDir::new("own-status");
+    let server = in_process(&dir.0, r#"{"study_id": "s", "completion_code": "LIVE"}"#);
+    let status = |id: &str| {
+        post_json(
+            &server.url("/api/v1/participants/status"),
+            &json!({"study_id": "s", "participant": {"platform": "prolific", "id": id}}),
+        )
+    };
+    assert_eq!(status("5F8E1").json(), json!({"completed": false}));
+    let first = create_session(&server, "s", "5F8E1");
+    // A session begun is not a completion.
+    assert_eq!(status("5F8E1").json(), json!({"completed": false}));
+    post_records(&server, &first, &json!({"records": three_summaries(0)}));
+    assert_eq!(complete(&server, &first).status, 200);
+    // The id as the repeat check compares it; and only that: no session, no code, no order.
+    for again in ["5F8E1", "5f8e1\u{200B}", " 5f8e1"] {
+        assert_eq!(
+            status(again).json(),
+            json!({"completed": true}),
+            "{again:?}"
+        );
+    }
+    assert_eq!(status("5F8E2").json(), json!({"completed": false}));
+    let other_study = post_json(
+        &server.url("/api/v1/participants/status"),
+        &json!({"study_id": "t", "participant": {"platform": "prolific", "id": "5F8E1"}}),
+    );
+    assert_eq!(
+        (other_study.status, other_study.json()["field"].clone()),
+        (422, json!("study_id"))
+    );
+    // Bad input names its field; unknown fields are refused.
+    let bad = post_json(
+        &server.url("/api/v1/participants/status"),
+        &json!({"study_id": "s", "participant": {"platform": "prolific", "id": ""}}),
+    );
+    assert_eq!(
+        (bad.status, bad.json()["field"].clone()),
+        (422, json!("participant.id"))
+    );
+    let extra = post_json(
+        &server.url("/api/v1/participants/status"),
+        &json!({"study_id": "s", "participant": {"platform": "prolific", "id": "a", "simulated": true}}),
+    );
+    assert_eq!(extra.status, 422, "{}", extra.body);
+    assert_eq!(
+        export_json(&server)["sessions"].as_array().unwrap().len(),
+        1
+    );
+}
+
+#[test]
+fn guessing_ids_at_the_status_query_is_rated_like_creating_sessions() {
+    let dir = TempDir::new("own-status-rate");
+    let p = study_file(&dir.0, r#"{"study_id": "s", "completion_code": "LIVE"}"#);
+    let server = InProcess::start(&dir.0, |c| {
+        c.studies = vec![p];
+        c.limits.session_rate_per_min = 3;
+    });
+    let status = |id: &str| {
+        post_json(
+            &server.url("/api/v1/participants/status"),
+            &json!({"study_id": "s", "participant": {"platform": "sona", "id": id}}),
+        )
+    };
+    for id in ["1", "2", "3"] {
+        assert_eq!(status(id).status, 200);
+    }
+    let r = status("4");
+    assert_eq!(r.status, 429, "{}", r.body);
+    assert_eq!(r.header("retry-after"), Some("20"));
+}
+
+#[test]
 fn a_simulated_participant_gets_no_live_code_and_no_row() {
     let dir = TempDir::new("own-sim-off");
     let off = in_process(&dir.0, r#"{"study_id": "s", "completion_code": "LIVE"}"#);

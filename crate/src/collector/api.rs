@@ -272,6 +272,54 @@ pub async fn create_session(
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+struct ParticipantQuery {
+    study_id: String,
+    participant: ParticipantId,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ParticipantId {
+    platform: String,
+    id: String,
+}
+
+/// `POST /api/v1/participants/status`: whether this participant (normalized as the repeat
+/// check does) has completed the study, so the page can say so before consent, without
+/// opening a session. `{"completed": bool}` and nothing else: no session, no code, no order.
+/// Counted with `--session-rate` (it is a guess at an id, like a session creation). Always
+/// `false` for a study that allows repeats.
+pub async fn participant_status(
+    State(state): State<Shared>,
+    headers: HeaderMap,
+    raw: Result<Bytes, BytesRejection>,
+) -> Result<Json<Value>, ApiError> {
+    require_json(&headers)?;
+    let q: ParticipantQuery = from_body(&body(raw)?)?;
+    check_study_id(&q.study_id)?;
+    check_name("participant.platform", &q.participant.platform, 64)?;
+    let id = &q.participant.id;
+    if id.is_empty() || id.chars().count() > MAX_ID_LEN || id.chars().any(char::is_control) {
+        return Err(unprocessable(
+            "participant.id",
+            &format!("must be 1 to {MAX_ID_LEN} characters without control characters"),
+        ));
+    }
+    let study = state.studies.get(&q.study_id)?;
+    let key = db::participant_key(&q.participant.platform, id);
+    if study.allow_repeats || key.is_empty() {
+        return Ok(Json(serde_json::json!({ "completed": false })));
+    }
+    let (study_id, platform) = (q.study_id, q.participant.platform);
+    let completed = state
+        .db
+        .read(move |conn| Ok(db::has_completed(conn, &study_id, &platform, &key)?))
+        .await?;
+    Ok(Json(serde_json::json!({ "completed": completed })))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Batch {
     records: Vec<Value>,
     /// For a beacon, which cannot send `Authorization`.

@@ -180,6 +180,22 @@ impl Db {
     }
 }
 
+/// Whether a session of `study_id` by the participant of `platform` and normalized `key`
+/// ([`participant_key`]) has completed.
+pub fn has_completed(
+    conn: &Connection,
+    study_id: &str,
+    platform: &str,
+    key: &str,
+) -> rusqlite::Result<bool> {
+    conn.query_row(
+        "SELECT EXISTS (SELECT 1 FROM sessions WHERE study_id = ?1 AND platform = ?2
+                        AND participant_key = ?3 AND completed_ms IS NOT NULL)",
+        params![study_id, platform, key],
+        |r| r.get(0),
+    )
+}
+
 /// The participant id the repeat check compares: trimmed, without invisible characters
 /// (zero-width spaces and joiners, soft hyphens, bidi marks, BOMs, variation selectors, tags),
 /// and for platforms whose ids are case-insensitive (`prolific`, `mturk`, `sona`: hex,
@@ -335,13 +351,7 @@ pub fn create_session(
     let mut attempt_of: Option<String> = None;
     let mut row: Option<usize> = None;
     if !req.allow_repeats {
-        let completed: bool = tx.query_row(
-            "SELECT EXISTS (SELECT 1 FROM sessions WHERE study_id = ?1 AND platform = ?2
-                            AND participant_key = ?3 AND completed_ms IS NOT NULL)",
-            params![req.study_id, req.platform, req.participant_key],
-            |r| r.get(0),
-        )?;
-        if completed {
+        if has_completed(&tx, &req.study_id, &req.platform, &req.participant_key)? {
             return Ok(Opened::Completed);
         }
         // Without the token, a participant who has sessions gets a new attempt: a session of

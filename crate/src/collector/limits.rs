@@ -190,7 +190,7 @@ impl RateLimiter {
 
 /// What the rate-limit middleware shares.
 pub struct RateState {
-    /// `POST /api/v1/sessions`.
+    /// `POST /api/v1/sessions` and `POST /api/v1/participants/status`.
     pub sessions: RateLimiter,
     /// `POST /api/v1/sessions/{id}/records` and `/complete`, and `GET /healthz`.
     pub uploads: RateLimiter,
@@ -252,7 +252,10 @@ impl RateState {
 pub async fn rate_limit(State(rates): State<Arc<RateState>>, req: Request, next: Next) -> Response {
     let path = req.uri().path();
     let limiter = match *req.method() {
-        Method::POST if path == "/api/v1/sessions" => Some(&rates.sessions),
+        // A status query guesses at an id as a creation does.
+        Method::POST if path == "/api/v1/sessions" || path == "/api/v1/participants/status" => {
+            Some(&rates.sessions)
+        }
         Method::POST if path.starts_with("/api/v1/sessions/") => Some(&rates.uploads),
         // It commits a write (see `health`): as costly as an upload.
         Method::GET if path == "/healthz" => Some(&rates.uploads),

@@ -312,6 +312,7 @@ fn router(
         .route("/api/v1/sessions", post(api::create_session))
         .route("/api/v1/sessions/{id}/records", post(api::post_records))
         .route("/api/v1/sessions/{id}/complete", post(api::complete))
+        .route("/api/v1/participants/status", post(api::participant_status))
         .route("/api/v1/export", get(api::export))
         .route("/api/v1/status", get(api::status))
         .route("/api", any(api::api_not_found))
