@@ -225,10 +225,11 @@ test('an invalid config shows the researcher each field and reason instead of th
 test('a small screen is told politely', async () => {
   const { page } = await pageWithConfig(shortConfig(), { viewport: { width: 800, height: 600 } });
   await page.goto(`${collector.url}/?PROLIFIC_PID=small-${Date.now()}`);
-  await waitScreen(page, 'small-screen');
+  await page.waitForSelector('#size-guard[open]');
   await shot(page, 'small-screen');
-  assert.match(await page.textContent('main'), /larger screen/);
+  assert.match(await page.textContent('#size-guard'), /larger window.*Ctrl/s);
   await page.setViewportSize({ width: 1280, height: 720 });
+  await page.waitForSelector('#size-guard', { state: 'hidden' });
   await waitScreen(page, 'consent');
 });
 

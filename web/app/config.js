@@ -23,6 +23,21 @@ const ITEM_KEYS = ['id', 'text', 'type', 'required', 'reverse', 'subscale', 'lab
 const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items'];
 const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
 
+/**
+ * The smallest window (CSS pixels) the study's screens are laid out and tested for; the default
+ * when a config leaves `min_screen` out (`null` turns the check off).
+ */
+export const DEFAULT_MIN_SCREEN = Object.freeze({
+  width: 1024, height: 600,
+  message: 'This study needs a larger window. Please use a laptop or desktop computer, with the browser window large (or full screen) and the zoom at 100%.',
+});
+
+/** The config's `min_screen` with the defaults filled in, or null when the check is off. */
+export function minScreen(c) {
+  if (c.min_screen === null) return null;
+  return { ...DEFAULT_MIN_SCREEN, ...(c.min_screen ?? {}) };
+}
+
 /** Fetches and parses the config at `url`; throws an Error whose `problems` lists what failed. */
 export async function loadConfig(url, fetchImpl = fetch) {
   let res;
@@ -114,7 +129,7 @@ export function validateConfig(c, { Study, design }) {
   if (c.min_screen !== undefined && c.min_screen !== null && obj(c.min_screen, 'min_screen')) {
     num(c.min_screen.width, 'min_screen.width', 0, 10000, { integer: true });
     num(c.min_screen.height, 'min_screen.height', 0, 10000, { integer: true });
-    str(c.min_screen.message, 'min_screen.message');
+    str(c.min_screen.message, 'min_screen.message', { optional: true });
     known(c.min_screen, 'min_screen', ['width', 'height', 'message']);
   }
   if (obj(c.endpoint, 'endpoint')) {

@@ -2,7 +2,7 @@
 // study's mission engine), validates the config, builds the views, the record queue and the
 // endpoint, and runs the flow. Nothing else.
 import init, { Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
-import { hashConfig, loadConfig, validateConfig } from './config.js';
+import { hashConfig, loadConfig, minScreen, validateConfig } from './config.js';
 import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
@@ -12,6 +12,7 @@ import { StudyFlow } from './flow.js';
 import { ScreensView } from './views/screens.js';
 import { MissionView } from './views/mission-view.js';
 import { StatusView } from './views/status-view.js';
+import { SizeGuard } from './views/size-guard.js';
 import { startSimulatedParticipant } from './simulate.js';
 
 export const APP_VERSION = 'trustaware-web 0.2.0';
@@ -78,16 +79,14 @@ async function main() {
   });
   const key = `${prefix}:${participant.platform}:${participant.id}`;
 
-  // A small screen is told politely (and the study waits until the window is large enough).
-  const ms = config.min_screen;
-  const tooSmall = () => ms && (window.innerWidth < ms.width || window.innerHeight < ms.height);
-  if (tooSmall()) {
-    screens.message({ title: 'Please use a larger screen', paragraphs: [ms.message], name: 'small-screen' });
-    await new Promise((resolve) => {
-      const check = () => { if (!tooSmall()) { window.removeEventListener('resize', check); resolve(); } };
-      window.addEventListener('resize', check);
-    });
-  }
+  // Too small a window (or too much zoom), now or at any moment later: a message covers the
+  // study, which waits underneath where it was. Recorded as events once the session is open.
+  const ms = minScreen(config);
+  let logEvent = null;
+  const guard = ms ? new SizeGuard(ms, {
+    onChange: (small, size) => logEvent?.(small ? 'window_too_small' : 'window_large_enough', { ...size, min_width: ms.width, min_height: ms.height }),
+  }) : null;
+  guard?.start();
 
   const queue = new RecordQueue({ storage, key: `${key}:queue`, timers, onStatus: (s) => status.show({ ...s, kept: storage.persistent }) });
   queueRef = queue;
@@ -137,7 +136,7 @@ async function main() {
   });
 
   // Paradata: tab visibility, resizes; pending records go out with sendBeacon when hidden.
-  const logEvent = (name, extra = {}) => { if (flow.state.session) queue.push('event', { name, t_ms: Math.round(performance.now()), ...extra }); };
+  logEvent = (name, extra = {}) => { if (flow.state.session) queue.push('event', { name, t_ms: Math.round(performance.now()), ...extra }); };
   document.addEventListener('visibilitychange', () => {
     logEvent(document.visibilityState === 'hidden' ? 'visibility_hidden' : 'visibility_visible');
     if (document.visibilityState === 'hidden') queue.beacon();
