@@ -26,12 +26,32 @@ export const fmtClock = (seconds) => {
   return `${Math.floor(t / 60)}:${String(t % 60).padStart(2, '0')}`;
 };
 const pct = (x) => `${Math.round(x * 100)}%`;
-const actionText = (a) => (a === 1 ? 'Use the RARV' : 'Go without the RARV');
+// The two choices, named the same on the buttons, in the recommendation, in the feedback
+// dialog and in the default study's instructions (web/studies/default.json).
+export const ACTION_LABELS = Object.freeze(['Go without the RARV', 'Use the RARV']);
+const actionText = (a) => ACTION_LABELS[a === 1 ? 1 : 0];
+const recText = (a) => ['The agent recommends: ', h('strong', {}, actionText(a))];
+
+/** The map's markers, drawn as the map draws them (same shapes, same classes), for the legend. */
+const marker = {
+  site: (cls) => s('g', { class: `site ${cls}` }, s('circle', { r: cls.includes('current') ? 14 : 11, class: 'dot' })),
+  team: () => s('g', { class: 'team' }, s('path', { d: 'M0,-9 L8,7 L-8,7 Z' })),
+  drone: () => s('g', { class: 'drone' },
+    s('line', { x1: -9, y1: -9, x2: 9, y2: 9 }), s('line', { x1: -9, y1: 9, x2: 9, y2: -9 }),
+    ['-9,-9', '9,9', '-9,9', '9,-9'].map((c) => { const [cx, cy] = c.split(','); return s('circle', { cx, cy, r: 4 }); })),
+  route: () => s('polyline', { class: 'route', points: '-15,0 15,0' }),
+};
 
 export class MissionView {
-  constructor(root, screens) {
+  /**
+   * @param {HTMLElement} root  the main region
+   * @param {object} screens    the ScreensView (mounts the screen)
+   * @param {{highlightRecommendation?: boolean}} [o]  config mission_display: outline the recommended button
+   */
+  constructor(root, screens, { highlightRecommendation = true } = {}) {
     this.root = root;
     this.screens = screens;
+    this.highlight = highlightRecommendation;
     this.onKey = null;
   }
 
@@ -41,15 +61,13 @@ export class MissionView {
     this.points = layoutSites(m.numSites, m.seed);
     const route = s('polyline', { class: 'route', points: this.points.map((p) => `${p.x.toFixed(1)},${p.y.toFixed(1)}`).join(' ') });
     this.siteEls = this.points.map((p, i) => s('g', { class: 'site upcoming', transform: `translate(${p.x.toFixed(1)} ${p.y.toFixed(1)})`, 'data-site': i },
-      s('circle', { r: 9, class: 'dot' }), s('text', { class: 'label', y: 4 }, String(i + 1))));
+      s('circle', { r: 11, class: 'dot' }), s('text', { class: 'label', y: 4 }, String(i + 1))));
     this.scan = s('g', { class: 'scan', 'aria-hidden': 'true' }, s('circle', { r: 14, class: 'ring r1' }), s('circle', { r: 14, class: 'ring r2' }));
-    this.drone = s('g', { class: 'drone', 'aria-hidden': 'true' },
-      s('line', { x1: -9, y1: -9, x2: 9, y2: 9 }), s('line', { x1: -9, y1: 9, x2: 9, y2: -9 }),
-      ['-9,-9', '9,9', '-9,9', '9,-9'].map((c) => { const [cx, cy] = c.split(','); return s('circle', { cx, cy, r: 4 }); }));
-    this.team = s('g', { class: 'team', 'aria-hidden': 'true' }, s('path', { d: 'M0,-9 L8,7 L-8,7 Z' }));
+    this.drone = marker.drone(); this.drone.setAttribute('aria-hidden', 'true');
+    this.team = marker.team(); this.team.setAttribute('aria-hidden', 'true');
     this.svg = s('svg', { viewBox: `0 0 ${W} ${H}`, class: 'map', role: 'img', 'aria-labelledby': 'map-title map-desc' },
       s('title', { id: 'map-title' }, 'Map of the search area'),
-      s('desc', { id: 'map-desc' }, `${m.numSites} sites along a route; the current site is marked with a ring.`),
+      s('desc', { id: 'map-desc' }, `${m.numSites} sites along a route; the legend below the map names each marker.`),
       s('rect', { x: 0, y: 0, width: W, height: H, class: 'ground', rx: 8 }),
       s('g', { class: 'blocks' }, this.blocks()),
       route, this.siteEls, this.scan, this.team, this.drone);
@@ -62,10 +80,14 @@ export class MissionView {
       reading: h('span', { id: 'threat-level', class: 'big' }),
       readingBar: h('span', { class: 'bar-fill threat' }),
       rec: h('p', { id: 'recommendation', class: 'recommendation', 'aria-live': 'polite' }),
+      // Both texts, invisible in the same grid cell: the box keeps the taller one's height
+      // whichever is recommended, so nothing below it (the choice buttons) moves between sites.
+      recSizers: [0, 1].map((a) => h('p', { class: 'recommendation rec-sizer', 'aria-hidden': 'true' }, recText(a))),
       status: h('p', { id: 'mission-status', class: 'mission-status', 'aria-live': 'polite' }),
     };
-    this.useBtn = h('button', { type: 'button', class: 'choice-btn use', id: 'choose-use', 'aria-keyshortcuts': 'U' }, h('kbd', {}, 'U'), ' Use the RARV');
-    this.noBtn = h('button', { type: 'button', class: 'choice-btn nouse', id: 'choose-no', 'aria-keyshortcuts': 'N' }, h('kbd', {}, 'N'), ' Go without it');
+    this.useBtn = h('button', { type: 'button', class: 'choice-btn use', id: 'choose-use', 'aria-keyshortcuts': 'U' }, h('kbd', {}, 'U'), ` ${actionText(1)}`);
+    this.noBtn = h('button', { type: 'button', class: 'choice-btn nouse', id: 'choose-no', 'aria-keyshortcuts': 'N' }, h('kbd', {}, 'N'), ` ${actionText(0)}`);
+    this.choices = h('div', { class: 'choices-row', id: 'choices', role: 'group', 'aria-label': 'Your choice', tabindex: '-1' }, this.useBtn, this.noBtn);
     const hud = h('div', { class: 'hud', role: 'group', 'aria-label': 'Mission status' },
       h('div', { class: 'stat' }, h('span', { class: 'name' }, 'Site'), this.el.site),
       h('div', { class: 'stat' }, h('span', { class: 'name' }, 'Health'), this.el.health, h('span', { class: 'bar', 'aria-hidden': 'true' }, this.el.healthBar)),
@@ -77,14 +99,28 @@ export class MissionView {
         h('div', {}, h('dt', {}, 'Average search time without the RARV'), h('dd', {}, `${m.searchTimes.without} s`)),
         h('div', {}, h('dt', {}, 'Average search time with the RARV'), h('dd', {}, `${m.searchTimes.with} s`))),
       h('h2', {}, 'AI agent'),
-      this.el.rec,
-      h('div', { class: 'choices-row', role: 'group', 'aria-label': 'Your choice' }, this.useBtn, this.noBtn),
+      h('div', { class: 'rec-box' }, this.el.rec, this.el.recSizers),
+      this.choices,
       this.el.status);
     this.screens.mount('mission', h('section', { class: 'mission', 'aria-labelledby': 'mission-title' },
       h('h1', { id: 'mission-title', class: 'mission-title' }, m.title),
       hud,
-      h('div', { class: 'mission-body' }, h('div', { class: 'map-wrap' }, this.svg), panel)));
+      h('div', { class: 'mission-body' }, h('div', { class: 'map-wrap' }, this.svg, this.legend()), panel)));
     this.setChoiceEnabled(false);
+  }
+
+  /** What each marker on the map means. */
+  legend() {
+    const item = (swatch, text) => h('li', {}, s('svg', { class: 'swatch', viewBox: '-16 -16 32 32', 'aria-hidden': 'true' }, swatch), text);
+    return h('ul', { class: 'map-legend', id: 'map-legend', 'aria-label': 'Map legend' },
+      item(marker.site('current'), 'Current site'),
+      item(marker.site('upcoming'), 'Not searched yet'),
+      item(marker.site('done clear'), 'Searched: no threat'),
+      item(marker.site('done threat'), 'Searched: threat'),
+      item(marker.site('done clear rarv'), 'Thick ring: the RARV was used'),
+      item(marker.team(), 'Your team'),
+      item(marker.drone(), 'Drone'),
+      item(marker.route(), 'Route'));
   }
 
   blocks() {
@@ -138,12 +174,12 @@ export class MissionView {
     this.el.readingBar.style.width = pct(reading);
     this.root.dataset.reading = String(reading);
     this.root.dataset.recommendation = String(recommendation);
-    this.el.rec.replaceChildren('The agent recommends: ', h('strong', {}, actionText(recommendation)));
+    this.el.rec.replaceChildren(...recText(recommendation));
     this.el.rec.classList.toggle('rec-use', recommendation === 1);
     this.el.rec.classList.toggle('rec-no', recommendation === 0);
-    this.useBtn.classList.toggle('recommended', recommendation === 1);
-    this.noBtn.classList.toggle('recommended', recommendation === 0);
-    this.el.status.textContent = 'Choose: U to use the RARV, N to go without it.';
+    this.useBtn.classList.toggle('recommended', this.highlight && recommendation === 1);
+    this.noBtn.classList.toggle('recommended', this.highlight && recommendation === 0);
+    this.el.status.textContent = 'Choose with a button, or press U or N.';
     this.setChoiceEnabled(true);
     this.root.dataset.site = String(site);
   }
@@ -201,7 +237,7 @@ export class MissionView {
         h('h2', { id: 'fb-title' }, `Site ${site + 1}: what happened`),
         h('dl', { class: 'recap' },
           h('div', {}, h('dt', {}, 'Threat level (drone)'), h('dd', {}, pct(reading))),
-          h('div', {}, h('dt', {}, 'Agent recommended'), h('dd', {}, actionText(recommendation))),
+          h('div', {}, h('dt', {}, 'The agent recommended'), h('dd', {}, actionText(recommendation))),
           h('div', {}, h('dt', {}, 'You chose'), h('dd', {}, actionText(action))),
           h('div', {}, h('dt', {}, 'Threat present'), h('dd', { id: 'fb-truth', 'data-threat': String(threat) }, threat ? 'Yes' : 'No')),
           h('div', {}, h('dt', {}, 'Time taken'), h('dd', {}, `${Math.round(seconds)} s`))),
@@ -212,7 +248,14 @@ export class MissionView {
         h('p', { class: 'muted' }, 'The mission clock is paused.'),
         h('div', { class: 'actions' }, next));
       dialog.addEventListener('cancel', (ev) => ev.preventDefault()); // Esc must not skip the rating
-      next.addEventListener('click', () => { dialog.close(); dialog.remove(); this.root.dataset.phase = 'busy'; resolve(Number(input.value)); });
+      next.addEventListener('click', () => {
+        dialog.close(); dialog.remove(); this.root.dataset.phase = 'busy';
+        // Focus goes back to the choice: the group of the two buttons, not one of them, so that
+        // Enter or Space cannot pick an action by default (the buttons are enabled when the
+        // next site shows; Tab reaches them, U/N work at once).
+        this.choices.focus({ preventScroll: true });
+        resolve(Number(input.value));
+      });
       this.root.append(dialog);
       this.root.dataset.phase = 'feedback';
       dialog.showModal();
