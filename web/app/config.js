@@ -11,7 +11,8 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 /** The keys each config object may hold; any other is reported as an unknown field. */
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
-  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation'];
+  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation',
+  'mission_display'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],
@@ -131,6 +132,11 @@ export function validateConfig(c, { Study, design }) {
     num(c.min_screen.height, 'min_screen.height', 0, 10000, { integer: true });
     str(c.min_screen.message, 'min_screen.message', { optional: true });
     known(c.min_screen, 'min_screen', ['width', 'height', 'message']);
+  }
+  if (c.mission_display !== undefined && obj(c.mission_display, 'mission_display')) {
+    const d = c.mission_display;
+    if (d.highlight_recommendation !== undefined && typeof d.highlight_recommendation !== 'boolean') bad('mission_display.highlight_recommendation', 'must be true or false (true outlines the recommended choice button)');
+    known(d, 'mission_display', ['highlight_recommendation']);
   }
   if (obj(c.endpoint, 'endpoint')) {
     const e = c.endpoint;

@@ -96,7 +96,7 @@ async function main() {
     save: (state) => storage.setItem(`${key}:state`, JSON.stringify(state)),
   };
   const configHash = await hashConfig(text);
-  const mission = new MissionView(root, screens);
+  const mission = new MissionView(root, screens, { highlightRecommendation: config.mission_display?.highlight_recommendation ?? true });
   const ui = {
     consent: (c) => screens.consent(c),
     page: (o) => screens.page(o),
