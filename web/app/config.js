@@ -30,7 +30,7 @@ const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
  */
 export const DEFAULT_MIN_SCREEN = Object.freeze({
   width: 1024, height: 600,
-  message: 'This study needs a larger window. Please use a laptop or desktop computer, with the browser window large (or full screen) and the zoom at 100%.',
+  message: 'This study needs a larger window than this one, on a laptop or desktop computer.',
 });
 
 /** The config's `min_screen` with the defaults filled in, or null when the check is off. */

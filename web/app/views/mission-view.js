@@ -117,7 +117,7 @@ export class MissionView {
       item(marker.site('upcoming'), 'Not searched yet'),
       item(marker.site('done clear'), 'Searched: no threat'),
       item(marker.site('done threat'), 'Searched: threat'),
-      item(marker.site('done clear rarv'), 'Thick ring: the RARV was used'),
+      item(marker.site('done rarv'), 'Thick ring: the RARV was used'),
       item(marker.team(), 'Your team'),
       item(marker.drone(), 'Drone'),
       item(marker.route(), 'Route'));

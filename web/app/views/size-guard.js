@@ -20,9 +20,9 @@ export class SizeGuard {
       h('h2', { id: 'size-guard-title', tabindex: '-1' }, 'Please make the window larger'),
       h('p', {}, min.message),
       h('p', { id: 'size-guard-fix' }, 'Press ', h('kbd', {}, 'Ctrl'), ' + ', h('kbd', {}, '0'), ' (', h('kbd', {}, 'Cmd'), ' + ', h('kbd', {}, '0'),
-        ' on a Mac) to reset the zoom, or make the window larger (or full screen). ',
-        'The study continues where you left off as soon as the window is large enough.'),
-      this.size);
+        ' on a Mac) to reset the zoom, or make the window larger (or full screen).'),
+      this.size,
+      h('p', {}, 'The study continues where you left off as soon as the window is large enough.'));
     this.dialog.addEventListener('cancel', (ev) => ev.preventDefault()); // Esc cannot dismiss it
     // While shown, no key reaches the study (U/N must not choose behind the message); the
     // browser's own shortcuts (Ctrl+0, Tab) still work, as only propagation is stopped.
