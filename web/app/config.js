@@ -11,7 +11,8 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 /** The keys each config object may hold; any other is reported as an unknown field. */
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
-  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation'];
+  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation',
+  'mission_display'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],
@@ -22,6 +23,21 @@ const ENDPOINT_KEYS = {
 const ITEM_KEYS = ['id', 'text', 'type', 'required', 'reverse', 'subscale', 'labels', 'min', 'max', 'step', 'left_label', 'right_label', 'options'];
 const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items'];
 const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
+
+/**
+ * The smallest window (CSS pixels) the study's screens are laid out and tested for; the default
+ * when a config leaves `min_screen` out (`null` turns the check off).
+ */
+export const DEFAULT_MIN_SCREEN = Object.freeze({
+  width: 1024, height: 600,
+  message: 'This study needs a larger window than this one, on a laptop or desktop computer.',
+});
+
+/** The config's `min_screen` with the defaults filled in, or null when the check is off. */
+export function minScreen(c) {
+  if (c.min_screen === null) return null;
+  return { ...DEFAULT_MIN_SCREEN, ...(c.min_screen ?? {}) };
+}
 
 /** Fetches and parses the config at `url`; throws an Error whose `problems` lists what failed. */
 export async function loadConfig(url, fetchImpl = fetch) {
@@ -114,8 +130,13 @@ export function validateConfig(c, { Study, design }) {
   if (c.min_screen !== undefined && c.min_screen !== null && obj(c.min_screen, 'min_screen')) {
     num(c.min_screen.width, 'min_screen.width', 0, 10000, { integer: true });
     num(c.min_screen.height, 'min_screen.height', 0, 10000, { integer: true });
-    str(c.min_screen.message, 'min_screen.message');
+    str(c.min_screen.message, 'min_screen.message', { optional: true });
     known(c.min_screen, 'min_screen', ['width', 'height', 'message']);
+  }
+  if (c.mission_display !== undefined && obj(c.mission_display, 'mission_display')) {
+    const d = c.mission_display;
+    if (d.highlight_recommendation !== undefined && typeof d.highlight_recommendation !== 'boolean') bad('mission_display.highlight_recommendation', 'must be true or false (true outlines the recommended choice button)');
+    known(d, 'mission_display', ['highlight_recommendation']);
   }
   if (obj(c.endpoint, 'endpoint')) {
     const e = c.endpoint;
