@@ -165,7 +165,14 @@ export function validateConfig(c, { Study, design }) {
     known(c.completion, 'completion', ['code', 'redirect_url', 'redirect_delay_s', 'parent_origin']);
   }
   if (obj(c.consent, 'consent')) {
-    known(c.consent, 'consent', ['title', 'paragraphs', 'agree_label', 'decline_label', 'declined_title', 'declined_message', 'decline_redirect_url']);
+    known(c.consent, 'consent', ['title', 'paragraphs', 'agree_label', 'decline_label', 'declined_title', 'declined_message', 'decline_redirect_url', 'declined_on_platform']);
+    if (c.consent.declined_on_platform !== undefined) {
+      if (!isObj(c.consent.declined_on_platform)) bad('consent.declined_on_platform', 'must be an object of platform: text (prolific, mturk, sona, lab, anonymous)');
+      else {
+        known(c.consent.declined_on_platform, 'consent.declined_on_platform', ['prolific', 'mturk', 'sona', 'lab', 'anonymous']);
+        for (const [k, v] of Object.entries(c.consent.declined_on_platform)) str(v, `consent.declined_on_platform.${k}`, { empty: true });
+      }
+    }
     for (const k of ['title', 'agree_label', 'decline_label', 'declined_title', 'declined_message']) str(c.consent[k], `consent.${k}`);
     texts(c.consent.paragraphs, 'consent.paragraphs');
     url(c.consent.decline_redirect_url, 'consent.decline_redirect_url');
@@ -241,6 +248,37 @@ export function validateConfig(c, { Study, design }) {
     known(c.trust_rating, 'trust_rating', ['initial_prompt', 'prompt', 'left_label', 'right_label']);
   }
   if (obj(c.debrief, 'debrief')) { str(c.debrief.title, 'debrief.title'); texts(c.debrief.paragraphs, 'debrief.paragraphs'); known(c.debrief, 'debrief', ['title', 'paragraphs']); }
+  return problems;
+}
+
+/** Platforms that pay per completion: their participants need a code or a redirect back. */
+const PAID_PLATFORMS = { prolific: 'Prolific', mturk: 'Mechanical Turk', sona: 'SONA' };
+/** The marker the shipped consent template carries until the approved text replaces it. */
+const TEMPLATE_MARK = /\bTEMPLATE\b|\breplace (?:this|with)\b/i;
+
+/**
+ * What makes a valid config unfit to go live, for the participant about to start
+ * (`platform`: `identify()`'s, from the URL): a consent or contact that still holds the
+ * template's placeholder, and a paid platform's participant with no way to get paid (no code
+ * from the endpoint or the config, and no redirect back). The page refuses to start on these,
+ * or under `allow_simulation` (a pilot) shows them to the researcher as warnings.
+ * Returns `{field, reason}` problems.
+ */
+export function readinessProblems(c, { platform, endpointGivesCode }) {
+  const problems = [];
+  const consent = c.consent ?? {};
+  [consent.title, ...(consent.paragraphs ?? [])].forEach((t, i) => {
+    if (typeof t === 'string' && TEMPLATE_MARK.test(t)) {
+      problems.push({ field: i === 0 ? 'consent.title' : `consent.paragraphs[${i - 1}]`, reason: 'still holds the template\'s placeholder: replace it with the consent text your ethics board approved' });
+    }
+  });
+  if (typeof c.researcher_contact === 'string' && TEMPLATE_MARK.test(c.researcher_contact)) {
+    problems.push({ field: 'researcher_contact', reason: 'still holds the template\'s placeholder: give an address participants can write to' });
+  }
+  const name = PAID_PLATFORMS[platform];
+  if (name && !c.completion?.redirect_url && !c.completion?.code && !endpointGivesCode) {
+    problems.push({ field: 'completion', reason: `this participant comes from ${name}, but the study gives no completion code and no redirect back: set completion.redirect_url (or completion.code), or use the collector endpoint, whose study file holds the code` });
+  }
   return problems;
 }
 

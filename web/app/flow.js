@@ -9,6 +9,16 @@
 import { fill, resolveItem } from './config.js';
 import { PLATFORM_PARAMS } from './params.js';
 
+/**
+ * What a participant who declines does on their platform (the study's
+ * `consent.declined_on_platform` overrides each).
+ */
+export const DECLINED_ON_PLATFORM = {
+  prolific: 'On Prolific, please return your submission (the "Return" button on the study page) so that your place goes to someone else. You will not be penalised for returning it.',
+  mturk: 'On Mechanical Turk, please return the HIT so that another worker can take it.',
+  sona: 'On SONA, you may cancel your sign-up for this study; no credit is given for it.',
+};
+
 export class StudyFlow {
   /**
    * @param {object} o
@@ -57,6 +67,16 @@ export class StudyFlow {
   async run() {
     if (this.state.declined) return this.declined();
     if (this.state.alreadyCompleted) return this.alreadyCompleted();
+    // A participant who completed before (another browser, or cleared storage) is told so
+    // before consent; an endpoint that cannot say lets the study go on.
+    if (this.state.step === 0 && !this.state.session && !this.env.simulated && this.endpoint.completedBefore) {
+      const done = await this.endpoint.completedBefore({ studyId: this.config.study_id, participant: this.env.participant });
+      if (done === true) {
+        this.state.alreadyCompleted = true;
+        this.save();
+        return this.alreadyCompleted();
+      }
+    }
     const steps = this.steps();
     if (this.state.session) this.endpoint.resume(this.state.session.sessionId, this.env.participant, this.state.session);
     if (this.state.session && this.state.step > 1) {
@@ -83,7 +103,9 @@ export class StudyFlow {
 
   declined() {
     const c = this.config.consent;
-    this.ui.message({ title: c.declined_title, paragraphs: [c.declined_message], name: 'declined' });
+    // What to do on the participant's platform, so the place goes back to the pool.
+    const onPlatform = c.declined_on_platform?.[this.env.participant?.platform] ?? DECLINED_ON_PLATFORM[this.env.participant?.platform];
+    this.ui.message({ title: c.declined_title, paragraphs: [c.declined_message, ...(onPlatform ? [onPlatform] : [])], name: 'declined' });
     if (c.decline_redirect_url) this.ui.redirect(c.decline_redirect_url, this.config.completion.redirect_delay_s ?? 5);
     return 'stop';
   }

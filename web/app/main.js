@@ -2,7 +2,7 @@
 // study's mission engine), validates the config, builds the views, the record queue and the
 // endpoint, and runs the flow. Nothing else.
 import init, { Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
-import { hashConfig, loadConfig, minScreen, validateConfig } from './config.js';
+import { hashConfig, loadConfig, minScreen, readinessProblems, validateConfig } from './config.js';
 import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
@@ -91,6 +91,18 @@ async function main() {
   const queue = new RecordQueue({ storage, key: `${key}:queue`, timers, onStatus: (s) => status.show({ ...s, kept: storage.persistent }) });
   queueRef = queue;
   const endpoint = makeEndpoint(config.endpoint);
+  // Not fit to go live (a template consent, a paid platform's participant with no way to be
+  // paid): refused, or for a pilot (allow_simulation) shown to the researcher and recorded.
+  const unready = readinessProblems(config, { platform: participant.platform, endpointGivesCode: !!endpoint.givesCode });
+  if (unready.length > 0 && !config.allow_simulation && participant.platform in { prolific: 1, mturk: 1, sona: 1 }) {
+    guard?.stop?.();
+    screens.configErrors(unready, params.studyUrl);
+    return;
+  }
+  if (unready.length > 0) {
+    status.pilotWarnings(unready);
+    notices.push({ name: 'not_ready_to_go_live', problems: unready.map((p) => p.field) });
+  }
   const store = {
     load: () => JSON.parse(storage.getItem(`${key}:state`) ?? 'null'),
     save: (state) => storage.setItem(`${key}:state`, JSON.stringify(state)),

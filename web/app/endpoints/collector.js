@@ -78,6 +78,20 @@ export function collectorEndpoint({ url = '', timeout_ms: timeoutMs = 30000 } = 
     },
     resume(id, _participant, session) { sessionId = id; sessionToken = session?.sessionToken ?? null; },
     /**
+     * Whether this participant already completed the study (in any browser), asked before
+     * consent so a returning participant is told at once. `null` when the collector cannot say
+     * (unreachable, refused): the study then goes on, and session creation still refuses a
+     * repeat.
+     */
+    async completedBefore({ studyId, participant }) {
+      try {
+        const r = await postJson(`${base}/api/v1/participants/status`, { study_id: studyId, participant: { platform: participant.platform, id: participant.id } }, fetchImpl, Math.min(timeoutMs, 5000));
+        return typeof r?.completed === 'boolean' ? r.completed : null;
+      } catch {
+        return null;
+      }
+    },
+    /**
      * Sends a batch; returns the seq everything up to which is stored. A 200 stores the whole
      * batch (one transaction), so that is at least the batch's last seq even when the
      * collector's `acked_through` stops lower, at a gap another browser of the same session

@@ -1,0 +1,159 @@
+// A study that is not ready to go live, in real Chromium against `trustaware serve`: a paid
+// platform's participant meets the config-error list instead of a template consent or a study
+// that cannot pay them; a pilot (allow_simulation) shows the same problems to the researcher as
+// a flag in the header and runs; a participant who declines is told what to do on their
+// platform; one who completed before (another browser) is told so before consent.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { launchBrowser, tempDir, WEB } from './harness.mjs';
+import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy } from './study-helpers.mjs';
+
+const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
+/** The default study made ready to go live: its own consent and contact, a redirect. */
+function liveStudy() {
+  const c = shortStudy(DEFAULT);
+  c.allow_simulation = false;
+  c.consent.paragraphs = ['You are invited to a study of how people work with an AI agent. Approved by the ethics board, protocol 2026-17.'];
+  c.completion.redirect_url = 'https://app.prolific.com/submissions/complete?cc={code}';
+  return c;
+}
+
+let browser; let collector;
+before(async () => {
+  browser = await launchBrowser();
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite') });
+});
+after(async () => { await browser?.close(); await collector?.stop(); });
+
+async function pageWithConfig(config) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  if (config) await context.route('**/studies/default.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
+  const page = await context.newPage();
+  return { context, page, errors: watchErrors(page) };
+}
+const problemFields = (page) => page.$$eval('.problems tbody tr td:first-child', (tds) => tds.map((td) => td.textContent));
+
+test('a Prolific participant meets the error list, not the template consent; a pilot shows the same as a flag and runs', async () => {
+  // The shipped default, unedited: its consent is the template.
+  const { page, context, errors } = await pageWithConfig(null);
+  await page.goto(`${collector.url}/?PROLIFIC_PID=ready-template-${Date.now()}`);
+  await waitScreen(page, 'config-errors');
+  assert.ok((await problemFields(page)).includes('consent.paragraphs[0]'), 'the template paragraph is named');
+  assert.match(await page.textContent('main'), /ethics board approved/);
+  await shot(page, 'ready-template-refused');
+  await context.close();
+  // A pilot (allow_simulation) of the same: consent shows, with the problems in the header.
+  const pilotConfig = structuredClone(DEFAULT);
+  pilotConfig.allow_simulation = true;
+  const pilot = await pageWithConfig(pilotConfig);
+  await pilot.page.goto(`${collector.url}/?PROLIFIC_PID=ready-pilot-${Date.now()}`);
+  await waitScreen(pilot.page, 'consent');
+  const flag = pilot.page.locator('#pilot-warnings');
+  assert.match(await flag.locator('summary').textContent(), /Not ready to go live \(\d\)/);
+  assert.equal(await flag.locator('ul').isVisible(), false, 'closed: it takes no room from the study');
+  await flag.locator('summary').click();
+  assert.match(await flag.locator('ul').textContent(), /consent\.paragraphs\[0\].*ethics board/s);
+  await shot(pilot.page, 'ready-pilot-flag');
+  // The researcher on localhost without a platform id: warned, not refused.
+  const local = await pageWithConfig(null);
+  await local.page.goto(`${collector.url}/`);
+  await waitScreen(local.page, 'consent');
+  assert.equal(await local.page.locator('#pilot-warnings').count(), 1);
+  await local.context.close();
+  // A study made ready has no flag.
+  const ready = await pageWithConfig(liveStudy());
+  await ready.page.goto(`${collector.url}/?PROLIFIC_PID=ready-live-${Date.now()}`);
+  await waitScreen(ready.page, 'consent');
+  assert.equal(await ready.page.locator('#pilot-warnings').count(), 0);
+  await ready.context.close();
+  assert.deepEqual(errors, []);
+  await pilot.context.close();
+});
+
+test('a paid platform\'s participant with no code and no redirect from the endpoint is refused; the collector gives codes', async () => {
+  const c = liveStudy();
+  c.completion.redirect_url = '';
+  c.completion.code = '';
+  // The download endpoint gives no code: nobody could be paid.
+  c.endpoint = { type: 'download' };
+  const a = await pageWithConfig(c);
+  await a.page.goto(`${collector.url}/?PROLIFIC_PID=ready-nocode-${Date.now()}`);
+  await waitScreen(a.page, 'config-errors');
+  assert.deepEqual(await problemFields(a.page), ['completion']);
+  assert.match(await a.page.textContent('main'), /comes from Prolific.*no completion code and no redirect/s);
+  await a.context.close();
+  // The same on MTurk.
+  const m = await pageWithConfig(c);
+  await m.page.goto(`${collector.url}/?workerId=A1B2C3&assignmentId=X&hitId=Y`);
+  await waitScreen(m.page, 'config-errors');
+  assert.match(await m.page.textContent('main'), /Mechanical Turk/);
+  await m.context.close();
+  // The collector endpoint gives the code from its study file.
+  const b = await pageWithConfig({ ...c, endpoint: liveStudy().endpoint });
+  await b.page.goto(`${collector.url}/?PROLIFIC_PID=ready-collector-${Date.now()}`);
+  await waitScreen(b.page, 'consent');
+  await b.context.close();
+});
+
+test('declining on Prolific says to return the submission; the study\'s own text replaces it', async () => {
+  const c = liveStudy();
+  const a = await pageWithConfig(c);
+  await a.page.goto(`${collector.url}/?PROLIFIC_PID=ready-decline-${Date.now()}`);
+  await waitScreen(a.page, 'consent');
+  await a.page.click('#consent-decline');
+  await waitScreen(a.page, 'declined');
+  const text = await a.page.textContent('main');
+  assert.match(text, /You chose not to take part/);
+  assert.match(text, /return your submission/);
+  await shot(a.page, 'ready-declined-prolific');
+  await a.context.close();
+  c.consent.declined_on_platform = { prolific: 'Bitte geben Sie die Studie auf Prolific zurück.' };
+  const b = await pageWithConfig(c);
+  await b.page.goto(`${collector.url}/?PROLIFIC_PID=ready-decline2-${Date.now()}`);
+  await waitScreen(b.page, 'consent');
+  await b.page.click('#consent-decline');
+  await waitScreen(b.page, 'declined');
+  assert.match(await b.page.textContent('main'), /Bitte geben Sie/);
+  assert.doesNotMatch(await b.page.textContent('main'), /return your submission/);
+  await b.context.close();
+  // A wrong type is a config error naming the field.
+  c.consent.declined_on_platform = { prolific: 7, steam: 'x' };
+  const bad = await pageWithConfig(c);
+  await bad.page.goto(`${collector.url}/?PROLIFIC_PID=ready-decline3`);
+  await waitScreen(bad.page, 'config-errors');
+  assert.deepEqual((await problemFields(bad.page)).sort(), ['consent.declined_on_platform.prolific', 'consent.declined_on_platform.steam']);
+  await bad.context.close();
+});
+
+test('a participant who completed in another browser is told so before consent, and no session is opened', async () => {
+  const pid = `ready-returning-${Date.now()}`;
+  // The earlier attempt, completed through the API as a browser would.
+  const post = (path, body, token) => fetch(`${collector.url}${path}`, {
+    method: 'POST', headers: { 'content-type': 'application/json', ...(token ? { authorization: `Bearer ${token}` } : {}) }, body: JSON.stringify(body),
+  }).then(async (r) => ({ status: r.status, body: await r.json() }));
+  const s = (await post('/api/v1/sessions', { study_id: DEFAULT.study_id, participant: { platform: 'prolific', id: pid } })).body;
+  const summary = (m, strategy) => ({ mission: m, strategy, sites: 3, final_health: 100, elapsed_s: 100, time_left_s: 10, agreements: 3, performance: 1, final_trust: 0.5, ended_by: 'sites' });
+  const records = ['non-learner', 'non-adaptive', 'adaptive'].map((st, m) => ({ seq: m, kind: 'mission_summary', data: summary(m, st) }));
+  const stored = await post(`/api/v1/sessions/${s.session_id}/records`, { records }, s.session_token);
+  assert.equal(stored.status, 200, JSON.stringify(stored.body));
+  const done = await post(`/api/v1/sessions/${s.session_id}/complete`, {}, s.session_token);
+  assert.equal(done.status, 200, JSON.stringify(done.body));
+  // A new browser, the same participant (the id typed with another case).
+  const { page, context, errors } = await pageWithConfig(liveStudy());
+  const screens = [];
+  await page.exposeFunction('__screen', (n) => screens.push(n));
+  await page.addInitScript(() => {
+    new MutationObserver(() => { const n = document.querySelector('#app')?.dataset.screen; if (n) window.__screen(n); })
+      .observe(document.documentElement, { subtree: true, attributes: true, attributeFilter: ['data-screen'] });
+  });
+  await page.goto(`${collector.url}/?PROLIFIC_PID=${pid.toUpperCase()}`);
+  await waitScreen(page, 'already-completed');
+  assert.ok(!screens.includes('consent'), `consent was never shown: ${screens}`);
+  assert.match(await page.textContent('main'), /already completed this study/);
+  const ex = await until(async () => exportJson(collector), { what: 'the export' });
+  assert.equal(ex.sessions.filter((x) => x.participant.id.toLowerCase() === pid).length, 1, 'no new session');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
