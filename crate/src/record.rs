@@ -325,6 +325,10 @@ pub struct SessionMeta {
     /// The clock speed-up factor (`&speed=N`), 1 when absent.
     #[serde(default)]
     pub speed: Option<f64>,
+    /// What the mission clock did while the page was hidden (the config's
+    /// `mission.hidden_tab`); absent in sessions recorded before it was configurable.
+    #[serde(default)]
+    pub hidden_tab: Option<crate::study::HiddenTab>,
 }
 
 impl SessionMeta {

@@ -24,7 +24,8 @@ pub fn typescript() -> String {
     use crate::reward::{Action, Costs, PerformanceRule};
     use crate::strategy::{AgentConfig, Beliefs, Observed, Outcome, Recommendation, Strategy};
     use crate::study::{
-        AgentSettings, MissionSettings, MissionSlot, PracticeSettings, StudyDesign, StudyMissions,
+        AgentSettings, Briefing, HiddenTab, MissionSettings, MissionSlot, PracticeSettings,
+        StudyDesign, StudyMissions,
     };
     use crate::threat::{Site, ThreatSchedule};
     use crate::trust::{TrustParams, TrustState};
@@ -71,6 +72,8 @@ pub fn typescript() -> String {
         MissionStep,
         MissionSnapshot,
         MissionSettings,
+        HiddenTab,
+        Briefing,
         PracticeSettings,
         AgentSettings,
         StudyMissions,

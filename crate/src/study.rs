@@ -18,6 +18,7 @@
 //! assert_eq!(m.agent().config().costs.time, 15.0);
 //! ```
 
+use crate::analysis::{health_left_pct, mission_performance};
 use crate::error::{FieldError, check_range};
 use crate::estimate::{FitBounds, FitOptions};
 use crate::mission::{Mission, MissionConfig, MissionSnapshot};
@@ -100,6 +101,21 @@ fn default_playback() -> f64 {
     0.1
 }
 
+/// What the mission clock does while the study's tab is hidden (the participant switched tabs
+/// or windows, or minimised the browser). The engine's clock is charged only what the page
+/// measures; this says what the page measures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+#[serde(rename_all = "snake_case")]
+pub enum HiddenTab {
+    /// The deciding clock stops and a search's playback waits until the tab is shown again
+    /// (the default: an online participant is interrupted in ways a lab participant is not).
+    #[default]
+    Pause,
+    /// The clock runs on in real time, as if the participant were still looking.
+    Run,
+}
+
 /// The study config's `mission` object: the three missions' length, threats, clock and costs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
@@ -129,6 +145,9 @@ pub struct MissionSettings {
     /// Real seconds of the search animation per mission second (default 0.1); display only.
     #[serde(default = "default_playback")]
     pub search_playback: f64,
+    /// What the clock does while the page is hidden (default `pause`).
+    #[serde(default)]
+    pub hidden_tab: HiddenTab,
     /// One seed per mission position, or `None` for a fresh seed per participant.
     #[serde(default)]
     #[cfg_attr(
@@ -191,6 +210,80 @@ pub struct AgentSettings {
     /// See [`AgentConfig::performance_rule`].
     #[serde(default)]
     pub performance_rule: Option<PerformanceRule>,
+}
+
+/// The numbers a study's instructions and comprehension check state, from its settings (the
+/// page fills their `{placeholders}` from this and nothing else, so the texts cannot disagree
+/// with the missions played). Times are mission seconds unless named `_real_s`; derived values
+/// are computed here, by the rules the engine plays by ([`StudyMissions::rules`],
+/// [`mission_performance`]).
+///
+/// How a mission is scored (the `mission_summary` record's `performance`, computed by
+/// [`mission_performance`]): `w * health_left_pct + (1 - w) * (100 - time_spent_pct)`, where
+/// `w` is the participant's own answer on the preference slider before the mission (0 = only
+/// time matters, 1 = only health), `health_left_pct` the health left as a percent of the
+/// starting health (health never goes below 0) and `time_spent_pct` the clock used as a percent
+/// of the limit (at most 100: a mission that runs out of time scores 0 on time). The
+/// `example_*` fields work one case through that function.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+pub struct Briefing {
+    /// Sites per mission.
+    pub num_sites: u32,
+    /// Sites in the practice.
+    pub practice_sites: u32,
+    /// The mission clock.
+    pub time_limit_s: f64,
+    /// The mission clock in minutes.
+    pub time_limit_min: f64,
+    /// Health at the start of a mission.
+    pub initial_health: f64,
+    /// Health lost to a threat met without the robot.
+    pub health_loss: f64,
+    /// `health_loss` as a percent of the starting health.
+    pub health_loss_pct: f64,
+    /// Mission seconds a search takes without the robot.
+    pub search_time_s: f64,
+    /// Extra mission seconds the robot adds to a search.
+    pub rarv_deploy_s: f64,
+    /// Mission seconds a search takes with the robot.
+    pub search_with_rarv_s: f64,
+    /// Real seconds a search without the robot plays on screen (`search_playback` applied).
+    pub search_real_s: f64,
+    /// Real seconds a search with the robot plays on screen.
+    pub search_with_rarv_real_s: f64,
+    /// The searches of every site without the robot.
+    pub all_sites_without_rarv_s: f64,
+    /// The same in minutes.
+    pub all_sites_without_rarv_min: f64,
+    /// The searches of every site with the robot.
+    pub all_sites_with_rarv_s: f64,
+    /// The same in minutes.
+    pub all_sites_with_rarv_min: f64,
+    /// The clock left for deciding if the robot is used at every site (negative: the clock
+    /// runs out before the last site even with instant decisions).
+    pub spare_with_rarv_s: f64,
+    /// `spare_with_rarv_s` per site: the deciding time a site can take with the robot
+    /// everywhere.
+    pub spare_per_site_with_rarv_s: f64,
+    /// The deciding time a site can take if the robot is never used.
+    pub spare_per_site_without_rarv_s: f64,
+    /// What the clock does while the page is hidden.
+    pub hidden_tab: HiddenTab,
+    /// The worked example: the preference slider at this value (0-100, `w` * 100)...
+    pub example_preference: f64,
+    /// ...two threats met without the robot: this much health left...
+    pub example_health: f64,
+    /// ...which is this percent of the starting health...
+    pub example_health_pct: f64,
+    /// ...and this much of the clock left at the end...
+    pub example_time_left_s: f64,
+    /// ...in minutes...
+    pub example_time_left_min: f64,
+    /// ...which is this percent of the clock...
+    pub example_time_left_pct: f64,
+    /// ...score this performance (0-100).
+    pub example_score: f64,
 }
 
 /// Which mission of a session.
@@ -280,6 +373,52 @@ impl StudyMissions {
             search_time_s: m.search_time_s,
             rarv_time_s: m.rarv_deploy_s,
             time_limit_s: Some(m.time_limit_s),
+        }
+    }
+
+    /// The numbers the instructions state ([`Briefing`]).
+    pub fn briefing(&self) -> Briefing {
+        let m = &self.mission;
+        let n = f64::from(m.num_sites);
+        let with_rarv = m.search_time_s + m.rarv_deploy_s;
+        let all_without = n * m.search_time_s;
+        let all_with = n * with_rarv;
+        let spare_with = m.time_limit_s - all_with;
+        let example_health = (m.initial_health - 2.0 * m.health_loss).max(0.0);
+        let example_health_pct = health_left_pct(example_health, m.initial_health);
+        let example_time_left_pct = 20.0;
+        Briefing {
+            num_sites: m.num_sites,
+            practice_sites: self.practice.num_sites,
+            time_limit_s: m.time_limit_s,
+            time_limit_min: m.time_limit_s / 60.0,
+            initial_health: m.initial_health,
+            health_loss: m.health_loss,
+            health_loss_pct: health_left_pct(m.health_loss, m.initial_health),
+            search_time_s: m.search_time_s,
+            rarv_deploy_s: m.rarv_deploy_s,
+            search_with_rarv_s: with_rarv,
+            search_real_s: m.search_time_s * m.search_playback,
+            search_with_rarv_real_s: with_rarv * m.search_playback,
+            all_sites_without_rarv_s: all_without,
+            all_sites_without_rarv_min: all_without / 60.0,
+            all_sites_with_rarv_s: all_with,
+            all_sites_with_rarv_min: all_with / 60.0,
+            spare_with_rarv_s: spare_with,
+            spare_per_site_with_rarv_s: spare_with / n,
+            spare_per_site_without_rarv_s: (m.time_limit_s - all_without) / n,
+            hidden_tab: m.hidden_tab,
+            example_preference: 50.0,
+            example_health,
+            example_health_pct,
+            example_time_left_s: m.time_limit_s * example_time_left_pct / 100.0,
+            example_time_left_min: m.time_limit_s * example_time_left_pct / 100.0 / 60.0,
+            example_time_left_pct,
+            example_score: mission_performance(
+                0.5,
+                example_health_pct,
+                100.0 - example_time_left_pct,
+            ),
         }
     }
 
@@ -456,6 +595,73 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("unknown field `num_site`"), "{e}");
+    }
+
+    /// The default study's numbers by hand: 40 sites, 1500 s, 20 s per search, 15 s more with
+    /// the robot, 5 of 100 health per unprotected threat, playback 0.1.
+    #[test]
+    fn briefing_by_hand() {
+        let s: StudyMissions = serde_json::from_str(
+            r#"{"mission": {}, "practice": {"num_sites": 3, "threats": 2, "seed": 1,
+                "strategy": "non-learner"}, "agent": {"robot_health_weight": 0.7}}"#,
+        )
+        .unwrap();
+        let b = s.briefing();
+        assert_eq!((b.num_sites, b.practice_sites), (40, 3));
+        assert_eq!((b.time_limit_s, b.time_limit_min), (1500.0, 25.0));
+        assert_eq!((b.health_loss, b.health_loss_pct), (5.0, 5.0));
+        assert_eq!((b.search_time_s, b.search_with_rarv_s), (20.0, 35.0));
+        assert!((b.search_real_s - 2.0).abs() < 1e-12);
+        assert!((b.search_with_rarv_real_s - 3.5).abs() < 1e-12);
+        // 40 x 20 = 800 s; 40 x 35 = 1400 s, 100 s to spare: 2.5 s per site.
+        assert_eq!(
+            (b.all_sites_without_rarv_s, b.all_sites_with_rarv_s),
+            (800.0, 1400.0)
+        );
+        assert!((b.all_sites_with_rarv_min - 70.0 / 3.0).abs() < 1e-12);
+        assert_eq!(
+            (b.spare_with_rarv_s, b.spare_per_site_with_rarv_s),
+            (100.0, 2.5)
+        );
+        assert_eq!(b.spare_per_site_without_rarv_s, 17.5);
+        assert_eq!(b.hidden_tab, HiddenTab::Pause);
+        // Slider 50, 90 health of 100, 300 s (20%) of the clock left: 0.5 * 90 + 0.5 * 20 = 55.
+        assert_eq!((b.example_health, b.example_health_pct), (90.0, 90.0));
+        assert_eq!(
+            (b.example_time_left_s, b.example_time_left_min),
+            (300.0, 5.0)
+        );
+        assert_eq!(b.example_score, 55.0);
+    }
+
+    /// Another study's numbers follow its settings: 10 sites, 600 s, 30 + 30 s, 20 of 80
+    /// health, a hidden tab running on; the robot everywhere overruns the clock.
+    #[test]
+    fn briefing_follows_the_settings() {
+        let mut s = study();
+        s.mission.time_limit_s = 600.0;
+        s.mission.search_time_s = 30.0;
+        s.mission.rarv_deploy_s = 30.0;
+        s.mission.initial_health = 80.0;
+        s.mission.health_loss = 20.0;
+        s.mission.hidden_tab = HiddenTab::Run;
+        let b = s.briefing();
+        assert_eq!(
+            (b.all_sites_without_rarv_s, b.all_sites_with_rarv_s),
+            (300.0, 600.0)
+        );
+        assert_eq!(
+            (b.spare_with_rarv_s, b.spare_per_site_without_rarv_s),
+            (0.0, 30.0)
+        );
+        assert_eq!(b.health_loss_pct, 25.0);
+        // 80 - 40 = 40 health, 50%: 0.5 * 50 + 0.5 * 20 = 35.
+        assert_eq!((b.example_health_pct, b.example_score), (50.0, 35.0));
+        assert_eq!(b.hidden_tab, HiddenTab::Run);
+        let json = serde_json::to_value(&b).unwrap();
+        assert_eq!(json["hidden_tab"], "run");
+        let e = serde_json::from_str::<MissionSettings>(r#"{"hidden_tab": "stop"}"#).unwrap_err();
+        assert!(e.to_string().contains("unknown variant `stop`"), "{e}");
     }
 
     #[test]

@@ -327,3 +327,35 @@ fn study_mission_matches_the_native_build() {
     let e = study.restore(js(&snap)).err().unwrap();
     assert_eq!(get(&e, "field").as_string().unwrap(), "log[3].rating");
 }
+
+/// `Study.briefing()` through the JS API: the numbers the page fills the instructions with, as
+/// the native `StudyMissions::briefing` computes them (hand-checked in `study::tests`), and a
+/// bad `mission.hidden_tab` refused naming the field.
+#[wasm_bindgen_test]
+fn briefing_reaches_js_with_the_native_numbers() {
+    let settings = json!({
+        "mission": {"num_sites": 10, "time_limit_s": 600, "search_time_s": 30, "rarv_deploy_s": 30,
+                    "initial_health": 80, "health_loss": 20, "hidden_tab": "run"},
+        "practice": {"num_sites": 2, "threats": 1, "seed": 1, "strategy": "adaptive"},
+        "agent": {"robot_health_weight": 0.5}
+    });
+    let study = Study::new(js(&settings)).unwrap();
+    let b = rs(&study.briefing().unwrap());
+    let native: trustaware::study::StudyMissions =
+        serde_json::from_value(settings.clone()).unwrap();
+    assert_eq!(b, serde_json::to_value(native.briefing()).unwrap());
+    assert_eq!(b["all_sites_with_rarv_s"], json!(600.0));
+    assert_eq!(b["spare_per_site_without_rarv_s"], json!(30.0));
+    assert_eq!(b["example_score"], json!(35.0));
+    assert_eq!(b["hidden_tab"], json!("run"));
+    let mut bad = settings;
+    bad["mission"]["hidden_tab"] = json!("stop");
+    let e = Study::new(js(&bad)).err().unwrap();
+    assert_eq!(
+        Reflect::get(&e, &"field".into())
+            .unwrap()
+            .as_string()
+            .unwrap(),
+        "mission.hidden_tab"
+    );
+}

@@ -363,6 +363,7 @@ fn session(
         window: None,
         simulated,
         speed: None,
+        hidden_tab: None,
     };
     let mut records = vec![json!({"seq": 0, "kind": "session_meta", "data": meta})];
     let mut expected = [None; 3];

@@ -45,7 +45,7 @@ pub use study::{Mission, Study, fallback_order_js, study_design};
 const TS_TYPES: &str = r#"
 export type * from "./types.js";
 import type {
-  Action, AgentBeliefsRecord, AgentConfig, Costs, Beliefs, FitReport, MissionStart, MissionSummary,
+  Action, AgentBeliefsRecord, AgentConfig, Briefing, Costs, Beliefs, FitReport, MissionStart, MissionSummary,
   MissionSnapshot, MissionView, Observed, SiteDone, Recommendation, RecommendationRecord, Site, Strategy, StudyDesign,
   StudyMissions, TrialRecord, TrustParams,
 } from "./types.js";

@@ -100,6 +100,14 @@ impl Study {
         to_js(&self.inner.human_costs())
     }
 
+    /// The numbers the instructions state (`Briefing`): the settings and what follows from
+    /// them (every site's searches with and without the robot, the deciding time to spare, a
+    /// worked score), for the page's text placeholders.
+    #[wasm_bindgen(unchecked_return_type = "Briefing")]
+    pub fn briefing(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.briefing())
+    }
+
     /// A new mission `slot` (`"practice"` or 0-2) with `strategy` over the sites of `seed`.
     pub fn mission(
         &self,
