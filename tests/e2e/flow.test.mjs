@@ -27,7 +27,8 @@ function fakeTimers() {
     now: () => t.t, realNow: () => t.t,
     after(ms, fn) { const a = { at: t.t + ms, fn }; t.afters.add(a); return () => t.afters.delete(a); },
     every() { return () => {}; },
-    sleep() { return Promise.resolve(); },
+    // A sleep moves the clock (a search's playback waits until its time has passed).
+    sleep(ms) { t.t += ms; return Promise.resolve(); },
     /** Runs every pending `after`, the clock moved to its time. */
     fire() { for (const a of [...t.afters]) { t.afters.delete(a); t.t = Math.max(t.t, a.at); a.fn(); } },
   };
@@ -56,8 +57,19 @@ function fakeUi(timers, { hang = () => false, onHang = () => {} } = {}) {
     feedback: (o) => { calls.push(['feedback', { mission: missionIndex, ...o }]); return Promise.resolve(RATINGS[(n - 1) % RATINGS.length]); },
   };
   const pages = [];
+  let comprehensionCalls = 0;
   return {
     calls, pages, mission,
+    // The comprehension check: option 0 of every open question, then option 1, ...
+    comprehension: async (o) => {
+      const k = comprehensionCalls++;
+      pages.push('comprehension');
+      const open = o.final ? [] : o.questions.filter((q) => !o.feedback[q.id]?.correct);
+      return { answers: Object.fromEntries(open.map((q) => [q.id, q.options[k % q.options.length].value])), duration_ms: 5 };
+    },
+    missionSummary: async (o) => { pages.push(o.name); calls.push(['missionSummary', o]); },
+    breakScreen: async () => { pages.push('break'); },
+    breakLeft: () => {},
     consent: async () => true,
     page: async (o) => { pages.push(o.name); },
     message: (o) => pages.push(o.name),
@@ -151,6 +163,19 @@ test('the records a short study pushes are exactly the engine\'s', async () => {
   const summaries = ofKind(queue.records, 'mission_summary');
   assert.deepEqual(summaries, expected.map((e) => e.summary), 'mission summaries equal the engine\'s');
   assert.equal(ofKind(queue.records, 'event').filter((e) => e.name === 'practice_trial').length, config.practice.num_sites);
+  // The comprehension check (option 0 everywhere, then option 1: right in two attempts), the
+  // practice's and each mission's summary screen (the engine's numbers), two breaks.
+  const attempts = ofKind(queue.records, 'event').filter((e) => e.name === 'comprehension_attempt');
+  assert.deepEqual(attempts.map((a) => [a.attempt, a.answers.length, a.all_correct]), [[1, 3, false], [2, 2, true]]);
+  assert.deepEqual(ui.pages.filter((p) => ['comprehension', 'practice-done', 'mission-summary', 'break'].includes(p)),
+    ['comprehension', 'comprehension', 'practice-done', 'mission-summary', 'break', 'mission-summary', 'break', 'mission-summary']);
+  const shown = ui.calls.filter(([k, o]) => k === 'missionSummary' && o.name === 'mission-summary').map(([, o]) => o.stats);
+  shown.forEach((st, m) => {
+    assert.equal(st.sitesSearched, summaries[m].sites);
+    assert.equal(st.health, summaries[m].health_left_pct * summaries[m].initial_health / 100);
+    assert.equal(st.performance, Math.round(summaries[m].performance));
+  });
+  assert.equal(ofKind(queue.records, 'session_meta')[0].hidden_tab, 'pause');
 });
 
 test('a reload mid-mission continues with the same site', async () => {

@@ -116,8 +116,20 @@ test('keyboard only, every screen: screenshots, axe-core, config text as text, t
   await waitScreen(page, 'instructions');
   await shot(page, 'kb-instructions');
   await a11y(page, 'instructions', checked);
-  assert.match(await page.textContent('main'), /There are 3 sites to search/, 'placeholders filled from the config');
+  assert.match(await page.textContent('main'), /Each mission has 3 sites to search/, 'placeholders filled from the config');
   await tabTo(page, '#page-continue'); await page.keyboard.press('Enter');
+
+  // The comprehension check, answered right with the keyboard (arrows select in a radio group).
+  await waitScreen(page, 'comprehension');
+  await shot(page, 'kb-comprehension');
+  await a11y(page, 'comprehension', checked);
+  for (const q of DEFAULT.comprehension.questions) {
+    await tabTo(page, `fieldset[data-question="${q.id}"] input[type=radio]`);
+    const k = q.options.findIndex((o) => o.value === q.correct);
+    if (k === 0) await page.keyboard.press('Space');
+    for (let i = 0; i < k; i++) await page.keyboard.press('ArrowDown');
+  }
+  await tabTo(page, '#comp-submit'); await page.keyboard.press('Enter');
 
   const playSites = async (n, label) => {
     for (let i = 0; i < n; i++) {
@@ -145,16 +157,25 @@ test('keyboard only, every screen: screenshots, axe-core, config text as text, t
   await playSites(1, 'practice');
   await waitScreen(page, 'practice-done');
   await shot(page, 'kb-practice-done');
+  await a11y(page, 'practice-done', checked);
   await tabTo(page, '#page-continue'); await page.keyboard.press('Enter');
 
   for (let m = 0; m < 3; m++) {
     await sliderScreen(page, 'preference', shots, checked);
     await sliderScreen(page, 'initial-trust', shots, checked);
     await playSites(3, `m${m}`);
+    await waitScreen(page, 'mission-summary');
+    if (m === 0) { await shot(page, 'kb-mission-summary'); await a11y(page, 'mission-summary', checked); }
+    await tabTo(page, '#page-continue'); await page.keyboard.press('Enter');
     for (let q = 0; q < 3; q++) {
       await waitScreen(page, 'questionnaire');
       if (m === 0) await shot(page, `kb-post-${q}`);
       await answerQuestionnaire(page);
+    }
+    if (m < 2) {
+      await waitScreen(page, 'break');
+      if (m === 0) { await shot(page, 'kb-break'); await a11y(page, 'break', checked); }
+      await tabTo(page, '#page-continue'); await page.keyboard.press('Enter');
     }
   }
   await waitScreen(page, 'debrief');

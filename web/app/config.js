@@ -11,7 +11,8 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 /** The keys each config object may hold; any other is reported as an unknown field. */
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
-  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation'];
+  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation',
+  'comprehension', 'summary', 'mission_break'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],
@@ -22,6 +23,22 @@ const ENDPOINT_KEYS = {
 const ITEM_KEYS = ['id', 'text', 'type', 'required', 'reverse', 'subscale', 'labels', 'min', 'max', 'step', 'left_label', 'right_label', 'options'];
 const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items'];
 const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
+
+/**
+ * The placeholders each kind of config text may use besides the study's briefing numbers (the
+ * keys of the wasm `Study.briefing()`, trustaware::study::Briefing): a mission's number, and on
+ * the summary screens the mission's results from the engine's summary and view. Any other
+ * `{name}` in these texts is a config error naming the field and the placeholder.
+ */
+export const SUMMARY_PLACEHOLDERS = ['sites_searched', 'sites_total', 'health_left', 'health_left_pct', 'time_left', 'time_spent_pct'];
+export const PLACEHOLDERS = {
+  instructions: [],
+  comprehension: [],
+  preference: ['mission_number'],
+  summary: ['mission_number', ...SUMMARY_PLACEHOLDERS, 'performance', 'preference'],
+  practice_summary: SUMMARY_PLACEHOLDERS,
+  mission_break: ['mission_number', 'next_mission', 'break_min', 'break_s'],
+};
 
 /** Fetches and parses the config at `url`; throws an Error whose `problems` lists what failed. */
 export async function loadConfig(url, fetchImpl = fetch) {
@@ -196,9 +213,12 @@ export function validateConfig(c, { Study, design }) {
   else c.post_mission_questionnaires.forEach((q, i) => questionnaire(q, `post_mission_questionnaires[${i}]`, { perMission: true }));
   if (obj(c.instructions, 'instructions')) { str(c.instructions.title, 'instructions.title'); texts(c.instructions.paragraphs, 'instructions.paragraphs'); known(c.instructions, 'instructions', ['title', 'paragraphs']); }
   // The missions, practice and agent: one check, the engine's own (its error names the field).
+  let briefing = null;
   if (isObj(c.mission) && isObj(c.practice) && isObj(c.agent)) {
     try {
-      new Study({ mission: c.mission, practice: c.practice, agent: c.agent }).free();
+      const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
+      briefing = study.briefing();
+      study.free();
     } catch (e) {
       bad(e.field || '(missions)', e.reason ?? e.message);
     }
@@ -219,6 +239,77 @@ export function validateConfig(c, { Study, design }) {
     for (const k of ['initial_prompt', 'prompt', 'left_label', 'right_label']) str(c.trust_rating[k], `trust_rating.${k}`);
     known(c.trust_rating, 'trust_rating', ['initial_prompt', 'prompt', 'left_label', 'right_label']);
   }
+  if (c.comprehension !== undefined && c.comprehension !== null && obj(c.comprehension, 'comprehension')) {
+    const k = c.comprehension;
+    known(k, 'comprehension', ['required', 'title', 'intro', 'questions']);
+    if (typeof k.required !== 'boolean') bad('comprehension.required', 'must be true or false (true: a wrong answer is explained and asked again until right; false: explained once, then the study goes on)');
+    str(k.title, 'comprehension.title');
+    str(k.intro, 'comprehension.intro', { optional: true });
+    if (!Array.isArray(k.questions) || k.questions.length === 0) bad('comprehension.questions', 'must be a non-empty list of {id, text, options, correct, explanation}');
+    else {
+      const seen = new Set();
+      k.questions.forEach((q, i) => {
+        const f = `comprehension.questions[${i}]`;
+        if (!obj(q, f)) return;
+        known(q, f, ['id', 'text', 'options', 'correct', 'explanation']);
+        if (typeof q.id !== 'string' || !/^[A-Za-z0-9_.-]{1,64}$/.test(q.id)) bad(`${f}.id`, 'must be 1 to 64 characters of A-Z a-z 0-9 _ . -');
+        else if (seen.has(q.id)) bad(`${f}.id`, `duplicate id "${q.id}"`);
+        seen.add(q.id);
+        str(q.text, `${f}.text`);
+        str(q.explanation, `${f}.explanation`);
+        if (!Array.isArray(q.options) || q.options.length < 2) { bad(`${f}.options`, 'must list at least 2 options {value, label}'); return; }
+        const values = new Set();
+        q.options.forEach((o, j) => {
+          str(o?.value, `${f}.options[${j}].value`); str(o?.label, `${f}.options[${j}].label`); known(o, `${f}.options[${j}]`, ['value', 'label']);
+          if (values.has(o?.value)) bad(`${f}.options[${j}].value`, `duplicate value "${o.value}"`);
+          values.add(o?.value);
+        });
+        if (!values.has(q.correct)) bad(`${f}.correct`, `must be the value of one of the options (${[...values].join(', ')})`);
+      });
+    }
+  }
+  if (obj(c.summary, 'summary')) {
+    known(c.summary, 'summary', ['title', 'paragraphs', 'practice_title', 'practice_paragraphs']);
+    str(c.summary.title, 'summary.title'); texts(c.summary.paragraphs, 'summary.paragraphs');
+    str(c.summary.practice_title, 'summary.practice_title'); texts(c.summary.practice_paragraphs, 'summary.practice_paragraphs');
+  }
+  if (obj(c.mission_break, 'mission_break')) {
+    known(c.mission_break, 'mission_break', ['max_s', 'title', 'paragraphs']);
+    num(c.mission_break.max_s, 'mission_break.max_s', 0, 3600, { integer: true });
+    str(c.mission_break.title, 'mission_break.title'); texts(c.mission_break.paragraphs, 'mission_break.paragraphs');
+  }
+  // Placeholders: only the briefing's numbers and the screen's own values are filled.
+  if (briefing !== null) {
+    const check = (v, field, kind) => {
+      if (typeof v !== 'string') return;
+      const allowed = new Set([...Object.keys(briefing), ...PLACEHOLDERS[kind]]);
+      for (const [, name] of v.matchAll(/\{(\w+)\}/g)) {
+        if (!allowed.has(name)) bad(field, `unknown placeholder {${name}}; this text may use ${[...allowed].map((a) => `{${a}}`).join(' ')}`);
+      }
+    };
+    const each = (list, field, kind) => { if (Array.isArray(list)) list.forEach((p, i) => check(p, `${field}[${i}]`, kind)); };
+    check(c.instructions?.title, 'instructions.title', 'instructions');
+    each(c.instructions?.paragraphs, 'instructions.paragraphs', 'instructions');
+    check(c.preference?.title, 'preference.title', 'preference');
+    check(c.preference?.prompt, 'preference.prompt', 'preference');
+    const k = isObj(c.comprehension) ? c.comprehension : {};
+    check(k.title, 'comprehension.title', 'comprehension');
+    check(k.intro, 'comprehension.intro', 'comprehension');
+    if (Array.isArray(k.questions)) {
+      k.questions.forEach((q, i) => {
+        const f = `comprehension.questions[${i}]`;
+        check(q?.text, `${f}.text`, 'comprehension');
+        check(q?.explanation, `${f}.explanation`, 'comprehension');
+        if (Array.isArray(q?.options)) q.options.forEach((o, j) => check(o?.label, `${f}.options[${j}].label`, 'comprehension'));
+      });
+    }
+    check(c.summary?.title, 'summary.title', 'summary');
+    each(c.summary?.paragraphs, 'summary.paragraphs', 'summary');
+    check(c.summary?.practice_title, 'summary.practice_title', 'practice_summary');
+    each(c.summary?.practice_paragraphs, 'summary.practice_paragraphs', 'practice_summary');
+    check(c.mission_break?.title, 'mission_break.title', 'mission_break');
+    each(c.mission_break?.paragraphs, 'mission_break.paragraphs', 'mission_break');
+  }
   if (obj(c.debrief, 'debrief')) { str(c.debrief.title, 'debrief.title'); texts(c.debrief.paragraphs, 'debrief.paragraphs'); known(c.debrief, 'debrief', ['title', 'paragraphs']); }
   return problems;
 }
@@ -232,7 +323,21 @@ export function resolveItem(q, raw) {
   return it;
 }
 
-/** `{name}` placeholders in config text filled from `values` (unknown ones left as they are). */
+/**
+ * `{name}` placeholders in config text filled from `values` (unknown ones left as they are;
+ * validateConfig refuses them in the texts the page fills). Numbers are shown as a person reads
+ * them: at most one decimal, thousands grouped (1,400; 2.5; 23.3).
+ */
 export function fill(text, values) {
-  return String(text).replace(/\{(\w+)\}/g, (m, k) => (k in values ? String(values[k]) : m));
+  return String(text).replace(/\{(\w+)\}/g, (m, k) => (k in values ? formatValue(values[k]) : m));
+}
+
+function formatValue(v) {
+  return typeof v === 'number' ? v.toLocaleString('en-US', { maximumFractionDigits: 1 }) : String(v);
+}
+
+/** Mission seconds as the clock shows them, `m:ss` (rounded up, like the mission screen's). */
+export function formatClock(seconds) {
+  const t = Math.max(0, Math.ceil(seconds));
+  return `${Math.floor(t / 60)}:${String(t % 60).padStart(2, '0')}`;
 }

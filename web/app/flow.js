@@ -1,12 +1,13 @@
-// The study flow: consent, demographics, pre-study questionnaires, instructions, practice,
-// three missions (preference, initial trust, the sites, post-mission questionnaires), debrief,
-// completion. Plain logic: it never touches `document`; it asks `ui` (the views, or anything
-// with the same methods) and records through `queue`. A mission's rules (health, the clock,
+// The study flow: consent, demographics, pre-study questionnaires, instructions, the
+// comprehension check, practice (and its summary), three missions (preference, initial trust,
+// the sites, the mission's summary, post-mission questionnaires, a break), debrief, completion.
+// Plain logic: it never touches `document`; it asks `ui` (the views, or anything with the same
+// methods) and records through `queue`. A mission's rules (health, the clock,
 // agreements, performance, the records) are the wasm mission engine's, not this file's. Its
 // state is saved after every step, so a reload resumes at the same screen, the same site and
 // the same clock.
 // @ts-check
-import { fill, resolveItem } from './config.js';
+import { fill, formatClock, resolveItem } from './config.js';
 import { PLATFORM_PARAMS } from './params.js';
 
 export class StudyFlow {
@@ -27,14 +28,18 @@ export class StudyFlow {
     this.config = config; this.ui = ui; this.wasm = wasm; this.store = store; this.queue = queue;
     this.endpoint = endpoint; this.timers = timers; this.env = env; this.Stopwatch = Stopwatch;
     this.state = store.load() ?? { v: 1, step: 0, answered: {} };
+    /** @type {import('../pkg/types.js').Briefing | null} */
+    this.briefingCache = null;
   }
 
   save() { this.store.save(this.state); }
 
   /**
    * The study's steps in order, each a function (a reload resumes at `state.step`, the index):
-   * consent, session, demographics, pre-study questionnaires, instructions, practice, then per
-   * mission its sites, post-mission questionnaires and summary, then debrief and completion.
+   * consent, session, demographics, pre-study questionnaires, instructions, the comprehension
+   * check, practice, then per mission its sites and summary screen, post-mission
+   * questionnaires, its summary record and (between missions) the break, then debrief and
+   * completion.
    * @returns {Array<() => any>} each returns 'stop' to end the study there
    */
   steps() {
@@ -43,11 +48,13 @@ export class StudyFlow {
     const steps = [() => this.step_consent(), () => this.step_session(), () => this.step_questionnaire(c.demographics, null)];
     c.pre_questionnaires.forEach((q) => steps.push(() => this.step_questionnaire(q, null)));
     steps.push(() => this.step_instructions());
+    if (c.comprehension) steps.push(() => this.step_comprehension());
     if (c.practice.num_sites > 0) steps.push(() => this.step_practice());
     for (let m = 0; m < 3; m++) {
       steps.push(() => this.step_mission(m));
       c.post_mission_questionnaires.forEach((q) => steps.push(() => this.step_questionnaire(q, m)));
       steps.push(() => this.step_summary(m));
+      if (m < 2 && c.mission_break.max_s > 0) steps.push(() => this.step_break(m));
     }
     steps.push(() => this.step_debrief(), () => this.step_complete());
     return steps;
@@ -140,7 +147,7 @@ export class StudyFlow {
       platform_ids: env.platformIds, condition_order: order, config_hash: env.configHash,
       app_version: env.appVersion, user_agent: env.client.user_agent,
       window: { width: env.client.width, height: env.client.height },
-      simulated: env.simulated, speed: env.speed,
+      simulated: env.simulated, speed: env.speed, hidden_tab: this.briefing().hidden_tab,
     });
     if (nextSeq > 0) {
       this.queue.push('event', { name: 'restarted_without_local_state', server_next_seq: nextSeq, server_acked_through: started.ackedThrough });
@@ -172,19 +179,72 @@ export class StudyFlow {
     this.queue.push('questionnaire', rec);
   }
 
+  /** The study's numbers (trustaware::study::Briefing, from the wasm Study), asked once. */
+  briefing() {
+    return (this.briefingCache ??= this.wasm.study.briefing());
+  }
+
+  /**
+   * The values the config texts' placeholders are filled from: the briefing's numbers, nothing
+   * computed here; `hidden_tab` is rendered as what the clock does ("stops", "keeps running").
+   */
   texts() {
-    const c = this.config;
-    return {
-      num_sites: c.mission.num_sites, time_limit_min: Math.round(c.mission.time_limit_s / 60),
-      rarv_deploy_s: c.mission.rarv_deploy_s, health_loss: c.mission.health_loss,
-      practice_sites: c.practice.num_sites, search_time_s: c.mission.search_time_s,
-    };
+    const b = this.briefing();
+    return { ...b, hidden_tab: b.hidden_tab === 'pause' ? 'stops' : 'keeps running' };
   }
 
   async step_instructions() {
     const i = this.config.instructions;
     const values = this.texts();
-    await this.ui.page({ title: fill(i.title, values), paragraphs: i.paragraphs.map((p) => fill(p, values)), button: 'Start the practice', name: 'instructions' });
+    const next = this.config.comprehension ? 'Continue' : this.config.practice.num_sites > 0 ? 'Start the practice' : 'Continue';
+    await this.ui.page({ title: fill(i.title, values), paragraphs: i.paragraphs.map((p) => fill(p, values)), button: next, name: 'instructions' });
+  }
+
+  /**
+   * The comprehension check: every question on one screen; each attempt is an `event`
+   * `comprehension_attempt` with the answers given and whether each was right. A wrong answer
+   * is explained; with `required` it is asked again (the right ones kept) until all are right,
+   * without it the explanations are shown once and the study goes on.
+   */
+  async step_comprehension() {
+    const k = this.config.comprehension;
+    const values = this.texts();
+    const st = this.state.comprehension ??= { attempt: 0, feedback: {} };
+    const questions = k.questions.map((q) => ({ id: q.id, text: fill(q.text, values), options: q.options.map((o) => ({ value: o.value, label: fill(o.label, values) })) }));
+    const screen = { title: fill(k.title, values), intro: k.intro ? fill(k.intro, values) : undefined, questions, now: () => this.timers.now() / this.env.speed };
+    for (;;) {
+      const answer = await this.ui.comprehension({ ...screen, feedback: st.feedback, final: false });
+      st.attempt += 1;
+      const answers = k.questions.filter((q) => q.id in answer.answers).map((q) => ({ id: q.id, value: answer.answers[q.id], correct: answer.answers[q.id] === q.correct }));
+      for (const a of answers) {
+        const q = k.questions.find((x) => x.id === a.id);
+        st.feedback[a.id] = a.correct ? { value: a.value, correct: true } : { value: a.value, correct: false, explanation: fill(q.explanation, values) };
+      }
+      const allCorrect = k.questions.every((q) => st.feedback[q.id]?.correct);
+      this.queue.push('event', { name: 'comprehension_attempt', attempt: st.attempt, answers, all_correct: allCorrect, duration_ms: answer.duration_ms });
+      this.save();
+      if (allCorrect) return;
+      if (!k.required) {
+        await this.ui.comprehension({ ...screen, feedback: st.feedback, final: true });
+        return;
+      }
+    }
+  }
+
+  /**
+   * What a mission's (or the practice's) summary screen shows, from the engine's summary and
+   * view only: `{values}` for the texts' placeholders and `{stats}` for the screen.
+   */
+  results(engine, practice) {
+    const s = engine.summary();
+    const v = engine.view();
+    const values = {
+      sites_searched: s.sites, sites_total: v.num_sites, health_left: v.health, health_left_pct: s.health_left_pct,
+      time_left: v.time_left_s === undefined || v.time_left_s === null ? '—' : formatClock(v.time_left_s), time_spent_pct: s.time_spent_pct,
+    };
+    if (!practice) Object.assign(values, { performance: Math.round(s.performance), preference: Math.round(s.reported_health_weight * 100) });
+    const stats = { sitesSearched: s.sites, sitesTotal: v.num_sites, health: v.health, initialHealth: v.initial_health, timeLeft: values.time_left, endedBy: s.ended_by ?? null, performance: practice ? null : values.performance };
+    return { values, stats };
   }
 
   async step_practice() {
@@ -198,9 +258,18 @@ export class StudyFlow {
       this.save();
     }
     const summary = await this.playMission(st, { practice: true, title: 'Practice' });
-    this.queue.push('event', { name: 'practice_done', sites: summary.sites, time_spent_s: summary.elapsed_s });
+    if (!st.told) {
+      this.queue.push('event', { name: 'practice_done', sites: summary.sites, time_spent_s: summary.elapsed_s });
+      st.told = true;
+      this.save();
+    }
+    const engine = this.wasm.study.restore(st.engine);
+    const { values, stats } = this.results(engine, true);
+    engine.free?.();
+    const t = this.config.summary;
+    const all = { ...this.texts(), ...values };
+    await this.ui.missionSummary({ title: fill(t.practice_title, all), paragraphs: t.practice_paragraphs.map((p) => fill(p, all)), stats, name: 'practice-done' });
     delete st.engine;
-    await this.ui.page({ title: 'Practice complete', paragraphs: ['That was the practice. The three missions now follow, each with a different AI agent. Before each mission you say what matters more to you.'], button: 'Continue', name: 'practice-done' });
   }
 
   async step_mission(m) {
@@ -234,9 +303,38 @@ export class StudyFlow {
     }
     if (st.phase === 'sites') {
       await this.playMission(st, { practice: false, title: `Mission ${m + 1} of 3` });
+      st.phase = 'results';
+      this.save();
+    }
+    if (st.phase === 'results') {
+      const engine = this.wasm.study.restore(st.engine);
+      const { values: results, stats } = this.results(engine, false);
+      engine.free?.();
+      const t = this.config.summary;
+      const all = { ...values, ...results };
+      await this.ui.missionSummary({ title: fill(t.title, all), paragraphs: t.paragraphs.map((p) => fill(p, all)), stats, name: 'mission-summary' });
       st.phase = 'done';
       this.save();
     }
+  }
+
+  /**
+   * The break between missions: the participant continues when ready; the screen counts down
+   * `mission_break.max_s` and then asks them to continue. An `event` `mission_break` records how
+   * long it lasted (real ms).
+   */
+  async step_break(m) {
+    const b = this.config.mission_break;
+    const values = { ...this.texts(), mission_number: m + 1, next_mission: m + 2, break_min: b.max_s / 60, break_s: b.max_s };
+    const shownAt = this.timers.now();
+    const realAt = this.timers.realNow();
+    const left = () => Math.max(0, b.max_s - (this.timers.now() - shownAt) / 1000);
+    const done = this.ui.breakScreen({ title: fill(b.title, values), paragraphs: b.paragraphs.map((p) => fill(p, values)), maxS: b.max_s, left: formatClock(b.max_s) });
+    const tick = this.timers.every(1000, () => this.ui.breakLeft(formatClock(left()), left() === 0));
+    await done;
+    tick();
+    const durationMs = Math.round(this.timers.realNow() - realAt);
+    this.queue.push('event', { name: 'mission_break', after_mission: m, duration_ms: durationMs, max_s: b.max_s, over_max: left() === 0 });
   }
 
   /**
@@ -264,7 +362,7 @@ export class StudyFlow {
         v = await this.decide(engine, v, st);
         persist();
         if (v.phase === 'ended') break;
-        await this.search(v, st.leftAtChoice);
+        await this.search(v, st.leftAtChoice, st);
       } else if (resumedPastChoice) {
         // After a reload past the choice: show the site again, then the feedback.
         view.showSite({ site: v.site, reading: v.reading, recommendation: v.recommendation, health: v.outcome.health_before, timeLeft: v.time_left_s });
@@ -318,14 +416,20 @@ export class StudyFlow {
     });
     const simulated = this.env.responseTimes;
     let cancelLimit = () => {};
-    const limit = new Promise((resolve) => {
+    /** @type {(v: 'clock') => void} */
+    let timeUp = () => {};
+    const limit = new Promise((resolve) => { timeUp = resolve; });
+    const armLimit = () => {
+      cancelLimit();
       const left = engine.timeLeft(decidingMs());
       // A simulated person's clock is its own response time: the engine ends the mission if
       // that runs past the limit; the page's clock cannot.
-      if (left !== undefined && !simulated) cancelLimit = this.timers.after(left * 1000, () => resolve('clock'));
-    });
+      if (left !== undefined && !simulated) cancelLimit = this.timers.after(left * 1000, () => timeUp('clock'));
+    };
+    armLimit();
+    const unwatch = this.pauseWhileHidden(clock, { phase: 'deciding', st, site: v.site, onPause: () => cancelLimit(), onResume: armLimit });
     const action = await Promise.race([view.waitChoice(), limit]);
-    tick(); cancelLimit();
+    unwatch(); tick(); cancelLimit();
     clock.pause();
     st.decidingMs = 0;
     if (action === 'clock') {
@@ -337,19 +441,53 @@ export class StudyFlow {
     return engine.choose(action, ms, simulated ? ms : Math.round(this.timers.realNow() - shownAt));
   }
 
-  /** The search plays out (fast-forwarded by mission.search_playback), the clock running down. */
-  async search(v, leftAtChoice) {
+  /**
+   * The search plays out (fast-forwarded by mission.search_playback), the clock running down;
+   * with `mission.hidden_tab` `pause` the playback waits while the page is hidden.
+   */
+  async search(v, leftAtChoice, st) {
     const view = this.ui.mission;
     view.searching({ site: v.site, action: v.outcome.action });
     const playMs = v.outcome.search_s * 1000 * this.config.mission.search_playback;
-    const t0 = this.timers.now();
+    const played = new this.Stopwatch(this.timers);
+    played.start();
+    const unwatch = this.pauseWhileHidden(played, { phase: 'searching', st, site: v.site });
     const from = leftAtChoice ?? v.time_left_s; const to = v.time_left_s;
     const anim = this.timers.every(100, () => {
-      const f = Math.min(1, (this.timers.now() - t0) / Math.max(1, playMs));
+      const f = Math.min(1, (played.elapsed() * 1000) / Math.max(1, playMs));
       view.hud({ timeLeft: from + f * (to - from) });
     });
-    await this.timers.sleep(playMs);
-    anim();
+    for (let rest = playMs; rest > 0; rest = playMs - played.elapsed() * 1000) {
+      await this.timers.sleep(played.running ? rest : 100);
+    }
+    unwatch(); anim();
+  }
+
+  /**
+   * With `mission.hidden_tab` `pause` (trustaware::study::HiddenTab): while the page is hidden
+   * `clock` (a Stopwatch) stops, and starts again when it is shown; each pause is an `event`
+   * `clock_paused` (`phase` deciding or searching, the mission and site, `paused_ms` real ms).
+   * With `run`, or without a visibility source, nothing. Returns the function that stops
+   * watching.
+   */
+  pauseWhileHidden(clock, { phase, st, site, onPause = () => {}, onResume = () => {} }) {
+    const visibility = this.ui.visibility;
+    if (this.briefing().hidden_tab !== 'pause' || !visibility) return () => {};
+    let hiddenAt = null;
+    const change = (hidden) => {
+      if (hidden && hiddenAt === null) {
+        hiddenAt = this.timers.realNow();
+        clock.pause(); onPause();
+      } else if (!hidden && hiddenAt !== null) {
+        const pausedMs = Math.round(this.timers.realNow() - hiddenAt);
+        hiddenAt = null;
+        clock.start(); onResume();
+        this.queue.push('event', { name: 'clock_paused', phase, mission: st.slot === 'practice' ? null : st.slot, site, paused_ms: pausedMs });
+      }
+    };
+    const stop = visibility.onChange(change);
+    if (visibility.hidden()) change(true);
+    return stop;
   }
 
   saveThrottled() {

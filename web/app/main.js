@@ -108,6 +108,19 @@ async function main() {
     finishingStatus: (t) => screens.finishingStatus(t),
     downloadFallback: (o) => screens.downloadFallback(o),
     completion: (o) => screens.completion(o),
+    comprehension: (o) => screens.comprehension(o),
+    missionSummary: (o) => screens.missionSummary(o),
+    breakScreen: (o) => screens.breakScreen(o),
+    breakLeft: (left, over) => screens.breakLeft(left, over),
+    // Whether the page is hidden (another tab, a minimised window), for mission.hidden_tab.
+    visibility: {
+      hidden: () => document.hidden,
+      onChange: (fn) => {
+        const listener = () => fn(document.hidden);
+        document.addEventListener('visibilitychange', listener);
+        return () => document.removeEventListener('visibilitychange', listener);
+      },
+    },
     mission,
     buildRedirect: (template, code) => buildRedirect(template, params.all, code),
     redirect: (url, delaySeconds) => timers.after(delaySeconds * 1000, () => location.assign(url)),
@@ -138,9 +151,17 @@ async function main() {
 
   // Paradata: tab visibility, resizes; pending records go out with sendBeacon when hidden.
   const logEvent = (name, extra = {}) => { if (flow.state.session) queue.push('event', { name, t_ms: Math.round(performance.now()), ...extra }); };
+  let hiddenAt = null;
   document.addEventListener('visibilitychange', () => {
-    logEvent(document.visibilityState === 'hidden' ? 'visibility_hidden' : 'visibility_visible');
-    if (document.visibilityState === 'hidden') queue.beacon();
+    const hidden = document.visibilityState === 'hidden';
+    if (hidden) {
+      hiddenAt = performance.now();
+      logEvent('visibility_hidden');
+      queue.beacon();
+    } else {
+      logEvent('visibility_visible', hiddenAt === null ? {} : { hidden_ms: Math.round(performance.now() - hiddenAt) });
+      hiddenAt = null;
+    }
   });
   window.addEventListener('pagehide', () => queue.beacon());
   let resizeCancel = null;

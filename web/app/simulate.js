@@ -111,7 +111,17 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
     const click = (sel) => { const el = root.querySelector(sel) ?? document.querySelector(sel); if (el && !el.disabled) { el.click(); lastAct = token; return true; } return false; };
     switch (screen) {
       case 'consent': click('#consent-agree'); break;
-      case 'page': case 'instructions': case 'practice-done': case 'timeout': case 'debrief': click('#page-continue'); break;
+      case 'page': case 'instructions': case 'practice-done': case 'timeout': case 'debrief':
+      case 'mission-summary': case 'break': click('#page-continue'); break;
+      case 'comprehension': {
+        // A seeded guess at every open question (so a pilot also meets the explanations).
+        for (const q of /** @type {NodeListOf<HTMLElement>} */ (root.querySelectorAll('fieldset[data-question]'))) {
+          const radios = /** @type {NodeListOf<HTMLInputElement>} */ (q.querySelectorAll('input[type=radio]:not(:disabled)'));
+          if (radios.length > 0) radios[Math.floor(rand() * radios.length)].click();
+        }
+        click('#comp-submit');
+        break;
+      }
       case 'questionnaire': {
         for (const item of /** @type {NodeListOf<HTMLElement>} */ (root.querySelectorAll('[data-item]'))) {
           const type = item.dataset.type;

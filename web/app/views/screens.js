@@ -183,6 +183,102 @@ export class ScreensView {
     }
   }
 
+  /**
+   * The comprehension check: every question on one screen, one radio group each. `feedback`
+   * (question id -> {value, correct, explanation?}) marks earlier answers: a right one is shown
+   * chosen and locked, a wrong one with its explanation and asked again (or, when `final`, every
+   * question locked and Continue only). Resolves with `{answers: {id: value}, duration_ms}` for
+   * the questions still open.
+   */
+  comprehension({ title, intro, questions, feedback = {}, final = false, now }) {
+    return new Promise((resolve) => {
+      const shownAt = now();
+      const answers = {};
+      const error = h('p', { class: 'form-error', role: 'alert', id: 'comp-error' });
+      const open = (q) => !final && !feedback[q.id]?.correct;
+      const groups = questions.map((q, i) => {
+        const f = feedback[q.id];
+        const state = f ? (f.correct ? 'right' : 'wrong') : 'open';
+        const name = nextId('cq');
+        const locked = !open(q);
+        const note = f && !f.correct
+          ? h('div', { class: 'comp-note wrong', id: `${name}-note` },
+            h('p', {}, h('strong', {}, 'Not quite. '), `You answered: ${q.options.find((o) => o.value === f.value)?.label ?? f.value}.`),
+            h('p', { class: 'explanation' }, f.explanation),
+            final ? null : h('p', {}, 'Please answer again.'))
+          : f ? h('p', { class: 'comp-note right', id: `${name}-note` }, h('strong', {}, 'Correct.')) : null;
+        return h('fieldset', { class: 'item comp', 'data-question': q.id, 'data-state': state, 'aria-describedby': note ? `${name}-note` : null },
+          h('legend', { class: 'question' }, h('span', { class: 'num' }, `${i + 1}. `), q.text),
+          h('div', { class: 'comp-options' }, q.options.map((o, j) => {
+            const rid = `${name}-${j}`;
+            const checked = locked && f?.value === o.value;
+            return h('div', { class: 'comp-option' },
+              h('input', { type: 'radio', name, id: rid, value: o.value, disabled: locked, checked, onchange: () => { answers[q.id] = o.value; } }),
+              h('label', { for: rid }, o.label));
+          })),
+          note);
+      });
+      const form = h('form', { novalidate: true },
+        groups, error,
+        h('div', { class: 'actions' }, h('button', { type: 'submit', class: 'primary', id: 'comp-submit' }, final ? 'Continue' : 'Check my answers')));
+      form.addEventListener('submit', (ev) => {
+        ev.preventDefault();
+        const missing = questions.filter((q) => open(q) && !(q.id in answers));
+        if (missing.length > 0) {
+          error.textContent = `Please answer every question (${missing.length} left).`;
+          return;
+        }
+        resolve({ answers, duration_ms: Math.round(now() - shownAt) });
+      });
+      this.mount('comprehension', h('section', { class: 'card prose wide', 'aria-labelledby': 'comp-title' },
+        h('h1', { id: 'comp-title' }, title),
+        intro ? h('p', {}, intro) : null,
+        form));
+      this.root.dataset.comprehension = Object.values(feedback).some((f) => !f.correct) ? 'feedback' : 'first';
+      // After feedback, focus moves to the first question to answer again.
+      if (Object.keys(feedback).length > 0) this.root.querySelector('fieldset[data-state="wrong"] input:not(:disabled)')?.focus({ preventScroll: false });
+    });
+  }
+
+  /**
+   * A mission's (or the practice's) results: sites searched, health and time left, and the
+   * team's score (missions only), as the engine reported them; then the config's paragraphs.
+   */
+  missionSummary({ title, paragraphs, stats, name = 'mission-summary' }) {
+    return new Promise((resolve) => {
+      const stat = (label, value, id) => h('div', { class: 'stat' }, h('dt', {}, label), h('dd', { id }, value));
+      this.mount(name, h('section', { class: 'card prose', 'aria-labelledby': 'sum-title' },
+        h('h1', { id: 'sum-title' }, title),
+        h('dl', { class: 'results' },
+          stat('Sites searched', `${stats.sitesSearched} of ${stats.sitesTotal}`, 'sum-sites'),
+          stat('Health left', `${stats.health} of ${stats.initialHealth}`, 'sum-health'),
+          stat('Time left', stats.timeLeft, 'sum-time'),
+          stats.performance === null ? null : stat('Team score', `${stats.performance} of 100`, 'sum-score')),
+        stats.endedBy === 'clock' ? h('p', { class: 'muted' }, 'The mission clock ran out; the remaining sites were skipped.') : null,
+        this.paragraphs(paragraphs),
+        h('div', { class: 'actions' }, h('button', { type: 'button', class: 'primary', id: 'page-continue', onclick: () => resolve() }, 'Continue'))));
+    });
+  }
+
+  /** The break between missions: Continue is always there; `breakLeft` updates the countdown. */
+  breakScreen({ title, paragraphs, left }) {
+    return new Promise((resolve) => {
+      this.mount('break', h('section', { class: 'card prose', 'aria-labelledby': 'break-title' },
+        h('h1', { id: 'break-title' }, title),
+        this.paragraphs(paragraphs),
+        h('p', { class: 'break-left', id: 'break-left' }, 'Break time left: ', h('span', { id: 'break-clock', class: 'value' }, left)),
+        h('div', { class: 'actions' }, h('button', { type: 'button', class: 'primary', id: 'page-continue', onclick: () => resolve() }, 'Continue when ready'))));
+    });
+  }
+
+  /** Updates the break's countdown; at `over`, asks the participant to continue. */
+  breakLeft(left, over) {
+    const el = this.root.querySelector('#break-left');
+    if (!el) return;
+    if (over) el.textContent = 'The break is over. Please continue when you are ready.';
+    else el.querySelector('#break-clock').textContent = left;
+  }
+
   /** Waiting for the last records to be saved before the completion code. */
   finishing({ title, onRetry }) {
     this.mount('finishing', h('section', { class: 'card prose', 'aria-labelledby': 'fin-title' },
