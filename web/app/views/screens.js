@@ -207,16 +207,20 @@ export class ScreensView {
             h('p', { class: 'explanation' }, f.explanation),
             final ? null : h('p', {}, 'Please answer again.'))
           : f ? h('p', { class: 'comp-note right', id: `${name}-note` }, h('strong', {}, 'Correct.')) : null;
+        // A right answer is shown alone (the question is settled); a wrong one's explanation
+        // comes before the options, so it is read before answering again.
+        const shown = f?.correct ? q.options.filter((o) => o.value === f.value) : q.options;
         return h('fieldset', { class: 'item comp', 'data-question': q.id, 'data-state': state, 'aria-describedby': note ? `${name}-note` : null },
           h('legend', { class: 'question' }, h('span', { class: 'num' }, `${i + 1}. `), q.text),
-          h('div', { class: 'comp-options' }, q.options.map((o, j) => {
-            const rid = `${name}-${j}`;
+          f && !f.correct ? note : null,
+          h('div', { class: 'comp-options' }, shown.map((o) => {
+            const rid = `${name}-${q.options.indexOf(o)}`;
             const checked = locked && f?.value === o.value;
             return h('div', { class: 'comp-option' },
               h('input', { type: 'radio', name, id: rid, value: o.value, disabled: locked, checked, onchange: () => { answers[q.id] = o.value; } }),
               h('label', { for: rid }, o.label));
           })),
-          note);
+          f?.correct ? note : null);
       });
       const form = h('form', { novalidate: true },
         groups, error,
@@ -246,7 +250,7 @@ export class ScreensView {
    */
   missionSummary({ title, paragraphs, stats, name = 'mission-summary' }) {
     return new Promise((resolve) => {
-      const stat = (label, value, id) => h('div', { class: 'stat' }, h('dt', {}, label), h('dd', { id }, value));
+      const stat = (label, value, id) => h('div', { class: 'result' }, h('dt', {}, label), h('dd', { id }, value));
       this.mount(name, h('section', { class: 'card prose', 'aria-labelledby': 'sum-title' },
         h('h1', { id: 'sum-title' }, title),
         h('dl', { class: 'results' },
