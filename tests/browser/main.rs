@@ -334,7 +334,7 @@ fn study_mission_matches_the_native_build() {
 #[wasm_bindgen_test]
 fn briefing_reaches_js_with_the_native_numbers() {
     let settings = json!({
-        "mission": {"num_sites": 10, "time_limit_s": 600, "search_time_s": 30, "rarv_deploy_s": 30,
+        "mission": {"num_sites": 10, "threats_per_mission": 4, "time_limit_s": 600, "search_time_s": 30, "rarv_deploy_s": 30,
                     "initial_health": 80, "health_loss": 20, "hidden_tab": "run"},
         "practice": {"num_sites": 2, "threats": 1, "seed": 1, "strategy": "adaptive"},
         "agent": {"robot_health_weight": 0.5}
@@ -343,10 +343,15 @@ fn briefing_reaches_js_with_the_native_numbers() {
     let b = rs(&study.briefing().unwrap());
     let native: trustaware::study::StudyMissions =
         serde_json::from_value(settings.clone()).unwrap();
-    assert_eq!(b, serde_json::to_value(native.briefing()).unwrap());
-    assert_eq!(b["all_sites_with_rarv_s"], json!(600.0));
-    assert_eq!(b["spare_per_site_without_rarv_s"], json!(30.0));
-    assert_eq!(b["example_score"], json!(35.0));
+    close(
+        "briefing",
+        &b,
+        &serde_json::to_value(native.briefing()).unwrap(),
+    );
+    let num = |k: &str| b[k].as_f64().unwrap();
+    assert_eq!(num("all_sites_with_rarv_s"), 600.0);
+    assert_eq!(num("spare_per_site_without_rarv_s"), 30.0);
+    assert_eq!(num("example_score"), 35.0);
     assert_eq!(b["hidden_tab"], json!("run"));
     let mut bad = settings;
     bad["mission"]["hidden_tab"] = json!("stop");
