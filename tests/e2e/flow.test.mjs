@@ -221,3 +221,33 @@ test('the clock running out while deciding ends the mission by the clock', async
   const trials = ofKind(queue.records, 'trial');
   for (let m = 0; m < 3; m++) assert.deepEqual(trials.filter((t) => t.mission === m).map((t) => t.site), [0], `mission ${m}: only site 0 played`);
 });
+
+test('mission.hidden_tab pause: a hidden page holds a search\'s playback until it is shown again', async () => {
+  const config = shortStudy(DEFAULT);
+  const timers = fakeTimers(); const queue = fakeQueue(); const store = memoryStore();
+  const ui = fakeUi(timers);
+  // The page is hidden as the first search of mission 1 starts, and shown as the playback
+  // begins its fifth 100 ms wait: four waits (400 ms of the fake clock) passed hidden.
+  let hidden = false; let listener = null; let searches = 0; let sleepsHidden = 0;
+  ui.visibility = { hidden: () => hidden, onChange: (fn) => { listener = fn; return () => { listener = null; }; } };
+  const searching = ui.mission.searching;
+  let searchedAt = null; let ratedAt = null;
+  ui.mission.searching = (o) => { if (searches++ === config.practice.num_sites) { hidden = true; searchedAt = timers.t; } return searching(o); };
+  const feedback = ui.mission.feedback;
+  ui.mission.feedback = (o) => { if (searchedAt !== null && ratedAt === null) ratedAt = timers.t; return feedback(o); };
+  const sleep = timers.sleep;
+  timers.sleep = (ms) => {
+    if (hidden && ++sleepsHidden === 5) { hidden = false; listener?.(false); }
+    return sleep(ms);
+  };
+  await makeFlow(config, { ui, store, queue, timers }).run();
+  assert.ok(ui.pages.includes('completion:FLOW-CODE'));
+  const paused = ofKind(queue.records, 'event').filter((e) => e.name === 'clock_paused');
+  assert.deepEqual(paused, [{ name: 'clock_paused', phase: 'searching', mission: 0, site: 0, paused_ms: 400 }]);
+  // The playback (search_s * 1000 * search_playback fake ms) ran only while shown.
+  const search = ofKind(queue.records, 'trial').find((t) => t.mission === 0 && t.site === 0);
+  const playMs = (search.time_after_s - search.time_before_s) * 1000 * config.mission.search_playback;
+  assert.equal(ratedAt - searchedAt, 400 + playMs, 'the feedback came after the hidden stretch plus the whole playback');
+  // The records are the engine's as ever: the playback is display, the clock was charged at the choice.
+  assert.deepEqual(ofKind(queue.records, 'mission_summary'), direct(config, design.latin_square[1]).map((e) => e.summary));
+});
