@@ -182,9 +182,12 @@ test('made too small mid-mission (zoom or resize): the message names Ctrl+0, the
     assert.equal(await page.evaluate(() => document.activeElement?.closest('#size-guard') !== null), true, 'focus is in the message');
     const covered = await controls(page, ['#choose-use']);
     assert.equal(covered[0].onTop, false, 'the message covers the buttons');
+    const clockWhileCovered = await page.textContent('#hud-time');
     await page.keyboard.press('u'); // must not choose behind the message
-    await page.waitForTimeout(200);
+    await page.waitForTimeout(1600);
     assert.equal(await page.evaluate(() => document.querySelector('#app').dataset.phase), 'decide', 'U did nothing while the message showed');
+    // The participant cannot see the study: the deciding clock stands still (hidden_tab: pause).
+    assert.equal(await page.textContent('#hud-time'), clockWhileCovered, 'the mission clock stopped under the message');
 
     // Larger again: the study is where it was, the same screen (no restart) and site.
     await page.setViewportSize({ width: 1280, height: 720 });
@@ -214,7 +217,8 @@ test('made too small mid-mission (zoom or resize): the message names Ctrl+0, the
     await until(async () => {
       const s = (await exportJson(collector)).sessions.find((x) => x.participant.id.startsWith(pid));
       const names = s?.records.filter((r) => r.kind === 'event').map((r) => r.data.name) ?? [];
-      return names.filter((n) => n === 'window_too_small').length === 2 && names.filter((n) => n === 'window_large_enough').length === 2;
+      return names.filter((n) => n === 'window_too_small').length === 2 && names.filter((n) => n === 'window_large_enough').length === 2
+        && names.includes('clock_paused');
     }, { ms: 15000, what: 'the window_too_small / window_large_enough events' });
   } finally {
     await context.close();

@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launchBrowser, tempDir, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 /** The default study made ready to go live: its own consent and contact, a redirect. */
@@ -134,22 +134,26 @@ test('a participant who completed in another browser is told so before consent, 
     method: 'POST', headers: { 'content-type': 'application/json', ...(token ? { authorization: `Bearer ${token}` } : {}) }, body: JSON.stringify(body),
   }).then(async (r) => ({ status: r.status, body: await r.json() }));
   const s = (await post('/api/v1/sessions', { study_id: DEFAULT.study_id, participant: { platform: 'prolific', id: pid } })).body;
-  const summary = (m, strategy) => ({ mission: m, strategy, sites: 3, final_health: 100, elapsed_s: 100, time_left_s: 10, agreements: 3, performance: 1, final_trust: 0.5, ended_by: 'sites' });
-  const records = ['non-learner', 'non-adaptive', 'adaptive'].map((st, m) => ({ seq: m, kind: 'mission_summary', data: summary(m, st) }));
+  const summary = (m, strategy) => ({ mission: m, strategy, reported_health_weight: 0.7, average_trust: 0.75, end_trust: 0.9, agreements: 2, sites: 3, health_left_pct: 95, time_spent_pct: 6, performance: 94.7, time_limit_s: 1500 });
+  // What the study's completion rule asks: every questionnaire and the three summaries.
+  const data = [
+    ...[DEFAULT.demographics, ...DEFAULT.pre_questionnaires].map((q) => ['questionnaire', { instrument: q.instrument, items: [{ id: 'x', value: 1 }], duration_ms: 1 }]),
+    ...['non-learner', 'non-adaptive', 'adaptive'].flatMap((st, m) => [
+      ['mission_summary', summary(m, st)],
+      ...DEFAULT.post_mission_questionnaires.map((q) => ['questionnaire', { instrument: q.instrument, mission: m, items: [{ id: 'x', value: 1 }], duration_ms: 1 }]),
+    ]),
+  ];
+  const records = data.map(([kind, d], seq) => ({ seq, kind, data: d }));
   const stored = await post(`/api/v1/sessions/${s.session_id}/records`, { records }, s.session_token);
   assert.equal(stored.status, 200, JSON.stringify(stored.body));
   const done = await post(`/api/v1/sessions/${s.session_id}/complete`, {}, s.session_token);
   assert.equal(done.status, 200, JSON.stringify(done.body));
   // A new browser, the same participant (the id typed with another case).
   const { page, context, errors } = await pageWithConfig(liveStudy());
-  const screens = [];
-  await page.exposeFunction('__screen', (n) => screens.push(n));
-  await page.addInitScript(() => {
-    new MutationObserver(() => { const n = document.querySelector('#app')?.dataset.screen; if (n) window.__screen(n); })
-      .observe(document.documentElement, { subtree: true, attributes: true, attributeFilter: ['data-screen'] });
-  });
+  await trackScreens(context);
   await page.goto(`${collector.url}/?PROLIFIC_PID=${pid.toUpperCase()}`);
   await waitScreen(page, 'already-completed');
+  const screens = await page.evaluate(() => window.__screens.map((x) => x.screen));
   assert.ok(!screens.includes('consent'), `consent was never shown: ${screens}`);
   assert.match(await page.textContent('main'), /already completed this study/);
   const ex = await until(async () => exportJson(collector), { what: 'the export' });

@@ -83,8 +83,13 @@ async function main() {
   // study, which waits underneath where it was. Recorded as events once the session is open.
   const ms = minScreen(config);
   let logEvent = null;
+  // A study covered by the message is out of sight as a hidden tab is: the clock's listeners.
+  const coverListeners = new Set();
   const guard = ms ? new SizeGuard(ms, {
-    onChange: (small, size) => logEvent?.(small ? 'window_too_small' : 'window_large_enough', { ...size, min_width: ms.width, min_height: ms.height }),
+    onChange: (small, size) => {
+      logEvent?.(small ? 'window_too_small' : 'window_large_enough', { ...size, min_width: ms.width, min_height: ms.height });
+      coverListeners.forEach((fn) => fn());
+    },
   }) : null;
   guard?.start();
 
@@ -95,7 +100,6 @@ async function main() {
   // paid): refused, or for a pilot (allow_simulation) shown to the researcher and recorded.
   const unready = readinessProblems(config, { platform: participant.platform, endpointGivesCode: !!endpoint.givesCode });
   if (unready.length > 0 && !config.allow_simulation && participant.platform in { prolific: 1, mturk: 1, sona: 1 }) {
-    guard?.stop?.();
     screens.configErrors(unready, params.studyUrl);
     return;
   }
@@ -124,12 +128,14 @@ async function main() {
     breakScreen: (o) => screens.breakScreen(o),
     breakLeft: (left, over) => screens.breakLeft(left, over),
     // Whether the page is hidden (another tab, a minimised window), for mission.hidden_tab.
+    // Or covered by the too-small-window message: the participant cannot see the study either.
     visibility: {
-      hidden: () => document.hidden,
+      hidden: () => document.hidden || !!guard?.shown,
       onChange: (fn) => {
-        const listener = () => fn(document.hidden);
+        const listener = () => fn(document.hidden || !!guard?.shown);
         document.addEventListener('visibilitychange', listener);
-        return () => document.removeEventListener('visibilitychange', listener);
+        coverListeners.add(listener);
+        return () => { document.removeEventListener('visibilitychange', listener); coverListeners.delete(listener); };
       },
     },
     mission,

@@ -387,6 +387,9 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
     let frame = origins(&config.frame_ancestors, "--frame-ancestor")?;
     let connect = origins(&config.connect_src, "--connect-src")?;
     let studies = study::Studies::load(&config.studies, &config.web).map_err(ServeError::Input)?;
+    for w in studies.warnings() {
+        eprintln!("trustaware: warning: {w}");
+    }
     web::refuse_inside(&config.web, &config.db, "--db").map_err(ServeError::Input)?;
     match &config.admin_token {
         AdminToken::File(p) => web::refuse_inside(&config.web, p, "--admin-token-file"),

@@ -343,6 +343,23 @@ impl Studies {
         })
     }
 
+    /// What to tell the operator at start: each live study (simulation off) whose file gives
+    /// no completion code, so a paid platform's participants would finish with nothing to
+    /// enter.
+    pub fn warnings(&self) -> Vec<String> {
+        self.by_id
+            .iter()
+            .filter(|(_, s)| s.completion_code.is_none() && !s.allow_simulation)
+            .map(|(id, _)| {
+                format!(
+                    "study {id:?} gives no completion code (completion_code is empty in its \
+                     study file): participants who finish get none, so a platform that pays \
+                     per code (Prolific, MTurk, SONA) needs a redirect in the page config"
+                )
+            })
+            .collect()
+    }
+
     /// The completion rule of `study_id` (the default for a study no file configures).
     pub fn rule(&self, study_id: &str) -> CompletionRule {
         self.by_id
@@ -354,6 +371,33 @@ impl Studies {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_live_study_without_a_code_is_warned_about_and_a_pilot_or_coded_one_is_not() {
+        let dir = std::env::temp_dir().join(format!("ta-study-warn-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("web")).unwrap();
+        let write = |name: &str, text: &str| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        };
+        let files = [
+            write("a.json", r#"{"study_id": "live-nocode"}"#),
+            write(
+                "b.json",
+                r#"{"study_id": "live-code", "completion_code": "C1"}"#,
+            ),
+            write(
+                "c.json",
+                r#"{"study_id": "pilot", "allow_simulation": true}"#,
+            ),
+        ];
+        let studies = super::Studies::load(&files, &dir.join("web")).unwrap();
+        let w = studies.warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("\"live-nocode\""), "{w:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     use super::*;
 
     /// Writes `texts` as study0.json, study1.json, ... (and `extra` files by name) into a fresh
