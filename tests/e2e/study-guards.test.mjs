@@ -54,6 +54,7 @@ test('?speed= without simulate=1 is ignored for a real participant, and recorded
 
 test('?simulate=1 on a deployed study is ignored and recorded; the collector would not give a pilot the live code anyway', async () => {
   const deployed = shortStudy(DEFAULT); delete deployed.allow_simulation;
+  deployed.consent.paragraphs[0] = 'The consent text the ethics board approved.'; // ready to go live
   const { page, context } = await pageWithConfig(deployed);
   const pid = `simoff-${Date.now()}`;
   await page.goto(`${collector.url}/?PROLIFIC_PID=${pid}&simulate=1&speed=500`);

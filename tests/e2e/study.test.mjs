@@ -128,11 +128,11 @@ test('a whole study with a simulated participant reaches the export; a returning
     assert.equal(trial.agent.q.length, 2);
     assert.deepEqual(errors, []);
 
-    // The same participant id in a fresh browser: told they already completed.
+    // The same participant id in a fresh browser: told they already completed, before consent.
     const again = await newPage();
     await again.page.goto(`${collector.url}/?PROLIFIC_PID=${pid}`);
-    await again.page.click('#consent-agree');
     await waitScreen(again.page, 'already-completed');
+    assert.equal(await again.page.locator('#consent-agree').count(), 0, 'no consent asked');
     assert.match(await again.page.textContent('h1'), /already completed/);
     await shot(again.page, 'already-completed');
     const after = sessionFor(await exportJson(collector), pid);
@@ -202,7 +202,10 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     const st = saved.missions[1];
     const log = st.engine.log;
     const site = sitesDone(st);
-    const rating = 'choose' in (log.at(-1) ?? {});
+    // The last step is a choice (the rating is next) or a plain "decide" (a string, externally
+    // tagged without data): only an object can hold `choose`.
+    const last = log.at(-1);
+    const rating = typeof last === 'object' && last !== null && 'choose' in last;
     const clockMs = log.filter((x) => x.choose).reduce((t, { choose: c }) => t + c.deciding_ms + (c.action === 1 ? 35000 : 20000), 0);
     // Every value the clock shows after the reload, from the first (before the clock runs on).
     await page.addInitScript(() => {
