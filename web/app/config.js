@@ -11,7 +11,8 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 /** The keys each config object may hold; any other is reported as an unknown field. */
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
-  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation'];
+  'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation',
+  'questionnaire_page_size'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],
@@ -19,8 +20,13 @@ const ENDPOINT_KEYS = {
   postmessage: ['type', 'target_origin', 'timeout_ms'],
   download: ['type'],
 };
-const ITEM_KEYS = ['id', 'text', 'type', 'required', 'reverse', 'subscale', 'labels', 'min', 'max', 'step', 'left_label', 'right_label', 'options'];
-const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items'];
+const ITEM_KEYS = ['id', 'text', 'type', 'required', 'reverse', 'subscale', 'labels', 'min', 'max', 'step', 'left_label', 'right_label', 'options', 'attention'];
+/** The keys a questionnaire's `scale` (defaults for every item) may hold: not an item's identity or its check. */
+const SCALE_KEYS = ITEM_KEYS.filter((k) => !['id', 'attention'].includes(k));
+const OPTION_KEYS = ['value', 'label', 'other'];
+/** Item types that may be attention checks: those whose answer is one of a declared few. */
+const ATTENTION_TYPES = ['likert', 'choice'];
+const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items', 'page_size'];
 const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
 
 /** Fetches and parses the config at `url`; throws an Error whose `problems` lists what failed. */
@@ -153,7 +159,8 @@ export function validateConfig(c, { Study, design }) {
   const questionnaire = (q, field, { perMission }) => {
     if (!obj(q, field)) return;
     known(q, field, QUESTIONNAIRE_KEYS);
-    if (q.scale !== undefined) { if (isObj(q.scale)) known(q.scale, `${field}.scale`, ITEM_KEYS.filter((k) => k !== 'id')); else bad(`${field}.scale`, 'must be an object (defaults for every item)'); }
+    if (q.scale !== undefined) { if (isObj(q.scale)) known(q.scale, `${field}.scale`, SCALE_KEYS); else bad(`${field}.scale`, 'must be an object (defaults for every item)'); }
+    if (q.page_size !== undefined) num(q.page_size, `${field}.page_size`, 1, 500, { integer: true });
     if (!INSTRUMENTS.includes(q.instrument)) bad(`${field}.instrument`, `must be one of ${INSTRUMENTS.join(', ')}`);
     else if (perMission !== PER_MISSION.includes(q.instrument) && q.instrument !== 'custom') {
       bad(`${field}.instrument`, perMission ? 'is not a per-mission instrument' : 'is asked after each mission; list it in post_mission_questionnaires');
@@ -183,12 +190,38 @@ export function validateConfig(c, { Study, design }) {
       if (type === 'likert' && (!Array.isArray(it.labels) || it.labels.length < 2 || it.labels.length > 11)) bad(`${f}.labels`, 'must list 2 to 11 point labels');
       if (type === 'choice') {
         if (!Array.isArray(it.options) || it.options.length < 2) bad(`${f}.options`, 'must list at least 2 options {value, label}');
-        else it.options.forEach((o, j) => { str(o?.value, `${f}.options[${j}].value`); str(o?.label, `${f}.options[${j}].label`); known(o, `${f}.options[${j}]`, ['value', 'label']); });
+        else {
+          it.options.forEach((o, j) => {
+            str(o?.value, `${f}.options[${j}].value`); str(o?.label, `${f}.options[${j}].label`); known(o, `${f}.options[${j}]`, OPTION_KEYS);
+            if (o?.other !== undefined && typeof o.other !== 'boolean') bad(`${f}.options[${j}].other`, 'must be true or false (true shows a text box when this option is chosen)');
+          });
+          const others = it.options.map((o, j) => (o?.other === true ? j : -1)).filter((j) => j >= 0);
+          if (others.length > 1) bad(`${f}.options[${others[1]}].other`, 'only one option may be "other" (the one with the text box)');
+        }
       }
-      if (type === 'number') { num(it.min, `${f}.min`, -1e9, 1e9); num(it.max, `${f}.max`, -1e9, 1e9); }
+      if (type === 'number') {
+        num(it.min, `${f}.min`, -1e9, 1e9); num(it.max, `${f}.max`, -1e9, 1e9);
+        if (typeof it.min === 'number' && typeof it.max === 'number' && it.min > it.max) bad(`${f}.max`, 'must not be below min');
+        if (it.step !== undefined && !(typeof it.step === 'number' && it.step > 0 && it.step <= 1e9)) bad(`${f}.step`, 'must be a number above 0 (1 allows whole numbers only)');
+      }
+      if (raw.attention !== undefined) attention(raw.attention, it, type, `${f}.attention`);
     });
     ids.add(q.instrument);
   };
+  /** An attention check: `{expected}`, one of the item's own answers; the item must be required. */
+  const attention = (a, it, type, field) => {
+    if (!isObj(a)) { bad(field, 'must be an object {expected} (the answer a reading participant gives)'); return; }
+    known(a, field, ['expected']);
+    if (!ATTENTION_TYPES.includes(type)) { bad(field, `only ${ATTENTION_TYPES.join(' and ')} items can be attention checks, not ${type}`); return; }
+    if (it.required === false) bad(`${field.slice(0, -'.attention'.length)}.required`, 'an attention check must be required (a skipped one would count as failed)');
+    if (type === 'likert') {
+      const n = Array.isArray(it.labels) ? it.labels.length : 0;
+      if (!Number.isInteger(a.expected) || a.expected < 1 || a.expected > n) bad(`${field}.expected`, `must be the number of one of the item's points, 1 to ${n}, got ${JSON.stringify(a.expected)}`);
+    } else if (Array.isArray(it.options) && !it.options.some((o) => o?.value === a.expected)) {
+      bad(`${field}.expected`, `must be the value of one of the item's options (${it.options.map((o) => JSON.stringify(o?.value)).join(', ')}), got ${JSON.stringify(a.expected)}`);
+    }
+  };
+  num(c.questionnaire_page_size, 'questionnaire_page_size', 1, 500, { integer: true, optional: true });
   questionnaire(c.demographics, 'demographics', { perMission: false });
   if (!Array.isArray(c.pre_questionnaires)) bad('pre_questionnaires', 'must be a list (may be empty)');
   else c.pre_questionnaires.forEach((q, i) => questionnaire(q, `pre_questionnaires[${i}]`, { perMission: false }));

@@ -166,7 +166,8 @@ export class StudyFlow {
   async step_questionnaire(q, mission) {
     const items = q.items.map((raw) => resolveItem(q, raw));
     const progress = mission === null ? null : `After mission ${mission + 1} of 3`;
-    const answer = await this.ui.questionnaire({ title: q.title, intro: q.intro, items, progress, now: () => this.timers.now() / this.env.speed });
+    const pageSize = q.page_size ?? this.config.questionnaire_page_size;
+    const answer = await this.ui.questionnaire({ title: q.title, intro: q.intro, items, progress, pageSize, now: () => this.timers.now() / this.env.speed });
     const rec = { instrument: q.instrument, items: answer.items, duration_ms: answer.duration_ms };
     if (mission !== null) rec.mission = mission;
     this.queue.push('questionnaire', rec);

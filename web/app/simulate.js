@@ -106,18 +106,22 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
   const act = () => {
     const screen = root.dataset.screen;
     const phase = root.dataset.phase ?? '';
-    const token = `${root.dataset.screenId}|${screen}|${phase}|${root.dataset.site ?? ''}|${root.querySelector('dialog[open]') ? 'd' : ''}`;
+    const token = `${root.dataset.screenId}|${screen}|${phase}|${root.dataset.site ?? ''}|${root.dataset.page ?? ''}|${root.querySelector('dialog[open]') ? 'd' : ''}`;
     if (token === lastAct) return;
     const click = (sel) => { const el = root.querySelector(sel) ?? document.querySelector(sel); if (el && !el.disabled) { el.click(); lastAct = token; return true; } return false; };
     switch (screen) {
       case 'consent': click('#consent-agree'); break;
       case 'page': case 'instructions': case 'practice-done': case 'timeout': case 'debrief': click('#page-continue'); break;
       case 'questionnaire': {
-        for (const item of /** @type {NodeListOf<HTMLElement>} */ (root.querySelectorAll('[data-item]'))) {
+        // The items of the page shown (a paged questionnaire shows one page at a time).
+        for (const item of /** @type {NodeListOf<HTMLElement>} */ (root.querySelectorAll('[data-item]:not([hidden])'))) {
           const type = item.dataset.type;
           if (type === 'likert' || type === 'choice') {
             const radios = /** @type {NodeListOf<HTMLInputElement>} */ (item.querySelectorAll('input[type=radio]'));
             radios[Math.floor(rand() * radios.length)].click();
+            // An "other" option chosen shows a text box, which must be filled in.
+            const other = /** @type {HTMLInputElement|null} */ (item.querySelector('input[data-other-text]'));
+            if (other?.offsetParent) setText(other, 'simulated');
           } else if (type === 'slider') {
             const input = /** @type {HTMLInputElement} */ (item.querySelector('input[type=range]'));
             const min = Number(input.min); const max = Number(input.max); const step = Number(input.step);

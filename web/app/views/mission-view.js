@@ -1,7 +1,8 @@
 // The mission screen: the 2D map (SVG) with the sites, the current one marked and the drone's
 // scan; the recommendation panel; health, time left and site index; the feedback dialog with
 // the trust slider. This module owns every selector of the mission screen.
-import { h, s, nextId } from './dom.js';
+import { h, s } from './dom.js';
+import { answerSlider } from './slider.js';
 
 const W = 640; const H = 500;
 
@@ -179,19 +180,16 @@ export class MissionView {
   }
 
   /**
-   * The feedback dialog (modal): the recap and the trust slider (0-100, step 2). Resolves with
-   * the rating once the participant has moved the slider and pressed Continue.
+   * The feedback dialog (modal): the recap and the trust slider (0-100, step 2; the study's one
+   * slider, views/slider.js). Resolves with the rating once the participant has answered on the
+   * slider and pressed Continue.
    */
   feedback({ site, reading, recommendation, action, threat, seconds, healthLost, prompt, left, right }) {
     this.markDone(site, threat, action);
     return new Promise((resolve) => {
-      const id = nextId('trust');
-      const input = h('input', { type: 'range', id, min: 0, max: 100, step: 2, value: 50, class: 'untouched', 'aria-describedby': `${id}-ends` });
-      const out = h('output', { for: id, class: 'slider-value', 'aria-hidden': 'true' }, '—');
       const next = h('button', { type: 'button', class: 'primary', id: 'feedback-continue', disabled: true }, 'Continue');
-      const touch = () => { input.classList.remove('untouched'); out.textContent = input.value; next.disabled = false; };
-      input.addEventListener('input', touch);
-      input.addEventListener('change', touch);
+      const slider = answerSlider({ min: 0, max: 100, step: 2, left, right, onAnswer: () => { next.disabled = false; } });
+      const { input } = slider;
       const outcome = threat
         ? (action === 1 ? 'A threat was present. The RARV protected you.'
           : healthLost > 0 ? `A threat was present. You lost ${healthLost} health points.`
@@ -206,13 +204,12 @@ export class MissionView {
           h('div', {}, h('dt', {}, 'Threat present'), h('dd', { id: 'fb-truth', 'data-threat': String(threat) }, threat ? 'Yes' : 'No')),
           h('div', {}, h('dt', {}, 'Time taken'), h('dd', {}, `${Math.round(seconds)} s`))),
         h('p', { class: threat && action === 0 ? 'outcome bad' : 'outcome' }, outcome),
-        h('label', { for: id, class: 'question' }, prompt),
-        h('div', { class: 'slider-row' }, input, out),
-        h('div', { class: 'slider-ends', id: `${id}-ends` }, h('span', {}, `0: ${left}`), h('span', {}, `100: ${right}`)),
+        h('label', { for: input.id, class: 'question' }, prompt),
+        slider.el,
         h('p', { class: 'muted' }, 'The mission clock is paused.'),
         h('div', { class: 'actions' }, next));
       dialog.addEventListener('cancel', (ev) => ev.preventDefault()); // Esc must not skip the rating
-      next.addEventListener('click', () => { dialog.close(); dialog.remove(); this.root.dataset.phase = 'busy'; resolve(Number(input.value)); });
+      next.addEventListener('click', () => { dialog.close(); dialog.remove(); this.root.dataset.phase = 'busy'; resolve(slider.value()); });
       this.root.append(dialog);
       this.root.dataset.phase = 'feedback';
       dialog.showModal();

@@ -2,6 +2,22 @@
 // end screens, the researcher's config-error list. Each render replaces the content of the
 // main region and resolves with what the participant entered. This module owns these selectors.
 import { h, nextId } from './dom.js';
+import { answerSlider } from './slider.js';
+
+/** What a required item without an answer says, by type. */
+const REQUIRED = {
+  likert: 'Please choose one of the points.',
+  choice: 'Please choose one of the options.',
+  slider: 'Please give your answer on the slider.',
+  number: 'Please enter a number.',
+  text: 'Please type an answer.',
+};
+
+/** Whether `x` is `min` plus a whole number of `step`s (to a float's rounding). */
+function onStep(x, min, step) {
+  const k = (x - min) / step;
+  return Math.abs(k - Math.round(k)) < 1e-9;
+}
 
 export class ScreensView {
   constructor(root) {
@@ -16,6 +32,7 @@ export class ScreensView {
     this.root.dataset.screen = name;
     delete this.root.dataset.phase;
     delete this.root.dataset.site;
+    delete this.root.dataset.page;
     this.root.dataset.screenId = String(this.screenCount);
     const heading = this.root.querySelector('h1');
     if (heading) { heading.tabIndex = -1; heading.focus({ preventScroll: true }); }
@@ -65,122 +82,250 @@ export class ScreensView {
   }
 
   /**
-   * One slider question (preference, initial trust). The participant must move the slider
-   * (pointer or keyboard) before Continue is enabled. Resolves with the value.
+   * One slider question (preference, initial trust), on the study's one slider (slider.js):
+   * Continue is enabled once the participant has answered on it (pointer, touch or keyboard,
+   * the starting position too). Resolves with the value.
    */
   slider({ title, prompt, left, right, min = 0, max = 100, step = 1, value = 50, name = 'slider', note }) {
     return new Promise((resolve) => {
-      const id = nextId('slider');
-      const out = h('output', { for: id, class: 'slider-value', 'aria-hidden': 'true' }, '—');
-      const input = h('input', { type: 'range', id, min, max, step, value, 'aria-describedby': `${id}-ends`, class: 'untouched' });
       const next = h('button', { type: 'button', class: 'primary', id: 'slider-continue', disabled: true }, 'Continue');
-      const touch = () => { input.classList.remove('untouched'); out.textContent = input.value; next.disabled = false; };
-      input.addEventListener('input', touch);
-      input.addEventListener('change', touch);
-      next.addEventListener('click', () => resolve(Number(input.value)));
+      const slider = answerSlider({ min, max, step, start: value, left, right, onAnswer: () => { next.disabled = false; } });
+      next.addEventListener('click', () => resolve(slider.value()));
       this.mount(name, h('section', { class: 'card prose', 'aria-labelledby': 'slider-title' },
         h('h1', { id: 'slider-title' }, title),
-        h('label', { for: id, class: 'question' }, prompt),
-        h('div', { class: 'slider-row' }, input, out),
-        h('div', { class: 'slider-ends', id: `${id}-ends` }, h('span', {}, `${min}: ${left}`), h('span', {}, `${max}: ${right}`)),
-        h('p', { class: 'muted' }, 'Move the slider (or use the arrow keys) to give your answer.'),
+        h('label', { for: slider.input.id, class: 'question' }, prompt),
+        slider.el,
         note ? h('p', { class: 'muted' }, note) : null,
         h('div', { class: 'actions' }, next)));
-      input.focus();
+      slider.input.focus();
     });
   }
 
   /**
-   * A questionnaire page. `items` are resolved items (config.resolveItem). Resolves with
-   * `{items: [{id, value, min, max, response_time_ms, reverse?, subscale?}], duration_ms}`.
+   * A questionnaire. `items` are resolved items (config.resolveItem); with `pageSize` they are
+   * shown that many to a page ("Page 2 of 3", Back and Next keep the answers), each page checked
+   * before the next. Every item says what is wrong with its answer beside it (required, a
+   * number's range or format, an "other" option's text), and the message goes as soon as the
+   * answer is fixed. Resolves, once every item is valid, with one record's worth:
+   * `{items: [{id, value, min, max, response_time_ms, reverse?, subscale?, other_text?,
+   * attention?}], duration_ms}` (the duration from the first page to the last Continue).
    */
-  questionnaire({ title, intro, items, progress, now }) {
+  questionnaire({ title, intro, items, progress, pageSize, now }) {
     return new Promise((resolve) => {
       const shownAt = now();
-      const answers = new Map();
-      const changedAt = new Map();
-      const setAnswer = (item, v) => { answers.set(item.id, v); changedAt.set(item.id, now() - shownAt); };
-      const error = h('p', { class: 'form-error', role: 'alert', id: 'q-error' });
-      const fields = items.map((item, i) => this.item(item, i, setAnswer));
+      const summary = h('p', { class: 'form-error', role: 'alert', id: 'q-error' });
+      const fields = items.map((item, i) => this.item(item, i, { now: () => now() - shownAt, onFixed: () => refreshSummary() }));
+      const size = pageSize && pageSize < items.length ? pageSize : items.length;
+      const pages = [];
+      for (let i = 0; i < fields.length; i += size) pages.push(fields.slice(i, i + size));
+      let page = 0;
+      const pageLabel = h('p', { class: 'page-progress', id: 'q-page', 'aria-live': 'polite' });
+      const pageBar = h('span', { class: 'bar-fill' });
+      const back = h('button', { type: 'button', class: 'secondary', id: 'q-back' }, 'Back');
+      const submit = h('button', { type: 'submit', class: 'primary', id: 'q-submit' }, 'Continue');
       const form = h('form', { class: 'questionnaire', novalidate: true },
-        fields, error,
-        h('div', { class: 'actions' }, h('button', { type: 'submit', class: 'primary', id: 'q-submit' }, 'Continue')));
+        fields.map((f) => f.el), summary,
+        h('div', { class: 'actions' }, back, submit));
+      const showPage = (n, { focus = true } = {}) => {
+        page = n;
+        pages.forEach((fs, i) => fs.forEach((f) => { f.el.hidden = i !== n; }));
+        back.hidden = n === 0;
+        submit.textContent = n < pages.length - 1 ? 'Next' : 'Continue';
+        summary.textContent = '';
+        if (pages.length > 1) {
+          const first = n * size + 1;
+          const last = Math.min(items.length, (n + 1) * size);
+          pageLabel.textContent = `Page ${n + 1} of ${pages.length} (questions ${first} to ${last} of ${items.length})`;
+          pageBar.style.width = `${(100 * (n + 1)) / pages.length}%`;
+          this.root.dataset.page = String(n + 1);
+        }
+        if (focus) {
+          const heading = this.root.querySelector('h1');
+          heading?.focus({ preventScroll: true });
+          window.scrollTo(0, 0);
+        }
+      };
+      // The summary under the form counts what is still wrong on this page, and goes with it.
+      const refreshSummary = () => {
+        if (!summary.textContent) return;
+        const left = pages[page].filter((f) => f.showing()).length;
+        summary.textContent = left === 0 ? '' : wrongText(left);
+      };
+      const wrongText = (n) => `Please answer or correct ${n === 1 ? 'the highlighted question' : `the ${n} highlighted questions`}: each says what is needed.`;
+      /** Checks the fields, showing each one's message; focuses the first wrong one. */
+      const check = (fs) => {
+        const wrong = fs.filter((f) => !f.check());
+        if (wrong.length > 0) {
+          summary.textContent = wrongText(wrong.length);
+          wrong[0].focus();
+        }
+        return wrong.length === 0;
+      };
+      back.addEventListener('click', () => showPage(page - 1));
       form.addEventListener('submit', (ev) => {
         ev.preventDefault();
-        const missing = items.filter((it) => it.required && (answers.get(it.id) === undefined || answers.get(it.id) === ''));
-        const invalid = items.filter((it) => it.type === 'number' && answers.has(it.id) && answers.get(it.id) !== '' &&
-          !(Number(answers.get(it.id)) >= it.min && Number(answers.get(it.id)) <= it.max));
-        form.querySelectorAll('[aria-invalid]').forEach((el) => el.removeAttribute('aria-invalid'));
-        const wrong = [...missing, ...invalid];
-        if (wrong.length > 0) {
-          error.textContent = `Please answer ${wrong.length === 1 ? 'the highlighted question' : `the ${wrong.length} highlighted questions`}.`;
-          for (const it of wrong) form.querySelector(`[data-item="${it.id}"]`)?.setAttribute('aria-invalid', 'true');
-          form.querySelector(`[data-item="${wrong[0].id}"] input, [data-item="${wrong[0].id}"] select`)?.focus();
-          return;
-        }
-        resolve({
-          items: items.map((it) => {
-            const raw = answers.get(it.id);
-            let value = raw === undefined || raw === '' ? null : raw;
-            if (value !== null && ['slider', 'likert', 'number'].includes(it.type)) value = Number(value);
-            const rec = { id: it.id, value };
-            if (['slider', 'likert', 'number'].includes(it.type)) { rec.min = it.min; rec.max = it.max; }
-            if (changedAt.has(it.id)) rec.response_time_ms = Math.round(changedAt.get(it.id));
-            // Scoring keys travel with the answers, so the export alone can be scored.
-            if (typeof it.reverse === 'boolean') rec.reverse = it.reverse;
-            if (typeof it.subscale === 'string') rec.subscale = it.subscale;
-            return rec;
-          }),
-          duration_ms: Math.round(now() - shownAt),
-        });
+        if (!check(pages[page])) return;
+        if (page < pages.length - 1) { showPage(page + 1); return; }
+        // Every page was checked on leaving it; an earlier one is checked again all the same.
+        const bad = pages.findIndex((fs) => fs.some((f) => f.problem() !== null));
+        if (bad >= 0) { showPage(bad, { focus: false }); check(pages[bad]); return; }
+        resolve({ items: fields.map((f) => f.record()), duration_ms: Math.round(now() - shownAt) });
       });
+      const paged = pages.length > 1;
       this.mount('questionnaire', h('section', { class: 'card prose wide', 'aria-labelledby': 'q-title' },
         progress ? h('p', { class: 'eyebrow' }, progress) : null,
         h('h1', { id: 'q-title' }, title),
+        paged ? h('div', { class: 'page-progress-row' }, pageLabel, h('span', { class: 'bar', 'aria-hidden': 'true' }, pageBar)) : null,
         intro ? h('p', {}, intro) : null,
         form));
+      showPage(0, { focus: false });
     });
   }
 
-  item(item, index, setAnswer) {
+  /**
+   * One questionnaire item: its control, its message beside it (`aria-describedby`, and
+   * `aria-invalid` on the control while it shows), and its part of the record. `now()` is the
+   * time since the questionnaire was shown; `onFixed()` runs when a shown message goes.
+   */
+  item(item, index, { now, onFixed }) {
     const id = nextId('item');
-    const wrap = (control, { group = false } = {}) => (group
-      ? h('fieldset', { class: 'item', 'data-item': item.id, 'data-type': item.type },
-        h('legend', { class: 'question' }, h('span', { class: 'num' }, `${index + 1}. `), item.text, item.required ? null : h('span', { class: 'muted' }, ' (optional)')), control)
-      : h('div', { class: 'item', 'data-item': item.id, 'data-type': item.type },
-        h('label', { for: id, class: 'question' }, h('span', { class: 'num' }, `${index + 1}. `), item.text, item.required ? null : h('span', { class: 'muted' }, ' (optional)')), control));
+    const errorId = `${id}-error`;
+    const message = h('p', { class: 'item-error', id: errorId, hidden: true });
+    let value; // the answer as entered: undefined until answered
+    let changedAt;
+    let otherText = '';
+    let showing = false;
+    /** @type {HTMLElement[]} controls that carry aria-invalid */
+    let invalidOn = [];
+    /** @type {() => HTMLElement|null} */
+    let focusTarget = () => null;
+    /** @type {() => string|null} a check beyond "answered" (a number's range, an other text) */
+    let extra = () => null;
+    const other = item.type === 'choice' ? item.options.find((o) => o.other) : undefined;
+    const problem = () => {
+      const empty = value === undefined || value === '';
+      if (empty && item.type === 'number' && /** @type {HTMLInputElement} */ (focusTarget())?.validity?.badInput) return 'Enter a number, using digits only (for example 34).';
+      if (empty) return item.required ? REQUIRED[item.type] ?? REQUIRED.text : null;
+      return extra();
+    };
+    const show = (text) => {
+      showing = text !== null;
+      message.textContent = text ?? '';
+      message.hidden = !showing;
+      wrap.classList.toggle('invalid', showing);
+      for (const el of invalidOn) {
+        if (showing) el.setAttribute('aria-invalid', 'true'); else el.removeAttribute('aria-invalid');
+      }
+    };
+    const changed = (v) => {
+      value = v;
+      changedAt = now();
+      // A message already shown follows the answer: it changes if still wrong, goes once fixed.
+      if (showing) { show(problem()); if (!showing) onFixed(); }
+    };
+    const describe = (el) => el.setAttribute('aria-describedby', [el.getAttribute('aria-describedby'), errorId].filter(Boolean).join(' '));
+    const question = (tag, attrs) => h(tag, { class: 'question', ...attrs }, h('span', { class: 'num' }, `${index + 1}. `), item.text, item.required ? null : h('span', { class: 'muted' }, ' (optional)'));
+    let control;
+    let group = false;
     switch (item.type) {
       case 'likert': {
         const name = nextId('lk');
-        return wrap(h('div', { class: 'likert', dataset: { points: String(item.labels.length) } },
+        group = true;
+        control = h('div', { class: 'likert', dataset: { points: String(item.labels.length) } },
           item.labels.map((label, i) => {
             const rid = `${name}-${i}`;
-            const input = h('input', { type: 'radio', name, id: rid, value: i + 1, onchange: () => setAnswer(item, i + 1) });
+            const input = h('input', { type: 'radio', name, id: rid, value: i + 1, onchange: () => changed(i + 1) });
             return h('div', { class: 'likert-point' }, input, h('label', { for: rid }, h('span', { class: 'pt' }, String(i + 1)), label ? h('span', { class: 'pt-label' }, label) : h('span', { class: 'sr-only' }, `point ${i + 1}`)));
-          })), { group: true });
+          }));
+        focusTarget = () => control.querySelector('input:checked') ?? control.querySelector('input');
+        break;
       }
       case 'choice': {
         const name = nextId('ch');
-        return wrap(h('div', { class: 'choices' }, item.options.map((o, i) => {
+        group = true;
+        const otherInput = other ? h('input', {
+          type: 'text', id: `${id}-other`, maxlength: 200, autocomplete: 'off', class: 'other-text', 'data-other-text': '',
+          oninput: (ev) => { otherText = ev.target.value.trim(); if (showing) changed(value); },
+        }) : null;
+        const otherBox = other ? h('div', { class: 'other-box', hidden: true },
+          h('label', { for: `${id}-other` }, `${other.label}: please describe`), otherInput) : null;
+        control = h('div', {}, h('div', { class: 'choices' }, item.options.map((o, i) => {
           const rid = `${name}-${i}`;
-          return h('div', { class: 'choice' }, h('input', { type: 'radio', name, id: rid, value: o.value, onchange: () => setAnswer(item, o.value) }), h('label', { for: rid }, o.label));
-        })), { group: true });
+          // The box appears under the options; focus stays in the group, so the arrow keys
+          // still walk through the options.
+          const onchange = () => {
+            if (otherBox) otherBox.hidden = !o.other;
+            changed(o.value);
+          };
+          return h('div', { class: 'choice' }, h('input', { type: 'radio', name, id: rid, value: o.value, onchange }), h('label', { for: rid }, o.label));
+        })), otherBox);
+        if (other) {
+          describe(otherInput);
+          extra = () => (value === other.value && otherText === '' ? `Please describe your answer in the box under "${other.label}".` : null);
+        }
+        focusTarget = () => (other && value === other.value ? otherInput : control.querySelector('input:checked') ?? control.querySelector('input'));
+        break;
       }
       case 'slider': {
-        const mid = item.min + Math.round((item.max - item.min) / 2 / item.step) * item.step;
-        const out = h('output', { for: id, class: 'slider-value', 'aria-hidden': 'true' }, '—');
-        const input = h('input', { type: 'range', id, min: item.min, max: item.max, step: item.step, value: mid, class: 'untouched', 'aria-describedby': `${id}-ends` });
-        const touch = () => { input.classList.remove('untouched'); out.textContent = input.value; setAnswer(item, Number(input.value)); };
-        input.addEventListener('input', touch);
-        input.addEventListener('change', touch);
-        return wrap(h('div', {}, h('div', { class: 'slider-row' }, input, out),
-          h('div', { class: 'slider-ends', id: `${id}-ends` }, h('span', {}, `${item.min}: ${item.left_label ?? ''}`), h('span', {}, `${item.max}: ${item.right_label ?? ''}`))));
+        const slider = answerSlider({ id, min: item.min, max: item.max, step: item.step, left: item.left_label, right: item.right_label, onAnswer: (v) => changed(v) });
+        control = slider.el;
+        invalidOn = [slider.input];
+        describe(slider.input);
+        focusTarget = () => slider.input;
+        break;
       }
-      case 'number':
-        return wrap(h('input', { type: 'number', id, min: item.min, max: item.max, inputmode: 'numeric', class: 'short', oninput: (ev) => setAnswer(item, ev.target.value) }));
-      default:
-        return wrap(h('input', { type: 'text', id, maxlength: 200, autocomplete: 'off', oninput: (ev) => setAnswer(item, ev.target.value.trim()) }));
+      case 'number': {
+        const input = h('input', { type: 'number', id, min: item.min, max: item.max, step: item.step ?? 'any', inputmode: item.step === undefined || Number.isInteger(item.step) ? 'numeric' : 'decimal', class: 'short', oninput: (ev) => changed(ev.target.value) });
+        control = input;
+        invalidOn = [input];
+        describe(input);
+        focusTarget = () => input;
+        extra = () => {
+          const x = Number(value);
+          const range = `from ${item.min} to ${item.max}`;
+          const whole = item.step === 1;
+          if (!Number.isFinite(x)) return 'Enter a number, using digits only (for example 34).';
+          if (item.step !== undefined && !onStep(x, item.min, item.step)) return whole ? `Enter a whole number ${range}.` : `Enter a number ${range} in steps of ${item.step}.`;
+          if (x < item.min || x > item.max) return `Enter a ${whole ? 'whole number' : 'number'} ${range}.`;
+          return null;
+        };
+        break;
+      }
+      default: {
+        const input = h('input', { type: 'text', id, maxlength: 200, autocomplete: 'off', oninput: (ev) => changed(ev.target.value.trim()) });
+        control = input;
+        invalidOn = [input];
+        describe(input);
+        focusTarget = () => input;
+      }
     }
+    // A group (Likert, choice) is a radio group: it carries the message and aria-invalid.
+    const wrap = group
+      ? h('fieldset', { class: 'item', 'data-item': item.id, 'data-type': item.type, role: 'radiogroup', 'aria-describedby': errorId }, question('legend', {}), control, message)
+      : h('div', { class: 'item', 'data-item': item.id, 'data-type': item.type }, question('label', { for: id }), control, message);
+    if (group) invalidOn = [wrap];
+    const numeric = ['slider', 'likert', 'number'].includes(item.type);
+    return {
+      el: wrap,
+      problem,
+      showing: () => showing,
+      /** Shows this item's message if its answer is wrong; true when it is right. */
+      check: () => { show(problem()); return !showing; },
+      focus: () => focusTarget()?.focus(),
+      record: () => {
+        let v = value === undefined || value === '' ? null : value;
+        if (v !== null && numeric) v = Number(v);
+        const rec = { id: item.id, value: v };
+        if (numeric) { rec.min = item.min; rec.max = item.max; }
+        if (changedAt !== undefined) rec.response_time_ms = Math.round(changedAt);
+        // Scoring keys travel with the answers, so the export alone can be scored.
+        if (typeof item.reverse === 'boolean') rec.reverse = item.reverse;
+        if (typeof item.subscale === 'string') rec.subscale = item.subscale;
+        if (other && v === other.value) rec.other_text = otherText;
+        if (item.attention) rec.attention = { expected: item.attention.expected, passed: v === item.attention.expected };
+        return rec;
+      },
+    };
   }
 
   /** Waiting for the last records to be saved before the completion code. */
