@@ -11,7 +11,7 @@ import { h, nextId } from './dom.js';
 /** Keys that answer on a focused slider: they move it (or, at an end, would), or take its value. */
 const ANSWER_KEYS = new Set(['ArrowLeft', 'ArrowRight', 'ArrowUp', 'ArrowDown', 'Home', 'End', 'PageUp', 'PageDown', ' ', 'Enter']);
 
-const HINT = 'Not answered yet: click or tap the line where your answer is (the middle is an answer too), or use the arrow keys.';
+const HINT = 'Not answered yet: click or tap the line (the middle too), or use the arrow keys.';
 
 /** The starting position: the middle of the scale, on a step. */
 export function sliderStart(min, max, step) {
