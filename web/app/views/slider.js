@@ -44,9 +44,12 @@ export function answerSlider({ min, max, step, start = sliderStart(min, max, ste
     out.textContent = input.value;
     onAnswer(Number(input.value));
   };
-  // A press answers at once with where the thumb is; if the browser then moves it there, the
-  // `input` that follows updates the answer, and the release confirms where it ended.
-  for (const type of ['input', 'change', 'pointerdown', 'pointerup', 'click']) input.addEventListener(type, answer);
+  // A mouse or pen press answers at once with where the thumb is; if the browser then moves it
+  // there, the `input` that follows updates the answer, and the release confirms where it
+  // ended. A touch answers on its release: a finger that lands on the slider to scroll the
+  // page gets a pointercancel instead, and answers nothing.
+  for (const type of ['input', 'change', 'pointerup', 'click']) input.addEventListener(type, answer);
+  input.addEventListener('pointerdown', (ev) => { if (ev.pointerType !== 'touch') answer(); });
   // A key that moves the thumb fires `input`; one that cannot (Home at the minimum, an arrow
   // at an end) or that only takes the value (Space, Enter) answers on its release.
   let keyDown = false;
