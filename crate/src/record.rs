@@ -441,6 +441,25 @@ pub struct QuestionnaireItem {
     /// The subscale the item belongs to (`extraversion`, `rational`), from the config.
     #[serde(default)]
     pub subscale: Option<String>,
+    /// What the participant typed for a choice's "other" option (the config's `other: true`),
+    /// when that option is the answer.
+    #[serde(default)]
+    pub other_text: Option<String>,
+    /// The item is an attention check: the answer its config declares correct, and whether
+    /// `value` is that answer.
+    #[serde(default)]
+    pub attention: Option<AttentionCheck>,
+}
+
+/// An attention check's result: the item's declared answer and whether it was given.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+#[serde(deny_unknown_fields)]
+pub struct AttentionCheck {
+    /// The answer the study config declares correct (a Likert point, a choice's value).
+    pub expected: ItemValue,
+    /// Whether the item's `value` is `expected` (a skipped check fails).
+    pub passed: bool,
 }
 
 /// Kind `questionnaire`: the answers to one instrument.
@@ -505,6 +524,26 @@ impl QuestionnaireRecord {
             }
             if let Some(sub) = &item.subscale {
                 check_str(&at("subscale"), sub, 1, 64)?;
+            }
+            if let Some(other) = &item.other_text {
+                check_str(&at("other_text"), other, 1, MAX_TEXT_LEN)?;
+            }
+            if let Some(check) = &item.attention {
+                if let ItemValue::Text(t) = &check.expected {
+                    check_str(&at("attention.expected"), t, 1, MAX_ID_LEN)?;
+                }
+                // `passed` is derived: one that contradicts the answer is a page's bug, and
+                // would otherwise be exported as if it were a finding.
+                let matches = item.value.as_ref() == Some(&check.expected);
+                if check.passed != matches {
+                    return Err(FieldError::new(
+                        at("attention.passed"),
+                        format!(
+                            "must be {matches}: the answer {} the expected one",
+                            if matches { "is" } else { "is not" }
+                        ),
+                    ));
+                }
             }
         }
         if let Some(d) = self.duration_ms {

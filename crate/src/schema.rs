@@ -57,6 +57,7 @@ pub fn typescript() -> String {
         SessionMeta,
         Instrument,
         ItemValue,
+        AttentionCheck,
         QuestionnaireItem,
         QuestionnaireRecord,
         MissionSummary,

@@ -19,6 +19,10 @@
 //! 4. **Measures** of the rest ([`analysis::mission_measures`]); a mission they cannot be
 //!    computed for (a first trial starting at 0 health) is [`Exclusion::Unmeasurable`].
 //!
+//! Beside the missions, the attempt's attention checks are counted ([`AttentionTally`]): a
+//! questionnaire item with `attention` failed or passed. They exclude nothing here; whether a
+//! failed check drops a participant is the study's preregistered rule, so it is reported.
+//!
 //! Only the page's *counts* are compared with the trials: its trust, health and time
 //! percentages are its own arithmetic (the export shows its performance beside ours), while a
 //! different strategy, number of sites or of agreements means trials are missing, repeated or
@@ -42,7 +46,9 @@ use std::fmt;
 
 use crate::analysis::{self, MissionLimits, MissionMeasures};
 use crate::error::{FieldError, deserialize_at};
-use crate::record::{EventRecord, MissionSummary, Record, RecordKind, SessionMeta, TrialRecord};
+use crate::record::{
+    EventRecord, MissionSummary, QuestionnaireRecord, Record, RecordKind, SessionMeta, TrialRecord,
+};
 use crate::strategy::Strategy;
 
 /// A record's `data`, typed by its kind: what [`missions`] reads.
@@ -52,8 +58,9 @@ pub enum SessionData {
     SessionMeta(SessionMeta),
     /// Kind `trial`.
     Trial(TrialRecord),
-    /// Kind `questionnaire`: not read here (its answers are in the export's own table).
-    Questionnaire,
+    /// Kind `questionnaire`: only its attention checks are read here (its answers are in the
+    /// export's own table).
+    Questionnaire(QuestionnaireRecord),
     /// Kind `mission_summary`.
     MissionSummary(MissionSummary),
     /// Kind `event`.
@@ -66,7 +73,7 @@ impl SessionData {
         match self {
             SessionData::SessionMeta(_) => RecordKind::SessionMeta,
             SessionData::Trial(_) => RecordKind::Trial,
-            SessionData::Questionnaire => RecordKind::Questionnaire,
+            SessionData::Questionnaire(_) => RecordKind::Questionnaire,
             SessionData::MissionSummary(_) => RecordKind::MissionSummary,
             SessionData::Event(_) => RecordKind::Event,
         }
@@ -74,7 +81,6 @@ impl SessionData {
 
     /// Deserializes a record's `data` as the type `kind` names and validates it as the
     /// collector does; the error names the field under `prefix` (`sessions[0].records[3].data`).
-    /// A questionnaire's data is not read.
     pub fn deserialize<'de, D>(kind: RecordKind, data: D, prefix: &str) -> Result<Self, FieldError>
     where
         D: serde::Deserializer<'de>,
@@ -92,7 +98,11 @@ impl SessionData {
                 t.validate().map_err(within)?;
                 SessionData::Trial(t)
             }
-            RecordKind::Questionnaire => SessionData::Questionnaire,
+            RecordKind::Questionnaire => {
+                let q: QuestionnaireRecord = deserialize_at(data, prefix)?;
+                q.validate().map_err(within)?;
+                SessionData::Questionnaire(q)
+            }
             RecordKind::MissionSummary => {
                 let m: MissionSummary = deserialize_at(data, prefix)?;
                 m.validate().map_err(within)?;
@@ -228,6 +238,17 @@ pub struct SessionMissions {
     pub simulated: Option<bool>,
     /// Every mission of that attempt with trials or a summary, by ascending index.
     pub missions: Vec<MissionOutcome>,
+    /// That attempt's attention checks.
+    pub attention: AttentionTally,
+}
+
+/// The attention checks (questionnaire items with `attention`) of one attempt.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AttentionTally {
+    /// Items that were attention checks.
+    pub checks: u32,
+    /// Of those, the ones not answered as expected (a skipped check fails).
+    pub failed: u32,
 }
 
 impl SessionMissions {
@@ -266,6 +287,7 @@ pub fn missions(records: &[Record<SessionData>]) -> SessionMissions {
     let mut simulated = None;
     let mut trials: BTreeMap<u32, Vec<(i64, &TrialRecord)>> = BTreeMap::new();
     let mut summaries: BTreeMap<u32, &MissionSummary> = BTreeMap::new();
+    let mut attention = AttentionTally::default();
     for (r, a) in records.iter().zip(&attempt_of) {
         if let SessionData::SessionMeta(m) = &r.data {
             simulated = Some(m.simulated);
@@ -278,6 +300,12 @@ pub fn missions(records: &[Record<SessionData>]) -> SessionMissions {
             SessionData::MissionSummary(m) => {
                 // The last summary of a mission decides.
                 summaries.insert(m.mission, m);
+            }
+            SessionData::Questionnaire(q) => {
+                for check in q.items.iter().filter_map(|i| i.attention.as_ref()) {
+                    attention.checks += 1;
+                    attention.failed += u32::from(!check.passed);
+                }
             }
             _ => {}
         }
@@ -356,6 +384,7 @@ pub fn missions(records: &[Record<SessionData>]) -> SessionMissions {
         attempt,
         simulated,
         missions,
+        attention,
     }
 }
 
@@ -627,6 +656,48 @@ mod tests {
             e.to_string()
                 .starts_with("measures undefined: invalid `initial_health`")
         );
+    }
+
+    fn questionnaire(answers: &[(f64, f64)]) -> SessionData {
+        let items = answers
+            .iter()
+            .enumerate()
+            .map(|(i, (value, expected))| {
+                serde_json::json!({"id": format!("attn_{i}"), "value": value,
+                    "attention": {"expected": expected, "passed": value == expected}})
+            })
+            .collect::<Vec<_>>();
+        let q = serde_json::json!({"instrument": "custom", "items": items});
+        SessionData::deserialize(RecordKind::Questionnaire, &q, "data").unwrap()
+    }
+
+    #[test]
+    fn attention_checks_of_the_last_attempt_are_counted() {
+        let s = missions(&records(vec![
+            questionnaire(&[(1.0, 2.0)]),
+            event(analysis::RESTART_EVENT),
+            questionnaire(&[(2.0, 2.0), (3.0, 4.0)]),
+            questionnaire(&[(5.0, 1.0)]),
+        ]));
+        assert_eq!(
+            s.attention,
+            AttentionTally {
+                checks: 3,
+                failed: 2
+            },
+            "the first attempt's failed check is not counted"
+        );
+        assert_eq!(missions(&[]).attention, AttentionTally::default());
+    }
+
+    #[test]
+    fn a_questionnaire_is_validated_when_read() {
+        let text = r#"{"instrument": "custom", "items": [{"id": "a", "value": 2,
+            "attention": {"expected": 4, "passed": true}}]}"#;
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let e =
+            SessionData::deserialize(RecordKind::Questionnaire, de, "records[1].data").unwrap_err();
+        assert_eq!(e.field, "records[1].data.items[0].attention.passed");
     }
 
     #[test]

@@ -358,6 +358,29 @@ fn cases() -> Vec<Case> {
             Some("records[0].data.items[0].value"),
         ),
         case(
+            "questionnaire attention check whose passed contradicts the answer",
+            R,
+            one(env_rec(
+                1,
+                "questionnaire",
+                json!({"instrument": "custom", "items": [{"id": "attn", "value": 2, "min": 1, "max": 5,
+                       "attention": {"expected": 4, "passed": true}}]}),
+            )),
+            422,
+            Some("records[0].data.items[0].attention.passed"),
+        ),
+        case(
+            "questionnaire empty other_text",
+            R,
+            one(env_rec(
+                1,
+                "questionnaire",
+                json!({"instrument": "demographics", "items": [{"id": "gender", "value": "other", "other_text": ""}]}),
+            )),
+            422,
+            Some("records[0].data.items[0].other_text"),
+        ),
+        case(
             "muir without mission",
             R,
             one(env_rec(

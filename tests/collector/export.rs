@@ -145,7 +145,10 @@ fn csv_tables_have_the_columns_and_values() {
             "max",
             "reverse",
             "subscale",
-            "response_time_ms"
+            "response_time_ms",
+            "other_text",
+            "attention_expected",
+            "attention_passed"
         ]
     );
     assert_eq!(rows.len(), 4, "one row per item");
@@ -204,6 +207,42 @@ fn csv_tables_have_the_columns_and_values() {
         "",
         "no reported preference, no performance"
     );
+}
+
+#[test]
+fn the_questionnaires_table_shows_other_text_and_attention_checks() {
+    let dir = TempDir::new("export-forms");
+    let server = Server::start(&dir.0, &Opts::new());
+    let s = create_session(&server, "forms", "p");
+    let q = json!({"instrument": "custom", "items": [
+        {"id": "gender", "value": "other", "other_text": "=agender"},
+        {"id": "attn_likert", "value": 2, "min": 1, "max": 5,
+         "attention": {"expected": 4, "passed": false}},
+        {"id": "attn_choice", "value": "blue", "attention": {"expected": "blue", "passed": true}},
+        {"id": "plain", "value": 3, "min": 1, "max": 5}
+    ]});
+    let r = post_records(
+        &server,
+        &s,
+        &json!({"records": [env_rec(0, "questionnaire", q)]}),
+    );
+    assert_eq!(r.status, 200, "{}", r.body);
+    let (h, rows) = table(&server, "questionnaires");
+    let cells = |name: &str| -> Vec<&str> { rows.iter().map(|r| &r[col(&h, name)]).collect() };
+    assert_eq!(
+        cells("other_text"),
+        ["'=agender", "", "", ""],
+        "a text cell, made safe"
+    );
+    assert_eq!(cells("attention_expected"), ["", "4", "blue", ""]);
+    assert_eq!(cells("attention_passed"), ["", "false", "true", ""]);
+    // The JSON export carries the same fields as the page sent them.
+    let r = admin_get(&server, "/api/v1/export?format=json");
+    let v: Value = serde_json::from_str(&r.body).unwrap();
+    let items = &v["sessions"][0]["records"][0]["data"]["items"];
+    assert_eq!(items[1]["attention"]["expected"].as_f64(), Some(4.0));
+    assert_eq!(items[1]["attention"]["passed"], false);
+    assert_eq!(items[0]["other_text"], "=agender");
 }
 
 #[test]

@@ -684,6 +684,42 @@ fn a_restarted_session_counts_its_last_attempt_only() {
     assert_eq!(a["restarted_sessions"], json!([]));
 }
 
+#[test]
+fn failed_attention_checks_are_reported_per_session_not_excluded() {
+    // Two complete participants; s01 answered one of its two attention checks wrongly.
+    let check = |passed: bool| {
+        json!({"instrument": "custom", "items": [
+            {"id": "attn", "value": if passed { 4 } else { 2 }, "min": 1, "max": 5,
+             "attention": {"expected": 4, "passed": passed}}]})
+    };
+    let mut sessions = Vec::new();
+    for (p, answers) in [(0, [true, true]), (1, [true, false])] {
+        let (mut s, _) = session(p, &Strategy::ALL, false, true, "trust-1");
+        let records = s["records"].as_array_mut().unwrap();
+        for passed in answers {
+            let seq = records.len();
+            records.push(json!({"seq": seq, "kind": "questionnaire", "data": check(passed)}));
+        }
+        sessions.push(s);
+    }
+    let export = json!({ "sessions": sessions });
+    let v = analyze_json(&export, &[]);
+    assert_eq!(
+        v["failed_attention_checks"],
+        json!([{"session_id": "s01", "checks": 2, "failed": 1}])
+    );
+    assert_eq!(
+        v["participants"], 2,
+        "a failed check excludes nobody by itself"
+    );
+    let (code, out, err) = run(&["analyze", "-"], &export.to_string());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("Failed attention checks (reported, not excluded): s01 (1 of 2)."),
+        "{out}"
+    );
+}
+
 /// A trial of the hand-solved export: `followed` sites cost no health, the others 1 each; 30 s
 /// per site; every rating `rating`. Written as an export before 0.2 wrote it (the reading as
 /// `threat_level`), which analyze still reads.

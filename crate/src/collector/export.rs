@@ -437,8 +437,10 @@ fn trial_rows(s: &SessionRow, cells: &[String]) -> Result<Vec<Vec<String>>, ApiE
     Ok(rows)
 }
 
-/// The questionnaire columns after [`SESSION_COLUMNS`]: one row per item.
-pub const QUESTIONNAIRE_COLUMNS: [&str; 13] = [
+/// The questionnaire columns after [`SESSION_COLUMNS`]: one row per item. `other_text` is what
+/// was typed for a choice's "other" option; `attention_expected` and `attention_passed` are
+/// filled for attention-check items only.
+pub const QUESTIONNAIRE_COLUMNS: [&str; 16] = [
     "seq",
     "instrument",
     "mission",
@@ -452,10 +454,13 @@ pub const QUESTIONNAIRE_COLUMNS: [&str; 13] = [
     "reverse",
     "subscale",
     "response_time_ms",
+    "other_text",
+    "attention_expected",
+    "attention_passed",
 ];
 
-/// The questionnaires table's rows of one session: a text answer and the item's id and
-/// subscale are text cells, a numeric answer stays a number.
+/// The questionnaires table's rows of one session: a text answer, the item's id, subscale and
+/// other text are text cells, a numeric answer (or expected answer) stays a number.
 fn questionnaire_rows(
     s: &SessionRow,
     cells: &[String],
@@ -469,12 +474,13 @@ fn questionnaire_rows(
                 .mission
                 .and_then(|m| order.get(m as usize).copied())
                 .unwrap_or("");
+            let cell = |v: Option<&ItemValue>| match v {
+                Some(ItemValue::Number(x)) => x.to_string(),
+                Some(ItemValue::Text(t)) => text_cell(t, raw),
+                None => String::new(),
+            };
             for (i, item) in q.items.iter().enumerate() {
-                let value = match &item.value {
-                    Some(ItemValue::Number(x)) => x.to_string(),
-                    Some(ItemValue::Text(t)) => text_cell(t, raw),
-                    None => String::new(),
-                };
+                let value = cell(item.value.as_ref());
                 let mut row = cells.to_vec();
                 row.extend([
                     seq.to_string(),
@@ -496,6 +502,15 @@ fn questionnaire_rows(
                         .map(|t| text_cell(t, raw))
                         .unwrap_or_default(),
                     opt(item.response_time_ms),
+                    item.other_text
+                        .as_deref()
+                        .map(|t| text_cell(t, raw))
+                        .unwrap_or_default(),
+                    cell(item.attention.as_ref().map(|a| &a.expected)),
+                    item.attention
+                        .as_ref()
+                        .map(|a| a.passed.to_string())
+                        .unwrap_or_default(),
                 ]);
                 rows.push(row);
             }

@@ -72,6 +72,18 @@ pub fn text(r: &Report) -> String {
             );
         }
     }
+    if !r.failed_attention_checks.is_empty() {
+        let list: Vec<String> = r
+            .failed_attention_checks
+            .iter()
+            .map(|x| format!("{} ({} of {})", x.session_id, x.failed, x.checks))
+            .collect();
+        let _ = writeln!(
+            out,
+            "Failed attention checks (reported, not excluded): {}.",
+            list.join(", ")
+        );
+    }
     if !r.restarted_sessions.is_empty() {
         let _ = writeln!(
             out,

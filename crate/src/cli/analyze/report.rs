@@ -163,6 +163,16 @@ pub struct ExcludedMission {
     pub reason: String,
 }
 
+/// A session's failed attention checks (questionnaire items with `attention`).
+#[derive(Serialize)]
+pub struct FailedAttention {
+    pub session_id: String,
+    /// Attention-check items answered in the session's last attempt.
+    pub checks: u32,
+    /// Of those, the ones not answered as expected.
+    pub failed: u32,
+}
+
 #[derive(Serialize)]
 pub struct Report {
     pub study_id: Option<String>,
@@ -180,6 +190,9 @@ pub struct Report {
     /// Sessions restarted without local state (another device): only their last attempt is
     /// analyzed.
     pub restarted_sessions: Vec<String>,
+    /// Analyzed sessions that failed an attention check, with their counts (reported, not
+    /// excluded: the study's own rule decides).
+    pub failed_attention_checks: Vec<FailedAttention>,
     pub strategies: [&'static str; 3],
     pub measures: Vec<MeasureResult>,
     pub per_participant: Vec<ParticipantOut>,
@@ -350,8 +363,18 @@ pub fn build(sessions: &[Session], args: &AnalyzeArgs) -> Result<Report, CliErro
         .filter(|s| s.missions.attempt > 0)
         .map(|s| s.session_id.clone())
         .collect();
+    let failed_attention_checks = kept
+        .iter()
+        .filter(|s| s.missions.attention.failed > 0)
+        .map(|s| FailedAttention {
+            session_id: s.session_id.clone(),
+            checks: s.missions.attention.checks,
+            failed: s.missions.attention.failed,
+        })
+        .collect();
     Ok(Report {
         study_id,
+        failed_attention_checks,
         repeated_participants,
         restarted_sessions,
         sessions_in_export: sessions.len(),
