@@ -291,6 +291,44 @@ test('unknown keys are reported in every config object, with their path', () => 
   assert.deepEqual(fieldsOf(e), ['endpoint.url'], 'endpoint keys depend on its type');
 });
 
+test('the form fields: page sizes, "other" options and attention checks are checked, each naming its field', () => {
+  const example = JSON.parse(readFileSync(new URL('../../web/examples/questionnaire-forms.json', import.meta.url), 'utf8'));
+  const ok = structuredClone(DEFAULT);
+  ok.pre_questionnaires.push(example);
+  ok.questionnaire_page_size = 10;
+  assert.deepEqual(check(ok), [], 'the example questionnaire (web/examples/questionnaire-forms.json) is valid');
+  const at = 'pre_questionnaires[3]';
+  const problems = (patch) => {
+    const c = structuredClone(ok);
+    patch(c, c.pre_questionnaires[3]);
+    return check(c);
+  };
+  const cases = [
+    [(c) => { c.questionnaire_page_size = 0; }, 'questionnaire_page_size', /from 1 to 500/],
+    [(c) => { c.questionnaire_page_size = 2.5; }, 'questionnaire_page_size', /whole number/],
+    [(c, q) => { q.page_size = 'two'; }, `${at}.page_size`, /must be a number/],
+    [(c, q) => { q.items[2].options[0].other = 'yes'; }, `${at}.items[2].options[0].other`, /true or false/],
+    [(c, q) => { q.items[2].options[0].other = true; }, `${at}.items[2].options[3].other`, /only one option/],
+    [(c, q) => { q.items[2].options[3].others = true; }, `${at}.items[2].options[3].others`, /unknown field/],
+    [(c, q) => { q.items[1].attention = { expected: 6 }; }, `${at}.items[1].attention.expected`, /1 to 5, got 6/],
+    [(c, q) => { q.items[1].attention = { expected: 'Disagree' }; }, `${at}.items[1].attention.expected`, /points/],
+    [(c, q) => { q.items[1].attention = 2; }, `${at}.items[1].attention`, /\{expected\}/],
+    [(c, q) => { q.items[1].attention = { expected: 2, points: 1 }; }, `${at}.items[1].attention.points`, /unknown field/],
+    [(c, q) => { q.items[1].required = false; }, `${at}.items[1].required`, /must be required/],
+    [(c, q) => { q.items[2].attention = { expected: 'phone' }; }, `${at}.items[2].attention.expected`, /"laptop", "desktop", "tablet", "other"/],
+    [(c, q) => { q.items[4].attention = { expected: 50 }; }, `${at}.items[4].attention`, /only likert and choice/],
+    [(c, q) => { q.scale.attention = { expected: 2 }; }, `${at}.scale.attention`, /unknown field/],
+    [(c, q) => { q.items[3].step = 0; }, `${at}.items[3].step`, /above 0/],
+    [(c, q) => { q.items[3].min = 120; }, `${at}.items[3].max`, /not be below min/],
+  ];
+  for (const [patch, field, reason] of cases) {
+    const got = problems(patch);
+    const p = got.find((x) => x.field === field);
+    assert.ok(p, `${field} reported: ${JSON.stringify(got)}`);
+    assert.match(p.reason, reason, field);
+  }
+});
+
 test('endpoint.url must be http(s); postMessage origins must be named, never "*"', () => {
   for (const [url, ok] of [['', true], ['https://collector.example.org', true], ['http://127.0.0.1:8080', true],
     ['javascript:alert(1)', false], ['ftp://x.example', false], ['//evil.example', false], ['data:text/plain,x', false], ['collector', false]]) {
