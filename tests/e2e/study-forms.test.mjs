@@ -209,6 +209,8 @@ test('a paged questionnaire: errors beside each item, cleared when fixed; Back k
   assert.equal(await page.isVisible('[data-item="device"] .other-box'), false, 'no text box until "other" is chosen');
   await page.click('[data-item="device"] .choice:nth-child(4) label');
   assert.equal(await page.isVisible('[data-item="device"] .other-box'), true);
+  await page.click('#q-submit');
+  assert.deepEqual((await itemErrors(page)).map((e) => e.message), ['Please describe your answer in the box under "Something else".', 'Please enter a number from 18 to 99.']);
   await page.type('[data-item="age"] input', '5');
   await page.click('#q-submit');
   errs = await itemErrors(page);

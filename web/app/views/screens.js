@@ -9,7 +9,6 @@ const REQUIRED = {
   likert: 'Please choose one of the points.',
   choice: 'Please choose one of the options.',
   slider: 'Please give your answer on the slider.',
-  number: 'Please enter a number.',
   text: 'Please type an answer.',
 };
 
@@ -205,6 +204,7 @@ export class ScreensView {
     const problem = () => {
       const empty = value === undefined || value === '';
       if (empty && item.type === 'number' && /** @type {HTMLInputElement} */ (focusTarget())?.validity?.badInput) return 'Enter a number, using digits only (for example 34).';
+      if (empty && item.required && item.type === 'number') return `Please enter a number from ${item.min} to ${item.max}.`;
       if (empty) return item.required ? REQUIRED[item.type] ?? REQUIRED.text : null;
       return extra();
     };
