@@ -58,6 +58,7 @@ pub fn typescript() -> String {
         SessionMeta,
         Instrument,
         ItemValue,
+        AttentionCheck,
         QuestionnaireItem,
         QuestionnaireRecord,
         MissionSummary,
