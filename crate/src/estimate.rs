@@ -59,11 +59,14 @@ pub struct FitBounds {
 }
 
 impl Default for FitBounds {
-    /// `alpha_0, beta_0` in `[1, 200]`, `v^s, v^f` in `[0.1, 200]`.
+    /// `alpha_0, beta_0` in `[0.001, 200]`, `v^s, v^f` in `[0.1, 200]`: every one of the 45
+    /// published participants lies inside with a margin (each value at least 3 times its lower
+    /// bound and at most 1/1.5 of its upper bound; the smallest shape is `beta_0 = 0.0031`, the
+    /// largest `alpha_0 = 124`), so none is fitted against a bound (docs/model.md).
     fn default() -> Self {
         FitBounds {
-            alpha0: [1.0, 200.0],
-            beta0: [1.0, 200.0],
+            alpha0: [1e-3, 200.0],
+            beta0: [1e-3, 200.0],
             ws: [0.1, 200.0],
             wf: [0.1, 200.0],
         }
