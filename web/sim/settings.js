@@ -21,7 +21,7 @@ export const DEFAULTS = Object.freeze({
   metric: 'end_trust',
 });
 
-/** The paper's simulation figures (DESIGN.md section 4); each overrides the defaults. */
+/** The paper's simulation figures (docs/reproduction.md); each overrides the defaults. */
 export const PRESETS = {
   heatmap: {
     label: 'Paper: trust heatmap over the two weights (non-adaptive, d = 0.3 and 0.7)',
@@ -36,8 +36,8 @@ export const PRESETS = {
     strategies: ['non-adaptive', 'adaptive'], wr: '0.5', wh: '0:0.05:1', d: '0.3,0.7', sims: 20,
   },
   'adaptive-threat': {
-    label: 'Paper: adaptive against non-adaptive learner over the threat level (w_r = 0.5, w_h = 0.8)',
-    strategies: ['non-adaptive', 'adaptive'], wr: '0.5', wh: '0.2,0.8', d: '0:0.1:1', sims: 20,
+    label: 'Paper: adaptive against non-adaptive learner over the threat level (w_r = 0.5, w_h = 0.3 and 0.7)',
+    strategies: ['non-adaptive', 'adaptive'], wr: '0.5', wh: '0.3,0.7', d: '0:0.1:1', sims: 20,
   },
   custom: { label: 'Custom' },
 };
