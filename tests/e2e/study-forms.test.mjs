@@ -20,9 +20,16 @@ before(async () => {
 });
 after(async () => { await browser?.close(); await collector?.stop(); });
 
-/** The default study cut to what a slider test needs: one site per mission, no practice, Muir's first two items. */
+/**
+ * The default study cut to what a slider test needs: one site per mission, no practice, no
+ * comprehension check or breaks, Muir's first two items. A piloting config (allow_simulation),
+ * so the go-live check lets a Prolific id through without a completion code.
+ */
 function sliderStudy() {
   const c = structuredClone(DEFAULT);
+  c.allow_simulation = true;
+  delete c.comprehension;
+  c.mission_break.max_s = 0;
   c.mission.num_sites = 1; c.mission.threats_per_mission = 1; c.mission.seeds = [1, 2, 3];
   c.practice.num_sites = 0; c.practice.threats = 0;
   c.demographics.items = c.demographics.items.filter((it) => it.id === 'gender');
@@ -106,6 +113,8 @@ for (const how of ['mouse', 'touch', 'keyboard']) {
       assert.equal(await page.isDisabled('#feedback-continue'), true);
       await setSlider(page, 'dialog[open] input[type=range]', v, how);
       await press(page, '#feedback-continue', how);
+      await waitScreen(page, 'mission-summary');
+      await press(page, '#page-continue', how);
       await waitScreen(page, 'questionnaire');
       if (m === 0 && how === 'mouse') await shot(page, 'forms-unanswered-questionnaire');
       for (const id of ['muir_1', 'muir_2']) await setSlider(page, `[data-item="${id}"] input[type=range]`, v, how);
