@@ -9,7 +9,7 @@ use crate::support::*;
 #[test]
 fn concurrent_retries_of_one_batch_store_it_once() {
     let dir = TempDir::new("idem");
-    let server = Server::start(&dir.0, &Opts::new());
+    let server = Server::start(&dir.0, &unrated());
     let s = create_session(&server, "idem", "p");
     let sid = s["session_id"].as_str().unwrap().to_string();
     let batch = json!({"records": (0..50)
@@ -48,7 +48,7 @@ fn concurrent_retries_of_one_batch_store_it_once() {
 #[test]
 fn sixty_concurrent_sessions_fill_each_order_row_with_twenty() {
     let dir = TempDir::new("balance");
-    let server = Server::start(&dir.0, &Opts::new());
+    let server = Server::start(&dir.0, &unrated());
     let n = 60;
     let barrier = Arc::new(Barrier::new(n));
     let url = server.url("/api/v1/sessions");
@@ -79,4 +79,10 @@ fn sixty_concurrent_sessions_fill_each_order_row_with_twenty() {
     for row in st["studies"][0]["condition_orders"].as_array().unwrap() {
         assert_eq!(row["active"], 20, "{st}");
     }
+}
+
+/// A server without the per-address record rate: these tests send far more records from one
+/// loopback address than a participant would, to test durability, not the limits.
+fn unrated() -> Opts {
+    Opts::new().arg("--record-rate").arg("0")
 }

@@ -29,7 +29,7 @@ fn record(seq: i64) -> Value {
 #[test]
 fn sigkill_loses_no_acknowledged_record() {
     let dir = TempDir::new("fault");
-    let first = Server::start(&dir.0, &Opts::new());
+    let first = Server::start(&dir.0, &unrated());
     let addr = first.addr();
     let s = create_session(&first, "fault", "p");
     let sid = s["session_id"].as_str().unwrap().to_string();
@@ -88,7 +88,7 @@ fn sigkill_loses_no_acknowledged_record() {
             &dir.0,
             &Opts {
                 addr: Some(addr.clone()),
-                ..Opts::new()
+                ..unrated()
             },
         ));
     }
@@ -121,4 +121,10 @@ fn sigkill_loses_no_acknowledged_record() {
         );
     }
     assert_eq!(ex["sessions"][0]["acked_through"], total - 1);
+}
+
+/// A server without the per-address record rate: these tests send far more records from one
+/// loopback address than a participant would, to test durability, not the limits.
+fn unrated() -> Opts {
+    Opts::new().arg("--record-rate").arg("0")
 }
