@@ -374,7 +374,7 @@ export function validateConfig(c, { Study, design }) {
 }
 
 /** Platforms that pay per completion: their participants need a code or a redirect back. */
-const PAID_PLATFORMS = { prolific: 'Prolific', mturk: 'Mechanical Turk', sona: 'SONA' };
+export const PAID_PLATFORMS = { prolific: 'Prolific', mturk: 'Mechanical Turk', sona: 'SONA' };
 /** The marker the shipped consent template carries until the approved text replaces it. */
 const TEMPLATE_MARK = /\bTEMPLATE\b|\breplace (?:this|with)\b/i;
 
@@ -397,7 +397,7 @@ export function readinessProblems(c, { platform, endpointGivesCode }) {
   if (typeof c.researcher_contact === 'string' && TEMPLATE_MARK.test(c.researcher_contact)) {
     problems.push({ field: 'researcher_contact', reason: 'still holds the template\'s placeholder: give an address participants can write to' });
   }
-  const name = PAID_PLATFORMS[platform];
+  const name = Object.hasOwn(PAID_PLATFORMS, platform) ? PAID_PLATFORMS[platform] : undefined;
   if (name && !c.completion?.redirect_url && !c.completion?.code && !endpointGivesCode) {
     problems.push({ field: 'completion', reason: `this participant comes from ${name}, but the study gives no completion code and no redirect back: set completion.redirect_url (or completion.code), or use the collector endpoint, whose study file holds the code` });
   }

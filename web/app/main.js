@@ -2,7 +2,7 @@
 // study's mission engine), validates the config, builds the views, the record queue and the
 // endpoint, and runs the flow. Nothing else.
 import init, { Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
-import { hashConfig, loadConfig, minScreen, readinessProblems, validateConfig } from './config.js';
+import { PAID_PLATFORMS, hashConfig, loadConfig, minScreen, readinessProblems, validateConfig } from './config.js';
 import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
@@ -99,7 +99,7 @@ async function main() {
   // Not fit to go live (a template consent, a paid platform's participant with no way to be
   // paid): refused, or for a pilot (allow_simulation) shown to the researcher and recorded.
   const unready = readinessProblems(config, { platform: participant.platform, endpointGivesCode: !!endpoint.givesCode });
-  if (unready.length > 0 && !config.allow_simulation && participant.platform in { prolific: 1, mturk: 1, sona: 1 }) {
+  if (unready.length > 0 && !config.allow_simulation && Object.hasOwn(PAID_PLATFORMS, participant.platform)) {
     screens.configErrors(unready, params.studyUrl);
     return;
   }

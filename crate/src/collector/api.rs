@@ -183,6 +183,18 @@ fn unprocessable(field: &str, reason: &str) -> ApiError {
     ApiError::unprocessable(FieldError::new(field, reason))
 }
 
+/// A participant id as sent: 1 to [`MAX_ID_LEN`] characters, none a control character (422
+/// naming `participant.id`).
+fn check_participant_id(id: &str) -> Result<(), ApiError> {
+    if id.is_empty() || id.chars().count() > MAX_ID_LEN || id.chars().any(char::is_control) {
+        return Err(unprocessable(
+            "participant.id",
+            &format!("must be 1 to {MAX_ID_LEN} characters without control characters"),
+        ));
+    }
+    Ok(())
+}
+
 /// `POST /api/v1/sessions`.
 pub async fn create_session(
     State(state): State<Shared>,
@@ -194,12 +206,7 @@ pub async fn create_session(
     check_study_id(&req.study_id)?;
     check_name("participant.platform", &req.participant.platform, 64)?;
     let pid = &req.participant.id;
-    if pid.is_empty() || pid.chars().count() > MAX_ID_LEN || pid.chars().any(char::is_control) {
-        return Err(unprocessable(
-            "participant.id",
-            &format!("must be 1 to {MAX_ID_LEN} characters without control characters"),
-        ));
-    }
+    check_participant_id(pid)?;
     if let Some(h) = &req.config_hash
         && (h.is_empty() || h.len() > MAX_ID_LEN)
     {
@@ -299,12 +306,7 @@ pub async fn participant_status(
     check_study_id(&q.study_id)?;
     check_name("participant.platform", &q.participant.platform, 64)?;
     let id = &q.participant.id;
-    if id.is_empty() || id.chars().count() > MAX_ID_LEN || id.chars().any(char::is_control) {
-        return Err(unprocessable(
-            "participant.id",
-            &format!("must be 1 to {MAX_ID_LEN} characters without control characters"),
-        ));
-    }
+    check_participant_id(id)?;
     let study = state.studies.get(&q.study_id)?;
     let key = db::participant_key(&q.participant.platform, id);
     if study.allow_repeats || key.is_empty() {
