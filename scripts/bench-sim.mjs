@@ -5,7 +5,7 @@
 // worker start-up and wasm instantiation) for `--runs N` runs (default 3) and their median.
 //
 //   bash scripts/build && node scripts/bench-sim.mjs [--runs 3]
-// Budget (DESIGN.md section 7a): <= 30 s on this 2-core machine.
+// Budget (docs/benchmarks.md): <= 30 s on this 2-core machine.
 import { cpus } from 'node:os';
 import { launchBrowser, startStaticServer, WEB } from '../tests/e2e/harness.mjs';
 

@@ -1,4 +1,4 @@
-//! Per-mission measures from trial records (DESIGN.md section 5): average trust,
+//! Per-mission measures from trial records (docs/study.md): average trust,
 //! end-of-mission trust, agreements, and
 //! `Performance = w^pref_h * (%health left) + (1 - w^pref_h) * (100 - %time spent)`
 //! with the participant's reported preference `w^pref_h` (the preference slider; not the agent's
@@ -17,7 +17,7 @@ use crate::error::{FieldError, check_range};
 use crate::record::{MissionSummary, TrialRecord};
 use crate::strategy::Strategy;
 
-/// The default mission clock (25 minutes, DESIGN.md section 5), in seconds.
+/// The default mission clock (25 minutes, docs/study.md), in seconds.
 pub const DEFAULT_TIME_LIMIT_S: f64 = 1500.0;
 
 /// `w * health_left_pct + (1 - w) * (100 - time_spent_pct)`.

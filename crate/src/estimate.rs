@@ -1,5 +1,5 @@
 //! Maximum-likelihood fit of the trust parameters to the ratings
-//! (DESIGN.md section 3, "Trust-parameter estimation").
+//! (docs/model.md).
 //!
 //! Maximizes `sum_k ln BetaPdf(f_k; alpha_0 + s_k v^s, beta_0 + n_k v^f)` over a box. The Beta
 //! log-likelihood is concave in its shape parameters (an exponential family in natural

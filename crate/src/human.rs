@@ -1,4 +1,4 @@
-//! The bounded-rationality disuse model of the human (DESIGN.md section 3, "Human behavior").
+//! The bounded-rationality disuse model of the human (docs/model.md).
 //!
 //! `P(a^h = a | a^r = a) = t + (1 - t) p^a` and `P(a^h = 1 - a | a^r = a) = (1 - t)(1 - p^a)`,
 //! with `p^a = softmax(kappa E[R^h(a)])` over the two actions.

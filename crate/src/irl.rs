@@ -1,5 +1,5 @@
 //! Bayesian inverse reinforcement learning of the human's health weight
-//! (DESIGN.md section 3, "Bayesian IRL").
+//! (docs/model.md).
 //!
 //! A grid belief over `w_h` in `[0, 1]`. After the human follows the recommendation the belief is
 //! multiplied by `t + (1 - t) p^{a^r}(w)`, after not following by `(1 - t)(1 - p^{a^r}(w))`,

@@ -7,7 +7,7 @@
 //! only), the study's data server; it sits beside the model, uses it only for the record schema,
 //! the Latin square and the export's measures, and reads time from a clock its caller supplies.
 //!
-//! | module | model (DESIGN.md section 3) |
+//! | module | model (docs/model.md) |
 //! |---|---|
 //! | [`reward`] | `R(a, D) = -w_h h(a, D) - (1 - w_h) c(a)`; the performance rule `P_i` |
 //! | [`threat`] | `D_i ~ Bernoulli(d)` or a fixed count in seeded order; readings `Beta(28,4)` / `Beta(4,28)` |

@@ -1,4 +1,4 @@
-//! Finite-horizon value iteration over trust states (DESIGN.md section 3, "Planner").
+//! Finite-horizon value iteration over trust states (docs/model.md).
 //!
 //! At site `i` with `T = M - i` stages left, the state at future stage `t` is the number `j` of
 //! successes among the `t` stages before it, so trust there is

@@ -558,7 +558,7 @@ impl QuestionnaireRecord {
 }
 
 /// Kind `mission_summary`: the measures of one mission as the page computed them
-/// (DESIGN.md section 5). The export recomputes them from the trials
+/// (docs/study.md). The export recomputes them from the trials
 /// ([`crate::analysis`]); this record carries the reported preference and lets the two be
 /// compared. Trust values are on the `[0, 1]` scale of [`TrialRecord::trust_rating`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

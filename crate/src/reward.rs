@@ -1,4 +1,4 @@
-//! Rewards and the performance rule (DESIGN.md section 3, "Rewards" and "Performance").
+//! Rewards and the performance rule (docs/model.md).
 //!
 //! `R(a, D) = -w_h * h(a, D) - (1 - w_h) * c(a)` with `h(0, 1) = H` (the health cost of meeting
 //! a threat unprotected) and `c(1) = C` (the time cost of deploying the armored robot).

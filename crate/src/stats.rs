@@ -1,4 +1,4 @@
-//! Within-subjects statistics for the user study (DESIGN.md section 4): mean and SD, the
+//! Within-subjects statistics for the user study (docs/analysis.md): mean and SD, the
 //! one-way repeated-measures ANOVA with Mauchly's test of sphericity and the
 //! Greenhouse-Geisser correction, and paired t-tests with the Bonferroni correction.
 //!

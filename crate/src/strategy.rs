@@ -1,4 +1,4 @@
-//! The trust-aware agent and its three strategies (DESIGN.md section 3, "Strategies").
+//! The trust-aware agent and its three strategies (docs/model.md).
 //!
 //! One [`Agent`] type; the [`Strategy`] decides how it uses the human's health weight:
 //!

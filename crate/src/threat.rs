@@ -1,4 +1,4 @@
-//! Threats and drone readings (DESIGN.md section 3, "Threats").
+//! Threats and drone readings (docs/model.md).
 //!
 //! A mission's ground truth is either i.i.d. `D_i ~ Bernoulli(d)` (the simulation study) or a
 //! fixed number of threats placed in a seeded random order (the user study: 23 of 40). The drone

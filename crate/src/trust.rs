@@ -1,4 +1,4 @@
-//! The Beta trust model (DESIGN.md section 3, "Trust dynamics").
+//! The Beta trust model (docs/model.md).
 //!
 //! Trust `t_i ~ Beta(alpha_i, beta_i)` with `alpha_i = alpha_{i-1} + P_i v^s` and
 //! `beta_i = beta_{i-1} + (1 - P_i) v^f`, from `(alpha_0, beta_0)`.

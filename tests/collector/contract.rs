@@ -1,4 +1,4 @@
-//! The API contract of DESIGN.md section 7, end to end on one server.
+//! The API contract of docs/api.md, end to end on one server.
 
 use std::time::Duration;
 

@@ -1,8 +1,8 @@
 // The shipped study config must make the conditions differ: its agent recommends the RARV at
 // some sites and not at others, and for a person whose values differ from the robot's (a
 // risk-taker against the default robot, which weighs health 0.7) the adaptive learner adopts
-// the person's weight and is followed far more often than the non-adaptive one (DESIGN.md
-// section 4). Runs the real wasm study (the Mission engine the page plays) and simulated
+// the person's weight and is followed far more often than the non-adaptive one
+// (docs/reproduction.md). Runs the real wasm study (the Mission engine the page plays) and simulated
 // human in node, seeded.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';

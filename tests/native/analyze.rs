@@ -368,7 +368,7 @@ fn session(
     let mut records = vec![json!({"seq": 0, "kind": "session_meta", "data": meta})];
     let mut expected = [None; 3];
     // A risk-averse human (w_h = 0.85) meeting a robot that weighs health 0.5: the adaptive
-    // learner should keep trust highest (DESIGN.md section 4, finding 3).
+    // learner should keep trust highest (docs/reproduction.md, the third simulation finding).
     let reported_w = 0.85;
     let limit_s = 1500.0;
     for (mission, strategy) in order.iter().enumerate() {

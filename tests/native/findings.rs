@@ -1,4 +1,4 @@
-//! The paper's three simulation findings (DESIGN.md section 4), asserted on seeded sweeps.
+//! The paper's three simulation findings (docs/reproduction.md), asserted on seeded sweeps.
 //!
 //! Reference: Bhat, Lyons, Shi, Yang, "Value Alignment and Trust in Human-Robot Interaction"
 //! (simulation study). The paper reports these as shapes of figures, not as numbers, so each

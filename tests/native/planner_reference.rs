@@ -1,6 +1,7 @@
 //! The planner against brute-force expectimax over every outcome sequence (horizons 1 to 6),
 //! written independently of `planner.rs`: trust is recomputed from each history, the softmax
-//! and rewards straight from DESIGN.md. Tolerance 1e-9 (absolute, on Q-values of order 10-100).
+//! and rewards straight from the model as docs/model.md states it. Tolerance 1e-9 (absolute,
+//! on Q-values of order 10-100).
 
 #![allow(clippy::needless_range_loop)]
 

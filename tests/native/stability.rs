@@ -180,8 +180,8 @@ fn participants_match_shipped_json() {
         }
     }
     // And the copy is unchanged since it was taken from the project's shared data set: its
-    // FNV-1a 64 hash is pinned (checked against shared/data/ when the file was copied), so the
-    // check runs in every clone, not only where shared/ sits beside the repository.
+    // FNV-1a 64 hash is pinned (checked against the published data set when the file was copied), so
+    // the check runs in every clone with nothing outside the repository.
     let fnv1a = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     });

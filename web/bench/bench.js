@@ -1,4 +1,4 @@
-// Browser benchmark of the wasm recommend step (DESIGN.md 7a). Results land in
+// Browser benchmark of the wasm recommend step (docs/benchmarks.md). Results land in
 // `window.benchResults` (read by scripts/bench-wasm.mjs) and in the table.
 import init, { Agent } from '../pkg/trustaware.js';
 

@@ -1,4 +1,4 @@
-//! Native benchmarks of the agent (DESIGN.md section 7a): one planning step, one recommendation
+//! Native benchmarks of the agent (docs/benchmarks.md): one planning step, one recommendation
 //! step (plan + IRL update + trust refit) at site 1 of 40, and one whole simulated 40-site
 //! adaptive mission. Results are recorded in docs/benchmarks.md by scripts/bench.
 

@@ -1,4 +1,4 @@
-//! `trustaware plan`: one planning step, JSON in and out (DESIGN.md section 7).
+//! `trustaware plan`: one planning step, JSON in and out (README.md).
 
 use super::{CliError, parse_json};
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! `trustaware simulate`: a grid of simulated missions, one row per cell (DESIGN.md section 7).
+//! `trustaware simulate`: a grid of simulated missions, one row per cell (docs/reproduction.md).
 //!
 //! Missions run in parallel on every core (rayon); each is seeded from the master seed and its
 //! own indices, so the output is identical whatever the number of threads.

@@ -1,4 +1,4 @@
-//! The HTTP handlers of `/api/v1` and `/healthz` (DESIGN.md section 7; `docs/api.md`).
+//! The HTTP handlers of `/api/v1` and `/healthz` (`docs/api.md`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;

@@ -1,4 +1,4 @@
-//! Simulated humans and simulated missions (DESIGN.md section 3, "Simulated human"; section 4).
+//! Simulated humans and simulated missions (docs/model.md; the simulation study: docs/reproduction.md).
 //!
 //! A simulated human draws `theta` from the 45 fitted participants ([`participants`]), has true
 //! health weight `w^h_h`, acts by the bounded-rationality disuse model with `kappa = 1` at its

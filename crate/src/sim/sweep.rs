@@ -1,4 +1,4 @@
-//! Grids of simulated missions: the paper's simulation study (DESIGN.md section 4).
+//! Grids of simulated missions: the paper's simulation study (docs/reproduction.md).
 //!
 //! A [`SweepSpec`] spans strategies x threat levels x robot weights x human weights; each cell
 //! runs `sims` missions. Mission `k` of a cell is seeded from `(seed, k, d, w^h_h)` only, so

@@ -1,4 +1,4 @@
-// The project's collector (`trustaware serve`, DESIGN.md section 7): sessions, record batches
+// The project's collector (`trustaware serve`, docs/api.md): sessions, record batches
 // acknowledged with `acked_through`, completion with the study's code. Every write carries the
 // session's token (given once, when the session is made; the flow keeps it in its saved state):
 // `Authorization: Bearer` on requests, `session_token` in a beacon's body (it cannot set headers).
