@@ -363,9 +363,33 @@ fn the_static_server_serves_no_dotfiles_and_no_symlinks_out_and_says_how_to_cach
     assert_eq!(r.header("cache-control"), Some("no-store"));
 }
 
+/// A copy of the binary that the unprivileged user can run: the build's own may sit under a
+/// directory only its owner can enter (a clone in `mktemp -d`, mode 0700).
+fn binary_for_nobody() -> std::path::PathBuf {
+    static COPY: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    COPY.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("trustaware-bin-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bin = dir.join("trustaware");
+        std::fs::copy(env!("CARGO_BIN_EXE_trustaware"), &bin).unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+            std::fs::set_permissions(&bin, std::fs::Permissions::from_mode(0o755)).unwrap();
+        }
+        bin
+    })
+    .clone()
+}
+
 /// `trustaware serve` with `args` that must refuse to start: its exit code and stderr.
 fn refused(args: &[&std::ffi::OsStr], as_nobody: bool) -> (Option<i32>, String) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_trustaware"));
+    let mut cmd = Command::new(if as_nobody {
+        binary_for_nobody()
+    } else {
+        env!("CARGO_BIN_EXE_trustaware").into()
+    });
     cmd.arg("serve")
         .args(["--addr", "127.0.0.1:0"])
         .args(args)
