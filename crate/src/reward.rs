@@ -112,12 +112,41 @@ pub enum PerformanceRule {
     /// `P = 1` iff `R(a^r, D) >= R(1 - a^r, D)` with the observed outcome `D` (the paper's rule).
     #[default]
     Observed,
+    /// `P = 1` iff `R(a^r, D) > R(1 - a^r, D)`: the observed rule with ties counted as failure
+    /// (a sensitivity variant: the paper does not say how a tie is judged).
+    ObservedStrict,
     /// `P = 1` iff `E[R(a^r)] >= E[R(1 - a^r)]` at the drone's reading.
     Expected,
 }
 
+impl PerformanceRule {
+    /// Every rule, in the order of their snapshot codes ([`PerformanceRule::code`]).
+    pub const ALL: [PerformanceRule; 3] = [
+        PerformanceRule::Observed,
+        PerformanceRule::ObservedStrict,
+        PerformanceRule::Expected,
+    ];
+
+    /// The rule's number in a numeric snapshot: its place in [`PerformanceRule::ALL`].
+    pub fn code(self) -> u8 {
+        PerformanceRule::ALL
+            .iter()
+            .position(|&r| r == self)
+            .unwrap_or(0) as u8
+    }
+
+    /// Its name as the configs and the command line spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PerformanceRule::Observed => "observed",
+            PerformanceRule::ObservedStrict => "observed-strict",
+            PerformanceRule::Expected => "expected",
+        }
+    }
+}
+
 /// `P_i`: was `recommendation` at least as good as the alternative for an agent with
-/// `health_weight`? Ties count as success.
+/// `health_weight`? Ties count as success, but for [`PerformanceRule::ObservedStrict`].
 ///
 /// ```
 /// use trustaware::reward::{performance, Action, Costs, PerformanceRule};
@@ -137,7 +166,7 @@ pub fn performance(
     costs: Costs,
 ) -> bool {
     let (chosen, other) = match rule {
-        PerformanceRule::Observed => (
+        PerformanceRule::Observed | PerformanceRule::ObservedStrict => (
             reward(recommendation, threat, health_weight, costs),
             reward(recommendation.other(), threat, health_weight, costs),
         ),
@@ -146,7 +175,11 @@ pub fn performance(
             (e[recommendation.index()], e[recommendation.other().index()])
         }
     };
-    chosen >= other
+    if rule == PerformanceRule::ObservedStrict {
+        chosen > other
+    } else {
+        chosen >= other
+    }
 }
 
 /// `P(P = 1 | a)` when the threat is present with probability `threat_probability`:
@@ -159,7 +192,7 @@ pub fn success_probability(
     costs: Costs,
 ) -> f64 {
     match rule {
-        PerformanceRule::Observed => {
+        PerformanceRule::Observed | PerformanceRule::ObservedStrict => {
             let s = |threat| {
                 if performance(rule, recommendation, threat, 0.0, health_weight, costs) {
                     1.0
@@ -203,6 +236,42 @@ mod tests {
         assert!(!performance(r, Action::Use, true, 0.0, 0.49, C));
         assert!(performance(r, Action::NotUse, true, 0.0, 0.5, C)); // tie counts
         assert!(!performance(r, Action::NotUse, true, 0.0, 0.51, C));
+    }
+
+    #[test]
+    fn strict_rule_counts_ties_as_failure_and_agrees_elsewhere() {
+        let (r, o) = (PerformanceRule::ObservedStrict, PerformanceRule::Observed);
+        // The two ties of the table above now fail.
+        assert!(!performance(r, Action::Use, true, 0.0, 0.5, C));
+        assert!(!performance(r, Action::NotUse, true, 0.0, 0.5, C));
+        // w = 1 without a threat: both actions cost nothing, a tie.
+        assert!(performance(o, Action::Use, false, 0.0, 1.0, C));
+        assert!(!performance(r, Action::Use, false, 0.0, 1.0, C));
+        // Away from the two ties (a threat at w = 0.5, none at w = 1) the rules agree.
+        for w in [0.0, 0.2, 0.49, 0.51, 0.8] {
+            for threat in [false, true] {
+                for a in [Action::Use, Action::NotUse] {
+                    assert_eq!(
+                        performance(r, a, threat, 0.0, w, C),
+                        performance(o, a, threat, 0.0, w, C),
+                        "w = {w}, threat = {threat}, {a:?}"
+                    );
+                }
+            }
+        }
+        // Its success probability mixes outcomes with the strict comparison: at w = 0.5 using
+        // the robot ties at a threat (a success only for the observed rule) and fails without.
+        assert_eq!(success_probability(r, Action::Use, 0.3, 0.5, C), 0.0);
+        assert!((success_probability(o, Action::Use, 0.3, 0.5, C) - 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rule_codes_and_names_round_trip() {
+        for (i, r) in PerformanceRule::ALL.into_iter().enumerate() {
+            assert_eq!(usize::from(r.code()), i);
+            let json = serde_json::to_string(&r).unwrap();
+            assert_eq!(json, format!("\"{}\"", r.name()));
+        }
     }
 
     #[test]

@@ -125,7 +125,35 @@ impl DroneSensor {
 impl Default for DroneSensor {
     /// The paper's sensor: `Beta(28, 4)` over a threat, `Beta(4, 28)` over a clear site.
     fn default() -> Self {
-        DroneSensor::new((28.0, 4.0), (4.0, 28.0)).expect("constant parameters are valid")
+        DroneSensor::from_params(SensorParams::default()).expect("constant parameters are valid")
+    }
+}
+
+/// The drone's reading distributions as numbers: `Beta(threat[0], threat[1])` over a threat,
+/// `Beta(clear[0], clear[1])` over a clear site.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorParams {
+    /// `Beta` parameters of a reading over a threat.
+    pub threat: (f64, f64),
+    /// `Beta` parameters of a reading over a clear site.
+    pub clear: (f64, f64),
+}
+
+impl Default for SensorParams {
+    /// The paper's: `Beta(28, 4)` and `Beta(4, 28)`.
+    fn default() -> Self {
+        SensorParams {
+            threat: (28.0, 4.0),
+            clear: (4.0, 28.0),
+        }
+    }
+}
+
+impl DroneSensor {
+    /// The sensor `params` describe.
+    pub fn from_params(params: SensorParams) -> Result<Self, ThreatError> {
+        DroneSensor::new(params.threat, params.clear)
     }
 }
 

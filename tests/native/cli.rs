@@ -209,6 +209,14 @@ fn simulate_rejects_bad_grids_with_exit_2() {
         (vec!["--sites", "0"], "sites"),
         (vec!["--kappa", "-1"], "kappa"),
         (vec!["--sims", "ten"], "sims"),
+        (vec!["--human-kappa", "-1"], "--human-kappa"),
+        (vec!["--human-rule", "lenient"], "human-rule"),
+        (vec!["--performance-rule", "lenient"], "performance-rule"),
+        (vec!["--rating-noise", "normal:x"], "rating-noise"),
+        (vec!["--rating-noise", "normal:3"], "rating-noise"),
+        (vec!["--prior-scale", "0"], "--prior-scale"),
+        (vec!["--reading-clear", "4"], "reading-clear"),
+        (vec!["--reading-threat", "0,4"], "reading-threat"),
     ] {
         let (code, out, err) = simulate(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
@@ -218,4 +226,62 @@ fn simulate_rejects_bad_grids_with_exit_2() {
             "{args:?}: `{err}` should name {needle}"
         );
     }
+}
+
+/// The modelling choices of the sensitivity study (docs/reproduction.md) change what they say:
+/// an aligned risk-averse pair (0.9, 0.9) at low risk (d = 0.1) loses trust under the observed
+/// rule, because the robot deploys at empty sites whose reading exceeds its threshold 1/9, and
+/// keeps it when the human judges by the expected reward at the reading (the robot's own rule).
+/// Seeded, 40 humans; the two means differ by about 0.45, against an SE of about 0.03 each.
+#[test]
+fn simulate_sensitivity_flags_change_the_model() {
+    let base = [
+        "--robot-health-weight",
+        "0.9",
+        "--human-health-weight",
+        "0.9",
+        "--threat-level",
+        "0.1",
+        "--sims",
+        "40",
+        "--seed",
+        "3",
+        "--format",
+        "json",
+        "--quiet",
+    ];
+    let end_trust = |extra: &[&str]| -> f64 {
+        let (code, out, err) = simulate(&[&base[..], extra].concat());
+        assert_eq!(code, 0, "{err}");
+        let row: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        row["end_trust_mean"].as_f64().unwrap()
+    };
+    let observed = end_trust(&[]);
+    let expected = end_trust(&["--human-rule", "expected"]);
+    assert!(
+        expected > observed + 0.25,
+        "observed {observed}, expected {expected}"
+    );
+    // Without rating noise the same humans rate their mean: a different number, same picture.
+    let quiet = end_trust(&["--rating-noise", "none"]);
+    assert!(
+        quiet != observed && (quiet - observed).abs() < 0.1,
+        "{quiet} vs {observed}"
+    );
+    // The defaults spelled out are the defaults.
+    let spelled = end_trust(&[
+        "--human-rule",
+        "observed",
+        "--human-kappa",
+        "1",
+        "--rating-noise",
+        "beta",
+        "--prior-scale",
+        "1",
+        "--reading-threat",
+        "28,4",
+        "--reading-clear",
+        "4,28",
+    ]);
+    assert_eq!(spelled, observed);
 }

@@ -52,6 +52,10 @@ impl Problem {
                 let ok = |threat| (r(a, threat) >= r(1 - a, threat)) as u8 as f64;
                 d * ok(true) + (1.0 - d) * ok(false)
             }
+            PerformanceRule::ObservedStrict => {
+                let ok = |threat| (r(a, threat) > r(1 - a, threat)) as u8 as f64;
+                d * ok(true) + (1.0 - d) * ok(false)
+            }
             PerformanceRule::Expected => {
                 let e = |act: usize| {
                     if act == 1 {
@@ -151,11 +155,8 @@ fn planner_matches_brute_force_expectimax() {
             gamma: [0.9, 1.0, 0.5][case % 3],
             h: rng.random_range(0.0..20.0),
             c: rng.random_range(0.0..20.0),
-            rule: if case % 2 == 0 {
-                PerformanceRule::Observed
-            } else {
-                PerformanceRule::Expected
-            },
+            // Not case % 3, which would tie each rule to one discount.
+            rule: PerformanceRule::ALL[(case / 4) % 3],
         };
         let plan = planner.plan(&p.input());
         let q = p.q(&mut Vec::new());

@@ -15,7 +15,7 @@ use json_compare::assert_same;
 use trustaware::reward::Costs;
 use trustaware::sim::sweep::SweepSpec;
 use trustaware::sim::{
-    MissionSpec, ParticipantGroup, SimulatedHuman, play_mission, simulate_mission,
+    MissionSpec, ParticipantGroup, RatingNoise, SimulatedHuman, play_mission, simulate_mission,
 };
 use trustaware::strategy::{AgentConfig, Strategy};
 use trustaware::study::{MissionSlot, StudyMissions};
@@ -37,6 +37,8 @@ pub fn pinned_spec() -> MissionSpec {
         schedule: ThreatSchedule::Fixed { count: 23 },
         mission: Default::default(),
         initial_rating: true,
+        human_model: Default::default(),
+        sensor: Default::default(),
     }
 }
 
@@ -92,9 +94,9 @@ fn seeded_study_mission_is_pinned() {
     };
     let mut human = SimulatedHuman::new(params, 0.3, costs).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let initial = human.rate(&mut rng);
+    let initial = human.rate(RatingNoise::Beta, &mut rng);
     mission.begin(Some(0.35), Some(initial)).unwrap();
-    let trials = play_mission(&mut mission, &mut human, true, &mut rng).unwrap();
+    let trials = play_mission(&mut mission, &mut human, true, RatingNoise::Beta, &mut rng).unwrap();
     assert!(trials.iter().all(|t| t.response_time_ms.is_some()));
     let got = serde_json::json!({
         "initial_rating": initial,

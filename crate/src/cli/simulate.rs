@@ -8,10 +8,11 @@ use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use trustaware::reward::Costs;
-use trustaware::sim::ParticipantGroup;
+use trustaware::reward::{Costs, PerformanceRule};
 use trustaware::sim::sweep::{CellSummary, SweepSpec, parse_axis, summarize};
+use trustaware::sim::{HumanModel, ParticipantGroup, RatingNoise};
 use trustaware::strategy::{AgentConfig, Strategy};
+use trustaware::threat::SensorParams;
 
 /// One axis of the grid, as typed on the command line.
 #[derive(Clone)]
@@ -35,6 +36,24 @@ fn strategies(text: &str) -> Result<Strategies, String> {
         })
         .collect::<Result<Vec<_>, _>>()
         .map(Strategies)
+}
+
+fn performance_rule(text: &str) -> Result<PerformanceRule, String> {
+    PerformanceRule::ALL
+        .into_iter()
+        .find(|r| r.name() == text.trim())
+        .ok_or_else(|| {
+            let names: Vec<&str> = PerformanceRule::ALL.iter().map(|r| r.name()).collect();
+            format!("`{}` is not one of {}", text.trim(), names.join(", "))
+        })
+}
+
+/// A `Beta(a, b)` reading distribution, typed `a,b`.
+fn beta_params(text: &str) -> Result<(f64, f64), String> {
+    match parse_axis(text)?.as_slice() {
+        [a, b] if *a > 0.0 && *b > 0.0 => Ok((*a, *b)),
+        _ => Err(format!("`{text}` is not two positive numbers `a,b`")),
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -86,6 +105,29 @@ pub struct SimulateArgs {
     /// Time cost C in reward units.
     #[arg(long, allow_negative_numbers = true, default_value_t = 10.0)]
     time_cost: f64,
+    /// How the agent models the person's judgement of its recommendations.
+    #[arg(long, value_parser = performance_rule, default_value = "observed")]
+    performance_rule: PerformanceRule,
+    /// The simulated humans' rationality kappa.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
+    human_kappa: f64,
+    /// How the simulated humans judge a recommendation: observed (ties succeed),
+    /// observed-strict (ties fail) or expected.
+    #[arg(long, value_parser = performance_rule, default_value = "observed")]
+    human_rule: PerformanceRule,
+    /// How the simulated humans' ratings are drawn: beta, none or normal:SD.
+    #[arg(long, value_parser = RatingNoise::parse, default_value = "beta")]
+    rating_noise: RatingNoise,
+    /// Multiplies alpha0 and beta0 of every simulated human: a firmer (>1) or looser (<1)
+    /// initial trust with the same mean.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
+    prior_scale: f64,
+    /// The drone's reading over a threat: Beta(a, b), typed `a,b`.
+    #[arg(long, value_parser = beta_params, default_value = "28,4")]
+    reading_threat: (f64, f64),
+    /// The drone's reading over a clear site: Beta(a, b), typed `a,b`.
+    #[arg(long, value_parser = beta_params, default_value = "4,28")]
+    reading_clear: (f64, f64),
     /// Participants the humans' trust parameters are drawn from.
     #[arg(long, value_enum, default_value = "all")]
     group: Group,
@@ -109,6 +151,7 @@ impl SimulateArgs {
             health: self.health_cost,
             time: self.time_cost,
         };
+        agent.performance_rule = self.performance_rule;
         SweepSpec {
             strategies: self.strategy.0.clone(),
             threat_levels: self.threat_level.0.clone(),
@@ -126,6 +169,16 @@ impl SimulateArgs {
             },
             mission: Default::default(),
             initial_rating: true,
+            human_model: HumanModel {
+                kappa: self.human_kappa,
+                rule: self.human_rule,
+                ratings: self.rating_noise,
+                prior_scale: self.prior_scale,
+            },
+            sensor: SensorParams {
+                threat: self.reading_threat,
+                clear: self.reading_clear,
+            },
         }
     }
 }
@@ -141,6 +194,9 @@ fn flag_for(field: &str) -> String {
         "num_sites" => "sites",
         "agent.costs.health" => "health-cost",
         "agent.costs.time" => "time-cost",
+        "human_model.kappa" => "human-kappa",
+        "human_model.prior_scale" => "prior-scale",
+        "sensor" => "reading-threat / --reading-clear",
         _ => f,
     };
     format!("--{}", flag.replace('_', "-"))

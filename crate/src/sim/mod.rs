@@ -14,7 +14,7 @@ use crate::mission::{Mission, MissionConfig, MissionError, MissionPhase};
 use crate::record::TrialRecord;
 use crate::reward::{Action, Costs, PerformanceRule, performance};
 use crate::strategy::AgentConfig;
-use crate::threat::{DroneSensor, Site, ThreatSchedule, generate_sites};
+use crate::threat::{DroneSensor, SensorParams, Site, ThreatSchedule, generate_sites};
 use crate::trust::{TrustParams, TrustState};
 use rand::Rng;
 use rand::RngExt;
@@ -70,10 +70,110 @@ pub struct SimulatedHuman {
     rule: PerformanceRule,
 }
 
+/// How a rating is drawn from the simulated human's trust `Beta(alpha_i, beta_i)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+pub enum RatingNoise {
+    /// A draw from `Beta(alpha_i, beta_i)` (the paper's simulated humans; our default).
+    #[default]
+    Beta,
+    /// The mean `alpha_i / (alpha_i + beta_i)`, no noise.
+    None,
+    /// The mean plus normal noise of standard deviation `sd`, clipped to `[0, 1]`.
+    Normal {
+        /// The noise's standard deviation, in rating units (0-1).
+        sd: f64,
+    },
+}
+
+impl RatingNoise {
+    /// Parses `beta`, `none` or `normal:SD` (the command line's spelling).
+    ///
+    /// ```
+    /// use trustaware::sim::RatingNoise;
+    /// assert_eq!(RatingNoise::parse("normal:0.1"), Ok(RatingNoise::Normal { sd: 0.1 }));
+    /// assert!(RatingNoise::parse("normal:-1").is_err());
+    /// ```
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let noise = match text.trim() {
+            "beta" => RatingNoise::Beta,
+            "none" => RatingNoise::None,
+            t => match t.strip_prefix("normal:").map(str::parse::<f64>) {
+                Some(Ok(sd)) => RatingNoise::Normal { sd },
+                _ => return Err(format!("`{t}` is not `beta`, `none` or `normal:SD`")),
+            },
+        };
+        noise.validate().map_err(|e| e.reason)?;
+        Ok(noise)
+    }
+
+    /// Checks the noise's spread.
+    pub fn validate(self) -> Result<(), FieldError> {
+        match self {
+            RatingNoise::Normal { sd } => crate::error::check_range("sd", sd, 0.0, 1.0),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The modelling choices of a simulated human the paper leaves open (docs/reproduction.md,
+/// "Sensitivity"). The default is the one this project simulates with.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HumanModel {
+    /// The rationality `kappa` of its choices (1).
+    pub kappa: f64,
+    /// How it judges a recommendation ([`PerformanceRule::Observed`]).
+    pub rule: PerformanceRule,
+    /// How its ratings are drawn ([`RatingNoise::Beta`]).
+    pub ratings: RatingNoise,
+    /// `alpha0` and `beta0` of its `theta` are multiplied by this (1): its initial trust keeps
+    /// its mean and weighs as much as `prior_scale` times as many experiences.
+    pub prior_scale: f64,
+}
+
+impl Default for HumanModel {
+    fn default() -> Self {
+        HumanModel {
+            kappa: 1.0,
+            rule: PerformanceRule::Observed,
+            ratings: RatingNoise::Beta,
+            prior_scale: 1.0,
+        }
+    }
+}
+
+impl HumanModel {
+    /// Checks every choice; the error names the field.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        crate::error::check_range("kappa", self.kappa, 0.0, 1e6)?;
+        crate::error::check_range("prior_scale", self.prior_scale, 1e-3, 1e3)?;
+        self.ratings.validate().map_err(|e| e.within("ratings"))
+    }
+}
+
 impl SimulatedHuman {
     /// A human with trust dynamics `params`, true health weight `health_weight`, judging with
-    /// costs `costs` (`kappa = 1`, observed-outcome performance).
+    /// costs `costs` as the default [`HumanModel`] does (`kappa = 1`, observed-outcome
+    /// performance).
     pub fn new(params: TrustParams, health_weight: f64, costs: Costs) -> Result<Self, FieldError> {
+        SimulatedHuman::with_model(params, health_weight, costs, &HumanModel::default())
+    }
+
+    /// A human as [`SimulatedHuman::new`], with `model`'s choices.
+    pub fn with_model(
+        params: TrustParams,
+        health_weight: f64,
+        costs: Costs,
+        model: &HumanModel,
+    ) -> Result<Self, FieldError> {
+        model.validate().map_err(|e| e.within("human_model"))?;
+        let params = TrustParams::new_unchecked(
+            params.alpha0 * model.prior_scale,
+            params.beta0 * model.prior_scale,
+            params.v_s,
+            params.v_f,
+        );
         params
             .validate()
             .map_err(|e| FieldError::new(format!("params.{}", e.field), e.to_string()))?;
@@ -82,8 +182,11 @@ impl SimulatedHuman {
             params,
             trust: params.state_after(0, 0),
             health_weight,
-            behavior: BehaviorModel { kappa: 1.0, costs },
-            rule: PerformanceRule::Observed,
+            behavior: BehaviorModel {
+                kappa: model.kappa,
+                costs,
+            },
+            rule: model.rule,
         })
     }
 
@@ -103,8 +206,8 @@ impl SimulatedHuman {
     }
 
     /// Its whole state as numbers, for a compact snapshot: `theta` (4), the trust state (2),
-    /// the health weight, `kappa`, the costs (2) and the performance rule (0 observed, 1
-    /// expected). [`SimulatedHuman::from_parts`] reads it back, validated.
+    /// the health weight, `kappa`, the costs (2) and the performance rule
+    /// ([`PerformanceRule::code`]). [`SimulatedHuman::from_parts`] reads it back, validated.
     pub fn to_parts(&self) -> [f64; 11] {
         let p = self.params;
         [
@@ -118,10 +221,7 @@ impl SimulatedHuman {
             self.behavior.kappa,
             self.behavior.costs.health,
             self.behavior.costs.time,
-            match self.rule {
-                PerformanceRule::Observed => 0.0,
-                PerformanceRule::Expected => 1.0,
-            },
+            f64::from(self.rule.code()),
         ]
     }
 
@@ -130,10 +230,11 @@ impl SimulatedHuman {
         let [a0, b0, vs, vf, alpha, beta, w, kappa, h, c, rule] = parts else {
             return Err(FieldError::new("parts", "must hold 11 numbers"));
         };
-        let rule = match *rule {
-            0.0 => PerformanceRule::Observed,
-            1.0 => PerformanceRule::Expected,
-            _ => return Err(FieldError::new("rule", "must be 0 or 1")),
+        let Some(&rule) = PerformanceRule::ALL
+            .iter()
+            .find(|r| f64::from(r.code()) == *rule)
+        else {
+            return Err(FieldError::new("rule", "must be 0, 1 or 2"));
         };
         let human = SimulatedHuman {
             params: TrustParams::new_unchecked(*a0, *b0, *vs, *vf),
@@ -213,13 +314,22 @@ impl SimulatedHuman {
         (RESPONSE_TIME_MEDIAN_MS * libm::exp(RESPONSE_TIME_SIGMA * z)).round()
     }
 
-    /// A trust rating sampled from `Beta(alpha_i, beta_i)`.
-    pub fn rate<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
-        match Beta::new(self.trust.alpha, self.trust.beta) {
-            Ok(b) => b.sample(rng),
-            // Parameters are validated positive and only grow, so this is unreachable; the mean
-            // is the sensible answer if it ever were not.
-            Err(_) => self.trust.mean(),
+    /// A trust rating drawn from its trust as `noise` says (the page's participant: a draw
+    /// from `Beta(alpha_i, beta_i)`).
+    pub fn rate<R: Rng + ?Sized>(&self, noise: RatingNoise, rng: &mut R) -> f64 {
+        let mean = self.trust.mean();
+        match noise {
+            RatingNoise::Beta => match Beta::new(self.trust.alpha, self.trust.beta) {
+                Ok(b) => b.sample(rng),
+                // Parameters are validated positive and only grow, so this is unreachable; the
+                // mean is the sensible answer if it ever were not.
+                Err(_) => mean,
+            },
+            RatingNoise::None => mean,
+            RatingNoise::Normal { sd } => {
+                let z: f64 = StandardNormal.sample(rng);
+                (mean + sd * z).clamp(0.0, 1.0)
+            }
         }
     }
 }
@@ -271,6 +381,7 @@ pub fn play_mission<R: Rng + ?Sized>(
     mission: &mut Mission,
     human: &mut SimulatedHuman,
     response_times: bool,
+    noise: RatingNoise,
     rng: &mut R,
 ) -> Result<Vec<TrialRecord>, MissionError> {
     let mut trials = Vec::with_capacity(mission.sites().len());
@@ -286,7 +397,7 @@ pub fn play_mission<R: Rng + ?Sized>(
             break; // deciding used up the clock
         };
         human.experience(recommendation, outcome.threat, reading);
-        let rating = human.rate(rng);
+        let rating = human.rate(noise, rng);
         trials.push(mission.rate(rating)?);
         if mission.phase() == MissionPhase::Ended {
             break;
@@ -296,13 +407,15 @@ pub fn play_mission<R: Rng + ?Sized>(
 }
 
 /// Plays `agent_config`'s agent against `human` over `sites` through the mission engine, the
-/// human rating after every site (and before the first if `initial_rating`).
+/// human rating (as `noise` says) after every site and before the first if `initial_rating`.
+#[allow(clippy::too_many_arguments)]
 pub fn run_mission<R: Rng + ?Sized>(
     agent_config: AgentConfig,
     human: &mut SimulatedHuman,
     sites: &[Site],
     mission: &MissionConfig,
     initial_rating: bool,
+    noise: RatingNoise,
     mission_index: u32,
     rng: &mut R,
 ) -> Result<MissionTrace, MissionError> {
@@ -313,9 +426,9 @@ pub fn run_mission<R: Rng + ?Sized>(
         agent_config,
         sites.to_vec(),
     )?;
-    let initial = initial_rating.then(|| human.rate(rng));
+    let initial = initial_rating.then(|| human.rate(noise, rng));
     engine.begin(None, initial)?;
-    let trials = play_mission(&mut engine, human, false, rng)?;
+    let trials = play_mission(&mut engine, human, false, noise, rng)?;
     Ok(MissionTrace {
         human: human.params(),
         sites: sites.to_vec(),
@@ -346,6 +459,12 @@ pub struct MissionSpec {
     /// Whether the human rates trust before the first site.
     #[serde(default = "default_true")]
     pub initial_rating: bool,
+    /// The human's modelling choices.
+    #[serde(default)]
+    pub human_model: HumanModel,
+    /// The drone's reading distributions.
+    #[serde(default)]
+    pub sensor: SensorParams,
 }
 
 fn default_true() -> bool {
@@ -364,21 +483,24 @@ pub fn simulate_mission<R: Rng + ?Sized>(
         Some(p) => p,
         None => spec.group.draw(rng),
     };
-    let mut human = SimulatedHuman::new(params, spec.human_health_weight, spec.agent.costs)
-        .map_err(|e| FieldError::new(format!("human_{}", e.field), e.reason))?;
-    let sites = generate_sites(
-        spec.schedule,
-        spec.agent.num_sites,
-        &DroneSensor::default(),
-        rng,
+    let mut human = SimulatedHuman::with_model(
+        params,
+        spec.human_health_weight,
+        spec.agent.costs,
+        &spec.human_model,
     )
-    .map_err(|e| FieldError::new("schedule", e.to_string()))?;
+    .map_err(|e| FieldError::new(format!("human_{}", e.field), e.reason))?;
+    let sensor = DroneSensor::from_params(spec.sensor)
+        .map_err(|e| FieldError::new("sensor", e.to_string()))?;
+    let sites = generate_sites(spec.schedule, spec.agent.num_sites, &sensor, rng)
+        .map_err(|e| FieldError::new("schedule", e.to_string()))?;
     run_mission(
         spec.agent.clone(),
         &mut human,
         &sites,
         &spec.mission,
         spec.initial_rating,
+        spec.human_model.ratings,
         0,
         rng,
     )
@@ -435,6 +557,57 @@ mod tests {
         assert_eq!(guess.beta0, mean(|p| p.beta0).round());
         assert_eq!(guess.v_s, mean(|p| p.v_s).round());
         assert_eq!(guess.v_f, mean(|p| p.v_f).round());
+    }
+
+    #[test]
+    fn rating_noise_models() {
+        let p = TrustParams::new(30.0, 10.0, 1.0, 1.0).unwrap();
+        let h = SimulatedHuman::new(p, 0.5, Costs::default()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        // No noise: exactly the mean alpha / (alpha + beta) = 0.75.
+        assert_eq!(h.rate(RatingNoise::None, &mut rng), 0.75);
+        // Normal noise: within [0, 1], centred on the mean (SE of 2,000 draws of SD <= 0.5: 0.011).
+        let draws: Vec<f64> = (0..2000)
+            .map(|_| h.rate(RatingNoise::Normal { sd: 0.5 }, &mut rng))
+            .collect();
+        assert!(draws.iter().all(|r| (0.0..=1.0).contains(r)));
+        assert!(draws.contains(&1.0), "clipped at 1");
+        let beta: Vec<f64> = (0..2000)
+            .map(|_| h.rate(RatingNoise::Beta, &mut rng))
+            .collect();
+        let mean = beta.iter().sum::<f64>() / 2000.0;
+        // Beta(30, 10): mean 0.75, SD 0.068, so the mean of 2,000 draws is within 0.01.
+        assert!((mean - 0.75).abs() < 0.01, "{mean}");
+        assert!(RatingNoise::parse("normal:2").is_err());
+        assert!(RatingNoise::parse("gauss").is_err());
+        assert_eq!(RatingNoise::parse(" none "), Ok(RatingNoise::None));
+    }
+
+    #[test]
+    fn human_model_scales_the_prior_and_sets_kappa_and_rule() {
+        let p = TrustParams::new(30.0, 10.0, 2.0, 3.0).unwrap();
+        let model = HumanModel {
+            kappa: 5.0,
+            rule: PerformanceRule::Expected,
+            prior_scale: 4.0,
+            ..HumanModel::default()
+        };
+        let h = SimulatedHuman::with_model(p, 0.3, Costs::default(), &model).unwrap();
+        assert_eq!(h.params(), TrustParams::new(120.0, 40.0, 2.0, 3.0).unwrap());
+        assert_eq!((h.trust().alpha, h.trust().beta), (120.0, 40.0));
+        // The snapshot keeps the rule and kappa, and reads back the same human.
+        let parts = h.to_parts();
+        assert_eq!((parts[7], parts[10]), (5.0, 2.0));
+        assert_eq!(SimulatedHuman::from_parts(&parts).unwrap(), h);
+        let mut bad = parts;
+        bad[10] = 3.0;
+        assert_eq!(SimulatedHuman::from_parts(&bad).unwrap_err().field, "rule");
+        let zero = HumanModel {
+            prior_scale: 0.0,
+            ..HumanModel::default()
+        };
+        let e = SimulatedHuman::with_model(p, 0.3, Costs::default(), &zero).unwrap_err();
+        assert_eq!(e.field, "human_model.prior_scale");
     }
 
     #[test]

@@ -5,11 +5,11 @@
 //! cells that differ in strategy or robot weight meet the same humans and the same threats
 //! (common random numbers), and results do not depend on the order cells run in.
 
-use super::{MissionSpec, MissionTrace, ParticipantGroup, mix_seed, simulate_mission};
+use super::{HumanModel, MissionSpec, MissionTrace, ParticipantGroup, mix_seed, simulate_mission};
 use crate::error::FieldError;
 use crate::mission::MissionConfig;
 use crate::strategy::{AgentConfig, Strategy};
-use crate::threat::ThreatSchedule;
+use crate::threat::{DroneSensor, SensorParams, ThreatSchedule};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -180,6 +180,12 @@ pub struct SweepSpec {
     /// Whether each human also rates trust before the first site.
     #[serde(default = "super::default_true")]
     pub initial_rating: bool,
+    /// The humans' modelling choices.
+    #[serde(default)]
+    pub human_model: HumanModel,
+    /// The drone's reading distributions.
+    #[serde(default)]
+    pub sensor: SensorParams,
 }
 
 /// One cell of a sweep.
@@ -324,7 +330,13 @@ impl SweepSpec {
                 e.within("agent")
             }
         })?;
-        self.mission.validate().map_err(|e| e.within("mission"))
+        self.mission.validate().map_err(|e| e.within("mission"))?;
+        self.human_model
+            .validate()
+            .map_err(|e| e.within("human_model"))?;
+        DroneSensor::from_params(self.sensor)
+            .map(drop)
+            .map_err(|e| FieldError::new("sensor", e.to_string()))
     }
 
     /// Every cell, strategies outermost, then `d`, `w^r_h`, `w^h_h`.
@@ -374,6 +386,8 @@ impl SweepSpec {
             },
             mission: self.mission,
             initial_rating: self.initial_rating,
+            human_model: self.human_model,
+            sensor: self.sensor,
         }
     }
 

@@ -342,7 +342,8 @@ impl SimulatedHuman {
 
     /// A trust rating in [0, 1] sampled from its trust distribution.
     pub fn rate(&mut self) -> f64 {
-        self.inner.rate(&mut self.rng)
+        self.inner
+            .rate(crate::sim::RatingNoise::Beta, &mut self.rng)
     }
 
     /// Its whole state, random stream position included, as a plain JSON-safe object, so a
