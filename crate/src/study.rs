@@ -355,13 +355,15 @@ impl StudyMissions {
         Ok(())
     }
 
-    /// The costs a simulated participant judges outcomes with: the mission's own health loss
-    /// and robot deployment time (what the person sees), whatever the agent assumes.
-    pub fn human_costs(&self) -> Costs {
-        Costs {
+    /// The study's decision costs: `agent.costs`, or the mission's health loss and robot
+    /// deployment time when the study gives none. The agent assumes the person weighs these,
+    /// and a simulated participant decides and judges with them, so a pilot's true and
+    /// estimated health weights are on one scale.
+    pub fn decision_costs(&self) -> Costs {
+        self.agent.costs.unwrap_or(Costs {
             health: self.mission.health_loss,
             time: self.mission.rarv_deploy_s,
-        }
+        })
     }
 
     /// The mission rules (health, clock, costs) every mission of the study plays by.
@@ -443,10 +445,7 @@ impl StudyMissions {
             }
             .prior(num_sites as usize),
         );
-        c.costs = a.costs.unwrap_or(Costs {
-            health: self.mission.health_loss,
-            time: self.mission.rarv_deploy_s,
-        });
+        c.costs = self.decision_costs();
         if let Some(v) = a.kappa {
             c.kappa = v;
         }

@@ -17,8 +17,7 @@ const ready = init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaw
 /** One seeded mission of the default study, driven through the engine the page drives: the
  *  agent's recommendations and whether the person followed them, site by site. */
 function play(study, strategy, healthWeight, seed) {
-  const m = DEFAULT.mission;
-  const human = new SimulatedHuman(healthWeight, undefined, 'all', { health: m.health_loss, time: m.rarv_deploy_s }, seed + 1000);
+  const human = new SimulatedHuman(healthWeight, undefined, 'all', study.humanCosts(), seed + 1000);
   const engine = study.mission(0, strategy, seed);
   engine.begin(healthWeight, human.rate());
   const recs = [];

@@ -93,11 +93,11 @@ impl Study {
         Ok(self.inner.seed(slot(&slot_value)?, seed(fresh)?) as f64)
     }
 
-    /// The costs a simulated participant judges with (`Costs`): the mission's health loss and
-    /// robot deployment time.
+    /// The costs a simulated participant decides and judges with (`Costs`): the study's
+    /// decision costs, the ones the agent assumes (`trustaware::study::Study::decision_costs`).
     #[wasm_bindgen(js_name = humanCosts, unchecked_return_type = "Costs")]
     pub fn human_costs(&self) -> Result<JsValue, JsValue> {
-        to_js(&self.inner.human_costs())
+        to_js(&self.inner.decision_costs())
     }
 
     /// The numbers the instructions state (`Briefing`): the settings and what follows from
