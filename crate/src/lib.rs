@@ -21,10 +21,12 @@
 //! | [`study`] | the user study's design: Latin-square orders, the config's missions, practice and agent |
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
+//! | [`scoring`] | questionnaire scores from the answers' own keys (reverse, subscale, min/max): per instrument or subscale, NASA-TLX's dimensions, the missing-item rule |
 //! | [`session`] | one session's records to its missions: the attempt that counts, each mission kept with its measures or excluded with its reason (the export and `analyze` alike) |
 //! | [`sim`] | the simulated human, simulated missions and sweeps |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
-//! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
+//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests (native only) |
+//! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, Huynh-Feldt and lower-bound corrections, eta squared, paired t with Bonferroni p and intervals, `d_z` (native only) |
 //! | [`schema`] | the TypeScript declarations of the records, configs and views, generated from these types (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
 //!
@@ -58,9 +60,12 @@ pub mod irl;
 pub mod mission;
 pub mod planner;
 pub mod record;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod report;
 pub mod reward;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod schema;
+pub mod scoring;
 pub mod session;
 pub mod sim;
 pub mod special;

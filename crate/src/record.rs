@@ -484,8 +484,9 @@ pub struct QuestionnaireRecord {
 }
 
 impl QuestionnaireRecord {
-    /// Checks ids (unique, short), values (finite, within `min..=max`, text length) and that
-    /// per-mission instruments name their mission.
+    /// Checks ids (unique, short), values (finite, within `min..=max`, text length), that a
+    /// reverse-keyed item has `min`, `max` and a numeric answer, and that per-mission
+    /// instruments name their mission.
     pub fn validate(&self) -> Result<(), FieldError> {
         if self.instrument.per_mission() && self.mission.is_none() {
             return Err(FieldError::new(
@@ -528,6 +529,18 @@ impl QuestionnaireRecord {
             }
             if let Some(sub) = &item.subscale {
                 check_str(&at("subscale"), sub, 1, 64)?;
+            }
+            if item.reverse == Some(true) && (item.min.is_none() || item.max.is_none()) {
+                return Err(FieldError::new(
+                    at("reverse"),
+                    "a reverse-keyed item needs min and max (it is scored as min + max - value)",
+                ));
+            }
+            if item.reverse == Some(true) && matches!(item.value, Some(ItemValue::Text(_))) {
+                return Err(FieldError::new(
+                    at("value"),
+                    "a reverse-keyed item's answer must be a number",
+                ));
             }
             if let Some(other) = &item.other_text {
                 check_str(&at("other_text"), other, 1, MAX_TEXT_LEN)?;

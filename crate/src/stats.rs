@@ -1,6 +1,7 @@
 //! Within-subjects statistics for the user study (docs/analysis.md): mean and SD, the
-//! one-way repeated-measures ANOVA with Mauchly's test of sphericity and the
-//! Greenhouse-Geisser correction, and paired t-tests with the Bonferroni correction.
+//! one-way repeated-measures ANOVA with Mauchly's test of sphericity, the Greenhouse-Geisser,
+//! Huynh-Feldt and lower-bound corrections, partial and generalized eta squared, and paired
+//! t-tests with the Bonferroni correction (p, confidence interval) and Cohen's `d_z`.
 //!
 //! Data are a matrix with one row per subject and one column per condition (`n x k`), complete
 //! (listwise deletion is the caller's). The distribution tails (F, t, chi-square) come from
@@ -23,6 +24,9 @@
 
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF, FisherSnedecor, StudentsT};
+
+/// The confidence level of the pairwise intervals (before the Bonferroni adjustment).
+pub const CONFIDENCE: f64 = 0.95;
 
 /// Why a statistic could not be computed from the data given.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -153,10 +157,11 @@ pub struct Mauchly {
     pub p: f64,
 }
 
-/// The Greenhouse-Geisser correction.
+/// A sphericity correction: the F test at `epsilon` times the degrees of freedom.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct GreenhouseGeisser {
-    /// `epsilon = tr(T)^2 / (p tr(T^2))`, in `[1/p, 1]`.
+pub struct Corrected {
+    /// Greenhouse-Geisser: `tr(T)^2 / (p tr(T^2))`, in `[1/p, 1]`; Huynh-Feldt:
+    /// `(n p eps_GG - 2) / (p (n - 1 - p eps_GG))` capped at 1; lower bound: `1/p`.
     pub epsilon: f64,
     /// `epsilon (k - 1)`.
     pub df_condition: f64,
@@ -189,10 +194,17 @@ pub struct RmAnova {
     pub p: f64,
     /// `SS_condition / (SS_condition + SS_error)`.
     pub partial_eta_squared: f64,
+    /// `SS_condition / (SS_condition + SS_subjects + SS_error)` (Olejnik & Algina 2003; for a
+    /// one-way within-subjects design the denominator is `SS_total`).
+    pub generalized_eta_squared: f64,
     /// Mauchly's test.
     pub mauchly: Mauchly,
     /// The Greenhouse-Geisser corrected test (reported whether or not it is applied).
-    pub greenhouse_geisser: GreenhouseGeisser,
+    pub greenhouse_geisser: Corrected,
+    /// The Huynh-Feldt corrected test (the original 1976 epsilon, capped at 1).
+    pub huynh_feldt: Corrected,
+    /// The lower-bound corrected test (`epsilon = 1/(k - 1)`).
+    pub lower_bound: Corrected,
     /// Mauchly's `p < 0.05`: the corrected test is the one to report.
     pub sphericity_violated: bool,
 }
@@ -319,8 +331,32 @@ pub fn greenhouse_geisser_epsilon(data: &[Vec<f64>]) -> Result<f64, StatsError> 
     Ok(trace * trace / ((k - 1) as f64 * trace_sq))
 }
 
+/// The Huynh-Feldt epsilon from the Greenhouse-Geisser one for `n` subjects and `k`
+/// conditions: `(n p eps - 2) / (p (n - 1 - p eps))`, `p = k - 1`, capped at 1 (Huynh & Feldt
+/// 1976, as SPSS and pingouin compute it). R's `car` uses Lecoutre's (1991) variant, `N - g + 1`
+/// for `N`; with one group of subjects (`g = 1`, this design) the two are the same number.
+/// `NaN` stays `NaN`; a non-positive denominator (`n - 1 <= p eps`) gives 1.
+///
+/// ```
+/// use trustaware::stats::huynh_feldt_epsilon;
+/// // n = 10, k = 3, eps_GG = 0.8: (10*2*0.8 - 2) / (2 * (9 - 1.6)) = 14 / 14.8.
+/// assert!((huynh_feldt_epsilon(0.8, 10, 3) - 14.0 / 14.8).abs() < 1e-15);
+/// assert_eq!(huynh_feldt_epsilon(0.99, 10, 3), 1.0);
+/// ```
+pub fn huynh_feldt_epsilon(gg: f64, n: usize, k: usize) -> f64 {
+    let (nf, p) = (n as f64, (k - 1) as f64);
+    let den = p * (nf - 1.0 - p * gg);
+    if gg.is_nan() {
+        gg
+    } else if den <= 0.0 {
+        1.0
+    } else {
+        ((nf * p * gg - 2.0) / den).min(1.0)
+    }
+}
+
 /// One-way repeated-measures ANOVA on `n x k` data (rows subjects, columns conditions;
-/// `n >= 2`, `k >= 2`), with Mauchly's test and the Greenhouse-Geisser correction.
+/// `n >= 2`, `k >= 2`), with Mauchly's test and the three sphericity corrections.
 pub fn rm_anova(data: &[Vec<f64>]) -> Result<RmAnova, StatsError> {
     let (n, k) = check(data, 2)?;
     let (nf, kf) = (n as f64, k as f64);
@@ -342,8 +378,8 @@ pub fn rm_anova(data: &[Vec<f64>]) -> Result<RmAnova, StatsError> {
     let f = (ss_condition / df_condition) / (ss_error / df_error);
     let p = f_sf(f, df_condition, df_error);
     let mauchly = mauchly(data)?;
-    let epsilon = greenhouse_geisser_epsilon(data)?;
-    let greenhouse_geisser = GreenhouseGeisser {
+    let gg = greenhouse_geisser_epsilon(data)?;
+    let corrected = |epsilon: f64| Corrected {
         epsilon,
         df_condition: epsilon * df_condition,
         df_error: epsilon * df_error,
@@ -360,9 +396,12 @@ pub fn rm_anova(data: &[Vec<f64>]) -> Result<RmAnova, StatsError> {
         f,
         p,
         partial_eta_squared: ss_condition / (ss_condition + ss_error),
+        generalized_eta_squared: ss_condition / (ss_condition + ss_subjects + ss_error),
         sphericity_violated: mauchly.p < SPHERICITY_ALPHA,
         mauchly,
-        greenhouse_geisser,
+        greenhouse_geisser: corrected(gg),
+        huynh_feldt: corrected(huynh_feldt_epsilon(gg, n, k)),
+        lower_bound: corrected(1.0 / df_condition),
     })
 }
 
@@ -375,12 +414,16 @@ pub struct PairedT {
     pub mean_difference: f64,
     /// `sd(a - b)`.
     pub sd_difference: f64,
-    /// `mean_difference / (sd_difference / sqrt(n))`.
+    /// `sd_difference / sqrt(n)`, the standard error of the mean difference.
+    pub se: f64,
+    /// `mean_difference / se`.
     pub t: f64,
     /// `n - 1`.
     pub df: f64,
     /// Two-sided p, uncorrected.
     pub p: f64,
+    /// Cohen's `d_z = mean_difference / sd_difference`.
+    pub d_z: f64,
 }
 
 /// A paired t-test on `a - b` (equal lengths, `n >= 2`).
@@ -401,15 +444,18 @@ pub fn paired_t(a: &[f64], b: &[f64]) -> Result<PairedT, StatsError> {
         return Err(StatsError::NotFinite { row: 0, column });
     }
     let (mean_difference, sd_difference) = mean_sd(&d);
-    let t = mean_difference / (sd_difference / (n as f64).sqrt());
+    let se = sd_difference / (n as f64).sqrt();
+    let t = mean_difference / se;
     let df = (n - 1) as f64;
     Ok(PairedT {
         n,
         mean_difference,
         sd_difference,
+        se,
         t,
         df,
         p: t_two_sided_p(t, df),
+        d_z: mean_difference / sd_difference,
     })
 }
 
@@ -422,11 +468,25 @@ pub struct Pairwise {
     pub b: usize,
     /// The test of `a - b`.
     pub test: PairedT,
-    /// `min(1, p * k(k-1)/2)`.
+    /// `min(1, p * m)`, `m = k(k-1)/2` pairs.
     pub p_bonferroni: f64,
+    /// `mean_difference - t_crit se`, `t_crit` the `1 - (1 - CONFIDENCE) / (2m)` quantile of t
+    /// with `n - 1` df: the Bonferroni-adjusted [`CONFIDENCE`] interval.
+    pub ci_low: f64,
+    /// `mean_difference + t_crit se`.
+    pub ci_high: f64,
 }
 
-/// Paired t-tests of every pair of columns `a < b` of `n x k` data, Bonferroni-corrected.
+/// The `q` quantile of Student's t with `df` degrees of freedom (`NaN` if `df` is not usable).
+pub fn t_quantile(q: f64, df: f64) -> f64 {
+    match StudentsT::new(0.0, 1.0, df) {
+        Ok(d) => d.inverse_cdf(q),
+        Err(_) => f64::NAN,
+    }
+}
+
+/// Paired t-tests of every pair of columns `a < b` of `n x k` data, Bonferroni-corrected (p
+/// and interval).
 pub fn pairwise_paired_t(data: &[Vec<f64>]) -> Result<Vec<Pairwise>, StatsError> {
     let (_, k) = check(data, 2)?;
     let m = k * (k - 1) / 2;
@@ -435,10 +495,13 @@ pub fn pairwise_paired_t(data: &[Vec<f64>]) -> Result<Vec<Pairwise>, StatsError>
     for a in 0..k {
         for b in a + 1..k {
             let test = paired_t(&column(a), &column(b))?;
+            let half = t_quantile(1.0 - (1.0 - CONFIDENCE) / (2.0 * m as f64), test.df) * test.se;
             out.push(Pairwise {
                 a,
                 b,
                 p_bonferroni: bonferroni(test.p, m),
+                ci_low: test.mean_difference - half,
+                ci_high: test.mean_difference + half,
                 test,
             });
         }

@@ -296,6 +296,99 @@ fn rm_anova_with_four_conditions_matches_pingouin() {
     );
 }
 
+/// The datasets in `tests/fixtures/stats/datasets.json` against the numbers
+/// `tests/fixtures/stats/reference.py` computed with pingouin 0.7.0, statsmodels 0.15.0 and
+/// scipy 1.17.1 (`reference.json`, committed; no Python at test time): F and p (both pingouin
+/// and statsmodels), partial and generalized eta squared, the Greenhouse-Geisser, Huynh-Feldt
+/// and lower-bound epsilons with their p, and per pair the mean difference, SE, the
+/// Bonferroni-adjusted 95% interval (pingouin's paired `ttest` at confidence 1 - .05/m), t, p,
+/// Bonferroni p and d_z. Tolerances: 1e-9 relative on statistics (plain arithmetic on data
+/// given to 2 decimals), 1e-8 relative on p-values and interval ends (statrs' incomplete beta
+/// and its inverse against scipy's cephes). R `car`'s Lecoutre epsilon equals the original
+/// Huynh-Feldt one for a single group of subjects; the script computes both and the test
+/// checks that too.
+#[test]
+fn every_statistic_matches_pingouin_on_the_fixture_datasets() {
+    let datasets: Value =
+        serde_json::from_str(include_str!("../fixtures/stats/datasets.json")).unwrap();
+    let reference: Value =
+        serde_json::from_str(include_str!("../fixtures/stats/reference.json")).unwrap();
+    let refs = reference.as_object().unwrap();
+    assert_eq!(refs.len(), 4);
+    for (name, r) in refs {
+        let data: Vec<Vec<f64>> = serde_json::from_value(datasets[name].clone()).unwrap();
+        let num = |key: &str| r[key].as_f64().unwrap();
+        let what = |key: &str| format!("{name} {key}");
+        let a = stats::rm_anova(&data).unwrap();
+        close(a.f, num("f"), 1e-9, &what("F"));
+        close(a.f, num("statsmodels_f"), 1e-9, &what("statsmodels F"));
+        close(a.p, num("p"), 1e-8, &what("p"));
+        close(a.p, num("statsmodels_p"), 1e-8, &what("statsmodels p"));
+        close(
+            a.partial_eta_squared,
+            num("eta_sq_partial"),
+            1e-9,
+            &what("ηp²"),
+        );
+        close(
+            a.generalized_eta_squared,
+            num("eta_sq_generalized"),
+            1e-9,
+            &what("ηG²"),
+        );
+        for (key, c) in [
+            ("gg", &a.greenhouse_geisser),
+            ("hf", &a.huynh_feldt),
+            ("lb", &a.lower_bound),
+        ] {
+            close(c.epsilon, num(&format!("{key}_epsilon")), 1e-9, &what(key));
+            close(c.p, num(&format!("{key}_p")), 1e-8, &what(key));
+            close(
+                c.df_condition,
+                c.epsilon * a.df_condition,
+                1e-12,
+                &what(key),
+            );
+        }
+        close(
+            a.greenhouse_geisser.p,
+            num("pingouin_gg_p"),
+            1e-8,
+            &what("gg p"),
+        );
+        close(
+            a.huynh_feldt.epsilon,
+            num("lecoutre_epsilon"),
+            1e-9,
+            &what("Lecoutre"),
+        );
+        let pairs = stats::pairwise_paired_t(&data).unwrap();
+        let want = r["pairs"].as_array().unwrap();
+        assert_eq!(pairs.len(), want.len());
+        for (got, w) in pairs.iter().zip(want) {
+            let num = |key: &str| w[key].as_f64().unwrap();
+            let what = |key: &str| format!("{name} pair {}-{} {key}", got.a, got.b);
+            assert_eq!(
+                (got.a as u64, got.b as u64),
+                (w["a"].as_u64().unwrap(), w["b"].as_u64().unwrap())
+            );
+            close(got.test.mean_difference, num("diff"), 1e-9, &what("diff"));
+            close(got.test.se, num("se"), 1e-9, &what("se"));
+            close(got.ci_low, num("ci_low"), 1e-8, &what("ci_low"));
+            close(got.ci_high, num("ci_high"), 1e-8, &what("ci_high"));
+            close(got.test.t, num("t"), 1e-9, &what("t"));
+            close(got.test.p, num("p"), 1e-8, &what("p"));
+            close(
+                got.p_bonferroni,
+                num("p_bonferroni"),
+                1e-8,
+                &what("p_bonferroni"),
+            );
+            close(got.test.d_z, num("d_z"), 1e-9, &what("d_z"));
+        }
+    }
+}
+
 /// Solved by hand (docs/analysis.md): rows (1,2,6), (2,4,6), (3,3,9). Grand mean 4; condition
 /// means 2, 3, 7; subject means 3, 4, 5. SS_total = 17 + 8 + 27 = 52, SS_condition =
 /// 3 (4 + 1 + 9) = 42, SS_subjects = 3 (1 + 0 + 1) = 6, SS_error = 4; F(2, 4) = 21 / 1 = 21,
@@ -316,6 +409,14 @@ fn hand_solved_tiny_case() {
     close(a.p, 11.5f64.powi(-2), 1e-10, "p");
     close(a.partial_eta_squared, 42.0 / 46.0, 1e-12, "partial eta^2");
     close(a.greenhouse_geisser.epsilon, 0.5, 1e-12, "epsilon");
+    close(a.huynh_feldt.epsilon, 0.5, 1e-12, "HF epsilon");
+    close(a.lower_bound.epsilon, 0.5, 1e-12, "LB epsilon");
+    close(
+        a.generalized_eta_squared,
+        42.0 / 52.0,
+        1e-12,
+        "generalized eta^2",
+    );
     assert!(a.mauchly.w < 1e-12, "W = {}", a.mauchly.w);
     // Exactly W = 0; rounding leaves W ~ 1e-17, so chi-square is large but finite.
     assert!(
@@ -751,9 +852,26 @@ fn hand_trial(mission: usize, strategy: Strategy, site: u32, followed: u32, rati
 /// 42/46, epsilon = 1/2 and W = 0, so sphericity is violated and the reported test is the
 /// corrected one, F(1, 2), whose tail is that of t(2) at sqrt(21): 1 - sqrt(21/23). The pair
 /// (non-learner, non-adaptive) has differences (-1, -2, 0) times the scale: t(2) = -sqrt(3),
-/// p = 1 - sqrt(3/5), Bonferroni 3p.
+/// p = 1 - sqrt(3/5), Bonferroni 3p; SE = scale / sqrt(3), d_z = -1, and the Bonferroni
+/// interval is -scale ± scale t* / sqrt(3) with t* the 1 - .05/6 quantile of t(2), which for
+/// 2 df is `a sqrt(2) / sqrt(1 - a^2)` at `a = 2q - 1 = 59/60`: `59 sqrt(2) / sqrt(119)`.
+/// The lower bound and Huynh-Feldt epsilons are both 1/2 ((3*2*(1/2) - 2) / (2 (3 - 1 - 1))),
+/// generalized eta^2 = 42 / (42 + 6 + 4).
+///
+/// The questionnaire records of `tests/fixtures/questionnaires/records.json` (reverse-keyed,
+/// skipped and attention items; hand-scored in its `about`) make Muir trust `10 a`, reliance
+/// intentions `1 + a/2`, workload `10 a + 2.5` (frustration, `10 a + 2.5`, skipped once: the
+/// mean of the two answered dimensions is the same), TLX mental `10 a`, effort `10 a + 5`: the same ANOVA
+/// again. TLX frustration lacks participant 1's third mission: n = 2, one left out.
+/// Pre-study, hand-scored: propensity to trust (4, reverse 2 -> 4, 5) = 13/3, (3, 3 -> 3,
+/// skipped) = 3, (skipped, skipped, 5) missing (1 of 3 answered, under half): n = 2, mean
+/// 11/3, SD (4/3)/sqrt(2). Extraversion (5, reverse 2 -> 4) = 4.5, (3, 4 -> 2) = 2.5,
+/// (skipped, 1 -> 5) = 5 (half answered): mean 4, SD sqrt(1.75); neuroticism 1, 3, skipped:
+/// n = 2, mean 2, SD sqrt(2).
 #[test]
 fn analyze_statistics_match_a_hand_solved_export() {
+    let fixture: Value =
+        serde_json::from_str(include_str!("../fixtures/questionnaires/records.json")).unwrap();
     let agreements = [[1u32, 2, 6], [2, 4, 6], [3, 3, 9]];
     let sessions: Vec<Value> = agreements
         .iter()
@@ -775,6 +893,13 @@ fn analyze_statistics_match_a_hand_solved_export() {
                     "time_spent_pct": 20.0, "performance": 85.0 + f64::from(*a) / 2.0,
                     "time_limit_s": 1500.0}}));
             }
+            records.extend(
+                fixture["participants"][p]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .cloned(),
+            );
             for (seq, r) in records.iter_mut().enumerate() {
                 r["seq"] = json!(seq);
             }
@@ -791,7 +916,76 @@ fn analyze_statistics_match_a_hand_solved_export() {
         ("end_trust", 0.1, 0.0),
         ("agreements", 1.0, 0.0),
         ("performance", 0.5, 85.0),
+        ("muir_trust", 10.0, 0.0),
+        ("reliance_intentions", 0.5, 1.0),
+        ("workload", 10.0, 2.5),
+        ("tlx_mental", 10.0, 0.0),
+        ("tlx_effort", 10.0, 5.0),
     ];
+    let names: Vec<&str> = v["measures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["measure"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "average_trust",
+            "end_trust",
+            "agreements",
+            "performance",
+            "muir_trust",
+            "reliance_intentions",
+            "workload",
+            "tlx_mental",
+            "tlx_effort",
+            "tlx_frustration"
+        ]
+    );
+    let frustration = &v["measures"][9];
+    assert_eq!(
+        (&frustration["n"], &frustration["excluded_missing_value"]),
+        (&json!(2), &json!(1))
+    );
+    assert_eq!(
+        v["per_participant"][1]["questionnaires"]["tlx_frustration"],
+        json!([22.5, 42.5, null])
+    );
+    assert_eq!(
+        v["per_participant"][2]["questionnaires"]["muir_trust"],
+        json!([30.0, 30.0, 90.0])
+    );
+    let pre: Vec<(String, u64, f64, f64)> = v["pre_study"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            (
+                s["measure"].as_str().unwrap().to_string(),
+                s["n"].as_u64().unwrap(),
+                s["mean"].as_f64().unwrap(),
+                s["sd"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    let want = [
+        ("personality_extraversion", 3, 4.0, 1.75f64.sqrt()),
+        ("personality_neuroticism", 2, 2.0, 2f64.sqrt()),
+        (
+            "propensity_to_trust",
+            2,
+            11.0 / 3.0,
+            4.0 / 3.0 / 2f64.sqrt(),
+        ),
+    ];
+    assert_eq!(pre.len(), want.len(), "{pre:?}");
+    for ((name, n, mean, sd), (wn, wk, wm, ws)) in pre.iter().zip(want) {
+        assert_eq!((name.as_str(), *n), (wn, wk));
+        close(*mean, wm, 1e-12, wn);
+        close(*sd, ws, 1e-12, wn);
+    }
+    let t_star = 59.0 * 2f64.sqrt() / 119f64.sqrt();
     let means = [2.0, 3.0, 7.0];
     let sds = [1.0, 1.0, 3f64.sqrt()];
     for (i, (name, scale, offset)) in affine.iter().enumerate() {
@@ -809,6 +1003,10 @@ fn analyze_statistics_match_a_hand_solved_export() {
         close(got(&a["p"]), 11.5f64.powi(-2), 1e-8, name);
         close(got(&a["partial_eta_squared"]), 42.0 / 46.0, 1e-9, name);
         close(got(&a["greenhouse_geisser"]["epsilon"]), 0.5, 1e-9, name);
+        close(got(&a["huynh_feldt"]["epsilon"]), 0.5, 1e-9, name);
+        close(got(&a["lower_bound"]["epsilon"]), 0.5, 1e-12, name);
+        close(got(&a["lower_bound"]["df_error"]), 2.0, 1e-12, name);
+        close(got(&a["generalized_eta_squared"]), 42.0 / 52.0, 1e-9, name);
         assert_eq!(a["sphericity_violated"], true, "{name}");
         let rep = &m["reported"];
         assert_eq!(rep["correction"], "greenhouse-geisser", "{name}");
@@ -825,5 +1023,10 @@ fn analyze_statistics_match_a_hand_solved_export() {
         let p = 1.0 - 0.6f64.sqrt();
         close(got(&pair["p"]), p, 1e-8, name);
         close(got(&pair["p_bonferroni"]), 3.0 * p, 1e-8, name);
+        close(got(&pair["se"]), scale / 3f64.sqrt(), 1e-9, name);
+        close(got(&pair["d_z"]), -1.0, 1e-9, name);
+        let half = scale * t_star / 3f64.sqrt();
+        close(got(&pair["ci_low"]), -scale - half, 1e-8, name);
+        close(got(&pair["ci_high"]), -scale + half, 1e-8, name);
     }
 }

@@ -1,24 +1,16 @@
 //! `trustaware analyze`: the collector's JSON export in, the paper's measures and statistics
-//! out (docs/analysis.md).
-//!
-//! | module | concern |
-//! |---|---|
-//! | [`input`] | the export's model; each session's records typed, validated and through [`trustaware::session::missions`], the pipeline the export's `missions` table runs too |
-//! | [`report`] | which sessions and participants are analyzed; per measure mean ± SD, the repeated-measures ANOVA with Mauchly and Greenhouse-Geisser, Bonferroni-corrected paired t-tests ([`trustaware::stats`]) |
-//! | [`render`] | the report as text (a results section) or CSV (one row per measure); JSON is the report serialized |
-//!
-//! Per session (one participant) and strategy: average trust, end-of-mission trust,
-//! agreements and performance of the missions the pipeline kept. A mission it excluded is
-//! listed with its reason, and its participant, then missing that strategy, is excluded
-//! listwise like a participant missing a strategy (`--strict` refuses the export instead).
+//! out (docs/analysis.md). The report is the library's ([`trustaware::report`]: parsing, the
+//! filters, the questionnaire scores, the tests); this module parses the flags into its
+//! [`Options`] and renders it ([`render`]: text, a results section, or CSV, one row per
+//! measure; JSON is the report serialized).
 
-mod input;
 mod render;
-mod report;
 
 use std::io::Read;
 
 use clap::{Args, ValueEnum};
+use trustaware::report::{self, Options, ReportError};
+use trustaware::scoring::{DEFAULT_MIN_ANSWERED, MissingRule};
 
 use super::CliError;
 
@@ -52,6 +44,24 @@ pub struct AnalyzeArgs {
     /// it and reporting it.
     #[arg(long)]
     strict: bool,
+    /// A questionnaire score is the mean of its answered items when at least this share of
+    /// them is answered, else missing.
+    #[arg(long, default_value_t = DEFAULT_MIN_ANSWERED, value_name = "SHARE")]
+    min_answered: f64,
+}
+
+impl AnalyzeArgs {
+    fn options(&self) -> Result<Options, CliError> {
+        let missing = MissingRule::new(self.min_answered)
+            .map_err(|e| CliError::Input(format!("invalid --min-answered: {}", e.reason)))?;
+        Ok(Options {
+            include_simulated: self.include_simulated,
+            include_incomplete: self.include_incomplete,
+            study: self.study.clone(),
+            strict: self.strict,
+            missing,
+        })
+    }
 }
 
 fn read_input(path: &str) -> Result<String, CliError> {
@@ -69,8 +79,11 @@ fn read_input(path: &str) -> Result<String, CliError> {
 
 pub fn run(args: AnalyzeArgs) -> Result<(), CliError> {
     let text = read_input(&args.export)?;
-    let sessions = input::parse(&text).map_err(|e| CliError::Input(e.message()))?;
-    let report = report::build(&sessions, &args)?;
+    let sessions = report::parse(&text).map_err(|e| CliError::Input(e.message()))?;
+    let report = report::build(&sessions, &args.options()?).map_err(|e| match e {
+        ReportError::Input(m) => CliError::Input(m),
+        e @ ReportError::Stats { .. } => CliError::Runtime(e.to_string()),
+    })?;
     let out = match args.format {
         Format::Text => render::text(&report),
         Format::Json => {

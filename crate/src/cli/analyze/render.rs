@@ -1,8 +1,11 @@
-//! The report as text (a results section) and CSV (one row per measure).
+//! The report ([`trustaware::report::Report`]) as text (a results section, each test written
+//! as a paper writes it) and CSV (one row per measure).
 
 use std::fmt::Write as _;
 
-use super::report::{Measure, Report};
+use trustaware::report::{MeasureResult, Report};
+use trustaware::stats::{Corrected, RmAnova};
+
 use crate::cli::CliError;
 
 /// APA style: `= .024`, `< .001`; `= n/a` when undefined.
@@ -25,13 +28,41 @@ fn fmt_num(x: f64, decimals: usize) -> String {
     }
 }
 
-/// Degrees of freedom: integers as such, corrected ones with two decimals.
+/// Degrees of freedom: integers as such, corrected ones with three decimals (`F(1.586, 36.473)`).
 fn fmt_df(df: f64) -> String {
     if (df - df.round()).abs() < 1e-9 {
         format!("{}", df.round())
     } else {
-        format!("{df:.2}")
+        format!("{df:.3}")
     }
+}
+
+/// A statistic bounded by 1 in APA style, without the leading zero (`.415`).
+fn fmt_unit(x: f64) -> String {
+    let s = fmt_num(x, 3);
+    match s.strip_prefix("0.") {
+        Some(rest) => format!(".{rest}"),
+        None => s.replacen("-0.", "-.", 1),
+    }
+}
+
+/// `F(df1, df2) = F, p < .001` at a correction's degrees of freedom.
+fn fmt_f(a: &RmAnova, df1: f64, df2: f64, p: f64) -> String {
+    format!(
+        "F({}, {}) = {}, p {}",
+        fmt_df(df1),
+        fmt_df(df2),
+        fmt_num(a.f, 2),
+        fmt_p(p)
+    )
+}
+
+fn fmt_corrected(a: &RmAnova, c: &Corrected) -> String {
+    format!(
+        "ε = {}: {}",
+        fmt_num(c.epsilon, 3),
+        fmt_f(a, c.df_condition, c.df_error, c.p)
+    )
 }
 
 fn plural(n: usize, word: &str) -> String {
@@ -104,7 +135,7 @@ pub fn text(r: &Report) -> String {
         "{:<22}{:>18}{:>18}{:>18}{:>6}",
         "Measure (mean ± SD)", r.strategies[0], r.strategies[1], r.strategies[2], "n"
     );
-    for (m, res) in Measure::ALL.iter().zip(&r.measures) {
+    for res in &r.measures {
         let cells: Vec<String> = res
             .descriptives
             .iter()
@@ -114,8 +145,8 @@ pub fn text(r: &Report) -> String {
                 } else {
                     format!(
                         "{} ± {}",
-                        fmt_num(d.mean, m.decimals()),
-                        fmt_num(d.sd, m.decimals())
+                        fmt_num(d.mean, res.decimals),
+                        fmt_num(d.sd, res.decimals)
                     )
                 }
             })
@@ -123,11 +154,7 @@ pub fn text(r: &Report) -> String {
         let _ = writeln!(
             out,
             "{:<22}{:>18}{:>18}{:>18}{:>6}",
-            m.label(),
-            cells[0],
-            cells[1],
-            cells[2],
-            res.n
+            res.label, cells[0], cells[1], cells[2], res.n
         );
     }
     let _ = writeln!(
@@ -138,83 +165,110 @@ pub fn text(r: &Report) -> String {
         out,
         "performance: w * health left % + (1 - w) * (100 - time spent %), w the reported preference."
     );
-    for (m, res) in Measure::ALL.iter().zip(&r.measures) {
+    let _ = writeln!(
+        out,
+        "Questionnaires: the mean of each score's items (reverse-keyed ones as min + max - value) when at least {}% are answered, else missing.",
+        fmt_num(100.0 * r.missing_item_rule.min_answered, 0)
+    );
+    if !r.pre_study.is_empty() {
         let _ = writeln!(out);
-        let mut head = format!("{} (n = {}", m.label(), res.n);
-        if res.excluded_missing_value > 0 {
-            let _ = write!(
-                head,
-                "; {} without a value left out",
-                res.excluded_missing_value
-            );
-        }
-        head.push(')');
-        let _ = writeln!(out, "{head}");
-        let (Some(a), Some(rep)) = (&res.anova, &res.reported) else {
-            let _ = writeln!(out, "  Not tested: fewer than 2 participants.");
-            continue;
-        };
-        let mau = &a.mauchly;
-        let gg = &a.greenhouse_geisser;
-        let verdict = if mau.p.is_nan() {
-            "not testable"
-        } else if a.sphericity_violated {
-            "violated"
-        } else {
-            "holds"
-        };
         let _ = writeln!(
             out,
-            "  Mauchly's W = {}, χ²({}) = {}, p {}: sphericity {verdict}; Greenhouse-Geisser ε = {}.",
-            fmt_num(mau.w, 3),
-            fmt_df(mau.df),
-            fmt_num(mau.chi_square, 2),
-            fmt_p(mau.p),
-            fmt_num(gg.epsilon, 3)
+            "{:<40}{:>10}{:>10}{:>6}",
+            "Pre-study score", "mean", "SD", "n"
         );
-        let note = if rep.correction == "greenhouse-geisser" {
-            format!(
-                "Greenhouse-Geisser corrected; uncorrected F({}, {}), p {}",
-                fmt_df(a.df_condition),
-                fmt_df(a.df_error),
-                fmt_p(a.p)
-            )
-        } else {
-            format!(
-                "sphericity assumed; Greenhouse-Geisser F({}, {}), p {}",
-                fmt_df(gg.df_condition),
-                fmt_df(gg.df_error),
-                fmt_p(gg.p)
-            )
-        };
-        let _ = writeln!(
-            out,
-            "  F({}, {}) = {}, p {}, ηp² = {} ({note}).",
-            fmt_df(rep.df_condition),
-            fmt_df(rep.df_error),
-            fmt_num(a.f, 2),
-            fmt_p(rep.p),
-            fmt_num(a.partial_eta_squared, 3)
-        );
-        let _ = writeln!(
-            out,
-            "  Pairwise paired t-tests, Bonferroni-corrected over {} pairs:",
-            res.pairwise.len()
-        );
-        for p in &res.pairwise {
+        for s in &r.pre_study {
             let _ = writeln!(
                 out,
-                "    {:<28} diff = {:>8}, t({}) = {:>6}, p {} (uncorrected p {})",
-                format!("{} - {}", p.a, p.b),
-                fmt_num(p.mean_difference, m.decimals() + 1),
-                fmt_df(p.df),
-                fmt_num(p.t, 2),
-                fmt_p(p.p_bonferroni),
-                fmt_p(p.p)
+                "{:<40}{:>10}{:>10}{:>6}",
+                s.measure,
+                fmt_num(s.mean, 2),
+                fmt_num(s.sd, 2),
+                s.n
             );
         }
     }
+    for res in &r.measures {
+        let _ = writeln!(out);
+        measure_text(&mut out, res);
+    }
     out
+}
+
+/// One measure's tests, as a results section writes them.
+fn measure_text(out: &mut String, res: &MeasureResult) {
+    let mut head = format!("{} (n = {}", res.label, res.n);
+    if res.excluded_missing_value > 0 {
+        let _ = write!(
+            head,
+            "; {} without a value left out",
+            res.excluded_missing_value
+        );
+    }
+    head.push(')');
+    let _ = writeln!(out, "{head}");
+    let (Some(a), Some(rep)) = (&res.anova, &res.reported) else {
+        let _ = writeln!(out, "  Not tested: fewer than 2 participants.");
+        return;
+    };
+    let mau = &a.mauchly;
+    let verdict = if mau.p.is_nan() {
+        "not testable"
+    } else if a.sphericity_violated {
+        "violated"
+    } else {
+        "holds"
+    };
+    let _ = writeln!(
+        out,
+        "  Mauchly's W = {}, χ²({}) = {}, p {}: sphericity {verdict}.",
+        fmt_num(mau.w, 3),
+        fmt_df(mau.df),
+        fmt_num(mau.chi_square, 2),
+        fmt_p(mau.p),
+    );
+    let which = if rep.correction == "greenhouse-geisser" {
+        "Greenhouse-Geisser corrected"
+    } else {
+        "sphericity assumed"
+    };
+    let _ = writeln!(
+        out,
+        "  {}, ηp² = {}, ηG² = {} ({which}).",
+        fmt_f(a, rep.df_condition, rep.df_error, rep.p),
+        fmt_unit(a.partial_eta_squared),
+        fmt_unit(a.generalized_eta_squared),
+    );
+    let _ = writeln!(
+        out,
+        "  Sphericity assumed {}; Greenhouse-Geisser {}; Huynh-Feldt {}; lower bound {}.",
+        fmt_f(a, a.df_condition, a.df_error, a.p),
+        fmt_corrected(a, &a.greenhouse_geisser),
+        fmt_corrected(a, &a.huynh_feldt),
+        fmt_corrected(a, &a.lower_bound),
+    );
+    let _ = writeln!(
+        out,
+        "  Pairwise paired t-tests, Bonferroni-corrected over {} pairs (95% CI Bonferroni-adjusted):",
+        res.pairwise.len()
+    );
+    let d = res.decimals + 1;
+    for p in &res.pairwise {
+        let _ = writeln!(
+            out,
+            "    {:<28} diff = {}, SE = {}, 95% CI [{}, {}], t({}) = {}, p {} (uncorrected p {}), d_z = {}",
+            format!("{} - {}", p.a, p.b),
+            fmt_num(p.mean_difference, d),
+            fmt_num(p.se, d),
+            fmt_num(p.ci_low, d),
+            fmt_num(p.ci_high, d),
+            fmt_df(p.df),
+            fmt_num(p.t, 2),
+            fmt_p(p.p_bonferroni),
+            fmt_p(p.p),
+            fmt_num(p.d_z, 2)
+        );
+    }
 }
 
 fn csv_cell(x: Option<f64>) -> String {
@@ -244,6 +298,7 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
         "df_error",
         "p",
         "partial_eta_squared",
+        "eta_sq_generalized",
         "mauchly_w",
         "mauchly_chi_square",
         "mauchly_df",
@@ -253,6 +308,14 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
         "gg_df_condition",
         "gg_df_error",
         "gg_p",
+        "hf_epsilon",
+        "hf_df_condition",
+        "hf_df_error",
+        "hf_p",
+        "lb_epsilon",
+        "lb_df_condition",
+        "lb_df_error",
+        "lb_p",
         "correction",
         "reported_p",
     ] {
@@ -261,7 +324,17 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
     for a in 0..3 {
         for b in a + 1..3 {
             let pair = format!("{}_vs_{}", short(r.strategies[a]), short(r.strategies[b]));
-            for h in ["diff", "t", "df", "p", "p_bonferroni"] {
+            for h in [
+                "diff",
+                "se",
+                "ci_low",
+                "ci_high",
+                "t",
+                "df",
+                "p",
+                "p_bonferroni",
+                "d_z",
+            ] {
                 header.push(format!("{h}_{pair}"));
             }
         }
@@ -271,7 +344,7 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
     w.write_record(&header).map_err(err)?;
     for res in &r.measures {
         let mut row: Vec<String> = vec![
-            res.measure.into(),
+            res.measure.clone(),
             res.n.to_string(),
             r.excluded_missing_strategy.to_string(),
             res.excluded_missing_value.to_string(),
@@ -285,13 +358,13 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
         match (&res.anova, &res.reported) {
             (Some(a), Some(rep)) => {
                 let m = &a.mauchly;
-                let g = &a.greenhouse_geisser;
                 for x in [
                     a.f,
                     a.df_condition,
                     a.df_error,
                     a.p,
                     a.partial_eta_squared,
+                    a.generalized_eta_squared,
                     m.w,
                     m.chi_square,
                     m.df,
@@ -300,13 +373,25 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
                     row.push(csv_cell(Some(x)));
                 }
                 row.push(a.sphericity_violated.to_string());
-                for x in [g.epsilon, g.df_condition, g.df_error, g.p] {
-                    row.push(csv_cell(Some(x)));
+                for c in [&a.greenhouse_geisser, &a.huynh_feldt, &a.lower_bound] {
+                    for x in [c.epsilon, c.df_condition, c.df_error, c.p] {
+                        row.push(csv_cell(Some(x)));
+                    }
                 }
                 row.push(rep.correction.into());
                 row.push(csv_cell(Some(rep.p)));
                 for p in &res.pairwise {
-                    for x in [p.mean_difference, p.t, p.df, p.p, p.p_bonferroni] {
+                    for x in [
+                        p.mean_difference,
+                        p.se,
+                        p.ci_low,
+                        p.ci_high,
+                        p.t,
+                        p.df,
+                        p.p,
+                        p.p_bonferroni,
+                        p.d_z,
+                    ] {
                         row.push(csv_cell(Some(x)));
                     }
                 }

@@ -1,12 +1,13 @@
-//! The collector's JSON export as `analyze` reads it: every record typed and validated
+//! The collector's JSON export as the report reads it: every record typed and validated
 //! ([`SessionData::deserialize`]), then each session through the library's pipeline
-//! ([`trustaware::session::missions`]), the same one the export's `missions` table runs.
+//! ([`crate::session::missions`]), the same one the export's `missions` table runs.
 
 use serde::Deserialize;
 use serde_json::Value;
-use trustaware::error::{FieldError, deserialize_at};
-use trustaware::record::{Record, RecordKind};
-use trustaware::session::{self, SessionData, SessionMissions};
+
+use crate::error::{FieldError, deserialize_at};
+use crate::record::{QuestionnaireRecord, Record, RecordKind};
+use crate::session::{self, SessionData, SessionMissions};
 
 /// `{"sessions": [...]}` (GET /api/v1/export?format=json); other fields are ignored.
 #[derive(Deserialize)]
@@ -33,22 +34,41 @@ struct ExportRecord {
 
 /// One session of the export, its records through the pipeline.
 pub struct Session {
+    /// The collector's session id.
     pub session_id: String,
+    /// The study it belongs to.
     pub study_id: String,
+    /// `participant.id`.
     pub participant_id: Option<String>,
+    /// `participant.platform`.
     pub platform: Option<String>,
+    /// The session was marked completed.
     pub completed: bool,
     /// The last `session_meta` says so, or `participant.simulated` is `true`.
     pub simulated: bool,
     /// The last attempt's missions, kept or excluded.
     pub missions: SessionMissions,
+    /// The last attempt's questionnaire records, in `seq` order.
+    pub questionnaires: Vec<QuestionnaireRecord>,
 }
 
 /// Parses the export; an error names the field by its path in it
 /// (`sessions[3].records[10].data.site`).
 pub fn parse(text: &str) -> Result<Vec<Session>, FieldError> {
+    if text.trim().is_empty() {
+        return Err(FieldError::new(
+            "",
+            "the input is empty, not a collector export ({\"sessions\": [...]})",
+        ));
+    }
     let value: Value = serde_json::from_str(text)
         .map_err(|e| FieldError::new("", format!("invalid JSON input: {e}")))?;
+    if value.get("sessions").is_none() {
+        return Err(FieldError::new(
+            "sessions",
+            "is missing: the input is JSON but not a collector export ({\"sessions\": [...]}, GET /api/v1/export?format=json)",
+        ));
+    }
     let export: Export = deserialize_at(&value, "")?;
     export
         .sessions
@@ -73,6 +93,16 @@ fn session(i: usize, s: &ExportSession) -> Result<Session, FieldError> {
         })
         .collect::<Result<Vec<_>, FieldError>>()?;
     let missions = session::missions(&records);
+    let attempts = session::record_attempts(&records);
+    let questionnaires = records
+        .iter()
+        .zip(&attempts)
+        .filter(|(_, a)| **a == missions.attempt)
+        .filter_map(|(r, _)| match &r.data {
+            SessionData::Questionnaire(q) => Some(q.clone()),
+            _ => None,
+        })
+        .collect();
     let participant = |key: &str| {
         s.participant
             .get(key)
@@ -88,5 +118,6 @@ fn session(i: usize, s: &ExportSession) -> Result<Session, FieldError> {
         simulated: missions.simulated == Some(true)
             || s.participant.get("simulated") == Some(&Value::Bool(true)),
         missions,
+        questionnaires,
     })
 }
