@@ -265,6 +265,7 @@ test('config validation: an unknown placeholder names the field and the placehol
   c.summary.practice_paragraphs[0] = 'Score {performance}';
   c.mission_break.max_s = -1;
   c.mission.hidden_tab = 'stop';
+  c.pre_questionnaires[0].items[0] = { id: 'ptt_1', text: 'Which?', type: 'choice', reverse: true, options: [{ value: 'a', label: 'A' }, { value: 'b', label: 'B' }] };
   const problems = validateConfig(c, { Study, design });
   const byField = Object.fromEntries(problems.map((p) => [p.field, p.reason]));
   assert.match(byField['mission.hidden_tab'], /unknown variant `stop`, expected `pause` or `run`/);
@@ -278,6 +279,7 @@ test('config validation: an unknown placeholder names the field and the placehol
   assert.equal(rest['comprehension.questions[0].hint'], 'unknown field');
   assert.match(rest['summary.practice_paragraphs[0]'], /unknown placeholder \{performance\}/, 'the practice has no score');
   assert.match(rest['mission_break.max_s'], /must be from 0 to 3600/);
+  assert.match(rest['pre_questionnaires[0].items[0].reverse'], /a reverse-keyed item needs min and max/);
   assert.deepEqual(validateConfig(DEFAULT, { Study, design }), [], 'the default study is valid');
   const noCheck = structuredClone(DEFAULT);
   delete noCheck.comprehension;

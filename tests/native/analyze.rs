@@ -908,8 +908,20 @@ fn analyze_statistics_match_a_hand_solved_export() {
                    "records": records})
         })
         .collect();
-    let v = analyze_json(&json!({ "sessions": sessions }), &[]);
+    let hand = json!({ "sessions": sessions });
+    let v = analyze_json(&hand, &[]);
     assert_eq!(v["participants"], 3);
+    assert_eq!(v["missing_item_rule"], json!({"min_answered": 0.5}));
+    // Asking for 90% of the items leaves Muir (3 of 4 answered) and reliance intentions (4 of
+    // 5) missing, so their participants are left out; TLX mental, a single item, stays.
+    let strict = analyze_json(&hand, &["--min-answered", "0.9"]);
+    for (i, n) in [(4, 0), (5, 0), (7, 3)] {
+        assert_eq!(
+            strict["measures"][i]["n"], n,
+            "{}",
+            strict["measures"][i]["measure"]
+        );
+    }
     // (measure, scale, offset): the measure is offset + scale * agreements.
     let affine = [
         ("average_trust", 0.1, 0.0),
@@ -1029,4 +1041,58 @@ fn analyze_statistics_match_a_hand_solved_export() {
         close(got(&pair["ci_low"]), -scale - half, 1e-8, name);
         close(got(&pair["ci_high"]), -scale + half, 1e-8, name);
     }
+}
+
+/// Bad questionnaires, an empty file and JSON that is not an export exit 2 naming the record
+/// (or saying what the input is not).
+#[test]
+fn analyze_rejects_bad_questionnaires_and_non_exports() {
+    let (export, _) = export();
+    let with_items = |items: Value| {
+        let mut bad = export.clone();
+        let records = bad["sessions"][1]["records"].as_array_mut().unwrap();
+        let seq = records.len();
+        records.push(json!({"seq": seq, "kind": "questionnaire",
+            "data": {"instrument": "custom", "mission": 0, "items": items}}));
+        (
+            bad.to_string(),
+            format!("`sessions[1].records[{seq}].data.items[1]"),
+        )
+    };
+    let (bad, at) = with_items(json!([
+        {"id": "a", "value": 3, "min": 1, "max": 5},
+        {"id": "b", "value": 9, "min": 1, "max": 7}
+    ]));
+    analyze_fails(
+        &bad,
+        &[],
+        &format!("{at}.value`: must be a number in [1, 7], got 9"),
+    );
+    let (bad, at) = with_items(json!([
+        {"id": "a", "value": 3, "min": 1, "max": 5},
+        {"id": "b", "value": 2, "reverse": true}
+    ]));
+    analyze_fails(
+        &bad,
+        &[],
+        &format!("{at}.reverse`: a reverse-keyed item needs min and max"),
+    );
+    analyze_fails("", &[], "the input is empty, not a collector export");
+    analyze_fails("  \n", &[], "the input is empty");
+    analyze_fails(
+        r#"{"mission": {"num_sites": 40}}"#,
+        &[],
+        "invalid `sessions`: is missing: the input is JSON but not a collector export",
+    );
+    analyze_fails("[1, 2]", &[], "not a collector export");
+    analyze_fails(
+        &export.to_string(),
+        &["--min-answered", "0"],
+        "invalid --min-answered",
+    );
+    analyze_fails(
+        &export.to_string(),
+        &["--min-answered", "1.5"],
+        "invalid --min-answered",
+    );
 }

@@ -226,6 +226,8 @@ export function validateConfig(c, { Study, design }) {
       if (it.subscale !== undefined && (typeof it.subscale !== 'string' || !/^[A-Za-z0-9_.-]{1,64}$/.test(it.subscale))) bad(`${f}.subscale`, 'must be 1 to 64 characters of A-Z a-z 0-9 _ . -');
       const type = it.type ?? 'likert';
       if (!ITEM_TYPES.includes(type)) { bad(`${f}.type`, `must be one of ${ITEM_TYPES.join(', ')}`); return; }
+      // The record's rule (crate/src/record.rs): a reverse-keyed answer needs min and max, which only numeric items record.
+      if (it.reverse === true && !['likert', 'slider', 'number'].includes(type)) bad(`${f}.reverse`, 'a reverse-keyed item needs min and max (scored as min + max - value): only likert, slider and number items have them');
       if (type === 'slider') {
         num(it.min, `${f}.min`, -1e6, 1e6); num(it.max, `${f}.max`, -1e6, 1e6); num(it.step, `${f}.step`, 1e-6, 1e6);
         if (it.min >= it.max) bad(`${f}.max`, 'must be above min');
