@@ -370,6 +370,28 @@ fn cases() -> Vec<Case> {
             Some("records[0].data.items[0].attention.passed"),
         ),
         case(
+            "questionnaire reverse-keyed item without min and max",
+            R,
+            one(env_rec(
+                1,
+                "questionnaire",
+                json!({"instrument": "custom", "items": [{"id": "r", "value": 2, "max": 5, "reverse": true}]}),
+            )),
+            422,
+            Some("records[0].data.items[0].reverse"),
+        ),
+        case(
+            "questionnaire reverse-keyed item with a text answer",
+            R,
+            one(env_rec(
+                1,
+                "questionnaire",
+                json!({"instrument": "custom", "items": [{"id": "r", "value": "often", "min": 1, "max": 5, "reverse": true}]}),
+            )),
+            422,
+            Some("records[0].data.items[0].value"),
+        ),
+        case(
             "questionnaire empty other_text",
             R,
             one(env_rec(

@@ -660,6 +660,35 @@ fn analyze_text_reads_like_a_results_section() {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
     assert_eq!(out.matches("Mauchly's W").count(), 4, "{out}");
+    // Each correction's test is written as a paper writes it, corrected df to 3 decimals:
+    // "Greenhouse-Geisser ε = 0.873: F(1.746, 8.730) = 3.21, p = .093".
+    for line in out
+        .lines()
+        .filter(|l| l.contains("Sphericity assumed F(2, 10) = "))
+    {
+        for name in ["Greenhouse-Geisser", "Huynh-Feldt", "lower bound"] {
+            let at = line.find(&format!("{name} ε = ")).expect(line);
+            let f = &line[at..];
+            let open = f.find(": F(").unwrap() + 4;
+            let close = f.find(") = ").unwrap();
+            for df in f[open..close].split(", ") {
+                let decimals = df.split('.').nth(1).map_or(0, str::len);
+                assert!(decimals == 3 || decimals == 0, "{df} in {line}");
+                assert!(df.parse::<f64>().unwrap() > 0.0, "{line}");
+            }
+            assert!(
+                f[close..].starts_with(") = ") && f.contains(", p "),
+                "{line}"
+            );
+        }
+    }
+    assert_eq!(
+        out.matches("Sphericity assumed F(2, 10) = ").count(),
+        4,
+        "{out}"
+    );
+    assert_eq!(out.matches("d_z = ").count(), 12, "{out}");
+    assert_eq!(out.matches("95% CI [").count(), 12, "{out}");
 }
 
 #[test]
@@ -683,6 +712,28 @@ fn analyze_csv_has_one_row_per_measure() {
             .parse()
             .unwrap();
         assert!((0.0..=1.0).contains(&p));
+        let num = |name: &str| -> f64 { row[col(name)].parse().unwrap() };
+        // The epsilons' order (lower bound <= GG <= HF <= 1), each p the F tail at its df, and
+        // each interval around its difference: properties any correct output has.
+        assert_eq!(num("lb_epsilon"), 0.5);
+        assert!(num("gg_epsilon") >= 0.5 && num("hf_epsilon") >= num("gg_epsilon"));
+        assert!(num("hf_epsilon") <= 1.0);
+        for c in ["gg", "hf", "lb"] {
+            let eps = num(&format!("{c}_epsilon"));
+            let p = stats::f_sf(num("f"), 2.0 * eps, 10.0 * eps);
+            close(num(&format!("{c}_p")), p, 1e-12, c);
+            close(num(&format!("{c}_df_error")), 10.0 * eps, 1e-12, c);
+        }
+        assert!(num("eta_sq_generalized") <= num("partial_eta_squared"));
+        for pair in ["non_learner_vs_non_adaptive", "non_learner_vs_adaptive"] {
+            let diff = num(&format!("diff_{pair}"));
+            assert!(
+                num(&format!("ci_low_{pair}")) < diff && diff < num(&format!("ci_high_{pair}"))
+            );
+            let (t, d_z) = (num(&format!("t_{pair}")), num(&format!("d_z_{pair}")));
+            assert!((d_z - t / 6f64.sqrt()).abs() < 1e-9, "d_z = t / sqrt(n)");
+            assert!((num(&format!("se_{pair}")) - diff / t).abs() < 1e-9);
+        }
     }
 }
 
