@@ -965,6 +965,19 @@ fn analyze_statistics_match_a_hand_solved_export() {
     assert_eq!(v["missing_item_rule"], json!({"min_answered": 0.5}));
     // Asking for 90% of the items leaves Muir (3 of 4 answered) and reliance intentions (4 of
     // 5) missing, so their participants are left out; TLX mental, a single item, stays.
+    // The text writes the hand-solved test as a paper does: p = 1 - sqrt(21/23) = .0445,
+    // eta_p^2 = 42/46 = .913, eta_G^2 = 42/52 = .808.
+    let (code, text, err) = run(&["analyze", "-"], &hand.to_string());
+    assert_eq!(code, 0, "{err}");
+    let muir = text.split("\nMuir trust (n = 3)\n").nth(1).expect(&text);
+    assert!(
+        muir.starts_with("  Mauchly's W = 0.000")
+            && muir.contains(
+                "  F(1, 2) = 21.00, p = .044, ηp² = .913, ηG² = .808 (Greenhouse-Geisser corrected).\n"
+            ),
+        "{muir}"
+    );
+    assert!(text.contains("\npropensity_to_trust "), "{text}");
     let strict = analyze_json(&hand, &["--min-answered", "0.9"]);
     for (i, n) in [(4, 0), (5, 0), (7, 3)] {
         assert_eq!(

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use trustaware::report::{MeasureResult, Report};
+use trustaware::report::{Measure, MeasureResult, Report};
 use trustaware::stats::{Corrected, RmAnova};
 
 use crate::cli::CliError;
@@ -165,11 +165,14 @@ pub fn text(r: &Report) -> String {
         out,
         "performance: w * health left % + (1 - w) * (100 - time spent %), w the reported preference."
     );
-    let _ = writeln!(
-        out,
-        "Questionnaires: the mean of each score's items (reverse-keyed ones as min + max - value) when at least {}% are answered, else missing.",
-        fmt_num(100.0 * r.missing_item_rule.min_answered, 0)
-    );
+    let scored = r.measures.len() > Measure::ALL.len() || !r.pre_study.is_empty();
+    if scored {
+        let _ = writeln!(
+            out,
+            "Questionnaires: the mean of each score's items (reverse-keyed ones as min + max - value) when at least {}% are answered, else missing.",
+            fmt_num(100.0 * r.missing_item_rule.min_answered, 0)
+        );
+    }
     if !r.pre_study.is_empty() {
         let _ = writeln!(out);
         let _ = writeln!(
