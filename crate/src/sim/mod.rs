@@ -72,7 +72,9 @@ pub struct SimulatedHuman {
 
 /// How a rating is drawn from the simulated human's trust `Beta(alpha_i, beta_i)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "kind", deny_unknown_fields)]
+// Externally tagged (`"beta"`, `{"normal": {"sd": 0.1}}`): an internally tagged enum would pull
+// serde's buffering deserializer into the wasm module.
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RatingNoise {
     /// A draw from `Beta(alpha_i, beta_i)` (the paper's simulated humans; our default).
     #[default]
@@ -459,11 +461,14 @@ pub struct MissionSpec {
     /// Whether the human rates trust before the first site.
     #[serde(default = "default_true")]
     pub initial_rating: bool,
-    /// The human's modelling choices.
+    /// The human's modelling choices. Native only, like the next field: the simulation page
+    /// keeps the defaults, and their deserializers would cost the wasm module some 12 KB.
     #[serde(default)]
+    #[cfg_attr(target_arch = "wasm32", serde(skip))]
     pub human_model: HumanModel,
     /// The drone's reading distributions.
     #[serde(default)]
+    #[cfg_attr(target_arch = "wasm32", serde(skip))]
     pub sensor: SensorParams,
 }
 

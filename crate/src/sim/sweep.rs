@@ -180,11 +180,14 @@ pub struct SweepSpec {
     /// Whether each human also rates trust before the first site.
     #[serde(default = "super::default_true")]
     pub initial_rating: bool,
-    /// The humans' modelling choices.
+    /// The humans' modelling choices. Native only, like the next field: the simulation page
+    /// keeps the defaults, and their deserializers would cost the wasm module some 12 KB.
     #[serde(default)]
+    #[cfg_attr(target_arch = "wasm32", serde(skip))]
     pub human_model: HumanModel,
     /// The drone's reading distributions.
     #[serde(default)]
+    #[cfg_attr(target_arch = "wasm32", serde(skip))]
     pub sensor: SensorParams,
 }
 
