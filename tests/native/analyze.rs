@@ -726,7 +726,7 @@ fn analyze_csv_has_one_row_per_measure() {
             close(num(&format!("{c}_p")), p, 1e-12, c);
             close(num(&format!("{c}_df_error")), 10.0 * eps, 1e-12, c);
         }
-        assert!(num("eta_sq_generalized") <= num("partial_eta_squared"));
+        assert!(num("generalized_eta_squared") <= num("partial_eta_squared"));
         for pair in ["non_learner_vs_non_adaptive", "non_learner_vs_adaptive"] {
             let diff = num(&format!("diff_{pair}"));
             assert!(

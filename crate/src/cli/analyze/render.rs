@@ -301,7 +301,7 @@ pub fn csv(r: &Report) -> Result<String, CliError> {
         "df_error",
         "p",
         "partial_eta_squared",
-        "eta_sq_generalized",
+        "generalized_eta_squared",
         "mauchly_w",
         "mauchly_chi_square",
         "mauchly_df",
