@@ -5,15 +5,16 @@ import { join } from 'node:path';
 import { ARTIFACTS, WEB, startCollector, tempDir } from './harness.mjs';
 
 /**
- * A server-side study file (outside web/, as the collector requires) for the default study: the
+ * A server-side study file (outside web/, as the collector requires) for a shipped study (the
+ * default one unless `studyId` and `pageConfig`, its file under web/studies/, say otherwise): the
  * code `code` for a real session, `pilotCode` for a simulated one (simulation allowed, as for
  * piloting), the completion rule from the page config. Returns `['--study', path]`.
  */
-export function serverStudy({ code = 'SHORT-CODE', pilotCode = 'SHORT-CODE', allowSimulation = true } = {}) {
+export function serverStudy({ code = 'SHORT-CODE', pilotCode = 'SHORT-CODE', allowSimulation = true, studyId = 'value-alignment-trust', pageConfig = 'default.json' } = {}) {
   const path = join(tempDir('trustaware-e2e-study-'), 'study.json');
   writeFileSync(path, JSON.stringify({
-    study_id: 'value-alignment-trust', completion_code: code, pilot_completion_code: pilotCode,
-    allow_simulation: allowSimulation, page_config: join(WEB, 'studies', 'default.json'),
+    study_id: studyId, completion_code: code, pilot_completion_code: pilotCode,
+    allow_simulation: allowSimulation, page_config: join(WEB, 'studies', pageConfig),
   }));
   return ['--study', path];
 }

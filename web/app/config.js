@@ -297,8 +297,11 @@ export function validateConfig(c, { Study, design }) {
     known(c.preference, 'preference', ['title', 'prompt', 'left_label', 'right_label']);
   }
   if (obj(c.trust_rating, 'trust_rating')) {
-    for (const k of ['initial_prompt', 'prompt', 'left_label', 'right_label']) str(c.trust_rating[k], `trust_rating.${k}`);
-    known(c.trust_rating, 'trust_rating', ['initial_prompt', 'prompt', 'left_label', 'right_label']);
+    const t = c.trust_rating;
+    if (t.pre_mission !== undefined && typeof t.pre_mission !== 'boolean') bad('trust_rating.pre_mission', 'must be true or false (true, the default: a trust rating before each mission, given to the agent; false: none, as in the paper)');
+    for (const k of ['prompt', 'left_label', 'right_label']) str(t[k], `trust_rating.${k}`);
+    str(t.initial_prompt, 'trust_rating.initial_prompt', { optional: t.pre_mission === false });
+    known(t, 'trust_rating', ['pre_mission', 'initial_prompt', 'prompt', 'left_label', 'right_label']);
   }
   if (c.comprehension !== undefined && c.comprehension !== null && obj(c.comprehension, 'comprehension')) {
     const k = c.comprehension;

@@ -315,9 +315,12 @@ export class StudyFlow {
     }
     if (st.phase === 'initial_trust') {
       const t = c.trust_rating;
-      const v = await this.ui.slider({ title: fill('Mission {mission_number} of 3', values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: 'A different AI agent helps you in each mission.' });
+      // Without a pre-mission rating (`trust_rating.pre_mission: false`) the agent starts from
+      // its prior alone, as in the paper.
+      const v = t.pre_mission === false ? undefined
+        : await this.ui.slider({ title: fill('Mission {mission_number} of 3', values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: 'A different AI agent helps you in each mission.' });
       const engine = this.wasm.study.mission(m, st.strategy, st.seed);
-      const start = engine.begin(st.preference, v / 100);
+      const start = engine.begin(st.preference, v === undefined ? undefined : v / 100);
       st.engine = engine.snapshot();
       engine.free?.();
       st.phase = 'sites';
