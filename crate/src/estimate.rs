@@ -379,6 +379,75 @@ pub fn fit(
     }
 }
 
+/// Standard errors of a fit: the square roots of the diagonal of the inverse observed
+/// information, the exact Hessian of `-ln L` (trigamma, as the fit uses) at `theta`.
+///
+/// A parameter on a bound of `bounds` gets `None`: the estimate is the box's edge, not an
+/// interior maximum, so no normal approximation holds there. The others' errors come from the
+/// information over the free parameters alone, i.e. with those on a bound held fixed. If that
+/// matrix is not positive definite (too few ratings, or all of one kind, to tell the
+/// parameters apart) every free parameter gets `None` too.
+pub fn standard_errors(
+    theta: &TrustParams,
+    ratings: &[RatingObservation],
+    bounds: &FitBounds,
+) -> [Option<f64>; 4] {
+    let (lo, hi) = bounds.as_arrays();
+    let x = to_array(theta);
+    let free = [0, 1, 2, 3].map(|i| x[i] > lo[i] && x[i] < hi[i]);
+    let (_, h) = derivatives(&x, ratings);
+    let idx: Vec<usize> = (0..4).filter(|&i| free[i]).collect();
+    let reduced: Vec<Vec<f64>> = idx
+        .iter()
+        .map(|&i| idx.iter().map(|&j| h[i][j]).collect())
+        .collect();
+    let mut out = [None; 4];
+    if let Some(inverse) = invert_positive_definite(&reduced) {
+        for (r, &i) in idx.iter().enumerate() {
+            out[i] = Some(inverse[r][r].sqrt());
+        }
+    }
+    out
+}
+
+/// The inverse of a symmetric positive definite matrix by Cholesky (`A = L L^T`, then
+/// `A^-1 = L^-T L^-1`), or `None` if it is not positive definite.
+fn invert_positive_definite(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+    let m = a.len();
+    let mut l = vec![vec![0.0; m]; m];
+    for r in 0..m {
+        for c in 0..=r {
+            let sum = a[r][c] - (0..c).map(|k| l[r][k] * l[c][k]).sum::<f64>();
+            if r == c {
+                if !(sum > 0.0 && sum.is_finite()) {
+                    return None;
+                }
+                l[r][r] = sum.sqrt();
+            } else {
+                l[r][c] = sum / l[c][c];
+            }
+        }
+    }
+    // Columns of L^-1 by forward substitution, then A^-1 = (L^-1)^T L^-1.
+    let mut li = vec![vec![0.0; m]; m];
+    for c in 0..m {
+        for r in c..m {
+            let rhs = if r == c { 1.0 } else { 0.0 };
+            let sum = rhs - (c..r).map(|k| l[r][k] * li[k][c]).sum::<f64>();
+            li[r][c] = sum / l[r][r];
+        }
+    }
+    Some(
+        (0..m)
+            .map(|i| {
+                (0..m)
+                    .map(|j| (0..m).map(|k| li[k][i] * li[k][j]).sum())
+                    .collect()
+            })
+            .collect(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -443,5 +512,37 @@ mod tests {
         assert!(r.converged);
         assert_eq!(r.iterations, 0);
         assert_eq!(r.theta, s);
+    }
+
+    #[test]
+    fn inverse_of_a_hand_solved_matrix() {
+        // [[4, 2], [2, 3]]^-1 = [[3, -2], [-2, 4]] / 8.
+        let inv = invert_positive_definite(&[vec![4.0, 2.0], vec![2.0, 3.0]]).unwrap();
+        let want = [[0.375, -0.25], [-0.25, 0.5]];
+        for i in 0..2 {
+            for j in 0..2 {
+                assert!((inv[i][j] - want[i][j]).abs() < 1e-15, "{inv:?}");
+            }
+        }
+        assert!(invert_positive_definite(&[vec![1.0, 2.0], vec![2.0, 1.0]]).is_none());
+    }
+
+    #[test]
+    fn a_parameter_on_a_bound_has_no_standard_error() {
+        let r = sample_ratings();
+        let bounds = FitBounds::default();
+        let theta = TrustParams::new_unchecked(200.0, 7.0, 3.0, 9.0);
+        let se = standard_errors(&theta, &r, &bounds);
+        assert_eq!(se[0], None);
+        // Five ratings, never more than three successes: the other three are still told apart
+        // or not, but never silently given the bound's error.
+        let inside = standard_errors(
+            &TrustParams::new_unchecked(12.0, 7.0, 3.0, 9.0),
+            &r,
+            &bounds,
+        );
+        assert!(inside.iter().all(|s| s.is_none_or(|v| v > 0.0)));
+        // No ratings: no information at all.
+        assert_eq!(standard_errors(&theta, &[], &bounds), [None; 4]);
     }
 }
