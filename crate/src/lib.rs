@@ -56,6 +56,7 @@ pub mod estimate;
 pub mod human;
 pub mod irl;
 pub mod mission;
+pub mod participant_fit;
 pub mod planner;
 pub mod record;
 pub mod reward;

@@ -41,6 +41,7 @@ fn spec(strategies: &[Strategy], d: &[f64], w_r: &[f64], w_h: &[f64]) -> SweepSp
         group: Default::default(),
         mission: Default::default(),
         initial_rating: true,
+        participants: None,
     }
 }
 

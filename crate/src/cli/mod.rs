@@ -2,6 +2,7 @@
 //! field or flag; a failure after input was accepted exits with 1.
 
 mod analyze;
+mod fit;
 mod plan;
 mod serve;
 mod simulate;
@@ -30,6 +31,9 @@ enum Command {
     Serve(serve::ServeArgs),
     /// Turn the collector's JSON export into the paper's measures and statistics.
     Analyze(analyze::AnalyzeArgs),
+    /// Fit each participant's trust parameters from the export's ratings; print them as a
+    /// population file for `simulate --participants`.
+    Fit(fit::FitArgs),
     /// Print the TypeScript declarations of the records, configs and views (scripts/build
     /// writes them to web/pkg/types.d.ts).
     Schema,
@@ -50,6 +54,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Serve(args) => serve::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Fit(args) => fit::run(args),
         Command::Schema => {
             print!("{}", trustaware::schema::typescript());
             Ok(())

@@ -10,8 +10,10 @@ use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use trustaware::reward::Costs;
 use trustaware::sim::ParticipantGroup;
+use trustaware::sim::population::Population;
 use trustaware::sim::sweep::{CellSummary, SweepSpec, parse_axis, summarize};
 use trustaware::strategy::{AgentConfig, Strategy};
+use trustaware::trust::TrustParams;
 
 /// One axis of the grid, as typed on the command line.
 #[derive(Clone)]
@@ -89,6 +91,11 @@ pub struct SimulateArgs {
     /// Participants the humans' trust parameters are drawn from.
     #[arg(long, value_enum, default_value = "all")]
     group: Group,
+    /// Draw the humans' trust parameters from this population file instead (the format of
+    /// crate/data/trust-params-bhat2022.json, as `trustaware fit` writes it), uniformly over
+    /// all its groups.
+    #[arg(long, value_name = "FILE", conflicts_with = "group")]
+    participants: Option<String>,
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     format: Format,
@@ -101,7 +108,7 @@ pub struct SimulateArgs {
 }
 
 impl SimulateArgs {
-    fn spec(&self) -> SweepSpec {
+    fn spec(&self) -> Result<SweepSpec, CliError> {
         let mut agent = AgentConfig::new(Strategy::NonAdaptive, self.sites, 0.5, 0.5);
         agent.kappa = self.kappa;
         agent.discount = self.discount;
@@ -109,7 +116,7 @@ impl SimulateArgs {
             health: self.health_cost,
             time: self.time_cost,
         };
-        SweepSpec {
+        Ok(SweepSpec {
             strategies: self.strategy.0.clone(),
             threat_levels: self.threat_level.0.clone(),
             robot_health_weights: self.robot_health_weight.0.clone(),
@@ -126,8 +133,18 @@ impl SimulateArgs {
             },
             mission: Default::default(),
             initial_rating: true,
-        }
+            participants: self.participants.as_deref().map(population).transpose()?,
+        })
     }
+}
+
+/// The members of the population file at `path`; an error names the file and the field.
+fn population(path: &str) -> Result<Vec<TrustParams>, CliError> {
+    let bad = |e: String| CliError::Input(format!("invalid --participants `{path}`: {e}"));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read it: {e}")))?;
+    let population: Population = super::parse_json(&text).map_err(bad)?;
+    population.validate().map_err(|e| bad(e.message()))?;
+    Ok(population.members())
 }
 
 /// Maps a spec field to the flag a user typed.
@@ -147,7 +164,7 @@ fn flag_for(field: &str) -> String {
 }
 
 pub fn run(args: SimulateArgs) -> Result<(), CliError> {
-    let spec = args.spec();
+    let spec = args.spec()?;
     spec.validate()
         .map_err(|e| CliError::Input(format!("invalid {}: {}", flag_for(&e.field), e.reason)))?;
     let pool = {

@@ -6,6 +6,7 @@
 //! a rating sampled from `Beta(alpha_i, beta_i)`. Every draw comes from the caller's RNG.
 
 pub mod participants;
+pub mod population;
 pub mod sweep;
 
 use crate::error::FieldError;
@@ -55,9 +56,13 @@ impl ParticipantGroup {
 
     /// One participant's `theta`, uniformly from the group.
     pub fn draw<R: Rng + ?Sized>(self, rng: &mut R) -> TrustParams {
-        let members = self.members();
-        members[rng.random_range(0..members.len())]
+        draw_from(&self.members(), rng)
     }
+}
+
+/// One of `members`, uniformly (one draw from `rng`). Panics if `members` is empty.
+pub fn draw_from<R: Rng + ?Sized>(members: &[TrustParams], rng: &mut R) -> TrustParams {
+    members[rng.random_range(0..members.len())]
 }
 
 /// A simulated participant.

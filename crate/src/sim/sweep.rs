@@ -5,11 +5,12 @@
 //! cells that differ in strategy or robot weight meet the same humans and the same threats
 //! (common random numbers), and results do not depend on the order cells run in.
 
-use super::{MissionSpec, MissionTrace, ParticipantGroup, mix_seed, simulate_mission};
+use super::{MissionSpec, MissionTrace, ParticipantGroup, draw_from, mix_seed, simulate_mission};
 use crate::error::FieldError;
 use crate::mission::MissionConfig;
 use crate::strategy::{AgentConfig, Strategy};
 use crate::threat::ThreatSchedule;
+use crate::trust::TrustParams;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -171,7 +172,7 @@ pub struct SweepSpec {
     pub seed: u64,
     /// Agent settings; its strategy, weight, prior and length are set per cell.
     pub agent: AgentConfig,
-    /// Where the humans' `theta` comes from.
+    /// Where the humans' `theta` comes from (unless `participants` is given).
     #[serde(default)]
     pub group: ParticipantGroup,
     /// Health and time bookkeeping.
@@ -180,6 +181,10 @@ pub struct SweepSpec {
     /// Whether each human also rates trust before the first site.
     #[serde(default = "super::default_true")]
     pub initial_rating: bool,
+    /// A population of its own to draw the humans' `theta` from uniformly, instead of the 45
+    /// shipped sets ([`super::population::Population::members`]).
+    #[serde(default)]
+    pub participants: Option<Vec<TrustParams>>,
 }
 
 /// One cell of a sweep.
@@ -305,6 +310,16 @@ impl SweepSpec {
         if self.sims == 0 {
             return Err(FieldError::new("sims", "must be at least 1"));
         }
+        if let Some(members) = &self.participants {
+            if members.is_empty() {
+                return Err(FieldError::new("participants", "holds no parameter set"));
+            }
+            for (i, p) in members.iter().enumerate() {
+                p.validate().map_err(|e| {
+                    FieldError::new(format!("participants[{i}].{}", e.field), e.to_string())
+                })?;
+            }
+        }
         let cells = self.strategies.len()
             * self.threat_levels.len()
             * self.robot_health_weights.len()
@@ -388,7 +403,13 @@ impl SweepSpec {
             ],
         );
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        simulate_mission(&self.mission_spec(cell), &mut rng)
+        let mut spec = self.mission_spec(cell);
+        // Drawn first, where `simulate_mission` draws from the group, so a population holding
+        // the 45 shipped sets in their order gives the same missions as `group: all`.
+        if let Some(members) = &self.participants {
+            spec.human_params = Some(draw_from(members, &mut rng));
+        }
+        simulate_mission(&spec, &mut rng)
     }
 
     /// All missions of `cell`, summarized.

@@ -47,6 +47,15 @@ pub struct Session {
 /// Parses the export; an error names the field by its path in it
 /// (`sessions[3].records[10].data.site`).
 pub fn parse(text: &str) -> Result<Vec<Session>, FieldError> {
+    parse_each(text, |session, _| session)
+}
+
+/// As [`parse`], each session handed to `keep` with its typed records (`trustaware fit`
+/// reads the trials), one session at a time.
+pub fn parse_each<T>(
+    text: &str,
+    keep: impl Fn(Session, Vec<Record<SessionData>>) -> T,
+) -> Result<Vec<T>, FieldError> {
     let value: Value = serde_json::from_str(text)
         .map_err(|e| FieldError::new("", format!("invalid JSON input: {e}")))?;
     let export: Export = deserialize_at(&value, "")?;
@@ -54,11 +63,11 @@ pub fn parse(text: &str) -> Result<Vec<Session>, FieldError> {
         .sessions
         .iter()
         .enumerate()
-        .map(|(i, s)| session(i, s))
+        .map(|(i, s)| session(i, s).map(|(session, records)| keep(session, records)))
         .collect()
 }
 
-fn session(i: usize, s: &ExportSession) -> Result<Session, FieldError> {
+fn session(i: usize, s: &ExportSession) -> Result<(Session, Vec<Record<SessionData>>), FieldError> {
     let records = s
         .records
         .iter()
@@ -79,7 +88,7 @@ fn session(i: usize, s: &ExportSession) -> Result<Session, FieldError> {
             .and_then(Value::as_str)
             .map(str::to_string)
     };
-    Ok(Session {
+    let session = Session {
         session_id: s.session_id.clone(),
         study_id: s.study_id.clone(),
         participant_id: participant("id"),
@@ -88,5 +97,6 @@ fn session(i: usize, s: &ExportSession) -> Result<Session, FieldError> {
         simulated: missions.simulated == Some(true)
             || s.participant.get("simulated") == Some(&Value::Bool(true)),
         missions,
-    })
+    };
+    Ok((session, records))
 }

@@ -12,7 +12,7 @@
 //! listed with its reason, and its participant, then missing that strategy, is excluded
 //! listwise like a participant missing a strategy (`--strict` refuses the export instead).
 
-mod input;
+pub(super) mod input;
 mod render;
 mod report;
 
@@ -54,7 +54,7 @@ pub struct AnalyzeArgs {
     strict: bool,
 }
 
-fn read_input(path: &str) -> Result<String, CliError> {
+pub(super) fn read_input(path: &str) -> Result<String, CliError> {
     let mut text = String::new();
     if path == "-" {
         std::io::stdin()

@@ -1,0 +1,287 @@
+//! `trustaware fit`: each participant's trust parameters fitted from the collector's JSON
+//! export ([`trustaware::participant_fit`]), written as a population file that `trustaware
+//! simulate --participants` reads (docs/analysis.md, "Fitting participants' trust
+//! parameters").
+//!
+//! The export is read as `analyze` reads it ([`super::analyze::input`]): the same validation,
+//! and the same pipeline decides which attempt and which missions count. A participant is a
+//! session. Sessions a simulated participant drove are skipped unless asked for; incomplete
+//! sessions are fitted from the missions they have.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+
+use clap::Args;
+use serde_json::{Value, json};
+use trustaware::error::deserialize_at;
+use trustaware::participant_fit::{
+    FitSettings, MissionRatings, NotFitted, PARAMETERS, ParticipantFit, fit_missions,
+    mission_ratings,
+};
+use trustaware::record::{Record, TrialRecord};
+use trustaware::session::{SessionData, record_attempts};
+use trustaware::study::StudyMissions;
+
+use super::CliError;
+use super::analyze::{input, read_input};
+
+#[derive(Args)]
+pub struct FitArgs {
+    /// The collector's JSON export (GET /api/v1/export?format=json), or `-` for stdin.
+    export: String,
+    /// Fit each mission on its own (one parameter set per participant and mission, grouped by
+    /// strategy) instead of all of a participant's missions together.
+    #[arg(long)]
+    per_mission: bool,
+    /// The page's study config the sessions ran with (e.g. web/studies/default.json): its
+    /// mission's health loss and robot time are the costs the person judges outcomes with, its
+    /// agent's performance rule, start, box and stopping rules the fit's. Default: the user
+    /// study's (5 and 15, the agent's defaults).
+    #[arg(long, value_name = "FILE")]
+    config: Option<String>,
+    /// Fit only this study_id's sessions.
+    #[arg(long)]
+    study: Option<String>,
+    /// Include sessions a simulated participant drove (`?simulate=1`).
+    #[arg(long)]
+    include_simulated: bool,
+}
+
+/// One mission of a session: its trials and ratings, or why the pipeline excluded it.
+struct MissionInput {
+    mission: u32,
+    strategy: Option<&'static str>,
+    data: Result<(Vec<TrialRecord>, Option<f64>, Option<f64>), String>,
+}
+
+/// What the fit needs of one session.
+struct SessionInput {
+    session_id: String,
+    participant_id: Option<String>,
+    study_id: String,
+    simulated: bool,
+    missions: Vec<MissionInput>,
+}
+
+/// The trials of the missions the pipeline kept, from the attempt it analyzed.
+fn session_input(s: input::Session, records: Vec<Record<SessionData>>) -> SessionInput {
+    let attempts = record_attempts(&records);
+    let mut trials: BTreeMap<u32, Vec<TrialRecord>> = BTreeMap::new();
+    for (r, a) in records.into_iter().zip(attempts) {
+        if let (SessionData::Trial(t), true) = (r.data, a == s.missions.attempt) {
+            trials.entry(t.mission).or_default().push(t);
+        }
+    }
+    let missions = s
+        .missions
+        .missions
+        .iter()
+        .map(|m| MissionInput {
+            mission: m.mission,
+            strategy: m.strategy.map(|s| s.name()),
+            data: match &m.measures {
+                Ok(_) => Ok((
+                    trials.remove(&m.mission).unwrap_or_default(),
+                    m.summary.as_ref().and_then(|x| x.initial_trust_rating),
+                    m.reported_health_weight(),
+                )),
+                Err(e) => Err(format!("excluded by the export's rules: {e}")),
+            },
+        })
+        .collect();
+    SessionInput {
+        session_id: s.session_id,
+        participant_id: s.participant_id,
+        study_id: s.study_id,
+        simulated: s.simulated,
+        missions,
+    }
+}
+
+/// The study config's `mission`, `practice` and `agent` objects, validated.
+fn study_settings(path: &str) -> Result<FitSettings, CliError> {
+    let bad = |e: String| CliError::Input(format!("invalid --config `{path}`: {e}"));
+    let text = read_input(path)?;
+    let value: Value = super::parse_json(&text).map_err(bad)?;
+    let mut parts = serde_json::Map::new();
+    for key in ["mission", "practice", "agent"] {
+        if let Some(v) = value.get(key) {
+            parts.insert(key.into(), v.clone());
+        }
+    }
+    let study: StudyMissions =
+        deserialize_at(&Value::Object(parts), "").map_err(|e| bad(e.message()))?;
+    study.validate().map_err(|e| bad(e.message()))?;
+    Ok(FitSettings::from_study(&study))
+}
+
+/// A mission's ratings, or why it cannot be fitted.
+fn ratings_of(m: &MissionInput, settings: &FitSettings) -> Result<MissionRatings, String> {
+    let (trials, initial, weight) = m.data.as_ref().map_err(Clone::clone)?;
+    let refs: Vec<&TrialRecord> = trials.iter().collect();
+    mission_ratings(&refs, *initial, *weight, settings).map_err(|e| e.to_string())
+}
+
+fn named(values: [f64; 4]) -> Value {
+    Value::Object(
+        PARAMETERS
+            .iter()
+            .zip(values)
+            .map(|(k, v)| (k.to_string(), json!(v)))
+            .collect(),
+    )
+}
+
+/// The entry of one fit (or of a participant not fitted) in the file's `fits`.
+fn entry(
+    s: &SessionInput,
+    missions: &[&MissionInput],
+    left_out: Vec<Value>,
+    result: Result<ParticipantFit, String>,
+) -> Value {
+    let mut e = json!({
+        "session_id": s.session_id,
+        "participant_id": s.participant_id,
+        "study_id": s.study_id,
+        "missions": missions.iter().map(|m| m.mission).collect::<Vec<_>>(),
+        "strategies": missions.iter().map(|m| m.strategy).collect::<Vec<_>>(),
+        "left_out": left_out,
+    });
+    match result {
+        Ok(f) => {
+            let p = f.params;
+            e["fitted"] = json!(true);
+            e["params"] = named([p.alpha0, p.beta0, p.v_s, p.v_f]);
+            e["standard_errors"] = Value::Object(
+                PARAMETERS
+                    .iter()
+                    .zip(f.standard_errors)
+                    .map(|(k, v)| (k.to_string(), json!(v)))
+                    .collect(),
+            );
+            e["at_bound"] = json!(f.at_bound);
+            e["ratings"] = json!(f.ratings);
+            e["successes"] = json!(f.successes);
+            e["failures"] = json!(f.failures);
+            e["ln_likelihood"] = json!(f.report.ln_likelihood);
+            e["iterations"] = json!(f.report.iterations);
+            e["gradient_norm"] = json!(f.report.gradient_norm);
+            e["converged"] = json!(f.report.converged);
+        }
+        Err(reason) => {
+            e["fitted"] = json!(false);
+            e["reason"] = json!(reason);
+        }
+    }
+    e
+}
+
+/// The fits of one session: one over all its usable missions, or one per mission.
+fn fit_session(s: &SessionInput, per_mission: bool, settings: &FitSettings) -> Vec<Value> {
+    let usable: Vec<(&MissionInput, Result<MissionRatings, String>)> = s
+        .missions
+        .iter()
+        .map(|m| (m, ratings_of(m, settings)))
+        .collect();
+    if per_mission {
+        return usable
+            .into_iter()
+            .map(|(m, r)| entry(s, &[m], vec![], r.and_then(|r| fitted(&[r], settings))))
+            .collect();
+    }
+    let mut missions = Vec::new();
+    let mut ratings = Vec::new();
+    let mut left_out = Vec::new();
+    for (m, r) in usable {
+        match r {
+            Ok(r) => {
+                missions.push(m);
+                ratings.push(r);
+            }
+            Err(reason) => left_out.push(json!({"mission": m.mission, "reason": reason})),
+        }
+    }
+    vec![entry(s, &missions, left_out, fitted(&ratings, settings))]
+}
+
+fn fitted(ratings: &[MissionRatings], settings: &FitSettings) -> Result<ParticipantFit, String> {
+    fit_missions(ratings, settings).map_err(|e: NotFitted| e.to_string())
+}
+
+pub fn run(args: FitArgs) -> Result<(), CliError> {
+    let settings = match &args.config {
+        Some(path) => study_settings(path)?,
+        None => FitSettings::default(),
+    };
+    let text = read_input(&args.export)?;
+    let sessions =
+        input::parse_each(&text, session_input).map_err(|e| CliError::Input(e.message()))?;
+    drop(text);
+    if let Some(id) = &args.study
+        && !sessions.iter().any(|s| &s.study_id == id)
+    {
+        return Err(CliError::Input(format!(
+            "invalid --study: `{id}` is not in the export"
+        )));
+    }
+    let mut skipped_simulated = 0;
+    let mut fits = Vec::new();
+    for s in &sessions {
+        if args.study.as_ref().is_some_and(|id| id != &s.study_id) {
+            continue;
+        }
+        if s.simulated && !args.include_simulated {
+            skipped_simulated += 1;
+            continue;
+        }
+        fits.extend(fit_session(s, args.per_mission, &settings));
+    }
+    let mut groups: BTreeMap<String, Vec<Value>> = BTreeMap::new();
+    for f in fits.iter_mut().filter(|f| f["fitted"] == json!(true)) {
+        let group = if args.per_mission {
+            f["strategies"][0].as_str().unwrap_or("unknown").to_string()
+        } else {
+            "fitted".to_string()
+        };
+        let members = groups.entry(group.clone()).or_default();
+        f["group"] = json!(group);
+        f["index"] = json!(members.len());
+        members.push(f["params"].clone());
+    }
+    if groups.is_empty() {
+        let mut reasons: Vec<String> = fits
+            .iter()
+            .map(|f| format!("session {}: {}", f["session_id"], f["reason"]))
+            .collect();
+        if skipped_simulated > 0 {
+            reasons.push(format!(
+                "{skipped_simulated} simulated sessions skipped (--include-simulated)"
+            ));
+        }
+        if reasons.is_empty() {
+            reasons.push("the export holds no session".into());
+        }
+        return Err(CliError::Input(format!(
+            "no participant could be fitted: {}",
+            reasons.join("; ")
+        )));
+    }
+    let out = json!({
+        "source": format!(
+            "Trust-dynamics parameters (alpha0, beta0, ws = v^s, wf = v^f) fitted by `trustaware \
+             fit{}` from `{}`: maximum likelihood of each participant's trust ratings, {} \
+             (docs/analysis.md). `fits` lists every participant, fitted or not.",
+            if args.per_mission { " --per-mission" } else { "" },
+            args.export,
+            if args.per_mission { "each mission on its own" } else { "all missions together" },
+        ),
+        "groups": groups,
+        "skipped_simulated": skipped_simulated,
+        "fits": fits,
+    });
+    let mut s = serde_json::to_string_pretty(&out).map_err(|e| CliError::Runtime(e.to_string()))?;
+    s.push('\n');
+    std::io::stdout()
+        .write_all(s.as_bytes())
+        .map_err(|e| CliError::Runtime(e.to_string()))
+}
