@@ -6,6 +6,7 @@ mod analyze;
 mod cli;
 mod estimate_reference;
 mod findings;
+mod fit;
 mod planner_reference;
 mod sampling;
 mod stability;

@@ -251,7 +251,10 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     if groups.is_empty() {
         let mut reasons: Vec<String> = fits
             .iter()
-            .map(|f| format!("session {}: {}", f["session_id"], f["reason"]))
+            .map(|f| {
+                let text = |key: &str| f[key].as_str().unwrap_or_default().to_string();
+                format!("session {}: {}", text("session_id"), text("reason"))
+            })
             .collect();
         if skipped_simulated > 0 {
             reasons.push(format!(

@@ -1,0 +1,348 @@
+//! `trustaware fit` end to end: an export of simulated participants with known trust
+//! parameters, fitted back, the file read as `simulate --participants`' population.
+//!
+//! The participants are `trustaware::sim::SimulatedHuman`s playing the study's three missions
+//! (40 sites, 23 threats; a rating before the first site and after each, 123 ratings in all),
+//! judging each outcome with their own health weight, which their mission summaries report
+//! as the preference, and the user study's costs (5 and 15), which `fit` assumes by default.
+//! So the ratings are drawn from exactly the model `fit` inverts, and each estimate should lie
+//! within a few of its standard errors of the truth.
+
+use crate::support::run;
+
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use serde_json::{Value, json};
+use trustaware::mission::MissionConfig;
+use trustaware::participant_fit::{FitSettings, PARAMETERS};
+use trustaware::record::{MissionSummary, SessionMeta};
+use trustaware::sim::population::Population;
+use trustaware::sim::{ParticipantGroup, SimulatedHuman, mix_seed, run_mission};
+use trustaware::strategy::AgentConfig;
+use trustaware::study::LATIN_SQUARE;
+use trustaware::threat::{DroneSensor, ThreatSchedule, generate_sites};
+use trustaware::trust::TrustParams;
+
+/// The records of one mission played by a fresh human with `theta` and weight `w`.
+fn mission_records(theta: TrustParams, w: f64, mission: u32, rng: &mut ChaCha8Rng) -> Vec<Value> {
+    let strategy = LATIN_SQUARE[0][mission as usize];
+    let agent = AgentConfig::new(strategy, 40, 0.5, 0.575);
+    let mut human = SimulatedHuman::new(theta, w, FitSettings::default().costs).unwrap();
+    let schedule = ThreatSchedule::Fixed { count: 23 };
+    let sites = generate_sites(schedule, 40, &DroneSensor::default(), rng).unwrap();
+    let config = MissionConfig::default();
+    let trace = run_mission(agent, &mut human, &sites, &config, true, mission, rng).unwrap();
+    let agreements = trace.agreements() as u32;
+    let mut out: Vec<Value> = trace
+        .trials
+        .into_iter()
+        .map(|mut t| {
+            t.mission = mission;
+            json!({"kind": "trial", "data": t})
+        })
+        .collect();
+    let summary = MissionSummary {
+        mission,
+        strategy,
+        reported_health_weight: w,
+        average_trust: None,
+        end_trust: None,
+        agreements,
+        sites: 40,
+        health_left_pct: 50.0,
+        time_spent_pct: 50.0,
+        performance: 50.0,
+        initial_health: None,
+        time_limit_s: None,
+        initial_trust_rating: trace.initial_rating,
+        elapsed_s: None,
+        ended_by: None,
+    };
+    out.push(json!({"kind": "mission_summary", "data": summary}));
+    out
+}
+
+/// A session of `missions` of the study's three, by a participant with `theta` and weight `w`.
+fn session(id: &str, theta: TrustParams, w: f64, missions: u32, seed: u64) -> Value {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let meta = SessionMeta {
+        platform_ids: Default::default(),
+        condition_order: LATIN_SQUARE[0],
+        config_hash: None,
+        app_version: "test".into(),
+        user_agent: None,
+        window: None,
+        simulated: false,
+        speed: None,
+        hidden_tab: None,
+    };
+    let mut records = vec![json!({"kind": "session_meta", "data": meta})];
+    for m in 0..missions {
+        records.extend(mission_records(theta, w, m, &mut rng));
+    }
+    for (seq, r) in records.iter_mut().enumerate() {
+        r["seq"] = json!(seq);
+    }
+    json!({"session_id": id, "study_id": "fit-1", "participant": {"id": format!("P-{id}")},
+           "completed": true, "records": records})
+}
+
+fn fit_json(export: &Value, extra: &[&str]) -> Value {
+    let mut args = vec!["fit", "-"];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args, &export.to_string());
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+fn params(v: &Value) -> [f64; 4] {
+    PARAMETERS.map(|k| v[k].as_f64().unwrap())
+}
+
+/// Fits `truths` (one session each, weights alternating 0.8 / 0.9: above the 0.75 where the
+/// robot at a threat starts to be worth its time, so that outcomes are judged both ways; at
+/// 0.3 not using the robot is always right and nearly every site a success) and returns every estimate's z-score `(estimate - truth) / SE`, each
+/// parameter inside the box; checks the file loads as a population of the fits, in order.
+fn z_scores(truths: &[TrustParams], seed: u64) -> Vec<[f64; 4]> {
+    let sessions: Vec<Value> = truths
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let w = if k % 2 == 0 { 0.8 } else { 0.9 };
+            session(&format!("s{k:02}"), *t, w, 3, mix_seed(seed, &[k as u64]))
+        })
+        .collect();
+    let v = fit_json(&json!({ "sessions": sessions }), &[]);
+    let population: Population = serde_json::from_value(v.clone()).unwrap();
+    population.validate().unwrap();
+    let fits = v["fits"].as_array().unwrap();
+    assert_eq!(fits.len(), truths.len());
+    assert_eq!(population.members().len(), truths.len());
+    fits.iter()
+        .zip(truths)
+        .enumerate()
+        .map(|(k, (f, t))| {
+            assert_eq!(f["fitted"], true, "{f}");
+            assert_eq!(f["converged"], true, "{f}");
+            assert_eq!(f["ratings"], 123, "{f}");
+            assert_eq!(f["missions"], json!([0, 1, 2]));
+            assert_eq!(f["at_bound"], json!([]), "{f}");
+            let est = params(&f["params"]);
+            let m = population.members()[f["index"].as_u64().unwrap() as usize];
+            assert_eq!(est, [m.alpha0, m.beta0, m.v_s, m.v_f], "participant {k}");
+            let se = params(&f["standard_errors"]);
+            let truth = [t.alpha0, t.beta0, t.v_s, t.v_f];
+            [0, 1, 2, 3].map(|i| (est[i] - truth[i]) / se[i])
+        })
+        .collect()
+}
+
+/// The tolerance of the recovery checks: every estimate within 4.5 standard errors (a normal
+/// |z| > 4.5 has probability 7e-6, so among 100-200 estimates a correct fit fails with
+/// probability about 1e-3; the seeds are fixed), and the mean of z^2 over all estimates,
+/// 1 if the standard errors are right, in [0.5, 2] (with 120+ z-scores its sampling SD is
+/// about 0.13, so the band only catches errors off by a factor of 1.4 or more).
+fn check_calibrated(z: &[[f64; 4]], skip: &[(usize, usize)]) {
+    let mut all = Vec::new();
+    for (k, zs) in z.iter().enumerate() {
+        for (i, v) in zs.iter().enumerate() {
+            if skip.contains(&(k, i)) {
+                continue;
+            }
+            assert!(v.abs() < 4.5, "participant {k}, {}: z = {v}", PARAMETERS[i]);
+            all.push(v * v);
+        }
+    }
+    let mean = all.iter().sum::<f64>() / all.len() as f64;
+    assert!((0.5..=2.0).contains(&mean), "mean z^2 = {mean}");
+}
+
+#[test]
+fn fit_recovers_parameters_drawn_in_the_box() {
+    // 30 participants, each parameter log-uniform over a range inside the box where 123
+    // ratings can tell it (shapes 2-120, gains 2-30; the box is 0.001-200 and 0.1-200).
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let mut log_uniform = |lo: f64, hi: f64| (lo.ln() + rng.random::<f64>() * (hi / lo).ln()).exp();
+    let truths: Vec<TrustParams> = (0..30)
+        .map(|_| {
+            let (a, b) = (log_uniform(2.0, 120.0), log_uniform(2.0, 120.0));
+            let (s, f) = (log_uniform(2.0, 30.0), log_uniform(2.0, 30.0));
+            TrustParams::new(a, b, s, f).unwrap()
+        })
+        .collect();
+    check_calibrated(&z_scores(&truths, 99), &[]);
+}
+
+#[test]
+fn fit_recovers_the_published_participants_from_a_study_export() {
+    // The 45 shipped sets, their ratings regenerated through the study's missions. The two
+    // shapes below 1 that clipped ratings cannot show (docs/model.md, "What the fit
+    // recovers"; participant 37's beta0 and 41's alpha0) are left out of the check.
+    let all = ParticipantGroup::All.members();
+    check_calibrated(&z_scores(&all, 2022), &[(37, 1), (41, 0)]);
+}
+
+#[test]
+fn fit_per_mission_groups_by_strategy_and_reports_who_is_not_fitted() {
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    // s0: three missions; s1: a low weight, so every site is a success (no failure to learn
+    // wf from); s2: the pre-mission rating only, its trials' ratings removed.
+    let mut short = session("s2", theta, 0.8, 1, 3);
+    for r in short["records"].as_array_mut().unwrap() {
+        if r["kind"] == "trial" {
+            r["data"]["trust_rating"] = Value::Null;
+        }
+    }
+    let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1),
+                                      session("s1", theta, 0.3, 1, 2), short]});
+    let v = fit_json(&export, &["--per-mission"]);
+    let fits = v["fits"].as_array().unwrap();
+    assert_eq!(fits.len(), 5);
+    for (f, strategy) in fits[..3].iter().zip(LATIN_SQUARE[0]) {
+        assert_eq!(f["fitted"], true, "{f}");
+        assert_eq!(f["ratings"], 41);
+        assert_eq!(f["group"], strategy.name());
+        assert_eq!(v["groups"][strategy.name()][0], f["params"]);
+    }
+    assert_eq!(v["groups"].as_object().unwrap().len(), 3);
+    assert_eq!(fits[3]["fitted"], false);
+    assert!(
+        fits[3]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("40 successes and 0 failures"),
+        "{}",
+        fits[3]
+    );
+    assert_eq!(
+        fits[4]["reason"], "1 trust ratings; the fit needs at least 5",
+        "{}",
+        fits[4]
+    );
+    // All missions together: one fit of 123 ratings for s0, and the same two refusals.
+    let v = fit_json(&export, &[]);
+    let fits = v["fits"].as_array().unwrap();
+    assert_eq!(fits.len(), 3);
+    assert_eq!(fits[0]["ratings"], 123);
+    assert_eq!(v["groups"]["fitted"].as_array().unwrap().len(), 1);
+    assert_eq!(fits[1]["fitted"], false);
+}
+
+fn fit_fails(input: &str, extra: &[&str], needle: &str) {
+    let mut args = vec!["fit", "-"];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args, input);
+    assert_eq!(code, 2, "{input:.200}: stdout {out:.200} stderr {err}");
+    assert!(out.is_empty());
+    assert!(err.contains(needle), "`{err}` should name `{needle}`");
+}
+
+#[test]
+fn fit_rejects_bad_input_naming_it() {
+    fit_fails("", &[], "invalid JSON input");
+    fit_fails(r#"{"groups": {}}"#, &[], "sessions");
+    fit_fails(r#"{"sessions": []}"#, &[], "the export holds no session");
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    let mut bad = json!({"sessions": [session("s0", theta, 0.85, 1, 1)]});
+    bad["sessions"][0]["records"][3]["data"]["trust_rating"] = json!(1.5);
+    fit_fails(
+        &bad.to_string(),
+        &[],
+        "sessions[0].records[3].data.trust_rating",
+    );
+    // Nobody fitted: exit 2, each session named with its reason.
+    let few = json!({"sessions": [session("s9", theta, 0.3, 1, 1)]});
+    fit_fails(&few.to_string(), &[], "session s9: the ratings cannot tell");
+    let good = json!({"sessions": [session("s0", theta, 0.85, 1, 1)]}).to_string();
+    fit_fails(&good, &["--study", "nope"], "--study");
+    fit_fails(
+        &good,
+        &["--config", "/nonexistent.json"],
+        "/nonexistent.json",
+    );
+}
+
+#[test]
+fn fit_reads_the_study_config_for_the_costs() {
+    // With the shipped page config (costs 5 and 15, as the default) the fit is the same. With
+    // a health loss of 1, deploying the robot (15 s) at a threat is worth it only for a weight
+    // of 15/16 or more, so for s0's 0.85 every outcome at a threat flips: searching alone
+    // becomes the success, deploying the robot the failure, and the counts change.
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1)]});
+    let default = fit_json(&export, &[]);
+    let page = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+    assert_eq!(
+        fit_json(&export, &["--config", page])["fits"],
+        default["fits"]
+    );
+    let mut config: Value = serde_json::from_str(&std::fs::read_to_string(page).unwrap()).unwrap();
+    config["mission"]["health_loss"] = json!(1);
+    let dir = std::env::temp_dir().join(format!("trustaware-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cheap-health.json");
+    std::fs::write(&path, config.to_string()).unwrap();
+    let free = fit_json(&export, &["--config", path.to_str().unwrap()]);
+    let successes = |v: &Value| v["fits"][0]["successes"].as_u64().unwrap();
+    assert_ne!(successes(&free), successes(&default), "{free} vs {default}");
+    config["mission"]["health_loss"] = json!(-1);
+    std::fs::write(&path, config.to_string()).unwrap();
+    let (code, _, err) = run(
+        &["fit", "-", "--config", path.to_str().unwrap()],
+        &export.to_string(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("mission.health_loss"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn simulate(args: &[&str]) -> (i32, String, String) {
+    let base = [
+        "simulate", "--quiet", "--sims", "4", "--sites", "10", "--seed", "3",
+    ];
+    run(&[&base[..], args].concat(), "")
+}
+
+#[test]
+fn simulate_draws_from_a_population_file() {
+    // The shipped file as a population gives the shipped sets in their order, so exactly the
+    // missions of the default (`--group all`).
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/trust-params-bhat2022.json"
+    );
+    let (code, default, err) = simulate(&[]);
+    assert_eq!(code, 0, "{err}");
+    let (code, from_file, err) = simulate(&["--participants", shipped]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(from_file, default);
+    // A fitted file: one participant, so every mission meets that one.
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1)]});
+    let fitted = fit_json(&export, &[]);
+    let dir = std::env::temp_dir().join(format!("trustaware-pop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("fitted.json");
+    std::fs::write(&path, fitted.to_string()).unwrap();
+    let (code, own, err) = simulate(&["--participants", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert_ne!(own, default);
+    // Bad files exit 2 naming the file and the member.
+    let mut bad = fitted.clone();
+    bad["groups"]["fitted"][0]["ws"] = json!(-1.0);
+    std::fs::write(&path, bad.to_string()).unwrap();
+    let (code, _, err) = simulate(&["--participants", path.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("groups.fitted[0].ws") && err.contains("fitted.json"),
+        "{err}"
+    );
+    std::fs::write(&path, r#"{"groups": {"fitted": []}}"#).unwrap();
+    let (code, _, err) = simulate(&["--participants", path.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no parameter set"), "{err}");
+    let (code, _, err) = simulate(&["--participants", shipped, "--group", "oscillator"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--group"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
