@@ -255,11 +255,9 @@ fn fit_rejects_bad_input_naming_it() {
     fit_fails(&few.to_string(), &[], "session s9: the ratings cannot tell");
     let good = json!({"sessions": [session("s0", theta, 0.85, 1, 1)]}).to_string();
     fit_fails(&good, &["--study", "nope"], "--study");
-    fit_fails(
-        &good,
-        &["--config", "/nonexistent.json"],
-        "/nonexistent.json",
-    );
+    let (code, _, err) = run(&["fit", "/nonexistent/export.json"], "");
+    assert_eq!(code, 2);
+    assert!(err.contains("/nonexistent/export.json"), "{err}");
 }
 
 #[test]
@@ -282,14 +280,26 @@ fn fit_reads_the_study_config_for_the_costs() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("cheap-health.json");
     std::fs::write(&path, config.to_string()).unwrap();
-    let free = fit_json(&export, &["--config", path.to_str().unwrap()]);
+    let cheap = fit_json(&export, &["--config", path.to_str().unwrap()]);
     let successes = |v: &Value| v["fits"][0]["successes"].as_u64().unwrap();
-    assert_ne!(successes(&free), successes(&default), "{free} vs {default}");
+    assert_ne!(
+        successes(&cheap),
+        successes(&default),
+        "{cheap} vs {default}"
+    );
     config["mission"]["health_loss"] = json!(-1);
     std::fs::write(&path, config.to_string()).unwrap();
+    // The export from a file: the config is refused before stdin would be read.
+    let export_path = dir.join("export.json");
+    std::fs::write(&export_path, export.to_string()).unwrap();
     let (code, _, err) = run(
-        &["fit", "-", "--config", path.to_str().unwrap()],
-        &export.to_string(),
+        &[
+            "fit",
+            export_path.to_str().unwrap(),
+            "--config",
+            path.to_str().unwrap(),
+        ],
+        "",
     );
     assert_eq!(code, 2);
     assert!(err.contains("mission.health_loss"), "{err}");
