@@ -47,11 +47,18 @@ pub struct FitArgs {
     include_simulated: bool,
 }
 
-/// One mission of a session: its trials and ratings, or why the pipeline excluded it.
+/// One mission of a session: what its ratings are read from, or why the pipeline excluded it.
 struct MissionInput {
     mission: u32,
     strategy: Option<&'static str>,
-    data: Result<(Vec<TrialRecord>, Option<f64>, Option<f64>), String>,
+    data: Result<MissionData, String>,
+}
+
+/// A kept mission's trials, and from its summary the pre-mission rating and the preference.
+struct MissionData {
+    trials: Vec<TrialRecord>,
+    initial_rating: Option<f64>,
+    reported_health_weight: Option<f64>,
 }
 
 /// What the fit needs of one session.
@@ -80,11 +87,11 @@ fn session_input(s: input::Session, records: Vec<Record<SessionData>>) -> Sessio
             mission: m.mission,
             strategy: m.strategy.map(|s| s.name()),
             data: match &m.measures {
-                Ok(_) => Ok((
-                    trials.remove(&m.mission).unwrap_or_default(),
-                    m.summary.as_ref().and_then(|x| x.initial_trust_rating),
-                    m.reported_health_weight(),
-                )),
+                Ok(_) => Ok(MissionData {
+                    trials: trials.remove(&m.mission).unwrap_or_default(),
+                    initial_rating: m.summary.as_ref().and_then(|x| x.initial_trust_rating),
+                    reported_health_weight: m.reported_health_weight(),
+                }),
                 Err(e) => Err(format!("excluded by the export's rules: {e}")),
             },
         })
@@ -117,9 +124,10 @@ fn study_settings(path: &str) -> Result<FitSettings, CliError> {
 
 /// A mission's ratings, or why it cannot be fitted.
 fn ratings_of(m: &MissionInput, settings: &FitSettings) -> Result<MissionRatings, String> {
-    let (trials, initial, weight) = m.data.as_ref().map_err(Clone::clone)?;
-    let refs: Vec<&TrialRecord> = trials.iter().collect();
-    mission_ratings(&refs, *initial, *weight, settings).map_err(|e| e.to_string())
+    let d = m.data.as_ref().map_err(Clone::clone)?;
+    let refs: Vec<&TrialRecord> = d.trials.iter().collect();
+    mission_ratings(&refs, d.initial_rating, d.reported_health_weight, settings)
+        .map_err(|e| e.to_string())
 }
 
 fn named(values: [f64; 4]) -> Value {
