@@ -254,35 +254,20 @@ pub fn fit_missions(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::AgentBeliefsRecord;
     use crate::reward::Action;
 
+    /// A trial at `site`: only the fields the counts read matter, the rest are placeholders.
     fn trial(site: u32, recommendation: Action, threat: bool, rating: Option<f64>) -> TrialRecord {
-        TrialRecord {
-            mission: 0,
-            strategy: Strategy::NonLearner,
-            site,
-            reading: 0.5,
-            threat,
-            recommendation,
-            action: recommendation,
-            followed: true,
-            health_before: 100.0,
-            health_after: 100.0,
-            time_before_s: 0.0,
-            time_after_s: 0.0,
-            response_time_ms: None,
-            trust_rating: rating,
-            agent: AgentBeliefsRecord {
-                trust_estimate: 0.5,
-                theta_hat: TrustParams::new_unchecked(1.0, 1.0, 1.0, 1.0),
-                health_weight_estimate: 0.5,
-                posterior: vec![1.0],
-                robot_health_weight: 0.5,
-                q: [0.0, 0.0],
-                fit: None,
-            },
-        }
+        let placeholder = serde_json::json!({
+            "mission": 0, "strategy": "non-learner", "site": site, "reading": 0.5,
+            "threat": threat, "recommendation": recommendation, "action": recommendation,
+            "followed": true, "health_before": 100, "health_after": 100, "time_before_s": 0,
+            "time_after_s": 0, "trust_rating": rating,
+            "agent": {"trust_estimate": 0.5, "theta_hat": {"alpha0": 1, "beta0": 1, "ws": 1,
+                      "wf": 1}, "health_weight_estimate": 0.5, "posterior": [1],
+                      "robot_health_weight": 0.5, "q": [0, 0]},
+        });
+        serde_json::from_value(placeholder).unwrap()
     }
 
     /// Hand-solved counts: with the person's costs (5, 15) a robot recommended at a threat is a

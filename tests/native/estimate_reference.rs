@@ -328,6 +328,20 @@ fn recovers_the_published_participants() {
         // gradient's norm just above 1e-6).
         assert!(r.converged, "participant {k}: {r:?}");
         let se = standard_errors(&r.theta, &ratings);
+        // The library's standard errors (`estimate::standard_errors`: the exact trigamma
+        // Hessian, a Cholesky inverse; what `trustaware fit` reports) against these (central
+        // differences of the log-likelihood, Gauss-Jordan), every parameter inside the box
+        // here. Tolerance: 1e-4 relative; the finite differences' truncation and rounding
+        // error, steps 1e-4 relative, is far below it on these likelihoods.
+        let exact = trustaware::estimate::standard_errors(&r.theta, &ratings, &bounds);
+        for i in 0..4 {
+            let e = exact[i].unwrap_or_else(|| panic!("participant {k}: parameter {i} has none"));
+            assert!(
+                (e - se[i]).abs() <= 1e-4 * se[i],
+                "participant {k}, parameter {i}: {e} vs {}",
+                se[i]
+            );
+        }
         let t = r.theta;
         let est = [t.alpha0, t.beta0, t.v_s, t.v_f];
         let tru = [truth.alpha0, truth.beta0, truth.v_s, truth.v_f];
@@ -423,31 +437,6 @@ fn shapes_below_one_are_lost_to_clipping_not_to_the_box() {
             // rating scale can show.
             let ones = alone.iter().filter(|&&x| x == 1.0).count() as f64 / alone.len() as f64;
             assert!(ones >= 0.5, "participant {k}: {ones} of the draws are 1.0");
-        }
-    }
-}
-
-#[test]
-fn library_standard_errors_match_the_finite_difference_information() {
-    // `estimate::standard_errors` (exact trigamma Hessian, Cholesky inverse) against
-    // `standard_errors` above (central differences of the log-likelihood, Gauss-Jordan), at the
-    // fits of `recovers_the_published_participants`, every parameter inside the box there.
-    // Tolerance: 1e-4 relative, the finite differences' truncation and rounding error with
-    // steps of 1e-4 relative being below 1e-6 relative on these likelihoods.
-    let bounds = FitBounds::default();
-    let start = TrustParams::new(60.0, 35.0, 13.0, 18.0).unwrap();
-    for (k, truth) in published().into_iter().enumerate() {
-        let ratings = missions(truth, 10, 5000 + 100 * k as u64, true);
-        let r = fit(&ratings, start, &bounds, &FitOptions::default());
-        let reference = standard_errors(&r.theta, &ratings);
-        let exact = trustaware::estimate::standard_errors(&r.theta, &ratings, &bounds);
-        for i in 0..4 {
-            let e = exact[i].unwrap_or_else(|| panic!("participant {k}: parameter {i} has none"));
-            assert!(
-                (e - reference[i]).abs() <= 1e-4 * reference[i],
-                "participant {k}, parameter {i}: {e} vs {}",
-                reference[i]
-            );
         }
     }
 }
