@@ -15,14 +15,15 @@
 //! | [`human`] | `P(a^h = a \| a^r = a) = t + (1-t) p^a`, `p^a = softmax(kappa E[R(a)])` |
 //! | [`planner`] | finite-horizon value iteration over success counts |
 //! | [`irl`] | grid posterior over `w_h`; `w^hat_h` its mean |
-//! | [`estimate`] | maximum-likelihood `theta^hat` from the trust ratings |
+//! | [`estimate`] | maximum-likelihood `theta^hat` from the trust ratings, and its standard errors |
 //! | [`strategy`] | the agent: non-learner, non-adaptive learner, adaptive learner |
 //! | [`mission`] | the mission engine: sites, health, the clock, the agent; it makes every trial record and the mission summary |
 //! | [`study`] | the user study's design: Latin-square orders, the config's missions, practice and agent |
 //! | [`record`] | the record schema (session meta, trial, questionnaire, mission summary, event) shared by page, collector and export |
 //! | [`analysis`] | per-mission measures: average and end trust, agreements, performance |
 //! | [`session`] | one session's records to its missions: the attempt that counts, each mission kept with its measures or excluded with its reason (the export and `analyze` alike) |
-//! | [`sim`] | the simulated human, simulated missions and sweeps |
+//! | [`participant_fit`] | a study's participants' own `theta` from their sessions' ratings (`trustaware fit`, docs/analysis.md) |
+//! | [`sim`] | the simulated human, simulated missions and sweeps; a population from a file |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, paired t with Bonferroni (native only) |
 //! | [`schema`] | the TypeScript declarations of the records, configs and views, generated from these types (native only) |

@@ -228,6 +228,42 @@ fn fit_per_mission_groups_by_strategy_and_reports_who_is_not_fitted() {
     assert_eq!(fits[1]["fitted"], false);
 }
 
+#[test]
+fn fit_follows_the_export_pipeline_and_skips_simulated_sessions() {
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    // s0's mission 1 plays site 5 twice: the pipeline excludes that mission, and the fit
+    // uses the other two (82 ratings) and says why mission 1 is left out.
+    let mut s0 = session("s0", theta, 0.85, 3, 1);
+    let records = s0["records"].as_array_mut().unwrap();
+    let site5 = records
+        .iter()
+        .position(|r| r["kind"] == "trial" && r["data"]["mission"] == 1 && r["data"]["site"] == 5)
+        .unwrap();
+    let mut again = records[site5].clone();
+    again["seq"] = json!(records.len());
+    records.push(again);
+    let mut s1 = session("s1", theta, 0.85, 3, 2);
+    s1["participant"]["simulated"] = json!(true);
+    let export = json!({"sessions": [s0, s1]});
+    let v = fit_json(&export, &[]);
+    assert_eq!(v["skipped_simulated"], 1);
+    let fits = v["fits"].as_array().unwrap();
+    assert_eq!(fits.len(), 1);
+    assert_eq!(fits[0]["missions"], json!([0, 2]));
+    assert_eq!(fits[0]["ratings"], 82);
+    assert_eq!(fits[0]["left_out"][0]["mission"], 1);
+    let reason = fits[0]["left_out"][0]["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with("excluded by the export's rules: "),
+        "{reason}"
+    );
+    assert!(reason.contains("site 5"), "{reason}");
+    let v = fit_json(&export, &["--include-simulated"]);
+    assert_eq!(v["skipped_simulated"], 0);
+    assert_eq!(v["fits"][1]["session_id"], "s1");
+    assert_eq!(v["fits"][1]["fitted"], true);
+}
+
 fn fit_fails(input: &str, extra: &[&str], needle: &str) {
     let mut args = vec!["fit", "-"];
     args.extend_from_slice(extra);
