@@ -130,7 +130,8 @@ fn ratings_of(m: &MissionInput, settings: &FitSettings) -> Result<MissionRatings
         .map_err(|e| e.to_string())
 }
 
-fn named(values: [f64; 4]) -> Value {
+/// `{"alpha0": .., "beta0": .., "ws": .., "wf": ..}`.
+fn named<T: serde::Serialize>(values: [T; 4]) -> Value {
     Value::Object(
         PARAMETERS
             .iter()
@@ -157,16 +158,9 @@ fn entry(
     });
     match result {
         Ok(f) => {
-            let p = f.params;
             e["fitted"] = json!(true);
-            e["params"] = named([p.alpha0, p.beta0, p.v_s, p.v_f]);
-            e["standard_errors"] = Value::Object(
-                PARAMETERS
-                    .iter()
-                    .zip(f.standard_errors)
-                    .map(|(k, v)| (k.to_string(), json!(v)))
-                    .collect(),
-            );
+            e["params"] = json!(f.params);
+            e["standard_errors"] = named(f.standard_errors);
             e["at_bound"] = json!(f.at_bound);
             e["ratings"] = json!(f.ratings);
             e["successes"] = json!(f.successes);
