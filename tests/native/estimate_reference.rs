@@ -328,6 +328,20 @@ fn recovers_the_published_participants() {
         // gradient's norm just above 1e-6).
         assert!(r.converged, "participant {k}: {r:?}");
         let se = standard_errors(&r.theta, &ratings);
+        // The library's standard errors (`estimate::standard_errors`: the exact trigamma
+        // Hessian, a Cholesky inverse; what `trustaware fit` reports) against these (central
+        // differences of the log-likelihood, Gauss-Jordan), every parameter inside the box
+        // here. Tolerance: 1e-4 relative; the finite differences' truncation and rounding
+        // error, steps 1e-4 relative, is far below it on these likelihoods.
+        let exact = trustaware::estimate::standard_errors(&r.theta, &ratings, &bounds);
+        for i in 0..4 {
+            let e = exact[i].unwrap_or_else(|| panic!("participant {k}: parameter {i} has none"));
+            assert!(
+                (e - se[i]).abs() <= 1e-4 * se[i],
+                "participant {k}, parameter {i}: {e} vs {}",
+                se[i]
+            );
+        }
         let t = r.theta;
         let est = [t.alpha0, t.beta0, t.v_s, t.v_f];
         let tru = [truth.alpha0, truth.beta0, truth.v_s, truth.v_f];

@@ -43,6 +43,7 @@ fn spec(strategies: &[Strategy], d: &[f64], w_r: &[f64], w_h: &[f64]) -> SweepSp
         initial_rating: true,
         human_model: Default::default(),
         sensor: Default::default(),
+        participants: None,
     }
 }
 

@@ -64,7 +64,7 @@ impl AnalyzeArgs {
     }
 }
 
-fn read_input(path: &str) -> Result<String, CliError> {
+pub(super) fn read_input(path: &str) -> Result<String, CliError> {
     let mut text = String::new();
     if path == "-" {
         std::io::stdin()
