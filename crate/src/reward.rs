@@ -116,6 +116,16 @@ pub enum PerformanceRule {
     Expected,
 }
 
+impl PerformanceRule {
+    /// The name configs use (serde's spelling).
+    pub fn name(self) -> &'static str {
+        match self {
+            PerformanceRule::Observed => "observed",
+            PerformanceRule::Expected => "expected",
+        }
+    }
+}
+
 /// `P_i`: was `recommendation` at least as good as the alternative for an agent with
 /// `health_weight`? Ties count as success.
 ///

@@ -98,7 +98,8 @@ const GRID: [&str; 14] = [
 fn simulate_prints_one_row_per_cell_with_the_documented_columns() {
     let (code, out, err) = simulate(&GRID);
     assert_eq!(code, 0, "{err}");
-    let lines: Vec<&str> = out.lines().collect();
+    // The `#` provenance lines first (see simulate_csv_starts_with_its_provenance), then the table.
+    let lines: Vec<&str> = out.lines().filter(|l| !l.starts_with('#')).collect();
     let header: Vec<&str> = lines[0].split(',').collect();
     for col in [
         "strategy",
@@ -152,14 +153,91 @@ fn simulate_csv_header_and_a_row_are_pinned() {
         "--quiet",
     ]);
     assert_eq!(code, 0, "{err}");
+    let table: String = out
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
     assert_eq!(
-        out,
+        table,
         "strategy,threat_level,robot_health_weight,human_health_weight,sims,\
 end_trust_mean,end_trust_sd,avg_trust_mean,avg_trust_sd,agreements_mean,health_mean,time_mean\n\
 adaptive,0.7,0.5,0.2,1,0.7162401930146872,0,0.6041942900211683,0,5,75,100\n"
     );
-    let header = out.lines().next().unwrap();
+    let header = table.lines().next().unwrap();
     assert_eq!(header, CellSummary::COLUMNS.join(","));
+}
+
+/// The CSV carries what made it: the version, the settings a reader needs to re-run it and each
+/// column's unit, as `#` lines before the header (so R's `comment.char = "#"` and pandas'
+/// `comment="#"` read the table), and nothing else before the header.
+#[test]
+fn simulate_csv_starts_with_its_provenance() {
+    let (code, out, err) = simulate(&[
+        "--strategy",
+        "non-adaptive,adaptive",
+        "--threat-level",
+        "0.3,0.7",
+        "--sims",
+        "2",
+        "--sites",
+        "4",
+        "--seed",
+        "11",
+        "--kappa",
+        "0.5",
+        "--discount",
+        "0.8",
+        "--health-cost",
+        "7",
+        "--time-cost",
+        "3",
+        "--group",
+        "disbeliever",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let comments: Vec<&str> = out.lines().take_while(|l| l.starts_with('#')).collect();
+    let rest: Vec<&str> = out.lines().skip(comments.len()).collect();
+    assert_eq!(
+        rest[0],
+        CellSummary::COLUMNS.join(","),
+        "the header follows the comments"
+    );
+    assert!(
+        rest.iter().all(|l| !l.starts_with('#')),
+        "no comment after the header"
+    );
+    assert_eq!(rest.len(), 1 + 4);
+    assert!(comments[0].starts_with(&format!(
+        "# trustaware {} simulate",
+        env!("CARGO_PKG_VERSION")
+    )));
+    for line in [
+        "# strategies: non-adaptive,adaptive",
+        "# threat_levels: 0.3,0.7",
+        "# sims: 2",
+        "# sites: 4",
+        "# seed: 11",
+        "# kappa: 0.5",
+        "# discount: 0.8",
+        "# health_cost: 7 (reward units)",
+        "# time_cost: 3 (reward units)",
+        "# participants: disbeliever of the 45 fitted participants in crate/data/trust-params-bhat2022.json",
+        "# column time_mean: mean mission time spent (seconds)",
+    ] {
+        assert!(
+            comments.contains(&line),
+            "missing {line:?} in {comments:#?}"
+        );
+    }
+    for column in CellSummary::COLUMNS {
+        let prefix = format!("# column {column}: ");
+        assert!(
+            comments.iter().any(|l| l.starts_with(&prefix)),
+            "no unit for {column}"
+        );
+    }
 }
 
 #[test]
@@ -184,7 +262,7 @@ fn simulate_is_identical_whatever_the_thread_count() {
         // would compare equal (or a refused one unequal) for the wrong reason.
         assert_eq!(code, 0, "seed {seed}, {threads} threads: {err}");
         assert_eq!(
-            out.lines().count(),
+            out.lines().filter(|l| !l.starts_with('#')).count(),
             1 + 2,
             "a header and one row per cell: {out}"
         );

@@ -197,6 +197,7 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     let write = |out: &mut dyn Write| -> std::io::Result<()> {
         match args.format {
             Format::Csv => {
+                out.write_all(spec.csv_preamble().as_bytes())?;
                 let mut csv = csv::Writer::from_writer(&mut *out);
                 csv.write_record(CellSummary::COLUMNS)?;
                 for r in &rows {

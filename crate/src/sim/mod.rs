@@ -37,6 +37,16 @@ pub enum ParticipantGroup {
 }
 
 impl ParticipantGroup {
+    /// The name configs, the CLI's `--group` and CSV provenance use (serde's spelling).
+    pub fn name(self) -> &'static str {
+        match self {
+            ParticipantGroup::All => "all",
+            ParticipantGroup::BayesianDecisionMaker => "bayesian-decision-maker",
+            ParticipantGroup::Disbeliever => "disbeliever",
+            ParticipantGroup::Oscillator => "oscillator",
+        }
+    }
+
     /// The participants of the group.
     pub fn members(self) -> Vec<TrustParams> {
         use participants::*;

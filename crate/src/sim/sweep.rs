@@ -245,6 +245,23 @@ impl CellSummary {
         "time_mean",
     ];
 
+    /// What each of [`COLUMNS`](Self::COLUMNS) holds and in which unit, in the same order:
+    /// the `# column` lines of [`SweepSpec::csv_preamble`].
+    pub const UNITS: [&'static str; 12] = [
+        "strategy name (non-learner, non-adaptive, adaptive)",
+        "threat level d: prior probability of a threat at a site, 0-1",
+        "robot's health weight w^r_h, 0-1 (the adaptive learner's starting weight)",
+        "simulated human's health weight w^h_h, 0-1",
+        "simulated humans (missions) in the cell",
+        "mean over the cell's humans of the last trust rating, 0-1",
+        "sample SD (n - 1) of the last trust rating, 0-1",
+        "mean over the cell's humans of each mission's mean trust rating, 0-1",
+        "sample SD (n - 1) of each mission's mean trust rating, 0-1",
+        "mean number of sites where the human followed the recommendation (sites)",
+        "mean health left at the end (health points)",
+        "mean mission time spent (seconds)",
+    ];
+
     /// The row as text, in [`COLUMNS`](Self::COLUMNS) order: the strategy's name and each
     /// number in Rust's shortest form that reads back as the same `f64` (`0.3`, `120`,
     /// `0.0000001`, `NaN`), not the `csv` crate's own float format (`120.0`, `1e-7`).
@@ -344,6 +361,87 @@ impl SweepSpec {
                     }
                 }
             }
+        }
+        out
+    }
+
+    /// The `#` comment lines a summary CSV of this sweep starts with (`trustaware simulate
+    /// --format csv` and the simulation page's download alike): the program and version, every
+    /// setting that chose the numbers (axes, humans per cell, sites, seed, the agent's kappa,
+    /// discount and costs, the participants' group and their data file, the mission's
+    /// bookkeeping) and each column's meaning and unit. `read.csv(comment.char = "#")` in R and
+    /// `pandas.read_csv(comment="#")` skip them (docs/reproduction.md, "The CSV").
+    pub fn csv_preamble(&self) -> String {
+        self.csv_preamble_with(&|v| v.to_string())
+    }
+
+    /// [`csv_preamble`](Self::csv_preamble) with numbers written by `number`: the wasm module
+    /// passes JavaScript's `Number.toString`, which prints every value an axis or a setting
+    /// takes as Rust does (`0.3`, `10`) and spares the module Rust's float formatting (some
+    /// 20 KB of its 300 KB budget).
+    pub fn csv_preamble_with(&self, number: &dyn Fn(f64) -> String) -> String {
+        let list = |xs: &[f64]| xs.iter().map(|&x| number(x)).collect::<Vec<_>>().join(",");
+        let strategies: Vec<&str> = self.strategies.iter().map(|s| s.name()).collect();
+        let m = &self.mission;
+        let a = &self.agent;
+        let settings: [(&str, String); 17] = [
+            ("strategies", strategies.join(",")),
+            ("threat_levels", list(&self.threat_levels)),
+            ("robot_health_weights", list(&self.robot_health_weights)),
+            ("human_health_weights", list(&self.human_health_weights)),
+            ("sims", self.sims.to_string()),
+            ("sites", self.num_sites.to_string()),
+            ("seed", self.seed.to_string()),
+            ("kappa", number(a.kappa)),
+            ("discount", number(a.discount)),
+            (
+                "health_cost",
+                format!("{} (reward units)", number(a.costs.health)),
+            ),
+            (
+                "time_cost",
+                format!("{} (reward units)", number(a.costs.time)),
+            ),
+            ("performance_rule", a.performance_rule.name().to_string()),
+            (
+                "participants",
+                format!(
+                    "{} of the 45 fitted participants in crate/data/trust-params-bhat2022.json",
+                    self.group.name()
+                ),
+            ),
+            ("initial_rating", self.initial_rating.to_string()),
+            (
+                "initial_health",
+                format!("{} (health points)", number(m.initial_health)),
+            ),
+            (
+                "health_loss",
+                format!(
+                    "{} (health points per threat met without the robot)",
+                    number(m.health_loss)
+                ),
+            ),
+            (
+                "mission_time",
+                format!(
+                    "{} s per search, {} s more with the robot, limit {}",
+                    number(m.search_time_s),
+                    number(m.rarv_time_s),
+                    m.time_limit_s
+                        .map_or("none".to_string(), |t| format!("{} s", number(t)))
+                ),
+            ),
+        ];
+        let mut out = format!(
+            "# trustaware {} simulate: one row per cell, means over the cell's simulated humans\n",
+            env!("CARGO_PKG_VERSION")
+        );
+        for (key, value) in settings {
+            out += &format!("# {key}: {value}\n");
+        }
+        for (column, unit) in CellSummary::COLUMNS.iter().zip(CellSummary::UNITS) {
+            out += &format!("# column {column}: {unit}\n");
         }
         out
     }

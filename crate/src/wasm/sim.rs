@@ -28,6 +28,22 @@ pub fn summary_columns() -> Result<JsValue, JsValue> {
     to_js(&CellSummary::COLUMNS)
 }
 
+/// The `#` provenance lines of a sweep's summary CSV (`SweepSpec::csv_preamble`), the same
+/// lines `trustaware simulate --format csv` starts with; throws naming a bad field.
+#[wasm_bindgen(js_name = sweepCsvPreamble)]
+pub fn sweep_csv_preamble(spec: JsValue) -> Result<String, JsValue> {
+    let spec: SweepSpec = from_js("sweep spec", spec)?;
+    // JavaScript's number formatting: Rust's would add some 20 KB to the module.
+    let number = |v: f64| {
+        String::from(
+            js_sys::Number::from(v)
+                .to_string_with_radix(10)
+                .unwrap_or_default(),
+        )
+    };
+    Ok(spec.csv_preamble_with(&number))
+}
+
 /// A strategy as the page offers it.
 #[derive(Serialize)]
 struct StrategyInfo {
