@@ -2,7 +2,8 @@
 // site. A small sweep runs to completion in the page's workers and matches the native CLI
 // number for number; the page's CSV header is the CLI's and a bad axis shows the CLI's parser
 // message (the page takes both from the wasm module); the plots have the expected cells and
-// lines; CSV and SVG export work; the URL re-runs the same sweep; cancel stops every worker; a
+// lines; CSV (with the CLI's provenance lines), SVG and 300 dpi PNG export work; the size choice
+// redraws the figures; the URL re-runs the same sweep; cancel stops every worker; a
 // screenshot of each figure is written
 // to tests/e2e/artifacts/ (looked at by hand when the plots change).
 //
@@ -70,13 +71,19 @@ test('a small sweep runs to completion, plots every cell, exports CSV and SVG, e
 
   const csv = await downloadText(page, () => page.click('#csv'));
   assert.equal(csv.name, 'trustaware-sweep.csv');
-  const lines = csv.text.trim().split('\n');
-  assert.equal(lines.length, 31);
+  const all = csv.text.trim().split('\n');
   assert.ok(existsSync(BIN), `${BIN} is missing: run scripts/build first`);
+  const nativeAll = execFileSync(BIN, SMALL_CLI, { encoding: 'utf8' }).trim().split('\n');
+  // The provenance: the core's `#` lines, the CLI's own, before the header.
+  const comments = (ls) => ls.filter((l) => l.startsWith('#'));
+  assert.deepEqual(comments(all), comments(nativeAll));
+  assert.ok(all.includes('# seed: 7') && all.includes('# sites: 12') && all.includes('# robot_health_weights: 0,0.5,1'));
+  const lines = all.slice(comments(all).length);
+  assert.equal(lines.length, 31);
   // The page's workers and the native CLI: same cells, same seeds, same humans and threats,
   // and the same numbers bit for bit (the core computes everything with libm, natively and in
   // wasm), so every column must print the same value.
-  const native = execFileSync(BIN, SMALL_CLI, { encoding: 'utf8' }).trim().split('\n');
+  const native = nativeAll.slice(comments(nativeAll).length);
   assert.equal(native.length, lines.length);
   // The header is the CLI's, every column in its order (both come from CellSummary::COLUMNS).
   assert.equal(lines[0], native[0]);
@@ -92,10 +99,44 @@ test('a small sweep runs to completion, plots every cell, exports CSV and SVG, e
   }
 
   const svg = await downloadText(page, () => heat.locator('button.download-svg').click());
-  assert.equal(svg.name, 'trustaware-heatmap-end_trust.svg');
+  assert.equal(svg.name, 'trustaware-heatmap-end_trust-screen.svg');
   assert.match(svg.text, /^<\?xml version="1.0"/);
   assert.equal((svg.text.match(/<rect class="cell"/g) ?? []).length, 30);
-  assert.match(svg.text, /Human&#39;s health weight w<tspan/);
+  assert.match(svg.text, /class="x-label"[^>]*>Robot&#39;s health weight w<tspan/);
+  assert.match(svg.text, /class="y-label"[^>]*>Human&#39;s health weight w<tspan/);
+
+  // The single-column size: the figure is drawn again 3.4 in wide, and its PNG is 3.4 x 300
+  // pixels wide, as tall as the SVG's aspect says, and not blank.
+  await page.selectOption('#size', 'single');
+  await page.waitForFunction(() => document.querySelector('figure[data-figure="heatmap"] svg')?.dataset.size === 'single');
+  const single = await downloadText(page, () => heat.locator('button.download-svg').click());
+  assert.equal(single.name, 'trustaware-heatmap-end_trust-single.svg');
+  const [, wIn, hIn] = single.text.match(/width="([\d.]+)in" height="([\d.]+)in"/);
+  assert.equal(Number(wIn), 3.4);
+  const [png] = await Promise.all([page.waitForEvent('download'), heat.locator('button.download-png').click()]);
+  assert.equal(png.suggestedFilename(), 'trustaware-heatmap-end_trust-single.png');
+  const bytes = readFileSync(await png.path());
+  const info = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.naturalWidth;
+    c.height = img.naturalHeight;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const px = ctx.getImageData(0, 0, c.width, c.height).data;
+    const colours = new Set();
+    let ink = 0;
+    for (let i = 0; i < px.length; i += 4 * 97) {
+      colours.add(`${px[i]},${px[i + 1]},${px[i + 2]}`);
+      if (px[i] < 200 || px[i + 1] < 200 || px[i + 2] < 200) ink++;
+    }
+    return { width: img.naturalWidth, height: img.naturalHeight, colours: colours.size, ink };
+  }, bytes.toString('base64'));
+  assert.equal(info.width, 1020, '3.4 in at 300 dpi');
+  assert.equal(info.height, Math.round(Number(hIn) * 300));
+  assert.ok(info.colours > 20 && info.ink > 100, `the PNG has a picture: ${JSON.stringify(info)}`);
 
   // The URL holds the settings: opening it with run=1 re-runs the same sweep by itself.
   const share = await page.locator('#share').getAttribute('href');
@@ -194,9 +235,9 @@ test('cancel stops every worker and the page stays responsive while running', as
 // look at: tests/e2e/artifacts/sim-<figure>.png.
 const FIGURES = [
   { query: '?preset=heatmap&sims=3', figure: 'heatmap', check: async (f) => assert.equal(await f.locator('rect.cell').count(), 2 * 21 * 21) },
-  { query: '?preset=threat&sims=6', figure: 'threat', check: async (f) => assert.equal(await f.locator('g.series').count(), 6) },
-  { query: '?preset=adaptive&sims=6', figure: 'strategies', check: async (f) => assert.equal(await f.locator('g.series').count(), 4) },
-  { query: '?preset=adaptive-threat&sims=6', figure: 'threat', name: 'adaptive-threat', check: async (f) => assert.equal(await f.locator('g.series').count(), 4) },
+  { query: '?preset=threat&sims=6', figure: 'threat', check: async (f) => assert.equal(await f.locator('g.panel g.series').count(), 2 * 3) },
+  { query: '?preset=adaptive&sims=6', figure: 'strategies', check: async (f) => assert.equal(await f.locator('g.panel g.series').count(), 2 * 2) },
+  { query: '?preset=adaptive-threat&sims=6', figure: 'threat', name: 'adaptive-threat', check: async (f) => assert.equal(await f.locator('g.panel g.series').count(), 2 * 2) },
 ];
 
 for (const { query, figure, name, check } of FIGURES) {
@@ -205,6 +246,9 @@ for (const { query, figure, name, check } of FIGURES) {
     await waitDone(page, 120000);
     const f = page.locator(`figure[data-figure="${figure}"]`);
     assert.equal(await f.count(), 1);
+    // The preset's figure and no other: no panels for axes the paper's figure does not have.
+    assert.equal(await page.locator('figure.plot').count(), 1);
+    assert.equal(await f.locator('g.panel').count(), 2, 'two panels, as the paper');
     await check(f);
     assert.ok(await f.locator('text').count() > 10, 'axis labels and ticks');
     await f.screenshot({ path: join(ARTIFACTS, `sim-${name ?? figure}.png`) });

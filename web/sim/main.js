@@ -8,7 +8,7 @@ import { runSweep, wasmModule, Cancelled } from './runner.js';
 import { figuresFor } from './plots.js';
 
 let running = null;
-let result = null; // { rows, settings }
+let result = null; // { rows, settings, spec }
 
 const PRESET_KEYS = ['strategies', 'wr', 'wh', 'd', 'sims'];
 
@@ -27,11 +27,14 @@ function sync() {
 
 function render() {
   if (!result) return;
-  const metric = view.read().metric;
-  const figures = figuresFor(result.rows, { metric });
-  view.showFigures(figures, (id) => {
+  const { metric, size } = view.read();
+  const figures = figuresFor(result.rows, { metric, size });
+  view.showFigures(figures, async (id, format) => {
     const f = figures.find((x) => x.id === id);
-    if (f) view.download(`trustaware-${id}-${metric}.svg`, 'image/svg+xml', `<?xml version="1.0" encoding="UTF-8"?>\n${f.svg}\n`);
+    if (!f) return;
+    const name = `trustaware-${id}-${metric}-${size}`;
+    if (format === 'svg') view.download(`${name}.svg`, 'image/svg+xml', `<?xml version="1.0" encoding="UTF-8"?>\n${f.svg}\n`);
+    else view.download(`${name}.png`, 'image/png', await view.pngOf(f, 300));
   });
 }
 
@@ -55,7 +58,7 @@ async function run() {
     const workers = running.size;
     const rows = await running.done;
     const elapsedMs = performance.now() - started;
-    result = { rows, settings: s };
+    result = { rows, settings: s, spec };
     view.showDone({ totalMissions: rows.length * spec.sims, elapsedMs, workers });
     render();
   } catch (e) {
@@ -100,11 +103,11 @@ view.bindEdit(() => {
   }
   sync();
 });
-view.bindMetric(() => { sync(); render(); });
+view.bindPlot(() => { sync(); render(); });
 view.bindRun(run);
 view.bindCancel(() => running?.cancel());
 view.bindCsv(() => {
-  if (result) view.download('trustaware-sweep.csv', 'text/csv', toCsv(result.rows));
+  if (result) view.download('trustaware-sweep.csv', 'text/csv', toCsv(result.rows, result.spec));
 });
 
 if (autoRun) run();

@@ -1,7 +1,8 @@
 // The settings of a sweep: defaults and the paper's presets, parsing, the URL form and the
 // `SweepSpec` the wasm `Simulation` takes. Plain logic, no DOM. The axis syntax, the strategies
 // and the CSV columns are the core's, from the wasm module (initialized by main.js).
-import { parseAxis, strategies, summaryColumns } from '../pkg/trustaware.js';
+import { parseAxis, strategies, summaryColumns, sweepCsvPreamble } from '../pkg/trustaware.js';
+import { SIZES } from './plots.js';
 
 /** Every setting, as the form and the URL hold it (strings for axes, numbers otherwise). */
 export const DEFAULTS = Object.freeze({
@@ -19,6 +20,7 @@ export const DEFAULTS = Object.freeze({
   time_cost: 10,
   group: 'all',
   metric: 'end_trust',
+  size: 'screen',
 });
 
 /** The paper's simulation figures (docs/reproduction.md); each overrides the defaults. */
@@ -28,7 +30,7 @@ export const PRESETS = {
     strategies: ['non-adaptive'], wr: '0:0.05:1', wh: '0:0.05:1', d: '0.3,0.7', sims: 10,
   },
   threat: {
-    label: 'Paper: trust against the threat level, one weight pair per region',
+    label: 'Paper: trust against the threat level (non-adaptive; one panel per human weight, one line per robot weight)',
     strategies: ['non-adaptive'], wr: '0.2,0.8,1', wh: '0.2,0.9', d: '0:0.1:1', sims: 20,
   },
   adaptive: {
@@ -98,6 +100,7 @@ export function toSpec(s) {
     }
   }
   if (!GROUPS.includes(s.group)) throw new SettingsError('group', `unknown group ${s.group}`);
+  if (!SIZES[s.size]) throw new SettingsError('size', `unknown figure size ${s.size}`);
   return {
     strategies: [...s.strategies],
     threat_levels,
@@ -159,8 +162,13 @@ export function fromQuery(search) {
   return s;
 }
 
-/** The rows as CSV with the CLI's header and column order (`CellSummary::COLUMNS`). */
-export function toCsv(rows) {
+/**
+ * The rows as the CLI's CSV: the core's `#` provenance lines for `spec` (version, settings,
+ * participants file, each column's unit), then the header and column order of
+ * `CellSummary::COLUMNS`.
+ */
+export function toCsv(rows, spec) {
   const columns = summaryColumns();
-  return `${[columns.join(','), ...rows.map((r) => columns.map((c) => String(r[c])).join(','))].join('\n')}\n`;
+  const table = [columns.join(','), ...rows.map((r) => columns.map((c) => String(r[c])).join(','))];
+  return `${sweepCsvPreamble(spec)}${table.join('\n')}\n`;
 }

@@ -1,6 +1,7 @@
 // The page's DOM: every selector lives here. The controller (main.js) reads and writes settings,
 // progress and figures through these functions and binds handlers with bindX.
 import { PRESETS, GROUPS } from './settings.js';
+import { MAX_LINES, MAX_PANELS, SIZES, forRaster } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
 const NUMBER_INPUTS = ['sims', 'sites', 'seed', 'kappa', 'discount', 'health_cost', 'time_cost'];
@@ -13,6 +14,8 @@ const TEXT_INPUTS = ['wr', 'wh', 'd'];
 export function init(strategies) {
   const preset = $('preset');
   for (const [name, { label }] of Object.entries(PRESETS)) preset.append(new Option(label, name));
+  const size = $('size');
+  for (const [name, { label }] of Object.entries(SIZES)) size.append(new Option(label, name));
   const group = $('group');
   for (const g of GROUPS) group.append(new Option(g === 'all' ? 'all 45 fitted participants (31/9/5)' : g, g));
   const boxes = $('strategy-boxes');
@@ -35,6 +38,7 @@ export function fill(s) {
   for (const k of NUMBER_INPUTS) $(k).value = String(s[k]);
   $('group').value = s.group;
   $('metric').value = s.metric;
+  $('size').value = s.size;
 }
 
 /** Reads settings from the form (numbers as numbers, NaN if not one). */
@@ -44,6 +48,7 @@ export function read() {
     strategies: [...document.querySelectorAll('input[name="strategy"]:checked')].map((b) => b.value),
     group: $('group').value,
     metric: $('metric').value,
+    size: $('size').value,
   };
   for (const k of TEXT_INPUTS) s[k] = $(k).value.trim();
   for (const k of NUMBER_INPUTS) s[k] = $(k).value.trim() === '' ? NaN : Number($(k).value);
@@ -63,8 +68,9 @@ export function bindEdit(handler) {
   $('sim-form').addEventListener('input', (e) => { if (e.target.id !== 'preset') handler(e.target.id || e.target.name); });
 }
 
-export function bindMetric(handler) {
-  $('metric').addEventListener('change', () => handler($('metric').value));
+/** A change of what the figures show or how large (metric, size): they are drawn again. */
+export function bindPlot(handler) {
+  for (const id of ['metric', 'size']) $(id).addEventListener('change', () => handler());
 }
 
 export function bindRun(handler) {
@@ -130,15 +136,16 @@ export function showDone({ totalMissions, elapsedMs, workers }) {
 
 /**
  * Replaces the figures. `figures`: [{id, title, caption, svg}] with SVG strings from plots.js
- * (every text in them is escaped there). `onSvg(id)` downloads one.
+ * (every text in them is escaped there). `onDownload(id, format)` downloads one as 'svg' or
+ * 'png'.
  */
-export function showFigures(figures, onSvg) {
+export function showFigures(figures, onDownload) {
   const box = $('figures');
   box.replaceChildren();
   $('results').hidden = false;
   if (!figures.length) {
     const p = document.createElement('p');
-    p.textContent = 'These axes support no figure (a heatmap needs two or more values on both weight axes; a line plot needs two or more threat levels or human weights and at most 8 lines). The numbers are in the CSV.';
+    p.textContent = `These axes support no figure (a heatmap needs three or more values on both weight axes and at most ${MAX_PANELS} panels; a line plot three or more threat levels or human weights, at most ${MAX_PANELS} panels and ${MAX_LINES} lines a panel). The numbers are in the CSV.`;
     box.append(p);
   }
   for (const f of figures) {
@@ -152,12 +159,17 @@ export function showFigures(figures, onSvg) {
     holder.innerHTML = f.svg;
     const cap = document.createElement('figcaption');
     cap.textContent = f.caption;
-    const button = document.createElement('button');
-    button.type = 'button';
-    button.className = 'download-svg';
-    button.textContent = 'Download SVG';
-    button.addEventListener('click', () => onSvg(f.id));
-    fig.append(h, holder, cap, button);
+    const buttons = document.createElement('p');
+    buttons.className = 'actions';
+    for (const [format, label] of [['svg', 'Download SVG'], ['png', 'Download PNG (300 dpi)']]) {
+      const button = document.createElement('button');
+      button.type = 'button';
+      button.className = `download-${format}`;
+      button.textContent = label;
+      button.addEventListener('click', () => onDownload(f.id, format));
+      buttons.append(button);
+    }
+    fig.append(h, holder, cap, buttons);
     box.append(fig);
   }
 }
@@ -167,9 +179,9 @@ export function clearResults() {
   $('figures').replaceChildren();
 }
 
-/** Saves text as a file through a temporary link. */
-export function download(filename, type, text) {
-  const url = URL.createObjectURL(new Blob([text], { type }));
+/** Saves text or a Blob as a file through a temporary link. */
+export function download(filename, type, content) {
+  const url = URL.createObjectURL(content instanceof Blob ? content : new Blob([content], { type }));
   const a = document.createElement('a');
   a.href = url;
   a.download = filename;
@@ -177,4 +189,28 @@ export function download(filename, type, text) {
   a.click();
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+/**
+ * A figure as a PNG Blob at `dpi` (300 for print): its SVG, sized in pixels by plots.js's
+ * `forRaster`, drawn on a canvas `widthIn * dpi` pixels wide over a white background.
+ */
+export async function pngOf(figure, dpi = 300) {
+  const { svg, width, height } = forRaster(figure, dpi);
+  const url = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
+  try {
+    const img = new Image(width, height);
+    img.src = url;
+    await img.decode();
+    const canvas = document.createElement('canvas');
+    canvas.width = width;
+    canvas.height = height;
+    const ctx = canvas.getContext('2d');
+    ctx.fillStyle = '#ffffff';
+    ctx.fillRect(0, 0, width, height);
+    ctx.drawImage(img, 0, 0, width, height);
+    return await new Promise((resolve, reject) => canvas.toBlob((b) => (b ? resolve(b) : reject(new Error('the canvas gave no PNG'))), 'image/png'));
+  } finally {
+    URL.revokeObjectURL(url);
+  }
 }
