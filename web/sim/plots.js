@@ -149,7 +149,14 @@ function svgOpen(size, width, height, title) {
     + `<title>${esc(title)}</title><rect width="${w}" height="${h}" fill="#ffffff"/>`;
 }
 
-function text(x, y, content, { size, anchor = 'middle', weight = 'normal', rotate = null, fill = INK, cls = null } = {}) {
+/**
+ * A text element at (x, y) in points.
+ * @param {number} x
+ * @param {number} y
+ * @param {string} content
+ * @param {{size: number, anchor?: string, weight?: string, rotate?: number | null, fill?: string, cls?: string | null}} options
+ */
+function text(x, y, content, { size, anchor = 'middle', weight = 'normal', rotate = null, fill = INK, cls = null }) {
   const rot = rotate === null ? '' : ` transform="rotate(${rotate} ${x.toFixed(2)} ${y.toFixed(2)})"`;
   const c = cls ? ` class="${cls}"` : '';
   return `<text${c} x="${x.toFixed(2)}" y="${y.toFixed(2)}" font-size="${size}" text-anchor="${anchor}" font-weight="${weight}" fill="${fill}"${rot}>${rich(content)}</text>`;
@@ -322,8 +329,10 @@ function flowLegend(items, width, left, sz) {
  * Trust against d (kind 'threat') or against w^h_h (kind 'strategies'): one panel per value of
  * the other axis (human weight, or d), one line per (strategy, robot weight), a shared legend
  * below naming the strategies by the paper's labels.
+ * @param {object[]} rows
+ * @param {{kind: 'threat' | 'strategies', metric?: string, size?: string, bands?: boolean}} options
  */
-export function lineFigure(rows, { kind, metric = 'end_trust', size = 'screen', bands = true } = {}) {
+export function lineFigure(rows, { kind, metric = 'end_trust', size = 'screen', bands = true }) {
   const k = LINE_KINDS[kind];
   const m = METRICS[metric];
   const sz = SIZES[size];
@@ -340,6 +349,7 @@ export function lineFigure(rows, { kind, metric = 'end_trust', size = 'screen', 
   const blockW = g.cols * g.pw + (g.cols - 1) * gap;
   const blockH = g.rowsN * rowH;
   const xLabelY = blockH + sz.text * 0.9;
+  /** @type {{label: string, line?: {colour: string, dash: string | null}, band?: boolean}[]} */
   const legendItems = series.map((l) => ({ label: l.label, line: l }));
   if (bands) legendItems.push({ label: '\u00b1 1 SD across simulated humans', band: true });
   const legend = flowLegend(legendItems, g.width - sz.tick, left, sz);
