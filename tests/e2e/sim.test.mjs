@@ -50,6 +50,26 @@ async function downloadText(page, click) {
   return { name: download.suggestedFilename(), text: readFileSync(await download.path(), 'utf8') };
 }
 
+/**
+ * The page's CSV lines against the CLI's: `#` lines and the header (the core's, both ways) equal
+ * as text, every other field equal as a number (JavaScript and Rust may print a number
+ * differently, never a different one), or as text if not a number.
+ */
+function assertSameTable(lines, native) {
+  assert.equal(lines.length, native.length);
+  const header = lines.find((l) => !l.startsWith('#')).split(',');
+  lines.forEach((line, i) => {
+    if (line.startsWith('#') || !/^[a-z-]+,[\d.-]/.test(line)) { assert.equal(line, native[i], `line ${i}`); return; }
+    const a = line.split(',');
+    const b = native[i].split(',');
+    header.forEach((col, k) => {
+      const [x, y] = [Number(a[k]), Number(b[k])];
+      if (Number.isNaN(x) || Number.isNaN(y)) assert.equal(a[k], b[k], `row ${i} ${col}`);
+      else assert.equal(x, y, `row ${i} ${col}: ${x} vs native ${y}`);
+    });
+  });
+}
+
 const SMALL = '?preset=custom&wr=0,0.5,1&wh=0:0.25:1&d=0.3,0.7&sims=3&sites=12&seed=7';
 const SMALL_CLI = ['simulate', '--quiet', '--strategy', 'non-adaptive', '--robot-health-weight', '0,0.5,1',
   '--human-health-weight', '0:0.25:1', '--threat-level', '0.3,0.7', '--sims', '3', '--sites', '12', '--seed', '7'];
@@ -85,18 +105,7 @@ test('a small sweep runs to completion, plots every cell, exports CSV and SVG, e
   // wasm), so every column must print the same value.
   const native = nativeAll.slice(comments(nativeAll).length);
   assert.equal(native.length, lines.length);
-  // The header is the CLI's, every column in its order (both come from CellSummary::COLUMNS).
-  assert.equal(lines[0], native[0]);
-  const header = lines[0].split(',');
-  for (let i = 1; i < lines.length; i++) {
-    const a = lines[i].split(',');
-    const b = native[i].split(',');
-    header.forEach((col, k) => {
-      const [x, y] = [Number(a[k]), Number(b[k])];
-      if (Number.isNaN(x) || Number.isNaN(y)) assert.equal(a[k], b[k], `row ${i} ${col}`);
-      else assert.equal(x, y, `row ${i} ${col}: ${x} vs native ${y}`);
-    });
-  }
+  assertSameTable(lines, native);
 
   const svg = await downloadText(page, () => heat.locator('button.download-svg').click());
   assert.equal(svg.name, 'trustaware-heatmap-end_trust-screen.svg');
@@ -147,6 +156,26 @@ test('a small sweep runs to completion, plots every cell, exports CSV and SVG, e
   await waitDone(again);
   const csv2 = await downloadText(again, () => again.click('#csv'));
   assert.equal(csv2.text, csv.text);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('per-human rows on request: the page\'s second CSV is `simulate --per-human`\'s', async () => {
+  const plain = await open(`${SMALL}&run=1`);
+  await waitDone(plain.page);
+  assert.equal(await plain.page.locator('#csv-humans').isHidden(), true, 'offered only when asked for');
+  await plain.context.close();
+  const { page, context, errors } = await open(`${SMALL}&per_human=true&run=1`);
+  await waitDone(page);
+  assert.equal(await page.locator('#per_human').isChecked(), true);
+  const csv = await downloadText(page, () => page.click('#csv-humans'));
+  assert.equal(csv.name, 'trustaware-sweep-humans.csv');
+  const lines = csv.text.trim().split('\n');
+  const native = execFileSync(BIN, [...SMALL_CLI, '--per-human'], { encoding: 'utf8' }).trim().split('\n');
+  assert.equal(lines.length, native.length);
+  // 30 cells x 3 humans, after the provenance lines and the header.
+  assert.equal(lines.filter((l) => !l.startsWith('#')).length, 1 + 30 * 3);
+  assertSameTable(lines, native);
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -1,7 +1,7 @@
 //! The `trustaware` command as a user runs it: `plan` and `simulate`.
 
 use crate::support::run;
-use trustaware::sim::sweep::CellSummary;
+use trustaware::sim::sweep::{CellSummary, HumanRow};
 
 fn plan(input: &str) -> (i32, String, String) {
     run(&["plan"], input)
@@ -236,6 +236,66 @@ fn simulate_csv_starts_with_its_provenance() {
         assert!(
             comments.iter().any(|l| l.starts_with(&prefix)),
             "no unit for {column}"
+        );
+    }
+}
+
+/// `--per-human`: one row per simulated human, `sims` per cell in cell order, under its own
+/// provenance line; each cell's mean and SD of those rows are the per-cell table's numbers
+/// (recomputed here from the per-human rows, to 1e-12).
+#[test]
+fn simulate_per_human_rows_average_to_the_cells() {
+    let grid = [
+        "--strategy",
+        "non-adaptive,adaptive",
+        "--human-health-weight",
+        "0.2,0.9",
+        "--sims",
+        "5",
+        "--sites",
+        "8",
+        "--seed",
+        "4",
+        "--quiet",
+    ];
+    let table = |out: &str| -> Vec<Vec<String>> {
+        out.lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let (code, cells_out, err) = simulate(&grid);
+    assert_eq!(code, 0, "{err}");
+    let (code, humans_out, err) = simulate(&[&grid[..], &["--per-human"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(humans_out.starts_with(&format!(
+        "# trustaware {} simulate: one row per simulated human (mission)\n",
+        env!("CARGO_PKG_VERSION")
+    )));
+    assert!(humans_out.contains("# column alpha0: "));
+    let cells = table(&cells_out);
+    let humans = table(&humans_out);
+    assert_eq!(humans[0].join(","), HumanRow::COLUMNS.join(","));
+    assert_eq!(humans.len() - 1, (cells.len() - 1) * 5);
+    let col = |t: &[Vec<String>], name: &str| t[0].iter().position(|c| c == name).unwrap();
+    let (end, sim) = (col(&humans, "end_trust"), col(&humans, "sim"));
+    let (mean, sd) = (col(&cells, "end_trust_mean"), col(&cells, "end_trust_sd"));
+    for (i, cell) in cells[1..].iter().enumerate() {
+        let rows = &humans[1 + 5 * i..1 + 5 * (i + 1)];
+        for (k, row) in rows.iter().enumerate() {
+            assert_eq!(row[..4], cell[..4], "cell {i}: the same coordinates");
+            assert_eq!(row[sim], k.to_string());
+        }
+        let v: Vec<f64> = rows.iter().map(|r| r[end].parse().unwrap()).collect();
+        let m = v.iter().sum::<f64>() / 5.0;
+        let s = (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / 4.0).sqrt();
+        assert!(
+            (m - cell[mean].parse::<f64>().unwrap()).abs() < 1e-12,
+            "cell {i} mean"
+        );
+        assert!(
+            (s - cell[sd].parse::<f64>().unwrap()).abs() < 1e-12,
+            "cell {i} sd"
         );
     }
 }

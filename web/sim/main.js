@@ -8,7 +8,7 @@ import { runSweep, wasmModule, Cancelled } from './runner.js';
 import { figuresFor } from './plots.js';
 
 let running = null;
-let result = null; // { rows, settings, spec }
+let result = null; // { rows, settings, spec, humans (null unless kept) }
 
 const PRESET_KEYS = ['strategies', 'wr', 'wh', 'd', 'sims'];
 
@@ -54,11 +54,12 @@ async function run() {
   view.setStatus('running', 'Starting the workers…');
   const started = performance.now();
   try {
-    running = runSweep(spec, { onProgress: view.showProgress });
+    running = runSweep(spec, { onProgress: view.showProgress, humans: s.per_human });
     const workers = running.size;
     const rows = await running.done;
     const elapsedMs = performance.now() - started;
-    result = { rows, settings: s, spec };
+    result = { rows, settings: s, spec, humans: running.humans };
+    view.showHumanCsv(Boolean(result.humans));
     view.showDone({ totalMissions: rows.length * spec.sims, elapsedMs, workers });
     render();
   } catch (e) {
@@ -106,8 +107,10 @@ view.bindEdit(() => {
 view.bindPlot(() => { sync(); render(); });
 view.bindRun(run);
 view.bindCancel(() => running?.cancel());
-view.bindCsv(() => {
-  if (result) view.download('trustaware-sweep.csv', 'text/csv', toCsv(result.rows, result.spec));
+view.bindCsv((perHuman) => {
+  if (!result) return;
+  if (perHuman && result.humans) view.download('trustaware-sweep-humans.csv', 'text/csv', toCsv(result.humans, result.spec, true));
+  else if (!perHuman) view.download('trustaware-sweep.csv', 'text/csv', toCsv(result.rows, result.spec));
 });
 
 if (autoRun) run();

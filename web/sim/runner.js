@@ -38,9 +38,11 @@ const defaultWorker = () => new Worker(new URL('./worker.js', import.meta.url), 
  * its cells counted by the core's `Simulation` here, so a bad spec throws, naming the field,
  * before any worker starts). Returns {done: Promise<CellSummary[]>, cancel(), size, workers}.
  * `onProgress({missionsDone, totalMissions, cellsDone, numCells, elapsedMs, remainingMs, workers})`
- * `now()` is injected for the estimate (performance.now in the page).
+ * `now()` is injected for the estimate (performance.now in the page). With `humans`, the
+ * handle's `humans` holds, once done, one row per simulated human (`HumanRow[]`, cell order).
  */
 export function runSweep(spec, {
+  humans = false,
   workers = navigator.hardwareConcurrency || 2,
   onProgress = () => {},
   now = () => performance.now(),
@@ -54,6 +56,7 @@ export function runSweep(spec, {
   // each message still carries enough work (tens of missions) to make its cost negligible.
   const chunk = Math.max(1, Math.ceil(numCells / (count * 16)));
   const rows = new Array(numCells);
+  const humanRows = humans ? new Array(numCells) : null;
   const pool = [];
   let next = 0;
   let cellsDone = 0;
@@ -83,7 +86,7 @@ export function runSweep(spec, {
     if (next >= numCells) return;
     const start = next;
     next = Math.min(numCells, next + chunk);
-    w.postMessage({ type: 'run', start, end: next });
+    w.postMessage({ type: 'run', start, end: next, humans });
   };
 
   wasmModule().then((module) => {
@@ -100,6 +103,7 @@ export function runSweep(spec, {
           feed(w);
         } else if (data.type === 'rows') {
           data.rows.forEach((r, k) => { rows[data.start + k] = r; });
+          if (humanRows) data.rows.forEach((r, k) => { humanRows[data.start + k] = data.humans.slice(k * spec.sims, (k + 1) * spec.sims); });
           cellsDone += data.rows.length;
           report();
           if (cellsDone === numCells) {
@@ -123,5 +127,7 @@ export function runSweep(spec, {
     size: count,
     /** Live workers (0 once finished or cancelled). */
     get workers() { return pool.length; },
+    /** With `humans`, once done: every simulated human's row, in cell order; else null. */
+    get humans() { return humanRows && cellsDone === numCells ? humanRows.flat() : null; },
   };
 }

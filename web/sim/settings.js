@@ -1,7 +1,7 @@
 // The settings of a sweep: defaults and the paper's presets, parsing, the URL form and the
 // `SweepSpec` the wasm `Simulation` takes. Plain logic, no DOM. The axis syntax, the strategies
 // and the CSV columns are the core's, from the wasm module (initialized by main.js).
-import { parseAxis, strategies, summaryColumns, sweepCsvPreamble } from '../pkg/trustaware.js';
+import { humanColumns, parseAxis, strategies, summaryColumns, sweepCsvPreamble } from '../pkg/trustaware.js';
 import { SIZES } from './plots.js';
 
 /** Every setting, as the form and the URL hold it (strings for axes, numbers otherwise). */
@@ -21,6 +21,8 @@ export const DEFAULTS = Object.freeze({
   group: 'all',
   metric: 'end_trust',
   size: 'screen',
+  /** Keep one row per simulated human too (a second CSV). */
+  per_human: false,
 });
 
 /** The paper's simulation figures (docs/reproduction.md); each overrides the defaults. */
@@ -157,6 +159,7 @@ export function fromQuery(search) {
     const raw = q.get(k);
     if (k === 'strategies') s[k] = raw.split(',').filter(Boolean);
     else if (typeof DEFAULTS[k] === 'number') s[k] = Number(raw);
+    else if (typeof DEFAULTS[k] === 'boolean') s[k] = raw === 'true';
     else s[k] = raw;
   }
   return s;
@@ -165,10 +168,10 @@ export function fromQuery(search) {
 /**
  * The rows as the CLI's CSV: the core's `#` provenance lines for `spec` (version, settings,
  * participants file, each column's unit), then the header and column order of
- * `CellSummary::COLUMNS`.
+ * `CellSummary::COLUMNS`, or with `perHuman` of `HumanRow::COLUMNS` (`simulate --per-human`).
  */
-export function toCsv(rows, spec) {
-  const columns = summaryColumns();
+export function toCsv(rows, spec, perHuman = false) {
+  const columns = perHuman ? humanColumns() : summaryColumns();
   const table = [columns.join(','), ...rows.map((r) => columns.map((c) => String(r[c])).join(','))];
-  return `${sweepCsvPreamble(spec)}${table.join('\n')}\n`;
+  return `${sweepCsvPreamble(spec, perHuman)}${table.join('\n')}\n`;
 }

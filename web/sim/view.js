@@ -39,6 +39,7 @@ export function fill(s) {
   $('group').value = s.group;
   $('metric').value = s.metric;
   $('size').value = s.size;
+  $('per_human').checked = s.per_human;
 }
 
 /** Reads settings from the form (numbers as numbers, NaN if not one). */
@@ -49,6 +50,7 @@ export function read() {
     group: $('group').value,
     metric: $('metric').value,
     size: $('size').value,
+    per_human: $('per_human').checked,
   };
   for (const k of TEXT_INPUTS) s[k] = $(k).value.trim();
   for (const k of NUMBER_INPUTS) s[k] = $(k).value.trim() === '' ? NaN : Number($(k).value);
@@ -81,8 +83,15 @@ export function bindCancel(handler) {
   $('cancel').addEventListener('click', handler);
 }
 
+/** `handler(perHuman)`: the per-cell CSV (false) or the per-human one (true). */
 export function bindCsv(handler) {
-  $('csv').addEventListener('click', handler);
+  $('csv').addEventListener('click', () => handler(false));
+  $('csv-humans').addEventListener('click', () => handler(true));
+}
+
+/** Offers the per-human CSV only when the run kept those rows. */
+export function showHumanCsv(available) {
+  $('csv-humans').hidden = !available;
 }
 
 /** Shows a field's problem next to the form and marks the field invalid (or clears it). */

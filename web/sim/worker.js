@@ -2,7 +2,8 @@
 // of cells on request and answers with their summaries.
 //
 //   in:  {type: 'init', module: WebAssembly.Module, spec}   out: {type: 'ready', numCells}
-//   in:  {type: 'run', start, end}                           out: {type: 'rows', start, rows}
+//   in:  {type: 'run', start, end, humans}                   out: {type: 'rows', start, rows, humans}
+//        (`humans`: also one row per simulated human, in cell order; else null)
 //   out on any failure: {type: 'error', message}
 import init, { Simulation } from '../pkg/trustaware.js';
 
@@ -16,8 +17,12 @@ self.onmessage = async (event) => {
       simulation = new Simulation(msg.spec);
       self.postMessage({ type: 'ready', numCells: simulation.numCells });
     } else if (msg.type === 'run') {
-      const rows = simulation.runCells(msg.start, msg.end);
-      self.postMessage({ type: 'rows', start: msg.start, rows });
+      if (msg.humans) {
+        const { cells, humans } = simulation.runCellsWithHumans(msg.start, msg.end);
+        self.postMessage({ type: 'rows', start: msg.start, rows: cells, humans });
+      } else {
+        self.postMessage({ type: 'rows', start: msg.start, rows: simulation.runCells(msg.start, msg.end), humans: null });
+      }
     }
   } catch (e) {
     self.postMessage({ type: 'error', message: e instanceof Error ? e.message : String(e) });

@@ -10,7 +10,7 @@ use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use trustaware::reward::Costs;
 use trustaware::sim::ParticipantGroup;
-use trustaware::sim::sweep::{CellSummary, SweepSpec, parse_axis, summarize};
+use trustaware::sim::sweep::{CellSummary, HumanRow, SweepSpec, parse_axis, summarize};
 use trustaware::strategy::{AgentConfig, Strategy};
 
 /// One axis of the grid, as typed on the command line.
@@ -92,6 +92,9 @@ pub struct SimulateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     format: Format,
+    /// One row per simulated human (mission) instead of one per cell.
+    #[arg(long)]
+    per_human: bool,
     /// Worker threads (default: one per core). The output does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -168,11 +171,11 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
     let report_every = (total / 100).max(1);
     let quiet = args.quiet;
     let started = std::time::Instant::now();
-    let rows: Result<Vec<CellSummary>, String> = pool.install(|| {
+    let rows: Result<Vec<Vec<HumanRow>>, String> = pool.install(|| {
         cells
             .par_iter()
             .map(|cell| {
-                let traces = (0..spec.sims)
+                (0..spec.sims)
                     .into_par_iter()
                     .map(|k| {
                         let t = spec.run_mission(cell, k).map_err(|e| e.to_string());
@@ -184,38 +187,71 @@ pub fn run(args: SimulateArgs) -> Result<(), CliError> {
                                 started.elapsed().as_secs_f64()
                             );
                         }
-                        t
+                        t.map(|t| HumanRow::new(cell, k, &t))
                     })
-                    .collect::<Result<Vec<_>, _>>()?;
-                Ok(summarize(cell, &traces))
+                    .collect::<Result<Vec<_>, _>>()
             })
             .collect()
     });
-    let rows = rows.map_err(CliError::Runtime)?;
+    let humans = rows.map_err(CliError::Runtime)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    let write = |out: &mut dyn Write| -> std::io::Result<()> {
-        match args.format {
-            Format::Csv => {
-                out.write_all(spec.csv_preamble().as_bytes())?;
-                let mut csv = csv::Writer::from_writer(&mut *out);
-                csv.write_record(CellSummary::COLUMNS)?;
-                for r in &rows {
-                    csv.write_record(r.fields())?;
-                }
-                csv.flush()?;
+    let written = if args.per_human {
+        let rows: Vec<&HumanRow> = humans.iter().flatten().collect();
+        let preamble = spec.csv_preamble(true);
+        write_table(
+            &mut out,
+            args.format,
+            &preamble,
+            &HumanRow::COLUMNS,
+            &rows,
+            |r| r.fields().to_vec(),
+        )
+    } else {
+        let rows: Vec<CellSummary> = cells
+            .iter()
+            .zip(&humans)
+            .map(|(cell, h)| summarize(cell, h))
+            .collect();
+        let preamble = spec.csv_preamble(false);
+        write_table(
+            &mut out,
+            args.format,
+            &preamble,
+            &CellSummary::COLUMNS,
+            &rows,
+            |r| r.fields().to_vec(),
+        )
+    };
+    written.map_err(|e| CliError::Runtime(format!("could not write output: {e}")))
+}
+
+/// Writes `rows` as CSV (the sweep's `#` provenance lines, the `columns` header, each row's
+/// `fields`) or as JSON lines.
+fn write_table<R: serde::Serialize>(
+    out: &mut dyn Write,
+    format: Format,
+    preamble: &str,
+    columns: &[&str],
+    rows: &[R],
+    fields: impl Fn(&R) -> Vec<String>,
+) -> std::io::Result<()> {
+    match format {
+        Format::Csv => {
+            out.write_all(preamble.as_bytes())?;
+            let mut csv = csv::Writer::from_writer(&mut *out);
+            csv.write_record(columns)?;
+            for r in rows {
+                csv.write_record(fields(r))?;
             }
-            Format::Json => {
-                for r in &rows {
-                    writeln!(
-                        out,
-                        "{}",
-                        serde_json::to_string(r).map_err(std::io::Error::other)?
-                    )?;
-                }
+            csv.flush()?;
+        }
+        Format::Json => {
+            for r in rows {
+                let line = serde_json::to_string(r).map_err(std::io::Error::other)?;
+                writeln!(out, "{line}")?;
             }
         }
-        out.flush()
-    };
-    write(&mut out).map_err(|e| CliError::Runtime(format!("could not write output: {e}")))
+    }
+    out.flush()
 }

@@ -283,6 +283,121 @@ impl CellSummary {
     }
 }
 
+/// One simulated human's mission in a cell: a row of the per-human table
+/// (`trustaware simulate --per-human`, the simulation page's per-human CSV). A cell's
+/// [`CellSummary`] is the mean and SD of its rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HumanRow {
+    /// Strategy.
+    pub strategy: Strategy,
+    /// `d`.
+    pub threat_level: f64,
+    /// `w^r_h` (the starting weight for the adaptive learner).
+    pub robot_health_weight: f64,
+    /// `w^h_h`.
+    pub human_health_weight: f64,
+    /// Mission `k` of the cell, seeded by `(seed, k, d, w^h_h)`.
+    pub sim: usize,
+    /// The human's trust dynamics `theta`, drawn from the participants.
+    pub alpha0: f64,
+    /// See `alpha0`.
+    pub beta0: f64,
+    /// See `alpha0`.
+    pub ws: f64,
+    /// See `alpha0`.
+    pub wf: f64,
+    /// The last rating.
+    pub end_trust: f64,
+    /// The mean of the post-site ratings.
+    pub avg_trust: f64,
+    /// Sites where the human followed the recommendation.
+    pub agreements: usize,
+    /// Health left at the end.
+    pub health: f64,
+    /// Seconds spent.
+    pub time: f64,
+}
+
+impl HumanRow {
+    /// The columns of the per-human table, in order (the fields' names).
+    pub const COLUMNS: [&'static str; 14] = [
+        "strategy",
+        "threat_level",
+        "robot_health_weight",
+        "human_health_weight",
+        "sim",
+        "alpha0",
+        "beta0",
+        "ws",
+        "wf",
+        "end_trust",
+        "avg_trust",
+        "agreements",
+        "health",
+        "time",
+    ];
+
+    /// What each of [`COLUMNS`](Self::COLUMNS) holds and in which unit.
+    pub const UNITS: [&'static str; 14] = [
+        CellSummary::UNITS[0],
+        CellSummary::UNITS[1],
+        CellSummary::UNITS[2],
+        CellSummary::UNITS[3],
+        "mission k of the cell (0-based; seeded by seed, k, d and w^h_h)",
+        "the human's alpha_0 (pseudo-count), drawn from the participants",
+        "the human's beta_0 (pseudo-count)",
+        "the human's v^s, gain in alpha after a success",
+        "the human's v^f, gain in beta after a failure",
+        "the last trust rating, 0-1",
+        "mean of the mission's trust ratings after each site, 0-1",
+        "sites where the human followed the recommendation (sites)",
+        "health left at the end (health points)",
+        "mission time spent (seconds)",
+    ];
+
+    /// The row of mission `sim` of `cell`.
+    pub fn new(cell: &Cell, sim: usize, trace: &MissionTrace) -> HumanRow {
+        let last = trace.trials.last();
+        HumanRow {
+            strategy: cell.strategy,
+            threat_level: cell.threat_level,
+            robot_health_weight: cell.robot_health_weight,
+            human_health_weight: cell.human_health_weight,
+            sim,
+            alpha0: trace.human.alpha0,
+            beta0: trace.human.beta0,
+            ws: trace.human.v_s,
+            wf: trace.human.v_f,
+            end_trust: trace.end_trust().unwrap_or(f64::NAN),
+            avg_trust: trace.average_trust().unwrap_or(f64::NAN),
+            agreements: trace.agreements(),
+            health: last.map_or(f64::NAN, |x| x.health_after),
+            time: last.map_or(f64::NAN, |x| x.time_after_s),
+        }
+    }
+
+    /// The row as text, in [`COLUMNS`](Self::COLUMNS) order, numbers as in
+    /// [`CellSummary::fields`].
+    pub fn fields(&self) -> [String; 14] {
+        [
+            self.strategy.name().to_string(),
+            self.threat_level.to_string(),
+            self.robot_health_weight.to_string(),
+            self.human_health_weight.to_string(),
+            self.sim.to_string(),
+            self.alpha0.to_string(),
+            self.beta0.to_string(),
+            self.ws.to_string(),
+            self.wf.to_string(),
+            self.end_trust.to_string(),
+            self.avg_trust.to_string(),
+            self.agreements.to_string(),
+            self.health.to_string(),
+            self.time.to_string(),
+        ]
+    }
+}
+
 /// Sample mean and SD (`n - 1`; 0 for fewer than two values).
 pub fn mean_sd(values: &[f64]) -> (f64, f64) {
     let n = values.len();
@@ -371,15 +486,16 @@ impl SweepSpec {
     /// discount and costs, the participants' group and their data file, the mission's
     /// bookkeeping) and each column's meaning and unit. `read.csv(comment.char = "#")` in R and
     /// `pandas.read_csv(comment="#")` skip them (docs/reproduction.md, "The CSV").
-    pub fn csv_preamble(&self) -> String {
-        self.csv_preamble_with(&|v| v.to_string())
+    /// `per_human`: the table is [`HumanRow`]s, not [`CellSummary`]s.
+    pub fn csv_preamble(&self, per_human: bool) -> String {
+        self.csv_preamble_with(&|v| v.to_string(), per_human)
     }
 
     /// [`csv_preamble`](Self::csv_preamble) with numbers written by `number`: the wasm module
     /// passes JavaScript's `Number.toString`, which prints every value an axis or a setting
     /// takes as Rust does (`0.3`, `10`) and spares the module Rust's float formatting (some
     /// 20 KB of its 300 KB budget).
-    pub fn csv_preamble_with(&self, number: &dyn Fn(f64) -> String) -> String {
+    pub fn csv_preamble_with(&self, number: &dyn Fn(f64) -> String, per_human: bool) -> String {
         let list = |xs: &[f64]| xs.iter().map(|&x| number(x)).collect::<Vec<_>>().join(",");
         let strategies: Vec<&str> = self.strategies.iter().map(|s| s.name()).collect();
         let m = &self.mission;
@@ -433,14 +549,27 @@ impl SweepSpec {
                 ),
             ),
         ];
+        let (rows, columns, units): (&str, &[&str], &[&str]) = if per_human {
+            (
+                "one row per simulated human (mission)",
+                &HumanRow::COLUMNS,
+                &HumanRow::UNITS,
+            )
+        } else {
+            (
+                "one row per cell, means over the cell's simulated humans",
+                &CellSummary::COLUMNS,
+                &CellSummary::UNITS,
+            )
+        };
         let mut out = format!(
-            "# trustaware {} simulate: one row per cell, means over the cell's simulated humans\n",
+            "# trustaware {} simulate: {rows}\n",
             env!("CARGO_PKG_VERSION")
         );
         for (key, value) in settings {
             out += &format!("# {key}: {value}\n");
         }
-        for (column, unit) in CellSummary::COLUMNS.iter().zip(CellSummary::UNITS) {
+        for (column, unit) in columns.iter().zip(units) {
             out += &format!("# column {column}: {unit}\n");
         }
         out
@@ -491,32 +620,31 @@ impl SweepSpec {
 
     /// All missions of `cell`, summarized.
     pub fn run_cell(&self, cell: &Cell) -> Result<CellSummary, FieldError> {
-        let traces = (0..self.sims)
-            .map(|k| self.run_mission(cell, k))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(summarize(cell, &traces))
+        Ok(summarize(cell, &self.run_humans(cell)?))
+    }
+
+    /// All missions of `cell`, one [`HumanRow`] each.
+    pub fn run_humans(&self, cell: &Cell) -> Result<Vec<HumanRow>, FieldError> {
+        (0..self.sims)
+            .map(|k| Ok(HumanRow::new(cell, k, &self.run_mission(cell, k)?)))
+            .collect()
     }
 }
 
-/// Averages missions of one cell into a row.
-pub fn summarize(cell: &Cell, traces: &[MissionTrace]) -> CellSummary {
-    let collect = |f: &dyn Fn(&MissionTrace) -> f64| traces.iter().map(f).collect::<Vec<f64>>();
-    let (end_trust_mean, end_trust_sd) = mean_sd(&collect(&|t| t.end_trust().unwrap_or(f64::NAN)));
-    let (avg_trust_mean, avg_trust_sd) =
-        mean_sd(&collect(&|t| t.average_trust().unwrap_or(f64::NAN)));
-    let (agreements_mean, _) = mean_sd(&collect(&|t| t.agreements() as f64));
-    let (health_mean, _) = mean_sd(&collect(&|t| {
-        t.trials.last().map_or(f64::NAN, |x| x.health_after)
-    }));
-    let (time_mean, _) = mean_sd(&collect(&|t| {
-        t.trials.last().map_or(f64::NAN, |x| x.time_after_s)
-    }));
+/// Averages the missions of one cell (its [`HumanRow`]s) into a row.
+pub fn summarize(cell: &Cell, humans: &[HumanRow]) -> CellSummary {
+    let collect = |f: &dyn Fn(&HumanRow) -> f64| humans.iter().map(f).collect::<Vec<f64>>();
+    let (end_trust_mean, end_trust_sd) = mean_sd(&collect(&|h| h.end_trust));
+    let (avg_trust_mean, avg_trust_sd) = mean_sd(&collect(&|h| h.avg_trust));
+    let (agreements_mean, _) = mean_sd(&collect(&|h| h.agreements as f64));
+    let (health_mean, _) = mean_sd(&collect(&|h| h.health));
+    let (time_mean, _) = mean_sd(&collect(&|h| h.time));
     CellSummary {
         strategy: cell.strategy,
         threat_level: cell.threat_level,
         robot_health_weight: cell.robot_health_weight,
         human_health_weight: cell.human_health_weight,
-        sims: traces.len(),
+        sims: humans.len(),
         end_trust_mean,
         end_trust_sd,
         avg_trust_mean,

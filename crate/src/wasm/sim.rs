@@ -3,7 +3,7 @@
 //! restate from the core: the axis syntax, the summary columns, the strategies.
 
 use super::{from_js, into_error, plain_error, to_js};
-use crate::sim::sweep::{CellSummary, SweepSpec, parse_axis};
+use crate::sim::sweep::{CellSummary, HumanRow, SweepSpec, parse_axis, summarize};
 use crate::strategy::Strategy;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -28,10 +28,18 @@ pub fn summary_columns() -> Result<JsValue, JsValue> {
     to_js(&CellSummary::COLUMNS)
 }
 
-/// The `#` provenance lines of a sweep's summary CSV (`SweepSpec::csv_preamble`), the same
-/// lines `trustaware simulate --format csv` starts with; throws naming a bad field.
+/// The columns of the per-human table (`HumanRow`), in order: the header of `trustaware
+/// simulate --per-human` and the keys of each row `Simulation.runCellsWithHumans` returns.
+#[wasm_bindgen(js_name = humanColumns, unchecked_return_type = "string[]")]
+pub fn human_columns() -> Result<JsValue, JsValue> {
+    to_js(&HumanRow::COLUMNS)
+}
+
+/// The `#` provenance lines of a sweep's CSV (`SweepSpec::csv_preamble`), the same lines
+/// `trustaware simulate --format csv` starts with (`perHuman`: the per-human table's, as with
+/// `--per-human`); throws naming a bad field.
 #[wasm_bindgen(js_name = sweepCsvPreamble)]
-pub fn sweep_csv_preamble(spec: JsValue) -> Result<String, JsValue> {
+pub fn sweep_csv_preamble(spec: JsValue, per_human: bool) -> Result<String, JsValue> {
     let spec: SweepSpec = from_js("sweep spec", spec)?;
     // JavaScript's number formatting: Rust's would add some 20 KB to the module.
     let number = |v: f64| {
@@ -41,7 +49,7 @@ pub fn sweep_csv_preamble(spec: JsValue) -> Result<String, JsValue> {
                 .unwrap_or_default(),
         )
     };
-    Ok(spec.csv_preamble_with(&number))
+    Ok(spec.csv_preamble_with(&number, per_human))
 }
 
 /// A strategy as the page offers it.
@@ -106,17 +114,44 @@ impl Simulation {
     /// can report progress between chunks.
     #[wasm_bindgen(js_name = runCells)]
     pub fn run_cells(&self, start: usize, end: usize) -> Result<JsValue, JsValue> {
+        let rows = self
+            .range(start, end)?
+            .iter()
+            .map(|c| self.spec.run_cell(c))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(into_error)?;
+        to_js(&rows)
+    }
+
+    /// Runs the cells `start..end` and returns `{cells: CellSummary[], humans: HumanRow[]}`:
+    /// the summaries and, in cell order, one row per simulated human.
+    #[wasm_bindgen(js_name = runCellsWithHumans)]
+    pub fn run_cells_with_humans(&self, start: usize, end: usize) -> Result<JsValue, JsValue> {
+        #[derive(Serialize)]
+        struct Both {
+            cells: Vec<CellSummary>,
+            humans: Vec<HumanRow>,
+        }
+        let mut both = Both {
+            cells: Vec::new(),
+            humans: Vec::new(),
+        };
+        for cell in self.range(start, end)? {
+            let humans = self.spec.run_humans(cell).map_err(into_error)?;
+            both.cells.push(summarize(cell, &humans));
+            both.humans.extend(humans);
+        }
+        to_js(&both)
+    }
+
+    /// The cells `start..end`, or an error naming the range.
+    fn range(&self, start: usize, end: usize) -> Result<&[crate::sim::sweep::Cell], JsValue> {
         if start > end || end > self.cells.len() {
             return Err(plain_error(&format!(
                 "cell range {start}..{end} is not within 0..{}",
                 self.cells.len()
             )));
         }
-        let rows = self.cells[start..end]
-            .iter()
-            .map(|c| self.spec.run_cell(c))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(into_error)?;
-        to_js(&rows)
+        Ok(&self.cells[start..end])
     }
 }
