@@ -424,7 +424,7 @@ function fixedText(ax) {
   const parts = [];
   if (ax.s.length === 1) parts.push(strategyLabel(ax.s[0]));
   if (ax.d.length === 1) parts.push(`threat level d = ${fmt(ax.d[0])}`);
-  if (ax.wr.length === 1) parts.push(`robot's health weight w_r = ${fmt(ax.wr[0])}${ax.s.includes('adaptive') ? " (the adaptive learner's starting weight)" : ''}`);
+  if (ax.wr.length === 1) parts.push(`robot's health weight w_r = ${fmt(ax.wr[0])}`);
   if (ax.wh.length === 1) parts.push(`human's health weight w_h = ${fmt(ax.wh[0])}`);
   const joined = parts.join('; ');
   return parts.length ? `${joined.charAt(0).toUpperCase()}${joined.slice(1)}. ` : '';
