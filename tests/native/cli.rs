@@ -1,7 +1,7 @@
 //! The `trustaware` command as a user runs it: `plan` and `simulate`.
 
 use crate::support::run;
-use trustaware::sim::sweep::CellSummary;
+use trustaware::sim::sweep::{CellSummary, HumanRow};
 
 fn plan(input: &str) -> (i32, String, String) {
     run(&["plan"], input)
@@ -98,7 +98,8 @@ const GRID: [&str; 14] = [
 fn simulate_prints_one_row_per_cell_with_the_documented_columns() {
     let (code, out, err) = simulate(&GRID);
     assert_eq!(code, 0, "{err}");
-    let lines: Vec<&str> = out.lines().collect();
+    // The `#` provenance lines first (see simulate_csv_starts_with_its_provenance), then the table.
+    let lines: Vec<&str> = out.lines().filter(|l| !l.starts_with('#')).collect();
     let header: Vec<&str> = lines[0].split(',').collect();
     for col in [
         "strategy",
@@ -152,14 +153,151 @@ fn simulate_csv_header_and_a_row_are_pinned() {
         "--quiet",
     ]);
     assert_eq!(code, 0, "{err}");
+    let table: String = out
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
     assert_eq!(
-        out,
+        table,
         "strategy,threat_level,robot_health_weight,human_health_weight,sims,\
 end_trust_mean,end_trust_sd,avg_trust_mean,avg_trust_sd,agreements_mean,health_mean,time_mean\n\
 adaptive,0.7,0.5,0.2,1,0.7162401930146872,0,0.6041942900211683,0,5,75,100\n"
     );
-    let header = out.lines().next().unwrap();
+    let header = table.lines().next().unwrap();
     assert_eq!(header, CellSummary::COLUMNS.join(","));
+}
+
+/// The CSV carries what made it: the version, the settings a reader needs to re-run it and each
+/// column's unit, as `#` lines before the header (so R's `comment.char = "#"` and pandas'
+/// `comment="#"` read the table), and nothing else before the header.
+#[test]
+fn simulate_csv_starts_with_its_provenance() {
+    let (code, out, err) = simulate(&[
+        "--strategy",
+        "non-adaptive,adaptive",
+        "--threat-level",
+        "0.3,0.7",
+        "--sims",
+        "2",
+        "--sites",
+        "4",
+        "--seed",
+        "11",
+        "--kappa",
+        "0.5",
+        "--discount",
+        "0.8",
+        "--health-cost",
+        "7",
+        "--time-cost",
+        "3",
+        "--group",
+        "disbeliever",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let comments: Vec<&str> = out.lines().take_while(|l| l.starts_with('#')).collect();
+    let rest: Vec<&str> = out.lines().skip(comments.len()).collect();
+    assert_eq!(
+        rest[0],
+        CellSummary::COLUMNS.join(","),
+        "the header follows the comments"
+    );
+    assert!(
+        rest.iter().all(|l| !l.starts_with('#')),
+        "no comment after the header"
+    );
+    assert_eq!(rest.len(), 1 + 4);
+    assert!(comments[0].starts_with(&format!(
+        "# trustaware {} simulate",
+        env!("CARGO_PKG_VERSION")
+    )));
+    for line in [
+        "# strategies: non-adaptive,adaptive",
+        "# threat_levels: 0.3,0.7",
+        "# sims: 2",
+        "# sites: 4",
+        "# seed: 11",
+        "# kappa: 0.5",
+        "# discount: 0.8",
+        "# health_cost: 7 (reward units)",
+        "# time_cost: 3 (reward units)",
+        "# participants: disbeliever of the 45 fitted participants in crate/data/trust-params-bhat2022.json",
+        "# column time_mean: mean mission time spent (seconds)",
+    ] {
+        assert!(
+            comments.contains(&line),
+            "missing {line:?} in {comments:#?}"
+        );
+    }
+    for column in CellSummary::COLUMNS {
+        let prefix = format!("# column {column}: ");
+        assert!(
+            comments.iter().any(|l| l.starts_with(&prefix)),
+            "no unit for {column}"
+        );
+    }
+}
+
+/// `--per-human`: one row per simulated human, `sims` per cell in cell order, under its own
+/// provenance line; each cell's mean and SD of those rows are the per-cell table's numbers
+/// (recomputed here from the per-human rows, to 1e-12).
+#[test]
+fn simulate_per_human_rows_average_to_the_cells() {
+    let grid = [
+        "--strategy",
+        "non-adaptive,adaptive",
+        "--human-health-weight",
+        "0.2,0.9",
+        "--sims",
+        "5",
+        "--sites",
+        "8",
+        "--seed",
+        "4",
+        "--quiet",
+    ];
+    let table = |out: &str| -> Vec<Vec<String>> {
+        out.lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let (code, cells_out, err) = simulate(&grid);
+    assert_eq!(code, 0, "{err}");
+    let (code, humans_out, err) = simulate(&[&grid[..], &["--per-human"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(humans_out.starts_with(&format!(
+        "# trustaware {} simulate: one row per simulated human (mission)\n",
+        env!("CARGO_PKG_VERSION")
+    )));
+    assert!(humans_out.contains("# column alpha0: "));
+    let cells = table(&cells_out);
+    let humans = table(&humans_out);
+    assert_eq!(humans[0].join(","), HumanRow::COLUMNS.join(","));
+    assert_eq!(humans.len() - 1, (cells.len() - 1) * 5);
+    let col = |t: &[Vec<String>], name: &str| t[0].iter().position(|c| c == name).unwrap();
+    let (end, sim) = (col(&humans, "end_trust"), col(&humans, "sim"));
+    let (mean, sd) = (col(&cells, "end_trust_mean"), col(&cells, "end_trust_sd"));
+    for (i, cell) in cells[1..].iter().enumerate() {
+        let rows = &humans[1 + 5 * i..1 + 5 * (i + 1)];
+        for (k, row) in rows.iter().enumerate() {
+            assert_eq!(row[..4], cell[..4], "cell {i}: the same coordinates");
+            assert_eq!(row[sim], k.to_string());
+        }
+        let v: Vec<f64> = rows.iter().map(|r| r[end].parse().unwrap()).collect();
+        let m = v.iter().sum::<f64>() / 5.0;
+        let s = (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / 4.0).sqrt();
+        assert!(
+            (m - cell[mean].parse::<f64>().unwrap()).abs() < 1e-12,
+            "cell {i} mean"
+        );
+        assert!(
+            (s - cell[sd].parse::<f64>().unwrap()).abs() < 1e-12,
+            "cell {i} sd"
+        );
+    }
 }
 
 #[test]
@@ -184,7 +322,7 @@ fn simulate_is_identical_whatever_the_thread_count() {
         // would compare equal (or a refused one unequal) for the wrong reason.
         assert_eq!(code, 0, "seed {seed}, {threads} threads: {err}");
         assert_eq!(
-            out.lines().count(),
+            out.lines().filter(|l| !l.starts_with('#')).count(),
             1 + 2,
             "a header and one row per cell: {out}"
         );

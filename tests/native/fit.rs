@@ -373,7 +373,11 @@ fn simulate_draws_from_a_population_file() {
     assert_eq!(code, 0, "{err}");
     let (code, from_file, err) = simulate(&["--participants", shipped]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(from_file, default);
+    // The same rows; the provenance lines say where the humans came from.
+    let rows = |csv: &str| -> String { csv.lines().filter(|l| !l.starts_with('#')).collect() };
+    assert_eq!(rows(&from_file), rows(&default));
+    assert!(from_file.contains("# participants: 45 parameter sets of a population file"));
+    assert!(default.contains("# participants: all of the 45 fitted participants"));
     // A fitted file: one participant, so every mission meets that one.
     let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
     let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1)]});

@@ -6,7 +6,8 @@
 //! (common random numbers), and results do not depend on the order cells run in.
 
 use super::{
-    HumanModel, MissionSpec, MissionTrace, ParticipantGroup, draw_from, mix_seed, simulate_mission,
+    HumanModel, MissionSpec, MissionTrace, ParticipantGroup, RatingNoise, draw_from, mix_seed,
+    simulate_mission,
 };
 use crate::error::FieldError;
 use crate::mission::MissionConfig;
@@ -261,6 +262,23 @@ impl CellSummary {
         "time_mean",
     ];
 
+    /// What each of [`COLUMNS`](Self::COLUMNS) holds and in which unit, in the same order:
+    /// the `# column` lines of [`SweepSpec::csv_preamble`].
+    pub const UNITS: [&'static str; 12] = [
+        "strategy name (non-learner, non-adaptive, adaptive)",
+        "threat level d: prior probability of a threat at a site, 0-1",
+        "robot's health weight w^r_h, 0-1 (the adaptive learner's starting weight)",
+        "simulated human's health weight w^h_h, 0-1",
+        "simulated humans (missions) in the cell",
+        "mean over the cell's humans of the last trust rating, 0-1",
+        "sample SD (n - 1) of the last trust rating, 0-1",
+        "mean over the cell's humans of each mission's mean trust rating, 0-1",
+        "sample SD (n - 1) of each mission's mean trust rating, 0-1",
+        "mean number of sites where the human followed the recommendation (sites)",
+        "mean health left at the end (health points)",
+        "mean mission time spent (seconds)",
+    ];
+
     /// The row as text, in [`COLUMNS`](Self::COLUMNS) order: the strategy's name and each
     /// number in Rust's shortest form that reads back as the same `f64` (`0.3`, `120`,
     /// `0.0000001`, `NaN`), not the `csv` crate's own float format (`120.0`, `1e-7`).
@@ -278,6 +296,121 @@ impl CellSummary {
             self.agreements_mean.to_string(),
             self.health_mean.to_string(),
             self.time_mean.to_string(),
+        ]
+    }
+}
+
+/// One simulated human's mission in a cell: a row of the per-human table
+/// (`trustaware simulate --per-human`, the simulation page's per-human CSV). A cell's
+/// [`CellSummary`] is the mean and SD of its rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HumanRow {
+    /// Strategy.
+    pub strategy: Strategy,
+    /// `d`.
+    pub threat_level: f64,
+    /// `w^r_h` (the starting weight for the adaptive learner).
+    pub robot_health_weight: f64,
+    /// `w^h_h`.
+    pub human_health_weight: f64,
+    /// Mission `k` of the cell, seeded by `(seed, k, d, w^h_h)`.
+    pub sim: usize,
+    /// The human's trust dynamics `theta`, drawn from the participants.
+    pub alpha0: f64,
+    /// See `alpha0`.
+    pub beta0: f64,
+    /// See `alpha0`.
+    pub ws: f64,
+    /// See `alpha0`.
+    pub wf: f64,
+    /// The last rating.
+    pub end_trust: f64,
+    /// The mean of the post-site ratings.
+    pub avg_trust: f64,
+    /// Sites where the human followed the recommendation.
+    pub agreements: usize,
+    /// Health left at the end.
+    pub health: f64,
+    /// Seconds spent.
+    pub time: f64,
+}
+
+impl HumanRow {
+    /// The columns of the per-human table, in order (the fields' names).
+    pub const COLUMNS: [&'static str; 14] = [
+        "strategy",
+        "threat_level",
+        "robot_health_weight",
+        "human_health_weight",
+        "sim",
+        "alpha0",
+        "beta0",
+        "ws",
+        "wf",
+        "end_trust",
+        "avg_trust",
+        "agreements",
+        "health",
+        "time",
+    ];
+
+    /// What each of [`COLUMNS`](Self::COLUMNS) holds and in which unit.
+    pub const UNITS: [&'static str; 14] = [
+        CellSummary::UNITS[0],
+        CellSummary::UNITS[1],
+        CellSummary::UNITS[2],
+        CellSummary::UNITS[3],
+        "mission k of the cell (0-based; seeded by seed, k, d and w^h_h)",
+        "the human's alpha_0 (pseudo-count), drawn from the participants",
+        "the human's beta_0 (pseudo-count)",
+        "the human's v^s, gain in alpha after a success",
+        "the human's v^f, gain in beta after a failure",
+        "the last trust rating, 0-1",
+        "mean of the mission's trust ratings after each site, 0-1",
+        "sites where the human followed the recommendation (sites)",
+        "health left at the end (health points)",
+        "mission time spent (seconds)",
+    ];
+
+    /// The row of mission `sim` of `cell`.
+    pub fn new(cell: &Cell, sim: usize, trace: &MissionTrace) -> HumanRow {
+        let last = trace.trials.last();
+        HumanRow {
+            strategy: cell.strategy,
+            threat_level: cell.threat_level,
+            robot_health_weight: cell.robot_health_weight,
+            human_health_weight: cell.human_health_weight,
+            sim,
+            alpha0: trace.human.alpha0,
+            beta0: trace.human.beta0,
+            ws: trace.human.v_s,
+            wf: trace.human.v_f,
+            end_trust: trace.end_trust().unwrap_or(f64::NAN),
+            avg_trust: trace.average_trust().unwrap_or(f64::NAN),
+            agreements: trace.agreements(),
+            health: last.map_or(f64::NAN, |x| x.health_after),
+            time: last.map_or(f64::NAN, |x| x.time_after_s),
+        }
+    }
+
+    /// The row as text, in [`COLUMNS`](Self::COLUMNS) order, numbers as in
+    /// [`CellSummary::fields`].
+    pub fn fields(&self) -> [String; 14] {
+        [
+            self.strategy.name().to_string(),
+            self.threat_level.to_string(),
+            self.robot_health_weight.to_string(),
+            self.human_health_weight.to_string(),
+            self.sim.to_string(),
+            self.alpha0.to_string(),
+            self.beta0.to_string(),
+            self.ws.to_string(),
+            self.wf.to_string(),
+            self.end_trust.to_string(),
+            self.avg_trust.to_string(),
+            self.agreements.to_string(),
+            self.health.to_string(),
+            self.time.to_string(),
         ]
     }
 }
@@ -380,6 +513,129 @@ impl SweepSpec {
         out
     }
 
+    /// The `#` comment lines a summary CSV of this sweep starts with (`trustaware simulate
+    /// --format csv` and the simulation page's download alike): the program and version, every
+    /// setting that chose the numbers (axes, humans per cell, sites, seed, the agent's kappa,
+    /// discount and costs, the participants' group and their data file, the mission's
+    /// bookkeeping) and each column's meaning and unit. `read.csv(comment.char = "#")` in R and
+    /// `pandas.read_csv(comment="#")` skip them (docs/reproduction.md, "The CSV").
+    /// `per_human`: the table is [`HumanRow`]s, not [`CellSummary`]s.
+    pub fn csv_preamble(&self, per_human: bool) -> String {
+        self.csv_preamble_with(&|v| v.to_string(), per_human)
+    }
+
+    /// [`csv_preamble`](Self::csv_preamble) with numbers written by `number`: the wasm module
+    /// passes JavaScript's `Number.toString`, which prints every value an axis or a setting
+    /// takes as Rust does (`0.3`, `10`) and spares the module Rust's float formatting (some
+    /// 20 KB of its 300 KB budget).
+    pub fn csv_preamble_with(&self, number: &dyn Fn(f64) -> String, per_human: bool) -> String {
+        let list = |xs: &[f64]| xs.iter().map(|&x| number(x)).collect::<Vec<_>>().join(",");
+        let strategies: Vec<&str> = self.strategies.iter().map(|s| s.name()).collect();
+        let m = &self.mission;
+        let a = &self.agent;
+        let h = &self.human_model;
+        let beta = |(a, b): (f64, f64)| format!("Beta({}, {})", number(a), number(b));
+        let participants = match &self.participants {
+            Some(members) => format!(
+                "{} parameter sets of a population file (simulate --participants)",
+                members.len()
+            ),
+            None => format!(
+                "{} of the 45 fitted participants in crate/data/trust-params-bhat2022.json",
+                self.group.name()
+            ),
+        };
+        let settings: [(&str, String); 19] = [
+            ("strategies", strategies.join(",")),
+            ("threat_levels", list(&self.threat_levels)),
+            ("robot_health_weights", list(&self.robot_health_weights)),
+            ("human_health_weights", list(&self.human_health_weights)),
+            ("sims", self.sims.to_string()),
+            ("sites", self.num_sites.to_string()),
+            ("seed", self.seed.to_string()),
+            ("kappa", number(a.kappa)),
+            ("discount", number(a.discount)),
+            (
+                "health_cost",
+                format!("{} (reward units)", number(a.costs.health)),
+            ),
+            (
+                "time_cost",
+                format!("{} (reward units)", number(a.costs.time)),
+            ),
+            ("performance_rule", a.performance_rule.name().to_string()),
+            ("participants", participants),
+            (
+                "human_model",
+                format!(
+                    "kappa {}, performance rule {}, ratings {}, prior scale {}",
+                    number(h.kappa),
+                    h.rule.name(),
+                    match h.ratings {
+                        RatingNoise::Beta => "beta".to_string(),
+                        RatingNoise::None => "none".to_string(),
+                        RatingNoise::Normal { sd } => format!("normal:{}", number(sd)),
+                    },
+                    number(h.prior_scale)
+                ),
+            ),
+            (
+                "sensor",
+                format!(
+                    "reading {} over a threat, {} over a clear site",
+                    beta(self.sensor.threat),
+                    beta(self.sensor.clear)
+                ),
+            ),
+            ("initial_rating", self.initial_rating.to_string()),
+            (
+                "initial_health",
+                format!("{} (health points)", number(m.initial_health)),
+            ),
+            (
+                "health_loss",
+                format!(
+                    "{} (health points per threat met without the robot)",
+                    number(m.health_loss)
+                ),
+            ),
+            (
+                "mission_time",
+                format!(
+                    "{} s per search, {} s more with the robot, limit {}",
+                    number(m.search_time_s),
+                    number(m.rarv_time_s),
+                    m.time_limit_s
+                        .map_or("none".to_string(), |t| format!("{} s", number(t)))
+                ),
+            ),
+        ];
+        let (rows, columns, units): (&str, &[&str], &[&str]) = if per_human {
+            (
+                "one row per simulated human (mission)",
+                &HumanRow::COLUMNS,
+                &HumanRow::UNITS,
+            )
+        } else {
+            (
+                "one row per cell, means over the cell's simulated humans",
+                &CellSummary::COLUMNS,
+                &CellSummary::UNITS,
+            )
+        };
+        let mut out = format!(
+            "# trustaware {} simulate: {rows}\n",
+            env!("CARGO_PKG_VERSION")
+        );
+        for (key, value) in settings {
+            out += &format!("# {key}: {value}\n");
+        }
+        for (column, unit) in columns.iter().zip(units) {
+            out += &format!("# column {column}: {unit}\n");
+        }
+        out
+    }
+
     /// The total number of missions.
     pub fn total_missions(&self) -> usize {
         self.strategies.len()
@@ -433,32 +689,31 @@ impl SweepSpec {
 
     /// All missions of `cell`, summarized.
     pub fn run_cell(&self, cell: &Cell) -> Result<CellSummary, FieldError> {
-        let traces = (0..self.sims)
-            .map(|k| self.run_mission(cell, k))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(summarize(cell, &traces))
+        Ok(summarize(cell, &self.run_humans(cell)?))
+    }
+
+    /// All missions of `cell`, one [`HumanRow`] each.
+    pub fn run_humans(&self, cell: &Cell) -> Result<Vec<HumanRow>, FieldError> {
+        (0..self.sims)
+            .map(|k| Ok(HumanRow::new(cell, k, &self.run_mission(cell, k)?)))
+            .collect()
     }
 }
 
-/// Averages missions of one cell into a row.
-pub fn summarize(cell: &Cell, traces: &[MissionTrace]) -> CellSummary {
-    let collect = |f: &dyn Fn(&MissionTrace) -> f64| traces.iter().map(f).collect::<Vec<f64>>();
-    let (end_trust_mean, end_trust_sd) = mean_sd(&collect(&|t| t.end_trust().unwrap_or(f64::NAN)));
-    let (avg_trust_mean, avg_trust_sd) =
-        mean_sd(&collect(&|t| t.average_trust().unwrap_or(f64::NAN)));
-    let (agreements_mean, _) = mean_sd(&collect(&|t| t.agreements() as f64));
-    let (health_mean, _) = mean_sd(&collect(&|t| {
-        t.trials.last().map_or(f64::NAN, |x| x.health_after)
-    }));
-    let (time_mean, _) = mean_sd(&collect(&|t| {
-        t.trials.last().map_or(f64::NAN, |x| x.time_after_s)
-    }));
+/// Averages the missions of one cell (its [`HumanRow`]s) into a row.
+pub fn summarize(cell: &Cell, humans: &[HumanRow]) -> CellSummary {
+    let collect = |f: &dyn Fn(&HumanRow) -> f64| humans.iter().map(f).collect::<Vec<f64>>();
+    let (end_trust_mean, end_trust_sd) = mean_sd(&collect(&|h| h.end_trust));
+    let (avg_trust_mean, avg_trust_sd) = mean_sd(&collect(&|h| h.avg_trust));
+    let (agreements_mean, _) = mean_sd(&collect(&|h| h.agreements as f64));
+    let (health_mean, _) = mean_sd(&collect(&|h| h.health));
+    let (time_mean, _) = mean_sd(&collect(&|h| h.time));
     CellSummary {
         strategy: cell.strategy,
         threat_level: cell.threat_level,
         robot_health_weight: cell.robot_health_weight,
         human_health_weight: cell.human_health_weight,
-        sims: traces.len(),
+        sims: humans.len(),
         end_trust_mean,
         end_trust_sd,
         avg_trust_mean,
