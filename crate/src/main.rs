@@ -1,4 +1,4 @@
-//! The native `trustaware` command: `plan`, `simulate` (and, natively, the collector).
+//! The native `trustaware` command: `plan`, `simulate`, `pilot` (and, natively, the collector).
 //! Everything here is I/O around the pure library; it is not built for wasm32.
 
 #[cfg(not(target_arch = "wasm32"))]

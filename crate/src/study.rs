@@ -50,6 +50,20 @@ pub const LATIN_SQUARE: [[Strategy; 3]; 3] = [
     ],
 ];
 
+/// The Latin-square row the next participant gets, from how many participations each row has
+/// so far: the fewest, ties to the lowest row. The collector assigns rows by it, and an
+/// in-silico pilot ([`crate::sim::pilot`]) does, so a pilot's sessions are balanced as a real
+/// study's are.
+///
+/// ```
+/// use trustaware::study::least_used_row;
+/// assert_eq!(least_used_row([0, 0, 0]), 0);
+/// assert_eq!(least_used_row([2, 1, 1]), 1);
+/// ```
+pub fn least_used_row(counts: [i64; 3]) -> usize {
+    (0..3).min_by_key(|&r| (counts[r], r)).unwrap_or(0)
+}
+
 /// The study's design as the page reads it: the strategy names and the Latin square.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]

@@ -2,6 +2,7 @@
 //! field or flag; a failure after input was accepted exits with 1.
 
 mod analyze;
+mod pilot;
 mod plan;
 mod serve;
 mod simulate;
@@ -28,6 +29,9 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Serve the study page and the collection API (SQLite); prints the URL.
     Serve(serve::ServeArgs),
+    /// Play simulated participants through a study's missions as the page would; print the
+    /// collector's JSON export of their sessions.
+    Pilot(pilot::PilotArgs),
     /// Turn the collector's JSON export into the paper's measures and statistics.
     Analyze(analyze::AnalyzeArgs),
     /// Print the TypeScript declarations of the records, configs and views (scripts/build
@@ -50,6 +54,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Serve(args) => serve::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Pilot(args) => pilot::run(args),
         Command::Schema => {
             print!("{}", trustaware::schema::typescript());
             Ok(())

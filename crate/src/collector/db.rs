@@ -392,8 +392,7 @@ pub fn create_session(
                     *c = n;
                 }
             }
-            // The fewest participations; ties go to the lowest row.
-            (0..3).min_by_key(|&r| (counts[r], r)).unwrap_or(0)
+            crate::study::least_used_row(counts)
         }
     };
     tx.execute(
@@ -643,17 +642,29 @@ pub fn check_old_completions(
 
 /// A session as the export reads it.
 pub struct SessionRow {
+    /// The session id.
     pub id: String,
+    /// The study it belongs to.
     pub study_id: String,
+    /// The participant's platform (`prolific`, ...).
     pub platform: String,
+    /// The participant's id on the platform.
     pub participant_id: String,
+    /// The participant object the page sent, as JSON text.
     pub participant: String,
+    /// The page config's hash, if sent.
     pub config_hash: Option<String>,
+    /// The client object the page sent, as JSON text.
     pub client: Option<String>,
+    /// The Latin-square row assigned.
     pub order_row: usize,
+    /// When it was opened (ms since the epoch).
     pub created_ms: i64,
+    /// When it was last written to.
     pub last_seen_ms: i64,
+    /// When it was completed, if it was.
     pub completed_ms: Option<i64>,
+    /// The highest acknowledged record seq (-1: none).
     pub acked_through: i64,
     /// [`participant_key`] of `participant_id`.
     pub participant_key: String,
@@ -663,15 +674,21 @@ pub struct SessionRow {
     pub attempt_of: Option<String>,
     /// Simulated: no live code, not counted for the balance.
     pub pilot: bool,
+    /// Its records, in seq order.
     pub records: Vec<RecordRow>,
 }
 
 /// A stored record.
 pub struct RecordRow {
+    /// Its number in the session.
     pub seq: i64,
+    /// Its kind (`trial`, `event`, ...).
     pub kind: String,
+    /// Its data, as JSON text.
     pub data: String,
+    /// Fields the collector keeps beside the data, as JSON text.
     pub extra: Option<String>,
+    /// When it was received (ms since the epoch).
     pub received_ms: i64,
 }
 

@@ -105,17 +105,9 @@ pub fn write(
 ) -> Result<(), ApiError> {
     match kind {
         Kind::Json => {
-            out.write_all(b"{\"sessions\":[")
-                .map_err(ApiError::internal)?;
-            let mut first = true;
-            db::for_each_session(conn, |s| {
-                if !first {
-                    out.write_all(b",").map_err(ApiError::internal)?;
-                }
-                first = false;
-                serde_json::to_writer(&mut *out, &session_json(&s)?).map_err(ApiError::internal)
-            })?;
-            out.write_all(b"]}").map_err(ApiError::internal)
+            let mut json = JsonExport::start(out)?;
+            db::for_each_session(conn, |s| json.session(&s))?;
+            json.finish()
         }
         Kind::Trials | Kind::Questionnaires | Kind::Missions => {
             let mut w = csv::Writer::from_writer(out);
@@ -141,6 +133,47 @@ pub fn write(
             w.flush().map_err(ApiError::internal)
         }
     }
+}
+
+/// The JSON export written session by session: `{"sessions":[...]}`.
+struct JsonExport<'a, W: Write> {
+    out: &'a mut W,
+    first: bool,
+}
+
+impl<'a, W: Write> JsonExport<'a, W> {
+    fn start(out: &'a mut W) -> Result<Self, ApiError> {
+        out.write_all(b"{\"sessions\":[")
+            .map_err(ApiError::internal)?;
+        Ok(JsonExport { out, first: true })
+    }
+
+    fn session(&mut self, s: &SessionRow) -> Result<(), ApiError> {
+        if !self.first {
+            self.out.write_all(b",").map_err(ApiError::internal)?;
+        }
+        self.first = false;
+        serde_json::to_writer(&mut *self.out, &session_json(s)?).map_err(ApiError::internal)
+    }
+
+    fn finish(self) -> Result<(), ApiError> {
+        self.out.write_all(b"]}").map_err(ApiError::internal)
+    }
+}
+
+/// The JSON export of sessions that were never stored (an in-silico pilot's,
+/// [`crate::sim::pilot`]), byte for byte in the format `GET /api/v1/export?format=json`
+/// writes; the error says what failed.
+pub fn write_json_sessions(sessions: &[SessionRow], out: &mut impl Write) -> Result<(), String> {
+    let mut json = JsonExport::start(out).map_err(export_failed)?;
+    for s in sessions {
+        json.session(s).map_err(export_failed)?;
+    }
+    json.finish().map_err(export_failed)
+}
+
+fn export_failed(e: ApiError) -> String {
+    e.cause.unwrap_or(e.error)
 }
 
 /// An `io::Write` that sends every [`CHUNK`] bytes to the response; `BrokenPipe` once the

@@ -67,6 +67,8 @@ use tower_http::timeout::TimeoutLayer;
 
 pub use clock::{Clock, ManualClock, SystemClock};
 pub use conn::serve;
+pub use db::{RecordRow, SessionRow};
+pub use export::write_json_sessions;
 pub use limits::Limits;
 
 /// What the collector serves, where, and with which settings. Each field is one flag of

@@ -6,6 +6,8 @@
 //! a rating sampled from `Beta(alpha_i, beta_i)`. Every draw comes from the caller's RNG.
 
 pub mod participants;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod pilot;
 pub mod sweep;
 
 use crate::error::FieldError;
@@ -370,18 +372,36 @@ impl MissionTrace {
     }
 }
 
+/// The step of the study page's trust sliders, on their 0-100 scale.
+pub const TRUST_SLIDER_STEP: f64 = 2.0;
+
+/// A rating in `[0, 1]` as a 0-100 slider of `step` records it: the nearest position, over
+/// 100 (the page's simulated participant sets its sliders so: `round(r * 50) * 2 / 100` for
+/// step 2).
+///
+/// ```
+/// use trustaware::sim::{TRUST_SLIDER_STEP, on_slider};
+/// assert_eq!(on_slider(0.4149, TRUST_SLIDER_STEP), 0.42);
+/// assert_eq!(on_slider(0.409, TRUST_SLIDER_STEP), 0.4);
+/// ```
+pub fn on_slider(rating: f64, step: f64) -> f64 {
+    (rating * (100.0 / step)).round() * step / 100.0
+}
+
 /// Plays a mission (the engine, [`crate::mission::Mission`], already begun) with `human`:
 /// at each site the human chooses after the recommendation, experiences the outcome and rates
 /// their trust, in that order of draws, the order the study page's simulated participant uses.
 /// With `response_times`, the human first draws the time it takes to decide at each site
 /// ([`SimulatedHuman::response_time_ms`], charged to the mission clock and recorded), as the
 /// page's simulated participant does; without, deciding takes no mission time (the paper's
-/// simulations, which have no clock).
+/// simulations, which have no clock). With `slider_step`, each rating is recorded as a slider
+/// of that step shows it ([`on_slider`]), as on the page; without, as drawn.
 pub fn play_mission<R: Rng + ?Sized>(
     mission: &mut Mission,
     human: &mut SimulatedHuman,
     response_times: bool,
     noise: RatingNoise,
+    slider_step: Option<f64>,
     rng: &mut R,
 ) -> Result<Vec<TrialRecord>, MissionError> {
     let mut trials = Vec::with_capacity(mission.sites().len());
@@ -397,7 +417,8 @@ pub fn play_mission<R: Rng + ?Sized>(
             break; // deciding used up the clock
         };
         human.experience(recommendation, outcome.threat, reading);
-        let rating = human.rate(noise, rng);
+        let drawn = human.rate(noise, rng);
+        let rating = slider_step.map_or(drawn, |step| on_slider(drawn, step));
         trials.push(mission.rate(rating)?);
         if mission.phase() == MissionPhase::Ended {
             break;
@@ -428,7 +449,7 @@ pub fn run_mission<R: Rng + ?Sized>(
     )?;
     let initial = initial_rating.then(|| human.rate(noise, rng));
     engine.begin(None, initial)?;
-    let trials = play_mission(&mut engine, human, false, noise, rng)?;
+    let trials = play_mission(&mut engine, human, false, noise, None, rng)?;
     Ok(MissionTrace {
         human: human.params(),
         sites: sites.to_vec(),

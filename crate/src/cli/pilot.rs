@@ -1,0 +1,70 @@
+//! `trustaware pilot`: simulated participants played through a study's missions as the page
+//! plays them, printed as the collector's JSON export (docs/study.md, "Piloting in silico";
+//! the library's [`trustaware::sim::pilot`]).
+//!
+//! Participants run in parallel (rayon), each from its own seeds, so the output is identical
+//! whatever the number of threads.
+
+use clap::Args;
+use std::io::Write;
+use trustaware::sim::pilot::{self, PilotOptions, PilotStudy, WeightDistribution};
+
+use super::CliError;
+
+#[derive(Args)]
+pub struct PilotArgs {
+    /// The page's study config (web/studies/*.json).
+    #[arg(long)]
+    study: String,
+    /// Simulated participants.
+    #[arg(long, default_value_t = 24)]
+    participants: usize,
+    /// Master seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The people's true health weights: `uniform` (on [0, 1]), `beta:A,B` or a number.
+    #[arg(long, value_parser = WeightDistribution::parse, default_value = "uniform")]
+    health_weight: WeightDistribution,
+    /// Half-width of the uniform noise on the reported preference (0-1 scale).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.05)]
+    preference_noise: f64,
+    /// Worker threads (default: one per core). The output does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+pub fn run(args: PilotArgs) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(&args.study)
+        .map_err(|e| CliError::Input(format!("cannot read --study `{}`: {e}", args.study)))?;
+    let study = PilotStudy::parse(&text).map_err(|e| {
+        CliError::Input(format!("invalid --study `{}`: {}", args.study, e.message()))
+    })?;
+    let options = PilotOptions {
+        participants: args.participants,
+        seed: args.seed,
+        health_weight: args.health_weight,
+        preference_noise: args.preference_noise,
+    };
+    options.validate().map_err(|e| {
+        CliError::Input(format!("invalid --{}: {}", e.field.replace('_', "-"), e.reason))
+    })?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = args.threads {
+        if n == 0 {
+            return Err(CliError::Input(
+                "invalid --threads: must be at least 1".into(),
+            ));
+        }
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().map_err(|e| CliError::Runtime(e.to_string()))?;
+    let sessions = pool
+        .install(|| pilot::run(&study, &options))
+        .map_err(|e| CliError::Runtime(e.message()))?;
+    let rows = pilot::session_rows(&study, &options, &sessions);
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    trustaware::collector::write_json_sessions(&rows, &mut out)
+        .and_then(|()| writeln!(out).and_then(|()| out.flush()).map_err(|e| e.to_string()))
+        .map_err(|e| CliError::Runtime(format!("could not write output: {e}")))
+}
