@@ -6,6 +6,7 @@ mod analyze;
 mod cli;
 mod estimate_reference;
 mod findings;
+mod pilot;
 mod planner_reference;
 mod sampling;
 mod stability;

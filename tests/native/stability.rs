@@ -96,7 +96,15 @@ fn seeded_study_mission_is_pinned() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let initial = human.rate(RatingNoise::Beta, &mut rng);
     mission.begin(Some(0.35), Some(initial)).unwrap();
-    let trials = play_mission(&mut mission, &mut human, true, RatingNoise::Beta, None, &mut rng).unwrap();
+    let trials = play_mission(
+        &mut mission,
+        &mut human,
+        true,
+        RatingNoise::Beta,
+        None,
+        &mut rng,
+    )
+    .unwrap();
     assert!(trials.iter().all(|t| t.response_time_ms.is_some()));
     let got = serde_json::json!({
         "initial_rating": initial,

@@ -46,7 +46,11 @@ pub fn run(args: PilotArgs) -> Result<(), CliError> {
         preference_noise: args.preference_noise,
     };
     options.validate().map_err(|e| {
-        CliError::Input(format!("invalid --{}: {}", e.field.replace('_', "-"), e.reason))
+        CliError::Input(format!(
+            "invalid --{}: {}",
+            e.field.replace('_', "-"),
+            e.reason
+        ))
     })?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
@@ -65,6 +69,10 @@ pub fn run(args: PilotArgs) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     trustaware::collector::write_json_sessions(&rows, &mut out)
-        .and_then(|()| writeln!(out).and_then(|()| out.flush()).map_err(|e| e.to_string()))
+        .and_then(|()| {
+            writeln!(out)
+                .and_then(|()| out.flush())
+                .map_err(|e| e.to_string())
+        })
         .map_err(|e| CliError::Runtime(format!("could not write output: {e}")))
 }

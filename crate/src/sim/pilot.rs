@@ -220,7 +220,10 @@ impl WeightDistribution {
 /// assert_eq!(reported_preference(0.99, 0.99, 0.05), 1.0);
 /// ```
 pub fn reported_preference(w: f64, u: f64, noise: f64) -> f64 {
-    (100.0 * (w + (2.0 * u - 1.0) * noise)).round().clamp(0.0, 100.0) / 100.0
+    (100.0 * (w + (2.0 * u - 1.0) * noise))
+        .round()
+        .clamp(0.0, 100.0)
+        / 100.0
 }
 
 /// What a pilot simulates besides the study.
@@ -386,7 +389,11 @@ pub fn run(study: &PilotStudy, options: &PilotOptions) -> Result<Vec<PilotSessio
 /// ([`crate::collector::write_json_sessions`]): participant `pilot-<i>` on platform `pilot`,
 /// `simulated: true`, marked a pilot session and completed; every time stamp 0 (nothing was
 /// received), so the file depends on the seed only.
-pub fn session_rows(study: &PilotStudy, options: &PilotOptions, sessions: &[PilotSession]) -> Vec<SessionRow> {
+pub fn session_rows(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    sessions: &[PilotSession],
+) -> Vec<SessionRow> {
     sessions
         .iter()
         .map(|p| {
@@ -424,4 +431,185 @@ pub fn session_rows(study: &PilotStudy, options: &PilotOptions, sessions: &[Pilo
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::MissionStart;
+    use crate::reward::Action;
+
+    const DEFAULT: &str = include_str!("../../../web/studies/default.json");
+
+    fn study() -> PilotStudy {
+        PilotStudy::parse(DEFAULT).unwrap()
+    }
+
+    fn options(n: usize, health_weight: WeightDistribution) -> PilotOptions {
+        PilotOptions {
+            participants: n,
+            seed: 3,
+            health_weight,
+            preference_noise: 0.05,
+        }
+    }
+
+    fn of_kind<T: serde::de::DeserializeOwned>(s: &PilotSession, kind: RecordKind) -> Vec<T> {
+        s.records
+            .iter()
+            .filter(|(k, _)| *k == kind)
+            .map(|(_, d)| serde_json::from_value(d.clone()).unwrap())
+            .collect()
+    }
+
+    fn events(s: &PilotSession, name: &str) -> Vec<Value> {
+        s.records
+            .iter()
+            .filter(|(k, d)| *k == RecordKind::Event && d["name"] == name)
+            .map(|(_, d)| d.clone())
+            .collect()
+    }
+
+    /// The records are the engine's for the choices recorded: a fresh mission of the study,
+    /// made from the `mission_start` event's slot, strategy and seed and given the recorded
+    /// preference, ratings, actions and response times, makes the same trial records and the
+    /// same summary. The practice is the study's (its seed and strategy), marked as practice.
+    #[test]
+    fn records_are_the_engines_for_the_recorded_choices() {
+        let study = study();
+        let sessions = run(&study, &options(3, WeightDistribution::Uniform)).unwrap();
+        for s in &sessions {
+            let starts: Vec<MissionStart> = events(s, "mission_start")
+                .into_iter()
+                .map(|e| serde_json::from_value(e).unwrap())
+                .collect();
+            let trials: Vec<TrialRecord> = of_kind(s, RecordKind::Trial);
+            let summaries: Vec<MissionSummary> = of_kind(s, RecordKind::MissionSummary);
+            let meta: Vec<SessionMeta> = of_kind(s, RecordKind::SessionMeta);
+            assert_eq!((starts.len(), summaries.len(), meta.len()), (3, 3, 1));
+            assert!(meta[0].simulated);
+            for (k, start) in starts.iter().enumerate() {
+                assert_eq!(start.mission, Some(k as u32));
+                assert_eq!(start.strategy, meta[0].condition_order[k]);
+                let mine: Vec<&TrialRecord> =
+                    trials.iter().filter(|t| t.mission == k as u32).collect();
+                let mut m = study
+                    .missions
+                    .mission(MissionSlot::Position(k as u32), start.strategy, start.seed)
+                    .unwrap();
+                m.begin(start.reported_health_weight, start.initial_trust_rating)
+                    .unwrap();
+                for t in &mine {
+                    m.decide().unwrap();
+                    let rt = t.response_time_ms.unwrap();
+                    m.choose(t.action, rt, Some(rt)).unwrap();
+                    assert_eq!(m.rate(t.trust_rating.unwrap()).unwrap(), **t);
+                }
+                assert_eq!(m.summary().unwrap(), summaries[k]);
+            }
+            let practice = events(s, "practice_trial");
+            assert_eq!(practice.len(), study.missions.practice.num_sites as usize);
+            let mut m = study
+                .missions
+                .mission(
+                    MissionSlot::Practice,
+                    study.missions.practice.strategy,
+                    study.missions.practice.seed,
+                )
+                .unwrap();
+            m.begin(None, None).unwrap();
+            for p in &practice {
+                assert_eq!(p["mission"], Value::Null);
+                m.decide().unwrap();
+                let action = Action::from_index(p["action"].as_u64().unwrap() as u8).unwrap();
+                let rt = p["response_time_ms"].as_f64().unwrap();
+                m.choose(action, rt, Some(rt)).unwrap();
+                let t = m.rate(p["trust_rating"].as_f64().unwrap()).unwrap();
+                assert_eq!(t.reading, p["reading"].as_f64().unwrap());
+            }
+        }
+    }
+
+    /// One person per session: the `theta` of the 45 fitted participants and the true weight
+    /// of every `simulated_participant` event are the session's; a fixed weight is that weight;
+    /// the reported preference is within the noise of it (half a slider step of rounding);
+    /// every rating is a position of the step-2 slider.
+    #[test]
+    fn one_person_reports_and_rates_as_the_page_does() {
+        let fixed = WeightDistribution::Fixed { value: 0.3 };
+        let sessions = run(&study(), &options(4, fixed)).unwrap();
+        let all = ParticipantGroup::All.members();
+        for s in &sessions {
+            assert_eq!(s.health_weight, 0.3);
+            assert!(all.contains(&s.params));
+            let people = events(s, "simulated_participant");
+            assert_eq!(people.len(), 4, "practice and three missions");
+            for p in &people {
+                assert_eq!(p["health_weight"], 0.3);
+                assert_eq!(p["trust_params"], data(&s.params));
+            }
+            assert_eq!(people[0]["reported_preference"], Value::Null);
+            for m in of_kind::<MissionSummary>(s, RecordKind::MissionSummary) {
+                assert!((m.reported_health_weight - 0.3).abs() <= 0.05 + 0.005 + 1e-12);
+            }
+            for t in of_kind::<TrialRecord>(s, RecordKind::Trial) {
+                let r = t.trust_rating.unwrap() * 50.0;
+                assert!((r - r.round()).abs() < 1e-9, "{r}");
+            }
+        }
+    }
+
+    /// The collector's rows: each row once per three arrivals, 24 people 8 per row; a fixed
+    /// order is everyone's.
+    #[test]
+    fn orders_are_the_collectors_rows() {
+        let mut study = study();
+        let orders = study.orders(24);
+        for row in 0..3 {
+            assert_eq!(orders.iter().filter(|(r, _)| *r == row).count(), 8);
+        }
+        assert_eq!(orders[4], (1, LATIN_SQUARE[1]));
+        study.counterbalance = Counterbalance::Fixed;
+        study.fixed_order = LATIN_SQUARE[2];
+        assert!(study.orders(5).iter().all(|o| *o == (2, LATIN_SQUARE[2])));
+    }
+
+    /// Beta(2, 5) draws: mean 2/7, SD sqrt(10 / (49 * 8)) = 0.160; the mean of 4,000 draws is
+    /// within 4 standard errors (0.010) of 2/7. Uniform draws lie in [0, 1).
+    #[test]
+    fn weight_distributions_draw_as_stated() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let beta = WeightDistribution::parse("beta:2,5").unwrap();
+        let mean = (0..4000).map(|_| beta.draw(&mut rng)).sum::<f64>() / 4000.0;
+        assert!((mean - 2.0 / 7.0).abs() < 0.010, "{mean}");
+        let u = WeightDistribution::Uniform;
+        assert!((0..1000).all(|_| (0.0..1.0).contains(&u.draw(&mut rng))));
+        for bad in ["beta:1", "beta:-1,2", "beta:a,b", "normal", "-0.1", "NaN"] {
+            assert!(WeightDistribution::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    /// The study file's errors name the field; the options' errors name the option.
+    #[test]
+    fn bad_study_and_options_name_the_field() {
+        let mut v: Value = serde_json::from_str(DEFAULT).unwrap();
+        v["mission"]["num_sites"] = json!(0);
+        let e = PilotStudy::parse(&v.to_string()).unwrap_err();
+        assert_eq!(e.field, "mission.num_sites");
+        let mut v: Value = serde_json::from_str(DEFAULT).unwrap();
+        v["conditions"]["strategies"] = json!(["adaptive", "adaptive", "non-learner"]);
+        let e = PilotStudy::parse(&v.to_string()).unwrap_err();
+        assert_eq!(e.field, "conditions.strategies");
+        let mut v: Value = serde_json::from_str(DEFAULT).unwrap();
+        v.as_object_mut().unwrap().remove("agent");
+        assert_eq!(
+            PilotStudy::parse(&v.to_string()).unwrap_err().field,
+            "agent"
+        );
+        let mut o = options(0, WeightDistribution::Uniform);
+        assert_eq!(o.validate().unwrap_err().field, "participants");
+        o.participants = 1;
+        o.preference_noise = -0.1;
+        assert_eq!(o.validate().unwrap_err().field, "preference_noise");
+    }
 }
