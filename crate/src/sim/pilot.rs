@@ -143,8 +143,7 @@ impl PilotStudy {
 }
 
 /// Where the simulated people's true health weights `w^h_h` come from.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "kebab-case", tag = "kind")]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum WeightDistribution {
     /// Uniform on `[0, 1]`.
     Uniform,
