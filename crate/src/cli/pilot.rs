@@ -16,7 +16,7 @@ pub struct PilotArgs {
     /// The page's study config (web/studies/*.json).
     #[arg(long)]
     study: String,
-    /// Simulated participants.
+    /// Simulated participants (1 to 100,000).
     #[arg(long, default_value_t = 24)]
     participants: usize,
     /// Master seed.
