@@ -7,6 +7,7 @@ mod cli;
 mod estimate_reference;
 mod findings;
 mod fit;
+mod pilot;
 mod planner_reference;
 mod sampling;
 mod stability;

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod fit;
+mod pilot;
 mod plan;
 mod serve;
 mod simulate;
@@ -29,6 +30,9 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Serve the study page and the collection API (SQLite); prints the URL.
     Serve(serve::ServeArgs),
+    /// Play simulated participants through a study's missions as the page would; print the
+    /// collector's JSON export of their sessions.
+    Pilot(pilot::PilotArgs),
     /// Turn the collector's JSON export into the paper's measures and statistics.
     Analyze(analyze::AnalyzeArgs),
     /// Fit each participant's trust parameters from the export's ratings; print them as a
@@ -55,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Serve(args) => serve::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
+        Command::Pilot(args) => pilot::run(args),
         Command::Schema => {
             print!("{}", trustaware::schema::typescript());
             Ok(())

@@ -1,0 +1,614 @@
+//! The in-silico pilot: simulated participants played through a study's missions as the study
+//! page plays them, written as the collector's JSON export (docs/study.md, "Piloting in
+//! silico"; `trustaware pilot`).
+//!
+//! Everything a participant meets comes from the page's study config and the engine the page
+//! drives: the missions of [`StudyMissions::mission`] (practice included), the seeds of
+//! [`StudyMissions::seed`], the agent of [`StudyMissions::agent_config`], the Latin-square row
+//! the collector would assign ([`least_used_row`]), or the config's fixed order; the records
+//! are the engine's ([`Mission::begin`], [`Mission::rate`], [`Mission::summary`]) and pushed
+//! in the page's order under the page's record kinds and event names.
+//!
+//! Each person is one simulated human across the session, as the page's `?simulate=1`
+//! participant: a `theta` drawn from the 45 fitted participants and a true health weight drawn
+//! from [`WeightDistribution`], both once; each mission a new [`SimulatedHuman`] with them
+//! (fresh trust), deciding and judging with the study's decision costs; a reported preference
+//! of the true weight plus uniform noise ([`reported_preference`]); ratings set on the page's
+//! step-2 sliders ([`on_slider`]). Questionnaires, comprehension answers, breaks and paradata
+//! are not simulated.
+//!
+//! Seeds: participant `i` draws everything from streams of [`mix_seed`]`(seed, [i, ...])`, so
+//! the export is the same whatever order or thread the participants run in.
+
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+use rand::{Rng, RngExt};
+use rand_distr::{Beta, Distribution};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use super::{
+    ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, mix_seed, on_slider,
+    play_mission,
+};
+use crate::collector::{RecordRow, SessionRow};
+use crate::error::{FieldError, check_range, deserialize_at};
+use crate::mission::Mission;
+use crate::record::{MissionSummary, RecordKind, SessionMeta, TrialRecord};
+use crate::strategy::Strategy;
+use crate::study::{
+    AgentSettings, LATIN_SQUARE, MissionSettings, MissionSlot, PracticeSettings, StudyMissions,
+    least_used_row,
+};
+use crate::trust::TrustParams;
+
+/// How the study orders its three conditions (the page config's `conditions.counterbalance`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Counterbalance {
+    /// The collector's Latin-square rows, balanced across participants.
+    #[default]
+    LatinSquare,
+    /// Everyone plays `conditions.strategies` in that order.
+    Fixed,
+}
+
+/// The page config's `conditions` object.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+struct Conditions {
+    strategies: [Strategy; 3],
+    #[serde(default)]
+    counterbalance: Counterbalance,
+}
+
+/// The parts of the page's study config (`web/studies/*.json`) a pilot reads; the rest
+/// (texts, questionnaires, endpoint) is ignored.
+#[derive(Deserialize)]
+struct PageConfig {
+    study_id: String,
+    mission: MissionSettings,
+    practice: PracticeSettings,
+    agent: AgentSettings,
+    #[serde(default)]
+    conditions: Option<Conditions>,
+}
+
+/// A study as a pilot plays it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PilotStudy {
+    /// The config's `study_id`.
+    pub study_id: String,
+    /// Its missions, practice and agent.
+    pub missions: StudyMissions,
+    /// How it orders the conditions.
+    pub counterbalance: Counterbalance,
+    /// The fixed order (`conditions.strategies`), used with [`Counterbalance::Fixed`].
+    pub fixed_order: [Strategy; 3],
+}
+
+impl PilotStudy {
+    /// Reads the page's study config; the error names the field by its path in it
+    /// (`mission.num_sites`, `agent.kappa`).
+    pub fn parse(text: &str) -> Result<Self, FieldError> {
+        let value: Value = serde_json::from_str(text)
+            .map_err(|e| FieldError::new("", format!("invalid JSON: {e}")))?;
+        let c: PageConfig = deserialize_at(&value, "")?;
+        let missions = StudyMissions {
+            mission: c.mission,
+            practice: c.practice,
+            agent: c.agent,
+        };
+        missions.validate()?;
+        let conditions = c.conditions.unwrap_or(Conditions {
+            strategies: Strategy::ALL,
+            counterbalance: Counterbalance::LatinSquare,
+        });
+        if Strategy::ALL
+            .iter()
+            .any(|s| !conditions.strategies.contains(s))
+        {
+            return Err(FieldError::new(
+                "conditions.strategies",
+                "must be a permutation of non-learner, non-adaptive, adaptive",
+            ));
+        }
+        Ok(PilotStudy {
+            study_id: c.study_id,
+            missions,
+            counterbalance: conditions.counterbalance,
+            fixed_order: conditions.strategies,
+        })
+    }
+
+    /// The Latin-square row and mission order of each of `n` participants in arrival order:
+    /// the row the collector would assign (every earlier participant completed), or the
+    /// fixed order with the row it is in the square (0 if it is none).
+    pub fn orders(&self, n: usize) -> Vec<(usize, [Strategy; 3])> {
+        let mut counts = [0i64; 3];
+        (0..n)
+            .map(|_| match self.counterbalance {
+                Counterbalance::LatinSquare => {
+                    let row = least_used_row(counts);
+                    counts[row] += 1;
+                    (row, LATIN_SQUARE[row])
+                }
+                Counterbalance::Fixed => {
+                    let row = LATIN_SQUARE.iter().position(|r| *r == self.fixed_order);
+                    (row.unwrap_or(0), self.fixed_order)
+                }
+            })
+            .collect()
+    }
+}
+
+/// Where the simulated people's true health weights `w^h_h` come from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WeightDistribution {
+    /// Uniform on `[0, 1]`.
+    Uniform,
+    /// `Beta(a, b)`.
+    Beta {
+        /// `a`.
+        a: f64,
+        /// `b`.
+        b: f64,
+    },
+    /// The same weight for everyone.
+    Fixed {
+        /// The weight.
+        value: f64,
+    },
+}
+
+impl WeightDistribution {
+    /// Parses `uniform`, `beta:A,B` (both positive) or a number in `[0, 1]`.
+    ///
+    /// ```
+    /// use trustaware::sim::pilot::WeightDistribution;
+    /// assert_eq!(WeightDistribution::parse("beta:2,5"), Ok(WeightDistribution::Beta { a: 2.0, b: 5.0 }));
+    /// assert_eq!(WeightDistribution::parse("0.3"), Ok(WeightDistribution::Fixed { value: 0.3 }));
+    /// assert!(WeightDistribution::parse("beta:0,1").is_err());
+    /// assert!(WeightDistribution::parse("1.5").is_err());
+    /// ```
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        if t == "uniform" {
+            return Ok(WeightDistribution::Uniform);
+        }
+        if let Some(ab) = t.strip_prefix("beta:") {
+            let nums: Vec<Option<f64>> = ab.split(',').map(|x| x.trim().parse().ok()).collect();
+            return match nums.as_slice() {
+                [Some(a), Some(b)] if *a > 0.0 && *b > 0.0 && a.is_finite() && b.is_finite() => {
+                    Ok(WeightDistribution::Beta { a: *a, b: *b })
+                }
+                _ => Err(format!(
+                    "`{t}`: beta needs two positive numbers, `beta:A,B`"
+                )),
+            };
+        }
+        match t.parse::<f64>() {
+            Ok(value) => {
+                check_range("health weight", value, 0.0, 1.0).map_err(|e| e.message())?;
+                Ok(WeightDistribution::Fixed { value })
+            }
+            Err(_) => Err(format!(
+                "`{t}` is not `uniform`, `beta:A,B` or a number in [0, 1]"
+            )),
+        }
+    }
+
+    /// One weight.
+    pub fn draw<R: Rng + ?Sized>(self, rng: &mut R) -> f64 {
+        match self {
+            WeightDistribution::Uniform => rng.random::<f64>(),
+            // Parameters are checked positive and finite by `parse`.
+            WeightDistribution::Beta { a, b } => Beta::new(a, b).map_or(0.5, |d| d.sample(rng)),
+            WeightDistribution::Fixed { value } => value,
+        }
+    }
+}
+
+/// The reported preference (in `[0, 1]`, on the slider's 0-100 positions) of a person of true
+/// weight `w`, with a uniform draw `u` in `[0, 1)` and noise of half-width `noise`: the page's
+/// simulated participant's rule (`web/app/simulate.js`, `reportedPreference`).
+///
+/// ```
+/// use trustaware::sim::pilot::reported_preference;
+/// assert_eq!(reported_preference(0.5, 0.75, 0.05), 0.53); // 0.5 + 0.5 * 0.05 = 0.525 -> 53
+/// assert_eq!(reported_preference(0.99, 0.99, 0.05), 1.0);
+/// ```
+pub fn reported_preference(w: f64, u: f64, noise: f64) -> f64 {
+    (100.0 * (w + (2.0 * u - 1.0) * noise))
+        .round()
+        .clamp(0.0, 100.0)
+        / 100.0
+}
+
+/// What a pilot simulates besides the study.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PilotOptions {
+    /// Simulated participants (at least 1).
+    pub participants: usize,
+    /// The master seed.
+    pub seed: u64,
+    /// The people's true health weights.
+    pub health_weight: WeightDistribution,
+    /// Half-width of the uniform noise on the reported preference (`[0, 1]`).
+    pub preference_noise: f64,
+}
+
+impl PilotOptions {
+    /// Checks the numbers; the error names the option (`participants`, `preference_noise`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        if self.participants == 0 {
+            return Err(FieldError::new("participants", "must be at least 1"));
+        }
+        check_range("participants", self.participants as f64, 1.0, 100_000.0)?;
+        check_range("preference_noise", self.preference_noise, 0.0, 1.0)
+    }
+}
+
+/// One simulated session: who the person was and the records the page would have sent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PilotSession {
+    /// Arrival order, from 0.
+    pub index: usize,
+    /// The Latin-square row assigned.
+    pub order_row: usize,
+    /// The person's `theta`.
+    pub params: TrustParams,
+    /// The person's true health weight.
+    pub health_weight: f64,
+    /// The records, in `seq` order: kind and data.
+    pub records: Vec<(RecordKind, Value)>,
+}
+
+/// The seed of participant `index`'s stream `stream` (0: the person, 1: the practice's human,
+/// 2-4: the missions' humans, 5-7: the missions' fresh site seeds), below 2^53 so it is exact
+/// as a JavaScript number.
+fn stream_seed(seed: u64, index: usize, stream: u64) -> u64 {
+    mix_seed(seed, &[index as u64, stream]) >> 11
+}
+
+fn data<T: Serialize>(value: &T) -> Value {
+    serde_json::to_value(value).expect("records serialize")
+}
+
+/// An event record's data: `name` and the fields of `fields` (an object).
+fn event(name: &str, fields: Value) -> Value {
+    let mut e = json!({ "name": name });
+    if let (Some(e), Value::Object(f)) = (e.as_object_mut(), fields) {
+        e.extend(f);
+    }
+    e
+}
+
+/// Plays participant `index` (Latin-square row `row`, missions in `order`).
+fn play_participant(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    (row, order): (usize, [Strategy; 3]),
+) -> Result<PilotSession, FieldError> {
+    let s = &study.missions;
+    let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
+    let params = ParticipantGroup::All.draw(&mut person);
+    let w = options.health_weight.draw(&mut person);
+    let mut records = vec![(
+        RecordKind::SessionMeta,
+        data(&SessionMeta {
+            platform_ids: Default::default(),
+            condition_order: order,
+            config_hash: None,
+            app_version: concat!("trustaware-pilot ", env!("CARGO_PKG_VERSION")).into(),
+            user_agent: None,
+            window: None,
+            simulated: true,
+            speed: None,
+            hidden_tab: Some(s.mission.hidden_tab),
+        }),
+    )];
+    let human = |stream: u64, reported: Option<f64>, records: &mut Vec<(RecordKind, Value)>| {
+        records.push((
+            RecordKind::Event,
+            event(
+                "simulated_participant",
+                json!({"health_weight": w, "trust_params": params, "reported_preference": reported}),
+            ),
+        ));
+        let rng = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, stream));
+        SimulatedHuman::new(params, w, s.decision_costs()).map(|h| (h, rng))
+    };
+    if s.practice.num_sites > 0 {
+        let (mut h, mut rng) = human(1, None, &mut records)?;
+        let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
+        m.begin(None, None).map_err(engine)?;
+        for trial in play(&mut m, &mut h, &mut rng)? {
+            let mut t = data(&trial);
+            t["mission"] = Value::Null;
+            records.push((RecordKind::Event, event("practice_trial", t)));
+        }
+        let summary = m.summary().map_err(engine)?;
+        records.push((
+            RecordKind::Event,
+            json!({"name": "practice_done", "sites": summary.sites, "time_spent_s": summary.elapsed_s}),
+        ));
+    }
+    for (k, strategy) in order.into_iter().enumerate() {
+        let slot = MissionSlot::Position(k as u32);
+        let reported = reported_preference(w, person.random::<f64>(), options.preference_noise);
+        let (mut h, mut rng) = human(2 + k as u64, Some(reported), &mut records)?;
+        let seed = s.seed(slot, stream_seed(options.seed, index, 5 + k as u64));
+        let mut m = s.mission(slot, strategy, seed)?;
+        let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
+        let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
+        records.push((RecordKind::Event, event("mission_start", data(&start))));
+        let trials: Vec<TrialRecord> = play(&mut m, &mut h, &mut rng)?;
+        records.extend(trials.iter().map(|t| (RecordKind::Trial, data(t))));
+        let summary: MissionSummary = m.summary().map_err(engine)?;
+        records.push((RecordKind::MissionSummary, data(&summary)));
+    }
+    Ok(PilotSession {
+        index,
+        order_row: row,
+        params,
+        health_weight: w,
+        records,
+    })
+}
+
+/// The page's simulated participant at the sites: response times drawn and charged, ratings
+/// on the trust slider.
+fn play(
+    m: &mut Mission,
+    h: &mut SimulatedHuman,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<TrialRecord>, FieldError> {
+    play_mission(m, h, true, RatingNoise::Beta, Some(TRUST_SLIDER_STEP), rng).map_err(engine)
+}
+
+fn engine(e: crate::mission::MissionError) -> FieldError {
+    FieldError::new("mission", e.to_string())
+}
+
+/// Plays `options.participants` people through `study`, in parallel (rayon's current pool);
+/// the sessions in arrival order, the same whatever the number of threads.
+pub fn run(study: &PilotStudy, options: &PilotOptions) -> Result<Vec<PilotSession>, FieldError> {
+    options.validate()?;
+    study
+        .orders(options.participants)
+        .into_par_iter()
+        .enumerate()
+        .map(|(i, order)| play_participant(study, options, i, order))
+        .collect()
+}
+
+/// The sessions as the collector stores them, for its JSON export
+/// ([`crate::collector::write_json_sessions`]): participant `pilot-<i>` on platform `pilot`,
+/// `simulated: true`, marked a pilot session and completed; every time stamp 0 (nothing was
+/// received), so the file depends on the seed only.
+pub fn session_rows(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    sessions: &[PilotSession],
+) -> Vec<SessionRow> {
+    sessions
+        .iter()
+        .map(|p| {
+            let id = format!("pilot-{:05}", p.index);
+            let participant = json!({"id": id, "platform": "pilot", "simulated": true});
+            SessionRow {
+                id: format!("pilot-{}-{:05}", options.seed, p.index),
+                study_id: study.study_id.clone(),
+                platform: "pilot".into(),
+                participant_id: id.clone(),
+                participant: participant.to_string(),
+                config_hash: None,
+                client: None,
+                order_row: p.order_row,
+                created_ms: 0,
+                last_seen_ms: 0,
+                completed_ms: Some(0),
+                acked_through: p.records.len() as i64 - 1,
+                participant_key: id,
+                attempt: 0,
+                attempt_of: None,
+                pilot: true,
+                records: p
+                    .records
+                    .iter()
+                    .enumerate()
+                    .map(|(seq, (kind, data))| RecordRow {
+                        seq: seq as i64,
+                        kind: kind.name().into(),
+                        data: data.to_string(),
+                        extra: None,
+                        received_ms: 0,
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::MissionStart;
+    use crate::reward::Action;
+
+    const DEFAULT: &str = include_str!("../../../web/studies/default.json");
+
+    fn study() -> PilotStudy {
+        PilotStudy::parse(DEFAULT).unwrap()
+    }
+
+    fn options(n: usize, health_weight: WeightDistribution) -> PilotOptions {
+        PilotOptions {
+            participants: n,
+            seed: 3,
+            health_weight,
+            preference_noise: 0.05,
+        }
+    }
+
+    fn of_kind<T: serde::de::DeserializeOwned>(s: &PilotSession, kind: RecordKind) -> Vec<T> {
+        s.records
+            .iter()
+            .filter(|(k, _)| *k == kind)
+            .map(|(_, d)| serde_json::from_value(d.clone()).unwrap())
+            .collect()
+    }
+
+    fn events(s: &PilotSession, name: &str) -> Vec<Value> {
+        s.records
+            .iter()
+            .filter(|(k, d)| *k == RecordKind::Event && d["name"] == name)
+            .map(|(_, d)| d.clone())
+            .collect()
+    }
+
+    /// The records are the engine's for the choices recorded: a fresh mission of the study,
+    /// made from the `mission_start` event's slot, strategy and seed and given the recorded
+    /// preference, ratings, actions and response times, makes the same trial records and the
+    /// same summary. The practice is the study's (its seed and strategy), marked as practice.
+    #[test]
+    fn records_are_the_engines_for_the_recorded_choices() {
+        let study = study();
+        let sessions = run(&study, &options(3, WeightDistribution::Uniform)).unwrap();
+        for s in &sessions {
+            let starts: Vec<MissionStart> = events(s, "mission_start")
+                .into_iter()
+                .map(|e| serde_json::from_value(e).unwrap())
+                .collect();
+            let trials: Vec<TrialRecord> = of_kind(s, RecordKind::Trial);
+            let summaries: Vec<MissionSummary> = of_kind(s, RecordKind::MissionSummary);
+            let meta: Vec<SessionMeta> = of_kind(s, RecordKind::SessionMeta);
+            assert_eq!((starts.len(), summaries.len(), meta.len()), (3, 3, 1));
+            assert!(meta[0].simulated);
+            for (k, start) in starts.iter().enumerate() {
+                assert_eq!(start.mission, Some(k as u32));
+                assert_eq!(start.strategy, meta[0].condition_order[k]);
+                let mine: Vec<&TrialRecord> =
+                    trials.iter().filter(|t| t.mission == k as u32).collect();
+                let mut m = study
+                    .missions
+                    .mission(MissionSlot::Position(k as u32), start.strategy, start.seed)
+                    .unwrap();
+                m.begin(start.reported_health_weight, start.initial_trust_rating)
+                    .unwrap();
+                for t in &mine {
+                    m.decide().unwrap();
+                    let rt = t.response_time_ms.unwrap();
+                    m.choose(t.action, rt, Some(rt)).unwrap();
+                    assert_eq!(m.rate(t.trust_rating.unwrap()).unwrap(), **t);
+                }
+                assert_eq!(m.summary().unwrap(), summaries[k]);
+            }
+            let practice = events(s, "practice_trial");
+            assert_eq!(practice.len(), study.missions.practice.num_sites as usize);
+            let mut m = study
+                .missions
+                .mission(
+                    MissionSlot::Practice,
+                    study.missions.practice.strategy,
+                    study.missions.practice.seed,
+                )
+                .unwrap();
+            m.begin(None, None).unwrap();
+            for p in &practice {
+                assert_eq!(p["mission"], Value::Null);
+                m.decide().unwrap();
+                let action = Action::from_index(p["action"].as_u64().unwrap() as u8).unwrap();
+                let rt = p["response_time_ms"].as_f64().unwrap();
+                m.choose(action, rt, Some(rt)).unwrap();
+                let t = m.rate(p["trust_rating"].as_f64().unwrap()).unwrap();
+                assert_eq!(t.reading, p["reading"].as_f64().unwrap());
+            }
+        }
+    }
+
+    /// One person per session: the `theta` of the 45 fitted participants and the true weight
+    /// of every `simulated_participant` event are the session's; a fixed weight is that weight;
+    /// the reported preference is within the noise of it (half a slider step of rounding);
+    /// every rating is a position of the step-2 slider.
+    #[test]
+    fn one_person_reports_and_rates_as_the_page_does() {
+        let fixed = WeightDistribution::Fixed { value: 0.3 };
+        let sessions = run(&study(), &options(4, fixed)).unwrap();
+        let all = ParticipantGroup::All.members();
+        for s in &sessions {
+            assert_eq!(s.health_weight, 0.3);
+            assert!(all.contains(&s.params));
+            let people = events(s, "simulated_participant");
+            assert_eq!(people.len(), 4, "practice and three missions");
+            for p in &people {
+                assert_eq!(p["health_weight"], 0.3);
+                assert_eq!(p["trust_params"], data(&s.params));
+            }
+            assert_eq!(people[0]["reported_preference"], Value::Null);
+            for m in of_kind::<MissionSummary>(s, RecordKind::MissionSummary) {
+                assert!((m.reported_health_weight - 0.3).abs() <= 0.05 + 0.005 + 1e-12);
+            }
+            for t in of_kind::<TrialRecord>(s, RecordKind::Trial) {
+                let r = t.trust_rating.unwrap() * 50.0;
+                assert!((r - r.round()).abs() < 1e-9, "{r}");
+            }
+        }
+    }
+
+    /// The collector's rows: each row once per three arrivals, 24 people 8 per row; a fixed
+    /// order is everyone's.
+    #[test]
+    fn orders_are_the_collectors_rows() {
+        let mut study = study();
+        let orders = study.orders(24);
+        for row in 0..3 {
+            assert_eq!(orders.iter().filter(|(r, _)| *r == row).count(), 8);
+        }
+        assert_eq!(orders[4], (1, LATIN_SQUARE[1]));
+        study.counterbalance = Counterbalance::Fixed;
+        study.fixed_order = LATIN_SQUARE[2];
+        assert!(study.orders(5).iter().all(|o| *o == (2, LATIN_SQUARE[2])));
+    }
+
+    /// Beta(2, 5) draws: mean 2/7, SD sqrt(10 / (49 * 8)) = 0.160; the mean of 4,000 draws is
+    /// within 4 standard errors (0.010) of 2/7. Uniform draws lie in [0, 1).
+    #[test]
+    fn weight_distributions_draw_as_stated() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let beta = WeightDistribution::parse("beta:2,5").unwrap();
+        let mean = (0..4000).map(|_| beta.draw(&mut rng)).sum::<f64>() / 4000.0;
+        assert!((mean - 2.0 / 7.0).abs() < 0.010, "{mean}");
+        let u = WeightDistribution::Uniform;
+        assert!((0..1000).all(|_| (0.0..1.0).contains(&u.draw(&mut rng))));
+        for bad in ["beta:1", "beta:-1,2", "beta:a,b", "normal", "-0.1", "NaN"] {
+            assert!(WeightDistribution::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    /// The study file's errors name the field; the options' errors name the option.
+    #[test]
+    fn bad_study_and_options_name_the_field() {
+        let mut v: Value = serde_json::from_str(DEFAULT).unwrap();
+        v["mission"]["num_sites"] = json!(0);
+        let e = PilotStudy::parse(&v.to_string()).unwrap_err();
+        assert_eq!(e.field, "mission.num_sites");
+        let mut v: Value = serde_json::from_str(DEFAULT).unwrap();
+        v["conditions"]["strategies"] = json!(["adaptive", "adaptive", "non-learner"]);
+        let e = PilotStudy::parse(&v.to_string()).unwrap_err();
+        assert_eq!(e.field, "conditions.strategies");
+        let mut v: Value = serde_json::from_str(DEFAULT).unwrap();
+        v.as_object_mut().unwrap().remove("agent");
+        assert_eq!(
+            PilotStudy::parse(&v.to_string()).unwrap_err().field,
+            "agent"
+        );
+        let mut o = options(0, WeightDistribution::Uniform);
+        assert_eq!(o.validate().unwrap_err().field, "participants");
+        o.participants = 1;
+        o.preference_noise = -0.1;
+        assert_eq!(o.validate().unwrap_err().field, "preference_noise");
+    }
+}
