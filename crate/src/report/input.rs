@@ -2,8 +2,12 @@
 //! ([`SessionData::deserialize`]), then each session through the library's pipeline
 //! ([`crate::session::missions`]), the same one the export's `missions` table runs.
 
+use std::collections::BTreeMap;
+
 use serde::Deserialize;
+use serde::de::IgnoredAny;
 use serde_json::Value;
+use serde_json::value::RawValue;
 
 use crate::error::{FieldError, deserialize_at};
 use crate::record::{QuestionnaireRecord, Record, RecordKind};
@@ -29,7 +33,9 @@ struct ExportSession {
 struct ExportRecord {
     seq: i64,
     kind: RecordKind,
-    data: Value,
+    /// Kept as its JSON text and typed record by record: a whole export as a `Value` tree
+    /// took some 13 times the file's size in memory.
+    data: Box<RawValue>,
 }
 
 /// One session of the export, its records through the pipeline.
@@ -70,15 +76,17 @@ pub fn parse_each<T>(
             "the input is empty, not a collector export ({\"sessions\": [...]})",
         ));
     }
-    let value: Value = serde_json::from_str(text)
+    // Two passes that build nothing but the top-level keys: is it JSON, is it an export?
+    serde_json::from_str::<IgnoredAny>(text)
         .map_err(|e| FieldError::new("", format!("invalid JSON input: {e}")))?;
-    if value.get("sessions").is_none() {
+    let top: Option<BTreeMap<String, IgnoredAny>> = serde_json::from_str(text).ok();
+    if !top.is_some_and(|keys| keys.contains_key("sessions")) {
         return Err(FieldError::new(
             "sessions",
             "is missing: the input is JSON but not a collector export ({\"sessions\": [...]}, GET /api/v1/export?format=json)",
         ));
     }
-    let export: Export = deserialize_at(&value, "")?;
+    let export: Export = deserialize_at(&mut serde_json::Deserializer::from_str(text), "")?;
     export
         .sessions
         .iter()
@@ -94,10 +102,11 @@ fn session(i: usize, s: &ExportSession) -> Result<(Session, Vec<Record<SessionDa
         .enumerate()
         .map(|(j, r)| {
             let at = format!("sessions[{i}].records[{j}].data");
+            let mut data = serde_json::Deserializer::from_str(r.data.get());
             Ok(Record {
                 seq: r.seq,
                 kind: r.kind,
-                data: SessionData::deserialize(r.kind, &r.data, &at)?,
+                data: SessionData::deserialize(r.kind, &mut data, &at)?,
             })
         })
         .collect::<Result<Vec<_>, FieldError>>()?;
