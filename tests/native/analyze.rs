@@ -484,8 +484,7 @@ fn session(
             schedule: ThreatSchedule::Fixed { count: 23 },
             mission: Default::default(),
             initial_rating: true,
-            human_model: Default::default(),
-            sensor: Default::default(),
+            modelling: Default::default(),
         };
         let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(2024, &[p, mission as u64]));
         let trace = simulate_mission(&spec, &mut rng).unwrap();

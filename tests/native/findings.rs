@@ -41,8 +41,7 @@ fn spec(strategies: &[Strategy], d: &[f64], w_r: &[f64], w_h: &[f64]) -> SweepSp
         group: Default::default(),
         mission: Default::default(),
         initial_rating: true,
-        human_model: Default::default(),
-        sensor: Default::default(),
+        modelling: Default::default(),
         participants: None,
     }
 }

@@ -37,8 +37,7 @@ pub fn pinned_spec() -> MissionSpec {
         schedule: ThreatSchedule::Fixed { count: 23 },
         mission: Default::default(),
         initial_rating: true,
-        human_model: Default::default(),
-        sensor: Default::default(),
+        modelling: Default::default(),
     }
 }
 

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use trustaware::reward::{Costs, PerformanceRule};
 use trustaware::sim::population::Population;
 use trustaware::sim::sweep::{CellSummary, HumanRow, SweepSpec, parse_axis, summarize};
-use trustaware::sim::{HumanModel, ParticipantGroup, RatingNoise};
+use trustaware::sim::{HumanModel, Modelling, ParticipantGroup, RatingNoise};
 use trustaware::strategy::{AgentConfig, Strategy};
 use trustaware::threat::SensorParams;
 use trustaware::trust::TrustParams;
@@ -179,15 +179,17 @@ impl SimulateArgs {
             },
             mission: Default::default(),
             initial_rating: true,
-            human_model: HumanModel {
-                kappa: self.human_kappa,
-                rule: self.human_rule,
-                ratings: self.rating_noise,
-                prior_scale: self.prior_scale,
-            },
-            sensor: SensorParams {
-                threat: self.reading_threat,
-                clear: self.reading_clear,
+            modelling: Modelling {
+                human: HumanModel {
+                    kappa: self.human_kappa,
+                    rule: self.human_rule,
+                    ratings: self.rating_noise,
+                    prior_scale: self.prior_scale,
+                },
+                sensor: SensorParams {
+                    threat: self.reading_threat,
+                    clear: self.reading_clear,
+                },
             },
             participants: self.participants.as_deref().map(population).transpose()?,
         })
@@ -214,9 +216,9 @@ fn flag_for(field: &str) -> String {
         "num_sites" => "sites",
         "agent.costs.health" => "health-cost",
         "agent.costs.time" => "time-cost",
-        "human_model.kappa" => "human-kappa",
-        "human_model.prior_scale" => "prior-scale",
-        "sensor" => "reading-threat / --reading-clear",
+        "modelling.human.kappa" => "human-kappa",
+        "modelling.human.prior_scale" => "prior-scale",
+        "modelling.sensor" => "reading-threat / --reading-clear",
         _ => f,
     };
     format!("--{}", flag.replace('_', "-"))

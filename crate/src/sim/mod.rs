@@ -497,15 +497,36 @@ pub struct MissionSpec {
     /// Whether the human rates trust before the first site.
     #[serde(default = "default_true")]
     pub initial_rating: bool,
-    /// The human's modelling choices. Native only, like the next field: the simulation page
-    /// keeps the defaults, and their deserializers would cost the wasm module some 12 KB.
+    /// The modelling choices the paper leaves open.
     #[serde(default)]
     #[cfg_attr(target_arch = "wasm32", serde(skip))]
-    pub human_model: HumanModel,
+    pub modelling: Modelling,
+}
+
+/// The modelling choices of a simulation the paper leaves open: the humans' and the drone's
+/// (docs/reproduction.md, "Sensitivity"). Native only in a spec (serde-skipped in wasm): the
+/// simulation page keeps the defaults, and their deserializers would cost the wasm module
+/// some 9 KB.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Modelling {
+    /// The simulated humans' choices.
+    pub human: HumanModel,
     /// The drone's reading distributions.
-    #[serde(default)]
-    #[cfg_attr(target_arch = "wasm32", serde(skip))]
     pub sensor: SensorParams,
+}
+
+impl Modelling {
+    /// Checks both; the error names the field (`human.kappa`, `sensor`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.human.validate().map_err(|e| e.within("human"))?;
+        self.drone().map(drop)
+    }
+
+    /// The drone these reading distributions describe.
+    pub fn drone(&self) -> Result<DroneSensor, FieldError> {
+        DroneSensor::from_params(self.sensor).map_err(|e| FieldError::new("sensor", e.to_string()))
+    }
 }
 
 fn default_true() -> bool {
@@ -528,11 +549,10 @@ pub fn simulate_mission<R: Rng + ?Sized>(
         params,
         spec.human_health_weight,
         spec.agent.costs,
-        &spec.human_model,
+        &spec.modelling.human,
     )
     .map_err(|e| FieldError::new(format!("human_{}", e.field), e.reason))?;
-    let sensor = DroneSensor::from_params(spec.sensor)
-        .map_err(|e| FieldError::new("sensor", e.to_string()))?;
+    let sensor = spec.modelling.drone().map_err(|e| e.within("modelling"))?;
     let sites = generate_sites(spec.schedule, spec.agent.num_sites, &sensor, rng)
         .map_err(|e| FieldError::new("schedule", e.to_string()))?;
     run_mission(
@@ -541,7 +561,7 @@ pub fn simulate_mission<R: Rng + ?Sized>(
         &sites,
         &spec.mission,
         spec.initial_rating,
-        spec.human_model.ratings,
+        spec.modelling.human.ratings,
         0,
         rng,
     )

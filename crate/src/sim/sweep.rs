@@ -6,13 +6,13 @@
 //! (common random numbers), and results do not depend on the order cells run in.
 
 use super::{
-    HumanModel, MissionSpec, MissionTrace, ParticipantGroup, RatingNoise, draw_from, mix_seed,
+    MissionSpec, MissionTrace, Modelling, ParticipantGroup, RatingNoise, draw_from, mix_seed,
     simulate_mission,
 };
 use crate::error::FieldError;
 use crate::mission::MissionConfig;
 use crate::strategy::{AgentConfig, Strategy};
-use crate::threat::{DroneSensor, SensorParams, ThreatSchedule};
+use crate::threat::ThreatSchedule;
 use crate::trust::TrustParams;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -184,15 +184,10 @@ pub struct SweepSpec {
     /// Whether each human also rates trust before the first site.
     #[serde(default = "super::default_true")]
     pub initial_rating: bool,
-    /// The humans' modelling choices. Native only, like the next field: the simulation page
-    /// keeps the defaults, and their deserializers would cost the wasm module some 12 KB.
+    /// The modelling choices the paper leaves open ([`Modelling`]).
     #[serde(default)]
     #[cfg_attr(target_arch = "wasm32", serde(skip))]
-    pub human_model: HumanModel,
-    /// The drone's reading distributions.
-    #[serde(default)]
-    #[cfg_attr(target_arch = "wasm32", serde(skip))]
-    pub sensor: SensorParams,
+    pub modelling: Modelling,
     /// A population of its own to draw the humans' `theta` from uniformly, instead of the 45
     /// shipped sets ([`super::population::Population::members`]).
     #[serde(default)]
@@ -484,12 +479,7 @@ impl SweepSpec {
             }
         })?;
         self.mission.validate().map_err(|e| e.within("mission"))?;
-        self.human_model
-            .validate()
-            .map_err(|e| e.within("human_model"))?;
-        DroneSensor::from_params(self.sensor)
-            .map(drop)
-            .map_err(|e| FieldError::new("sensor", e.to_string()))
+        self.modelling.validate().map_err(|e| e.within("modelling"))
     }
 
     /// Every cell, strategies outermost, then `d`, `w^r_h`, `w^h_h`.
@@ -533,7 +523,7 @@ impl SweepSpec {
         let strategies: Vec<&str> = self.strategies.iter().map(|s| s.name()).collect();
         let m = &self.mission;
         let a = &self.agent;
-        let h = &self.human_model;
+        let h = &self.modelling.human;
         let beta = |(a, b): (f64, f64)| format!("Beta({}, {})", number(a), number(b));
         let participants = match &self.participants {
             Some(members) => format!(
@@ -583,8 +573,8 @@ impl SweepSpec {
                 "sensor",
                 format!(
                     "reading {} over a threat, {} over a clear site",
-                    beta(self.sensor.threat),
-                    beta(self.sensor.clear)
+                    beta(self.modelling.sensor.threat),
+                    beta(self.modelling.sensor.clear)
                 ),
             ),
             ("initial_rating", self.initial_rating.to_string()),
@@ -662,8 +652,7 @@ impl SweepSpec {
             },
             mission: self.mission,
             initial_rating: self.initial_rating,
-            human_model: self.human_model,
-            sensor: self.sensor,
+            modelling: self.modelling,
         }
     }
 
