@@ -421,7 +421,7 @@ test('storage: localStorage refused (or failing later) falls back to memory, onc
 });
 
 // ---- the simulated participant ---------------------------------------------------------------
-import { simulatedPerson, reportedPreference, PREFERENCE_NOISE } from '../../web/app/simulate.js';
+import { simulatedPerson } from '../../web/app/simulate.js';
 
 test('the simulated participant is one person: w_h and theta drawn once, a fresh trust per mission', () => {
   let u = 0.37;
@@ -443,11 +443,13 @@ test('the simulated participant is one person: w_h and theta drawn once, a fresh
   const again = simulatedPerson({ SimulatedHuman, costs: { health: 5, time: 15 }, seed: 7, saved: JSON.parse(JSON.stringify(saved)), rand: () => 0.99 });
   assert.equal(again.w, person.w);
   assert.deepEqual(again.forMission().params(), humans[0].params);
-  // The slider reports w_h within the noise.
+  // The slider reports w_h within the noise (the core's rule, trustaware::sim::reported_preference).
+  assert.equal(SimulatedHuman.preferenceNoise(), 0.05);
   for (const r of [0, 0.25, 0.5, 0.999]) {
-    const v = reportedPreference(0.6, r) / 100;
-    assert.ok(Math.abs(v - 0.6) <= PREFERENCE_NOISE + 0.005, `${v}`);
+    const v = SimulatedHuman.reportedPreference(0.6, r) / 100;
+    assert.ok(Math.abs(v - 0.6) <= SimulatedHuman.preferenceNoise() + 0.005, `${v}`);
   }
-  assert.equal(reportedPreference(0.99, 0.999), 100);
-  assert.equal(reportedPreference(0.01, 0), 0);
+  assert.equal(SimulatedHuman.reportedPreference(0.5, 0.75), 53, '0.5 + 0.5 x 0.05 = 0.525, on the slider 53');
+  assert.equal(SimulatedHuman.reportedPreference(0.99, 0.999), 100);
+  assert.equal(SimulatedHuman.reportedPreference(0.01, 0), 0);
 });

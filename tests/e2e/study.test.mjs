@@ -67,7 +67,7 @@ function checkSession(s, speed = SPEED) {
   assert.deepEqual([...new Set(ipip.items.map((it) => it.subscale))].sort(),
     ['agreeableness', 'conscientiousness', 'extraversion', 'intellect', 'neuroticism']);
   // The simulated participant is one person: the same w_h and theta in every mission, the
-  // slider reporting w_h within its noise (web/app/simulate.js PREFERENCE_NOISE = 0.05).
+  // slider reporting w_h within its noise (trustaware::sim::PREFERENCE_NOISE = 0.05).
   const people = byKind.event.filter((r) => r.data.name === 'simulated_participant' && r.data.reported_preference !== null).map((r) => r.data);
   assert.ok(people.length >= 3, 'one per mission (more after a reload on the preference screen)');
   for (const p of people) {

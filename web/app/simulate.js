@@ -9,9 +9,6 @@
 // SimulatedHuman with those parameters (its trust starts afresh, as with a new agent), and the
 // preference slider reports `w_h` plus a little seeded noise.
 
-/** Half-width of the uniform noise on the reported preference (on the 0-1 scale). */
-export const PREFERENCE_NOISE = 0.05;
-
 function mulberry32(seed) {
   let a = seed >>> 0;
   return () => {
@@ -40,11 +37,6 @@ function press(key) {
   const target = document.activeElement ?? document.body;
   target.dispatchEvent(new KeyboardEvent('keydown', { key, bubbles: true, cancelable: true }));
   target.dispatchEvent(new KeyboardEvent('keyup', { key, bubbles: true, cancelable: true }));
-}
-
-/** The reported preference (0-100 slider) for true weight `w` and a uniform draw `u` in [0, 1). */
-export function reportedPreference(w, u) {
-  return Math.min(100, Math.max(0, Math.round(100 * (w + (2 * u - 1) * PREFERENCE_NOISE))));
 }
 
 /**
@@ -148,7 +140,7 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
       }
       case 'preference': {
         const input = root.querySelector('input[type=range]');
-        const v = reportedPreference(person.w, rand());
+        const v = SimulatedHuman.reportedPreference(person.w, rand());
         setRange(input, v);
         makeHuman(v / 100);
         click('#slider-continue');

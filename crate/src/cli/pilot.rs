@@ -26,7 +26,7 @@ pub struct PilotArgs {
     #[arg(long, value_parser = WeightDistribution::parse, default_value = "uniform")]
     health_weight: WeightDistribution,
     /// Half-width of the uniform noise on the reported preference (0-1 scale).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.05)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::PREFERENCE_NOISE)]
     preference_noise: f64,
     /// Worker threads (default: one per core). The output does not depend on it.
     #[arg(long)]

@@ -353,6 +353,27 @@ impl SimulatedHuman {
     }
 }
 
+/// Half-width of the uniform noise on a simulated participant's reported preference, on the
+/// 0-1 scale (the page's; the pilot's default).
+pub const PREFERENCE_NOISE: f64 = 0.05;
+
+/// The reported preference (in `[0, 1]`, on the slider's 0-100 positions) of a person of true
+/// weight `w`, with a uniform draw `u` in `[0, 1)` and noise of half-width `noise`: the page's
+/// simulated participant's rule (the wasm `SimulatedHuman.reportedPreference`, which
+/// `web/app/simulate.js` calls) and the pilot's.
+///
+/// ```
+/// use trustaware::sim::reported_preference;
+/// assert_eq!(reported_preference(0.5, 0.75, 0.05), 0.53); // 0.5 + 0.5 * 0.05 = 0.525 -> 53
+/// assert_eq!(reported_preference(0.99, 0.99, 0.05), 1.0);
+/// ```
+pub fn reported_preference(w: f64, u: f64, noise: f64) -> f64 {
+    (100.0 * (w + (2.0 * u - 1.0) * noise))
+        .round()
+        .clamp(0.0, 100.0)
+        / 100.0
+}
+
 /// The median time a simulated human takes to decide at a site, in milliseconds.
 pub const RESPONSE_TIME_MEDIAN_MS: f64 = 2500.0;
 /// The spread of the log of a simulated human's decision time.

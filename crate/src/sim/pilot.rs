@@ -13,7 +13,7 @@
 //! participant: a `theta` drawn from the 45 fitted participants and a true health weight drawn
 //! from [`WeightDistribution`], both once; each mission a new [`SimulatedHuman`] with them
 //! (fresh trust), deciding and judging with the study's decision costs; a reported preference
-//! of the true weight plus uniform noise ([`reported_preference`]); ratings set on the page's
+//! of the true weight plus uniform noise ([`super::reported_preference`]); ratings set on the page's
 //! step-2 sliders ([`on_slider`]). Questionnaires, comprehension answers, breaks and paradata
 //! are not simulated.
 //!
@@ -30,7 +30,7 @@ use serde_json::{Value, json};
 
 use super::{
     ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, mix_seed, on_slider,
-    play_mission,
+    play_mission, reported_preference,
 };
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
@@ -207,22 +207,6 @@ impl WeightDistribution {
             WeightDistribution::Fixed { value } => value,
         }
     }
-}
-
-/// The reported preference (in `[0, 1]`, on the slider's 0-100 positions) of a person of true
-/// weight `w`, with a uniform draw `u` in `[0, 1)` and noise of half-width `noise`: the page's
-/// simulated participant's rule (`web/app/simulate.js`, `reportedPreference`).
-///
-/// ```
-/// use trustaware::sim::pilot::reported_preference;
-/// assert_eq!(reported_preference(0.5, 0.75, 0.05), 0.53); // 0.5 + 0.5 * 0.05 = 0.525 -> 53
-/// assert_eq!(reported_preference(0.99, 0.99, 0.05), 1.0);
-/// ```
-pub fn reported_preference(w: f64, u: f64, noise: f64) -> f64 {
-    (100.0 * (w + (2.0 * u - 1.0) * noise))
-        .round()
-        .clamp(0.0, 100.0)
-        / 100.0
 }
 
 /// What a pilot simulates besides the study.

@@ -340,6 +340,20 @@ impl SimulatedHuman {
         self.inner.response_time_ms(&mut self.rng)
     }
 
+    /// The preference slider's position (0-100) a person of true health weight `w` reports,
+    /// with a uniform draw `u` in [0, 1) (`trustaware::sim::reported_preference`, the pilot's
+    /// rule too).
+    #[wasm_bindgen(js_name = reportedPreference)]
+    pub fn reported_preference(w: f64, u: f64) -> f64 {
+        (100.0 * crate::sim::reported_preference(w, u, crate::sim::PREFERENCE_NOISE)).round()
+    }
+
+    /// Half-width of that noise on the 0-1 scale (`trustaware::sim::PREFERENCE_NOISE`).
+    #[wasm_bindgen(js_name = preferenceNoise)]
+    pub fn preference_noise() -> f64 {
+        crate::sim::PREFERENCE_NOISE
+    }
+
     /// A trust rating in [0, 1] sampled from its trust distribution.
     pub fn rate(&mut self) -> f64 {
         self.inner
