@@ -297,6 +297,10 @@ pub struct WindowSize {
     pub height: u32,
 }
 
+/// What the study page records in `session_meta.app_version` and shows in its footer: the
+/// crate's version from `crate/Cargo.toml`, the one place it is set.
+pub const WEB_APP_VERSION: &str = concat!("trustaware-web ", env!("CARGO_PKG_VERSION"));
+
 /// Kind `session_meta`: who, in which order, with which build and config, on what client.
 /// Sent once at the start of a session (again if something changes; the export uses the last).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -312,7 +316,8 @@ pub struct SessionMeta {
     /// A hash of the study config the page ran with.
     #[serde(default)]
     pub config_hash: Option<String>,
-    /// The page/wasm build version.
+    /// The page/wasm build version: [`WEB_APP_VERSION`] from the study page, the pilot's own
+    /// name and version from `trustaware pilot`.
     pub app_version: String,
     /// `navigator.userAgent`.
     #[serde(default)]

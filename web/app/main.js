@@ -1,7 +1,7 @@
 // Composes the study page: reads the URL and the study config, loads the wasm module (the
 // study's mission engine), validates the config, builds the views, the record queue and the
 // endpoint, and runs the flow. Nothing else.
-import init, { Study, SimulatedHuman, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
+import init, { Study, SimulatedHuman, appVersion, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
 import { PAID_PLATFORMS, hashConfig, loadConfig, minScreen, readinessProblems, validateConfig } from './config.js';
 import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
@@ -14,8 +14,6 @@ import { MissionView } from './views/mission-view.js';
 import { StatusView } from './views/status-view.js';
 import { SizeGuard } from './views/size-guard.js';
 import { startSimulatedParticipant } from './simulate.js';
-
-export const APP_VERSION = 'trustaware-web 0.2.0';
 
 // For web/app/boot-check.js: the module graph loaded and runs (else it tells the participant).
 document.documentElement.dataset.appStarted = 'true';
@@ -53,6 +51,9 @@ async function main() {
     return;
   }
   try { await init(); } catch (e) { throw new LoadError(e.message); }
+  // The build's version (crate/Cargo.toml, via the module), shown small and recorded in session_meta.
+  const version = appVersion();
+  document.getElementById('app-version').textContent = version;
   const design = studyDesign();
   // The missions, practice and agent are checked by the Rust study that plays them.
   const problems = validateConfig(config, { Study, design });
@@ -160,7 +161,7 @@ async function main() {
     wasm: { study, randomSeed, fallbackOrder, design },
     env: {
       participant, platformIds: params.platformIds, simulated: simulate, speed, responseTimes,
-      configHash, appVersion: APP_VERSION, notices,
+      configHash, appVersion: version, notices,
       client: { user_agent: navigator.userAgent, width: window.innerWidth, height: window.innerHeight, language: navigator.language },
       makeSessionId: () => randomHex(16),
     },
@@ -198,7 +199,7 @@ async function main() {
       onResponseTime: (ms) => responseTimes.drawn.push(ms),
     });
   }
-  /** @type {any} */ (window).trustaware = { flow, queue, timers, sim, version: APP_VERSION }; // for piloting and tests
+  /** @type {any} */ (window).trustaware = { flow, queue, timers, sim, version }; // for piloting and tests
   await flow.run();
 }
 

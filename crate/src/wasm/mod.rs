@@ -254,6 +254,12 @@ pub fn random_seed() -> Result<f64, JsValue> {
     Ok((u64::from_le_bytes(bytes) >> 11) as f64)
 }
 
+/// The build's version as the page records it (`session_meta.app_version`) and shows it.
+#[wasm_bindgen(js_name = appVersion)]
+pub fn app_version() -> String {
+    crate::record::WEB_APP_VERSION.into()
+}
+
 /// A simulated participant that plays the real page (`?simulate=1`).
 #[wasm_bindgen]
 pub struct SimulatedHuman {
