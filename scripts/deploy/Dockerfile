@@ -15,12 +15,13 @@ COPY tests tests
 RUN cargo build --release --locked --bin trustaware
 
 FROM debian:bookworm-slim
-RUN useradd --system --uid 10001 --user-group --no-create-home --shell /usr/sbin/nologin trustaware \
+RUN groupadd --system --gid 10001 trustaware \
+ && useradd --system --uid 10001 --gid 10001 --no-create-home --shell /usr/sbin/nologin trustaware \
  && mkdir -p /var/lib/trustaware /srv/trustaware/web /etc/trustaware \
  && chown trustaware:trustaware /var/lib/trustaware \
  && chmod 0700 /var/lib/trustaware
 COPY --from=build /src/target/release/trustaware /usr/local/bin/trustaware
-USER trustaware
+USER 10001:10001
 VOLUME ["/var/lib/trustaware"]
 EXPOSE 8080
 # Listening on all of the container's addresses: publish the port only to the proxy (compose.yaml).

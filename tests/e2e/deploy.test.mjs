@@ -4,10 +4,11 @@
 // proxies the site and the API, adds HSTS, and sets X-Forwarded-For itself, so a client cannot
 // dodge the per-address rate by sending its own; the backup script, run while sessions are being
 // written, makes copies that pass PRAGMA integrity_check and hold every session acknowledged
-// before it started. Docker cannot run here: the Dockerfile is not tested.
+// before it started; the Dockerfile passes hadolint. Docker cannot run here: the image is not
+// built.
 //
-// Needs target/release/trustaware (scripts/build), and Debian's systemd, caddy and sqlite3
-// (scripts/setup --test).
+// Needs target/release/trustaware (scripts/build), Debian's systemd, caddy and sqlite3, and
+// hadolint in scripts/.venv (scripts/setup --test).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFile, execFileSync, spawn, spawnSync } from 'node:child_process';
@@ -69,6 +70,13 @@ test('the Caddyfile is valid as shipped', () => {
     encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, HOME: dir, XDG_DATA_HOME: dir, XDG_CONFIG_HOME: dir },
   });
   assert.match(out, /Valid configuration/);
+});
+
+test('the Dockerfile passes hadolint, every rule at every level', () => {
+  const r = spawnSync(join(ROOT, 'scripts', '.venv', 'bin', 'hadolint'), ['--no-color', join(DEPLOY, 'Dockerfile')], { encoding: 'utf8' });
+  assert.equal(r.error, undefined, 'hadolint runs (scripts/setup --test installs it)');
+  assert.equal(`${r.stdout}${r.stderr}`, '');
+  assert.equal(r.status, 0);
 });
 
 test('Caddy in front of the collector: the site and the API pass, HSTS is added, a spoofed X-Forwarded-For does not dodge the rate', async () => {
