@@ -4,7 +4,8 @@
 #   study.json    the collector's study file (the completion code; docs/collector.md)
 #   admin-token   the admin token, one line of at least 16 characters, readable by the
 #                 container's user only (chown 10001 admin-token; chmod 0400 admin-token)
-# then: TRUSTAWARE_SITE=study.example.org docker compose up -d --build
+# (git ignores those three here), then: TRUSTAWARE_SITE=study.example.org docker compose up -d --build
+name: trustaware
 services:
   collector:
     build:
