@@ -3,9 +3,10 @@
 //! The trust-aware agent of Bhat, Lyons, Shi and Yang, "Value Alignment and Trust in
 //! Human-Robot Interaction", as a pure library: no I/O, no clock, no global randomness. The same
 //! code runs natively (simulations, the CLI, the collector) and in the browser (the wasm module
-//! in [`wasm`], compiled only for `wasm32`). The one module with I/O is [`collector`] (native
-//! only), the study's data server; it sits beside the model, uses it only for the record schema,
-//! the Latin square and the export's measures, and reads time from a clock its caller supplies.
+//! `wasm` in src/wasm/, compiled only for `wasm32`). The one module with I/O is [`collector`]
+//! (native only), the study's data server; it sits beside the model, uses it only for the record
+//! schema, the Latin square and the export's measures, and reads time from a clock its caller
+//! supplies.
 //!
 //! | module | model (docs/model.md) |
 //! |---|---|

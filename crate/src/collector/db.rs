@@ -666,7 +666,7 @@ pub struct SessionRow {
     pub completed_ms: Option<i64>,
     /// The highest acknowledged record seq (-1: none).
     pub acked_through: i64,
-    /// [`participant_key`] of `participant_id`.
+    /// `participant_key(platform, participant_id)`: the id normalized for comparison.
     pub participant_key: String,
     /// 0, or the participant's attempt number (a new session opened without the token).
     pub attempt: i64,

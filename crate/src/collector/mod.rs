@@ -15,7 +15,7 @@
 //! | `clock` | the only source of time: [`Clock`], [`SystemClock`], [`ManualClock`] |
 //!
 //! It depends on the core only for the record schema ([`crate::record`]), the Latin square
-//! ([`crate::strategy::LATIN_SQUARE`]), the per-mission measures of the export
+//! ([`crate::study::LATIN_SQUARE`]), the per-mission measures of the export
 //! ([`crate::analysis`]) and the field-path errors ([`crate::error`]). Native only.
 //!
 //! ## Entry points
