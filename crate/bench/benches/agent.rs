@@ -88,6 +88,7 @@ fn adaptive_mission(c: &mut Criterion) {
         schedule: ThreatSchedule::Bernoulli { prior: 0.7 },
         mission: Default::default(),
         initial_rating: true,
+        modelling: Default::default(),
     };
     let mut seed = 0u64;
     c.bench_function("simulated 40-site adaptive mission", |b| {
