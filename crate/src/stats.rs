@@ -76,6 +76,17 @@ pub fn mean_sd(values: &[f64]) -> (f64, f64) {
     (mean, (ss / (n - 1.0)).sqrt())
 }
 
+/// The standard error of a mean and its two-sided [`CONFIDENCE`] interval, `mean -+ t se` with
+/// `t` the `1 - (1 - CONFIDENCE) / 2` quantile of Student's t with `n - 1` df: `(se, low,
+/// high)`, all `NaN` for fewer than two values.
+pub fn mean_interval(values: &[f64]) -> (f64, f64, f64) {
+    let (mean, sd) = mean_sd(values);
+    let n = values.len() as f64;
+    let se = sd / n.sqrt();
+    let half = t_quantile(1.0 - (1.0 - CONFIDENCE) / 2.0, n - 1.0) * se;
+    (se, mean - half, mean + half)
+}
+
 /// Upper tail `P(F > f)` of the F distribution; `NaN` if `f` or a df is not usable.
 pub fn f_sf(f: f64, df1: f64, df2: f64) -> f64 {
     match FisherSnedecor::new(df1, df2) {
@@ -543,6 +554,19 @@ mod tests {
         assert_eq!(a.mauchly.p, 1.0);
         assert!((a.greenhouse_geisser.epsilon - 1.0).abs() < 1e-12);
         assert!(!a.sphericity_violated);
+    }
+
+    /// 1..=5: mean 3, SD sqrt(2.5), SE sqrt(0.5); scipy's `t.ppf(0.975, 4)` is
+    /// 2.7764451051977987. Tolerance 1e-9 (statrs' inverse t against cephes).
+    #[test]
+    fn mean_interval_by_hand() {
+        let (se, low, high) = mean_interval(&[1.0, 2.0, 3.0, 4.0, 5.0]);
+        let half = 2.7764451051977987 * 0.5f64.sqrt();
+        assert!((se - 0.5f64.sqrt()).abs() < 1e-12);
+        assert!((low - (3.0 - half)).abs() < 1e-9, "{low}");
+        assert!((high - (3.0 + half)).abs() < 1e-9, "{high}");
+        let (se, low, high) = mean_interval(&[1.0]);
+        assert!(se.is_nan() && low.is_nan() && high.is_nan());
     }
 
     #[test]

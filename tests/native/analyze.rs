@@ -437,7 +437,7 @@ use trustaware::study::LATIN_SQUARE as LATIN;
 
 /// The measures of one simulated mission, computed here from its trace.
 #[derive(Clone, Copy, Debug)]
-struct Expected {
+pub(crate) struct Expected {
     average_trust: f64,
     end_trust: f64,
     agreements: f64,
@@ -541,7 +541,7 @@ fn session(
 
 /// Six complete participants, one dropout without the adaptive mission, one simulated and one
 /// incomplete session. Returns the export and the six participants' expected measures.
-fn export() -> (Value, Vec<[Expected; 3]>) {
+pub(crate) fn export() -> (Value, Vec<[Expected; 3]>) {
     let mut sessions = Vec::new();
     let mut expected = Vec::new();
     for p in 0..6 {
@@ -921,12 +921,14 @@ fn hand_trial(mission: usize, strategy: Strategy, site: u32, followed: u32, rati
 /// 11/3, SD (4/3)/sqrt(2). Extraversion (5, reverse 2 -> 4) = 4.5, (3, 4 -> 2) = 2.5,
 /// (skipped, 1 -> 5) = 5 (half answered): mean 4, SD sqrt(1.75); neuroticism 1, 3, skipped:
 /// n = 2, mean 2, SD sqrt(2).
-#[test]
-fn analyze_statistics_match_a_hand_solved_export() {
+/// The hand-solved participants' agreements (of 10 sites) per strategy.
+pub(crate) const HAND_AGREEMENTS: [[u32; 3]; 3] = [[1, 2, 6], [2, 4, 6], [3, 3, 9]];
+
+/// The export of [`analyze_statistics_match_a_hand_solved_export`].
+pub(crate) fn hand_export() -> Value {
     let fixture: Value =
         serde_json::from_str(include_str!("../fixtures/questionnaires/records.json")).unwrap();
-    let agreements = [[1u32, 2, 6], [2, 4, 6], [3, 3, 9]];
-    let sessions: Vec<Value> = agreements
+    let sessions: Vec<Value> = HAND_AGREEMENTS
         .iter()
         .enumerate()
         .map(|(p, row)| {
@@ -961,7 +963,12 @@ fn analyze_statistics_match_a_hand_solved_export() {
                    "records": records})
         })
         .collect();
-    let hand = json!({ "sessions": sessions });
+    json!({ "sessions": sessions })
+}
+
+#[test]
+fn analyze_statistics_match_a_hand_solved_export() {
+    let hand = hand_export();
     let v = analyze_json(&hand, &[]);
     assert_eq!(v["participants"], 3);
     assert_eq!(v["missing_item_rule"], json!({"min_answered": 0.5}));

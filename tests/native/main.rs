@@ -3,6 +3,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 mod analyze;
+mod analyze_html;
 mod cli;
 mod estimate_reference;
 mod findings;

@@ -2,6 +2,8 @@
 //! ([`SessionData::deserialize`]), then each session through the library's pipeline
 //! ([`crate::session::missions`]), the same one the export's `missions` table runs.
 
+use std::collections::BTreeMap;
+
 use serde::Deserialize;
 use serde_json::Value;
 
@@ -50,6 +52,47 @@ pub struct Session {
     pub missions: SessionMissions,
     /// The last attempt's questionnaire records, in `seq` order.
     pub questionnaires: Vec<QuestionnaireRecord>,
+    /// The last attempt's trials per mission, by site: what the per-site figures show.
+    pub sites: BTreeMap<u32, Vec<SiteObservation>>,
+}
+
+/// What one trial contributes to the per-site figures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SiteObservation {
+    /// 0-based site index.
+    pub site: u32,
+    /// The trust rating after the site, on 0-1.
+    pub trust_rating: Option<f64>,
+    /// The recommendation was followed.
+    pub followed: bool,
+}
+
+/// The trials of the analyzed attempt, per mission, sorted by site.
+fn site_observations(
+    records: &[Record<SessionData>],
+    attempts: &[u32],
+    attempt: u32,
+) -> BTreeMap<u32, Vec<SiteObservation>> {
+    let mut out: BTreeMap<u32, Vec<SiteObservation>> = BTreeMap::new();
+    let trials = records
+        .iter()
+        .zip(attempts)
+        .filter(|(_, a)| **a == attempt)
+        .filter_map(|(r, _)| match &r.data {
+            SessionData::Trial(t) => Some(t),
+            _ => None,
+        });
+    for t in trials {
+        out.entry(t.mission).or_default().push(SiteObservation {
+            site: t.site,
+            trust_rating: t.trust_rating,
+            followed: t.followed,
+        });
+    }
+    for obs in out.values_mut() {
+        obs.sort_by_key(|o| o.site);
+    }
+    out
 }
 
 /// Parses the export; an error names the field by its path in it
@@ -126,6 +169,7 @@ fn session(i: usize, s: &ExportSession) -> Result<(Session, Vec<Record<SessionDa
         completed: s.completed,
         simulated: missions.simulated == Some(true)
             || s.participant.get("simulated") == Some(&Value::Bool(true)),
+        sites: site_observations(&records, &attempts, missions.attempt),
         missions,
         questionnaires,
     };

@@ -12,6 +12,8 @@
 //!
 //! Native only, as [`crate::stats`] is.
 
+pub mod format;
+pub mod html;
 pub mod input;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -26,7 +28,7 @@ use crate::strategy::Strategy;
 #[cfg(doc)]
 use crate::session::Exclusion;
 
-pub use input::{Session, parse};
+pub use input::{Session, SiteObservation, parse};
 
 /// Why no report could be built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -162,6 +164,12 @@ pub struct Descriptive {
     pub mean: f64,
     /// SD (`n - 1`).
     pub sd: f64,
+    /// Standard error of the mean, `sd / sqrt(n)`.
+    pub se: f64,
+    /// The mean's 95% interval (t with `n - 1` df), low end: the bar chart's error bar.
+    pub ci_low: f64,
+    /// High end.
+    pub ci_high: f64,
 }
 
 /// The test to report.
@@ -286,8 +294,37 @@ pub struct ParticipantOut {
     pub questionnaires: BTreeMap<String, [Option<f64>; 3]>,
     /// Each pre-study score (`None` when too few items were answered).
     pub pre_study: BTreeMap<String, Option<f64>>,
+    /// The trust rating after each site (index: 0-based site) per strategy; `None` for a
+    /// site without a rating or a trial.
+    pub trust_by_site: [Vec<Option<f64>>; 3],
     /// Has a mission of every strategy.
     pub included: bool,
+}
+
+/// One site under one strategy, over the participants in the tests.
+#[derive(Serialize)]
+pub struct SitePoint {
+    /// 0-based site index.
+    pub site: u32,
+    /// Participants with a trial at this site.
+    pub n: usize,
+    /// The share of them who followed the recommendation.
+    pub agreement_rate: f64,
+    /// Participants who rated trust after this site.
+    pub n_rated: usize,
+    /// The mean of their ratings (0-1).
+    pub trust_mean: f64,
+    /// Their SD (`n - 1`): the figure's band is mean ± SD.
+    pub trust_sd: f64,
+}
+
+/// One strategy's sites.
+#[derive(Serialize)]
+pub struct StrategySites {
+    /// The strategy.
+    pub strategy: &'static str,
+    /// Its sites, by index.
+    pub sites: Vec<SitePoint>,
 }
 
 /// A mission of an analyzed session that the pipeline excluded.
@@ -348,6 +385,8 @@ pub struct Report {
     pub measures: Vec<MeasureResult>,
     /// The pre-study scores of the participants in the tests (those with every strategy).
     pub pre_study: Vec<PreStudyScore>,
+    /// Trust and agreement per site, per strategy, over the participants in the tests.
+    pub per_site: Vec<StrategySites>,
     /// Each analyzed session's measures.
     pub per_participant: Vec<ParticipantOut>,
 }
@@ -358,6 +397,66 @@ pub struct Report {
 /// every mission of a strategy played twice, so there is at most one each.
 fn by_strategy(s: &Session) -> [Option<&MissionMeasures>; 3] {
     Strategy::ALL.map(|k| s.missions.kept().map(|(_, m)| m).find(|m| m.strategy == k))
+}
+
+/// A session's kept missions' trials per strategy, as [`by_strategy`].
+fn observations(s: &Session) -> [&[SiteObservation]; 3] {
+    by_strategy(s).map(|m| {
+        m.and_then(|m| s.sites.get(&m.mission))
+            .map_or(&[][..], Vec::as_slice)
+    })
+}
+
+/// Each site's count, agreements and ratings under strategy `k`.
+#[derive(Default)]
+struct SiteTally {
+    n: usize,
+    followed: usize,
+    ratings: Vec<f64>,
+}
+
+fn per_site(included: &[&Session]) -> Vec<StrategySites> {
+    (0..3)
+        .map(|k| {
+            let mut at: BTreeMap<u32, SiteTally> = BTreeMap::new();
+            for o in included.iter().flat_map(|s| observations(s)[k]) {
+                let t = at.entry(o.site).or_default();
+                t.n += 1;
+                t.followed += usize::from(o.followed);
+                t.ratings.extend(o.trust_rating);
+            }
+            let sites = at
+                .into_iter()
+                .map(|(site, t)| {
+                    let (trust_mean, trust_sd) = stats::mean_sd(&t.ratings);
+                    SitePoint {
+                        site,
+                        n: t.n,
+                        agreement_rate: t.followed as f64 / t.n as f64,
+                        n_rated: t.ratings.len(),
+                        trust_mean,
+                        trust_sd,
+                    }
+                })
+                .collect();
+            StrategySites {
+                strategy: Strategy::ALL[k].name(),
+                sites,
+            }
+        })
+        .collect()
+}
+
+/// A session's rating after each site per strategy, indexed by site.
+fn trust_by_site(s: &Session) -> [Vec<Option<f64>>; 3] {
+    observations(s).map(|obs| {
+        let len = obs.last().map_or(0, |o| o.site as usize + 1);
+        let mut out = vec![None; len];
+        for o in obs {
+            out[o.site as usize] = o.trust_rating;
+        }
+        out
+    })
 }
 
 fn has_all(s: &Session) -> bool {
@@ -439,10 +538,14 @@ fn analyze_measure(
         .map(|k| {
             let col: Vec<f64> = rows.iter().map(|r| r[k]).collect();
             let (mean, sd) = stats::mean_sd(&col);
+            let (se, ci_low, ci_high) = stats::mean_interval(&col);
             Descriptive {
                 strategy: Strategy::ALL[k].name(),
                 mean,
                 sd,
+                se,
+                ci_low,
+                ci_high,
             }
         })
         .collect();
@@ -601,6 +704,7 @@ pub fn build(sessions: &[Session], options: &Options) -> Result<Report, ReportEr
     }
     let included_scores: Vec<&Scores> = included.iter().map(|&i| &scores[i]).collect();
     let pre_study = pre_study_scores(&included_scores);
+    let included_sessions: Vec<&Session> = included.iter().map(|&i| kept[i]).collect();
     let per_participant = kept
         .iter()
         .zip(scores)
@@ -617,6 +721,7 @@ pub fn build(sessions: &[Session], options: &Options) -> Result<Report, ReportEr
                 performance: values(Measure::Performance),
                 questionnaires: sc.per_strategy,
                 pre_study: sc.pre_study,
+                trust_by_site: trust_by_site(s),
                 included: has_all(s),
             }
         })
@@ -639,6 +744,7 @@ pub fn build(sessions: &[Session], options: &Options) -> Result<Report, ReportEr
         strategies: Strategy::ALL.map(Strategy::name),
         measures,
         pre_study,
+        per_site: per_site(&included_sessions),
         per_participant,
     })
 }

@@ -2,7 +2,7 @@
 //! out (docs/analysis.md). The report is the library's ([`trustaware::report`]: parsing, the
 //! filters, the questionnaire scores, the tests); this module parses the flags into its
 //! [`Options`] and renders it ([`render`]: text, a results section, or CSV, one row per
-//! measure; JSON is the report serialized).
+//! measure; JSON is the report serialized; HTML is the library's [`report::html`]).
 
 mod render;
 
@@ -22,6 +22,9 @@ pub enum Format {
     Json,
     /// One row per measure.
     Csv,
+    /// One self-contained page: the results table, a chart per measure, trust and agreement
+    /// per site, each participant's ratings, who was excluded.
+    Html,
 }
 
 #[derive(Args)]
@@ -93,6 +96,7 @@ pub fn run(args: AnalyzeArgs) -> Result<(), CliError> {
             s
         }
         Format::Csv => render::csv(&report)?,
+        Format::Html => report::html::html(&report),
     };
     use std::io::Write;
     std::io::stdout()

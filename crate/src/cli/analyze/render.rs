@@ -3,65 +3,17 @@
 
 use std::fmt::Write as _;
 
+use trustaware::report::format::{fmt_df, fmt_f, fmt_num, fmt_p, fmt_unit};
 use trustaware::report::{Measure, MeasureResult, Report};
 use trustaware::stats::{Corrected, RmAnova};
 
 use crate::cli::CliError;
 
-/// APA style: `= .024`, `< .001`; `= n/a` when undefined.
-fn fmt_p(p: f64) -> String {
-    if p.is_nan() {
-        "= n/a".into()
-    } else if p < 0.001 {
-        "< .001".into()
-    } else {
-        let s = format!("{p:.3}");
-        format!("= {}", s.strip_prefix('0').unwrap_or(&s))
-    }
-}
-
-fn fmt_num(x: f64, decimals: usize) -> String {
-    if x.is_nan() {
-        "n/a".into()
-    } else {
-        format!("{x:.decimals$}")
-    }
-}
-
-/// Degrees of freedom: integers as such, corrected ones with three decimals (`F(1.586, 36.473)`).
-fn fmt_df(df: f64) -> String {
-    if (df - df.round()).abs() < 1e-9 {
-        format!("{}", df.round())
-    } else {
-        format!("{df:.3}")
-    }
-}
-
-/// A statistic bounded by 1 in APA style, without the leading zero (`.415`).
-fn fmt_unit(x: f64) -> String {
-    let s = fmt_num(x, 3);
-    match s.strip_prefix("0.") {
-        Some(rest) => format!(".{rest}"),
-        None => s.replacen("-0.", "-.", 1),
-    }
-}
-
-/// `F(df1, df2) = F, p < .001` at a correction's degrees of freedom.
-fn fmt_f(a: &RmAnova, df1: f64, df2: f64, p: f64) -> String {
-    format!(
-        "F({}, {}) = {}, p {}",
-        fmt_df(df1),
-        fmt_df(df2),
-        fmt_num(a.f, 2),
-        fmt_p(p)
-    )
-}
-
 fn fmt_corrected(a: &RmAnova, c: &Corrected) -> String {
     format!(
         "ε = {}: {}",
         fmt_num(c.epsilon, 3),
-        fmt_f(a, c.df_condition, c.df_error, c.p)
+        fmt_f(a.f, c.df_condition, c.df_error, c.p)
     )
 }
 
@@ -238,14 +190,14 @@ fn measure_text(out: &mut String, res: &MeasureResult) {
     let _ = writeln!(
         out,
         "  {}, ηp² = {}, ηG² = {} ({which}).",
-        fmt_f(a, rep.df_condition, rep.df_error, rep.p),
+        fmt_f(a.f, rep.df_condition, rep.df_error, rep.p),
         fmt_unit(a.partial_eta_squared),
         fmt_unit(a.generalized_eta_squared),
     );
     let _ = writeln!(
         out,
         "  Sphericity assumed {}; Greenhouse-Geisser {}; Huynh-Feldt {}; lower bound {}.",
-        fmt_f(a, a.df_condition, a.df_error, a.p),
+        fmt_f(a.f, a.df_condition, a.df_error, a.p),
         fmt_corrected(a, &a.greenhouse_geisser),
         fmt_corrected(a, &a.huynh_feldt),
         fmt_corrected(a, &a.lower_bound),
