@@ -12,7 +12,8 @@ import { createRequire } from 'node:module';
 const here = dirname(fileURLToPath(import.meta.url));
 export const ROOT = resolve(here, '..', '..');
 export const WEB = join(ROOT, 'web');
-export const BIN = join(ROOT, 'target', 'release', 'trustaware');
+// TRUSTAWARE_BIN runs the suites against another build (a worktree's own target dir).
+export const BIN = process.env.TRUSTAWARE_BIN ?? join(ROOT, 'target', 'release', 'trustaware');
 export const ARTIFACTS = join(here, 'artifacts');
 mkdirSync(ARTIFACTS, { recursive: true });
 

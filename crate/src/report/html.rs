@@ -25,15 +25,17 @@ table{border-collapse:collapse;margin:.6rem 0;font-variant-numeric:tabular-nums}
 caption{text-align:left;font-weight:600;padding:.3rem 0}
 th,td{padding:.2rem .6rem;text-align:right;vertical-align:top}
 th:first-child,td:first-child{text-align:left}
-.results thead th{border-bottom:1px solid #1a1a1a}.results{border-top:2px solid #1a1a1a;border-bottom:2px solid #1a1a1a}
+.results thead th{border-bottom:1px solid #1a1a1a}.results{border-top:2px solid #1a1a1a;border-bottom:2px solid #1a1a1a}.results td{white-space:nowrap}
 .note{font-size:.85rem;color:#333}
 .figures{display:flex;flex-wrap:wrap;gap:1rem 1.5rem}
-figure{margin:0;break-inside:avoid}figcaption{font-size:.85rem;color:#333;max-width:26rem}
+figure{margin:0;break-inside:avoid}figcaption{font-size:.85rem;color:#333;max-width:40rem}
+.bar{width:300px}.bar figcaption{max-width:300px}
 svg{display:block;max-width:100%;height:auto}svg text{font:11px system-ui,sans-serif;fill:#1a1a1a}svg .mark{font-size:14px}
 .multiples{display:grid;grid-template-columns:repeat(auto-fill,minmax(11rem,1fr));gap:.6rem}
 details{margin:.3rem 0}summary{cursor:pointer;color:#1a4d8c}
 .scroll{overflow-x:auto;max-width:100%}
 @media print{body{font-size:10pt}main{max-width:none;padding:0}details{display:none}
+.results{font-size:8.5pt}.results th,.results td{padding:.15rem .3rem}
 h2{break-after:avoid}figure,table{break-inside:avoid}
 *{-webkit-print-color-adjust:exact;print-color-adjust:exact}@page{margin:15mm}}
 ";
@@ -173,11 +175,18 @@ fn legend() -> String {
     )
 }
 
+/// A sideways-scrolling box for a wide table, reachable by keyboard.
+fn scroll_box(label: &str) -> String {
+    format!("<div class=\"scroll\" tabindex=\"0\" role=\"region\" aria-label=\"{label}\">")
+}
+
 fn results_table(out: &mut String, r: &Report) {
-    out.push_str(
+    let _ = write!(
+        out,
         "<section aria-labelledby=\"h-table\"><h2 id=\"h-table\">Results</h2>\
-         <div class=\"scroll\"><table class=\"results\"><caption>Measures by strategy (mean ± SD) and \
+         {}<table class=\"results\"><caption>Measures by strategy (mean ± SD) and \
          one-way repeated-measures ANOVA</caption><thead><tr><th scope=\"col\">Measure</th>",
+        scroll_box("Results table")
     );
     for s in r.strategies {
         let _ = write!(out, "<th scope=\"col\">{}</th>", esc(s));
@@ -385,7 +394,7 @@ fn bar_chart(out: &mut String, r: &Report, res: &MeasureResult, i: usize) {
         "Bar chart of the mean {} under each strategy (n = {}), error bars the 95% confidence interval of the mean; brackets mark Bonferroni-corrected pairwise differences.",
         res.label, res.n
     );
-    out.push_str("<figure>");
+    out.push_str("<figure class=\"bar\">");
     f.open(out, &id, &title, &desc);
     f.y_axis(out, &t, &res.label);
     f.x_axis(out, "Strategy");
@@ -562,6 +571,7 @@ fn line_chart(
             f.h - f.bottom + 13.0
         );
     }
+    // Every band first, so no band covers another strategy's line.
     for l in lines {
         let band: Vec<&(f64, f64, f64)> = l.band.iter().filter(|b| b.1.is_finite()).collect();
         if band.len() > 1 {
@@ -578,6 +588,8 @@ fn line_chart(
                 COLOURS[l.k]
             );
         }
+    }
+    for l in lines {
         let _ = write!(
             out,
             "<path d=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\" stroke-dasharray=\"{}\"/>",
@@ -716,7 +728,8 @@ fn rated(s: &StrategySites) -> impl Iterator<Item = &super::SitePoint> {
 fn site_data(out: &mut String, r: &Report, what: &str, cell: impl Fn(&super::SitePoint) -> String) {
     let _ = write!(
         out,
-        "<details><summary>Data ({what} per site)</summary><div class=\"scroll\"><table><thead><tr><th scope=\"col\">Site</th>"
+        "<details><summary>Data ({what} per site)</summary>{}<table><thead><tr><th scope=\"col\">Site</th>",
+        scroll_box(&format!("Data: {what} per site"))
     );
     for s in &r.per_site {
         let _ = write!(out, "<th scope=\"col\">{}</th>", esc(s.strategy));
@@ -818,9 +831,11 @@ fn participants(out: &mut String, r: &Report) {
 /// The numbers behind the panels: one row per participant and strategy, one column per site.
 fn participant_data(out: &mut String, r: &Report) {
     let last = last_site(r) as usize;
-    out.push_str(
-        "<details><summary>Data (each participant's ratings)</summary><div class=\"scroll\"><table><thead>\
+    let _ = write!(
+        out,
+        "<details><summary>Data (each participant's ratings)</summary>{}<table><thead>\
          <tr><th scope=\"col\">Participant</th><th scope=\"col\">Strategy</th>",
+        scroll_box("Data: each participant's ratings")
     );
     for site in 1..=last {
         let _ = write!(out, "<th scope=\"col\">{site}</th>");

@@ -1,0 +1,90 @@
+// `trustaware analyze --format html` opened as a researcher opens it: a pilot export (simulated
+// participants through web/studies/paper.json, one with a hostile participant id, one session
+// left incomplete) rendered by the CLI, loaded into Chromium with every request refused. The page
+// must ask for nothing, run nothing, have a titled figure per measure and per-site chart, be
+// axe-clean, and lay out on screen and in print (screenshots in tests/e2e/artifacts/).
+//
+// Needs target/release/trustaware (`bash scripts/build`), or TRUSTAWARE_BIN.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { join } from 'node:path';
+import { ARTIFACTS, BIN, ROOT, launchBrowser, seriousA11yViolations } from './harness.mjs';
+
+const HOSTILE = '<img src=x onerror="window.__pwned=1">';
+let browser;
+let html;
+let report;
+
+before(async () => {
+  const exported = JSON.parse(execFileSync(BIN, [
+    'pilot', '--study', join(ROOT, 'web', 'studies', 'paper.json'), '--participants', '12', '--seed', '5',
+  ], { encoding: 'utf8', maxBuffer: 1 << 28 }));
+  exported.sessions[0].participant.id = HOSTILE;
+  exported.sessions[1].completed = false;
+  const input = JSON.stringify(exported);
+  const analyze = (format) => execFileSync(BIN, ['analyze', '-', '--include-simulated', '--format', format],
+    { input, encoding: 'utf8', maxBuffer: 1 << 28 });
+  html = analyze('html');
+  report = JSON.parse(analyze('json'));
+  browser = await launchBrowser();
+});
+
+after(async () => { await browser?.close(); });
+
+/** The page loaded with every request refused; resolves to { page, requests }. */
+async function open(viewport = { width: 1100, height: 900 }) {
+  const page = await browser.newPage({ viewport });
+  const requests = [];
+  await page.route('**/*', (route) => { requests.push(route.request().url()); return route.abort(); });
+  await page.setContent(html, { waitUntil: 'load' });
+  return { page, requests };
+}
+
+test('the report asks for nothing, runs nothing and shows the hostile id as text', async () => {
+  const { page, requests } = await open();
+  assert.deepEqual(requests, []);
+  assert.equal(await page.evaluate(() => window.__pwned), undefined);
+  assert.equal(await page.locator('script, img, iframe, link').count(), 0);
+  const names = await page.locator('.multiples h3').allInnerTexts();
+  assert.ok(names.some((n) => n.startsWith(HOSTILE)), names.join(' | '));
+  assert.equal(await page.title(), `Results of study ${report.study_id}`);
+  await page.close();
+});
+
+test('each measure has a bar chart, each figure a title, a description and a data table', async () => {
+  const { page } = await open();
+  assert.equal(await page.locator('svg[id], svg[aria-labelledby^="bar"]').count(), report.measures.length);
+  const figures = page.locator('svg[role="img"]');
+  const n = await figures.count();
+  // bars, trust and agreement per site, a panel per analyzed participant
+  assert.equal(n, report.measures.length + 2 + report.per_participant.length);
+  for (let i = 0; i < n; i++) {
+    const ids = (await figures.nth(i).getAttribute('aria-labelledby')).split(' ');
+    for (const id of ids) assert.ok((await page.locator(`[id="${id}"]`).textContent()).length > 0, id);
+  }
+  assert.equal(await page.locator('details > summary').count(), report.measures.length + 3);
+  // The exclusions are counted: one incomplete session skipped.
+  const sample = await page.locator('section[aria-labelledby="h-sample"] table').first().innerText();
+  assert.match(sample, /Skipped: not completed\s+1/);
+  assert.match(sample, new RegExp(`Analyzed \\(one participant per session\\)\\s+${report.participants}`));
+  await page.close();
+});
+
+test('the report is axe-clean and lays out on screen and in print', async () => {
+  const { page } = await open();
+  assert.deepEqual((await seriousA11yViolations(page)).map((v) => `${v.id}: ${v.help}`), []);
+  // Open every data table: still clean, and nothing wider than the page.
+  await page.evaluate(() => document.querySelectorAll('details').forEach((d) => { d.open = true; }));
+  assert.deepEqual((await seriousA11yViolations(page)).map((v) => `${v.id}: ${v.help}`), []);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+  assert.ok(overflow <= 0, `the page scrolls sideways by ${overflow}px`);
+  await page.evaluate(() => document.querySelectorAll('details').forEach((d) => { d.open = false; }));
+  await page.screenshot({ path: join(ARTIFACTS, 'analyze-report.png'), fullPage: true });
+  await page.emulateMedia({ media: 'print' });
+  assert.equal(await page.locator('details').first().isVisible(), false, 'data tables are left out of print');
+  await page.screenshot({ path: join(ARTIFACTS, 'analyze-report-print.png'), fullPage: true });
+  const pdf = await page.pdf({ format: 'A4' });
+  assert.ok(pdf.length > 10000);
+  await page.close();
+});
