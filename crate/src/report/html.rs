@@ -177,7 +177,10 @@ fn legend() -> String {
 
 /// A sideways-scrolling box for a wide table, reachable by keyboard.
 fn scroll_box(label: &str) -> String {
-    format!("<div class=\"scroll\" tabindex=\"0\" role=\"region\" aria-label=\"{label}\">")
+    format!(
+        "<div class=\"scroll\" tabindex=\"0\" role=\"region\" aria-label=\"{}\">",
+        esc(label)
+    )
 }
 
 fn results_table(out: &mut String, r: &Report) {
@@ -473,10 +476,12 @@ fn legend_marks() -> String {
 /// The numbers behind a bar chart.
 fn bar_data(out: &mut String, res: &MeasureResult) {
     let d = res.decimals;
-    out.push_str(
-        "<details><summary>Data</summary><table><thead><tr><th scope=\"col\">Strategy</th>\
+    let _ = write!(
+        out,
+        "<details><summary>Data</summary>{}<table><thead><tr><th scope=\"col\">Strategy</th>\
          <th scope=\"col\">Mean</th><th scope=\"col\">SD</th><th scope=\"col\">SE</th>\
          <th scope=\"col\">95% CI</th></tr></thead><tbody>",
+        scroll_box(&format!("Data: {}", res.label))
     );
     for x in &res.descriptives {
         let _ = write!(
@@ -509,7 +514,7 @@ fn bar_data(out: &mut String, res: &MeasureResult) {
             fmt_num(p.d_z, 2)
         );
     }
-    out.push_str("</tbody></table></details>");
+    out.push_str("</tbody></table></div></details>");
 }
 
 fn bar_charts(out: &mut String, r: &Report) {
