@@ -62,7 +62,7 @@ pub mod mission;
 pub mod participant_fit;
 pub mod planner;
 pub mod record;
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 pub mod report;
 pub mod reward;
 #[cfg(not(target_arch = "wasm32"))]
@@ -71,12 +71,14 @@ pub mod scoring;
 pub mod session;
 pub mod sim;
 pub mod special;
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 pub mod stats;
 pub mod strategy;
 pub mod study;
 pub mod threat;
 pub mod trust;
 
-#[cfg(target_arch = "wasm32")]
+#[cfg(all(target_arch = "wasm32", not(feature = "analysis")))]
 pub mod wasm;
+#[cfg(all(target_arch = "wasm32", feature = "analysis"))]
+pub mod wasm_analysis;

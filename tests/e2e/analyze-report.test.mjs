@@ -2,19 +2,27 @@
 // participants through web/studies/paper.json, one with a hostile participant id, one session
 // left incomplete) rendered by the CLI, loaded into Chromium with every request refused. The page
 // must ask for nothing, run nothing, have a titled figure per measure and per-site chart, be
-// axe-clean, and lay out on screen and in print (screenshots in tests/e2e/artifacts/).
+// axe-clean, and lay out on screen and in print (screenshots in tests/e2e/artifacts/). Then the
+// same export through web/analyze.html, served as a static site: the report the browser computes
+// (web/pkg-analysis) is byte for byte the CLI's, with and without an option, and a file that is
+// not an export gets the CLI's message.
 //
-// Needs target/release/trustaware (`bash scripts/build`), or TRUSTAWARE_BIN.
+// Needs target/release/trustaware and web/pkg-analysis (`bash scripts/build`), or TRUSTAWARE_BIN.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
-import { ARTIFACTS, BIN, ROOT, launchBrowser, seriousA11yViolations } from './harness.mjs';
+import { ARTIFACTS, BIN, ROOT, WEB, launchBrowser, seriousA11yViolations, startStaticServer } from './harness.mjs';
 
 const HOSTILE = '<img src=x onerror="window.__pwned=1">';
 let browser;
 let html;
 let report;
+let input;
+let server;
+/** The CLI's output for the export under `flags`. */
+const analyze = (format, flags = ['--include-simulated']) => execFileSync(BIN, ['analyze', '-', ...flags, '--format', format],
+  { input, encoding: 'utf8', maxBuffer: 1 << 28 });
 
 before(async () => {
   const exported = JSON.parse(execFileSync(BIN, [
@@ -22,15 +30,14 @@ before(async () => {
   ], { encoding: 'utf8', maxBuffer: 1 << 28 }));
   exported.sessions[0].participant.id = HOSTILE;
   exported.sessions[1].completed = false;
-  const input = JSON.stringify(exported);
-  const analyze = (format) => execFileSync(BIN, ['analyze', '-', '--include-simulated', '--format', format],
-    { input, encoding: 'utf8', maxBuffer: 1 << 28 });
+  input = JSON.stringify(exported);
   html = analyze('html');
   report = JSON.parse(analyze('json'));
   browser = await launchBrowser();
+  server = await startStaticServer(WEB);
 });
 
-after(async () => { await browser?.close(); });
+after(async () => { await browser?.close(); await server?.close(); });
 
 /** The page loaded with every request refused; resolves to { page, requests }. */
 async function open(viewport = { width: 1100, height: 900 }) {
@@ -86,5 +93,48 @@ test('the report is axe-clean and lays out on screen and in print', async () => 
   await page.screenshot({ path: join(ARTIFACTS, 'analyze-report-print.png'), fullPage: true });
   const pdf = await page.pdf({ format: 'A4' });
   assert.ok(pdf.length > 10000);
+  await page.close();
+});
+
+/** web/analyze.html with `file` chosen; resolves to { page, requests } once the status settles. */
+async function analyzePage(file, check = async () => {}) {
+  const page = await browser.newPage({ viewport: { width: 1100, height: 900 } });
+  const requests = [];
+  page.on('request', (r) => requests.push(r.url()));
+  await page.goto(`${server.url}/analyze.html`);
+  await check(page);
+  await page.setInputFiles('#file', { name: 'export.json', mimeType: 'application/json', buffer: Buffer.from(file) });
+  await page.waitForFunction(() => !document.getElementById('status').textContent.startsWith('Reading'));
+  return { page, requests };
+}
+
+const frameHtml = (page) => page.locator('#report').getAttribute('srcdoc');
+
+test('web/analyze.html computes the CLI\'s report, byte for byte, and is axe-clean', async () => {
+  const { page, requests } = await analyzePage(input);
+  await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Report ready'));
+  // Default options: every pilot session is simulated, so none is analyzed, as in the CLI.
+  assert.equal(await frameHtml(page), analyze('html', []));
+  await page.check('#include-simulated');
+  await page.waitForFunction((want) => document.getElementById('report').getAttribute('srcdoc') === want, html);
+  assert.equal(await frameHtml(page), html);
+  assert.ok(requests.every((u) => u.startsWith(server.url)), requests.join('\n'));
+  const frame = page.frameLocator('#report');
+  assert.equal(await frame.locator('svg[aria-labelledby^="bar"]').count(), report.measures.length);
+  assert.equal(await page.locator('#download').isVisible(), true);
+  assert.deepEqual((await seriousA11yViolations(page)).map((v) => `${v.id}: ${v.help}`), []);
+  await page.screenshot({ path: join(ARTIFACTS, 'analyze-page.png') });
+  await page.close();
+});
+
+test('web/analyze.html says what the CLI says about a file that is not an export', async () => {
+  const { page } = await analyzePage('{"rows": []}');
+  const message = await page.locator('#status').innerText();
+  let cli = '';
+  try { execFileSync(BIN, ['analyze', '-'], { input: '{"rows": []}', encoding: 'utf8', stdio: 'pipe' }); } catch (e) { cli = e.stderr; }
+  assert.match(message, /sessions/);
+  assert.ok(cli.includes(message), `${message} vs ${cli}`);
+  assert.equal(await page.locator('#report').isVisible(), false);
+  assert.deepEqual((await seriousA11yViolations(page)).map((v) => `${v.id}: ${v.help}`), []);
   await page.close();
 });

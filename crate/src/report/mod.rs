@@ -10,7 +10,8 @@
 //! | [`input`] | the export's model; each session's records typed, validated and through [`crate::session::missions`], the pipeline the export's `missions` table runs too |
 //! | this one | the filters, the measures, the tests, the report's shape |
 //!
-//! Native only, as [`crate::stats`] is.
+//! Native, and in the browser's separate analysis module (the `analysis` feature), as
+//! [`crate::stats`] is.
 
 pub mod format;
 pub mod html;
@@ -625,6 +626,13 @@ fn pre_study_scores(included: &[&Scores]) -> Vec<PreStudyScore> {
             }
         })
         .collect()
+}
+
+/// Parses the export `text` and builds its report: what the CLI and the browser's analysis
+/// module ([`crate::wasm_analysis`]) both run.
+pub fn analyze(text: &str, options: &Options) -> Result<Report, ReportError> {
+    let sessions = parse(text).map_err(|e| ReportError::Input(e.message()))?;
+    build(&sessions, options)
 }
 
 /// The report of `sessions` under `options`.

@@ -82,8 +82,7 @@ pub(super) fn read_input(path: &str) -> Result<String, CliError> {
 
 pub fn run(args: AnalyzeArgs) -> Result<(), CliError> {
     let text = read_input(&args.export)?;
-    let sessions = report::parse(&text).map_err(|e| CliError::Input(e.message()))?;
-    let report = report::build(&sessions, &args.options()?).map_err(|e| match e {
+    let report = report::analyze(&text, &args.options()?).map_err(|e| match e {
         ReportError::Input(m) => CliError::Input(m),
         e @ ReportError::Stats { .. } => CliError::Runtime(e.to_string()),
     })?;
