@@ -26,8 +26,8 @@
 //! | [`participant_fit`] | a study's participants' own `theta` from their sessions' ratings (`trustaware fit`, docs/analysis.md) |
 //! | [`sim`] | the simulated human, simulated missions and sweeps; a population from a file |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
-//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests (native only) |
-//! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, Huynh-Feldt and lower-bound corrections, eta squared, paired t with Bonferroni p and intervals, `d_z` (native only) |
+//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests, its HTML page (native, and the browser's analysis module: the `analysis` feature, `wasm_analysis.rs`) |
+//! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, Huynh-Feldt and lower-bound corrections, eta squared, paired t with Bonferroni p and intervals, `d_z` (native, and the analysis module) |
 //! | [`schema`] | the TypeScript declarations of the records, configs and views, generated from these types (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
 //!

@@ -6,8 +6,8 @@
 //! Data are a matrix with one row per subject and one column per condition (`n x k`), complete
 //! (listwise deletion is the caller's). The distribution tails (F, t, chi-square) come from
 //! [`statrs`]; everything else is computed here from the formulas in `docs/analysis.md`.
-//! Native only: this module is not compiled for wasm32, so `statrs` never reaches the wasm
-//! module.
+//! Native, and in the browser's separate analysis module (the `analysis` feature); never in
+//! the study's wasm module, so `statrs` does not count against its size budget.
 //!
 //! Degenerate data (no variance where a ratio needs some) give `NaN` statistics rather than an
 //! error, and serialize as `null`.

@@ -4,39 +4,46 @@
 // script. Nothing is computed here.
 import init, { analyzeExport } from '../pkg-analysis/analysis.js';
 
-const $ = (id) => document.getElementById(id);
+/** @param {string} id */
+const input = (id) => /** @type {HTMLInputElement} */ (document.getElementById(id));
+const status = /** @type {HTMLElement} */ (document.getElementById('status'));
+const frame = /** @type {HTMLIFrameElement} */ (document.getElementById('report'));
+const download = /** @type {HTMLAnchorElement} */ (document.getElementById('download'));
+const drop = /** @type {HTMLElement} */ (document.getElementById('drop'));
 const ready = init();
+/** @type {string | null} */
 let text = null;
+/** @type {string | null} */
 let url = null;
 
 /** The form as the module's options (the CLI's flags). */
 function options() {
-  const study = $('study').value.trim();
+  const study = input('study').value.trim();
   return {
-    include_simulated: $('include-simulated').checked,
-    include_incomplete: $('include-incomplete').checked,
-    strict: $('strict').checked,
+    include_simulated: input('include-simulated').checked,
+    include_incomplete: input('include-incomplete').checked,
+    strict: input('strict').checked,
     study: study === '' ? null : study,
-    min_answered: Number($('min-answered').value),
+    min_answered: Number(input('min-answered').value),
   };
 }
 
-function status(message, error = false) {
-  $('status').textContent = message;
-  $('status').classList.toggle('error', error);
+/** @param {string} message @param {boolean} [error] */
+function say(message, error = false) {
+  status.textContent = message;
+  status.classList.toggle('error', error);
 }
 
 async function analyze() {
   if (text === null) return;
   await ready;
-  const frame = $('report');
   let html;
   try {
     html = analyzeExport(text, options());
   } catch (e) {
-    status(e.message, true);
+    say(e.message, true);
     frame.hidden = true;
-    $('download').hidden = true;
+    download.hidden = true;
     return;
   }
   frame.onload = () => { frame.style.height = `${frame.contentDocument.documentElement.scrollHeight + 24}px`; };
@@ -44,20 +51,22 @@ async function analyze() {
   frame.hidden = false;
   if (url) URL.revokeObjectURL(url);
   url = URL.createObjectURL(new Blob([html], { type: 'text/html' }));
-  $('download').href = url;
-  $('download').hidden = false;
-  status('Report ready (below). Download it to print it or keep it.');
+  download.href = url;
+  download.hidden = false;
+  say('Report ready (below). Download it to print it or keep it.');
 }
 
+/** @param {File} file */
 async function read(file) {
-  status(`Reading ${file.name}...`);
+  say(`Reading ${file.name}...`);
   text = await file.text();
   await analyze();
 }
 
-$('file').addEventListener('change', () => { const f = $('file').files[0]; if (f) read(f); });
-$('analyze-form').addEventListener('change', (e) => { if (e.target.id !== 'file') analyze(); });
-const drop = $('drop');
+input('file').addEventListener('change', () => { const f = input('file').files[0]; if (f) read(f); });
+document.getElementById('analyze-form').addEventListener('change', (e) => {
+  if (/** @type {HTMLElement} */ (e.target).id !== 'file') analyze();
+});
 drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
 drop.addEventListener('dragleave', () => drop.classList.remove('over'));
 drop.addEventListener('drop', (e) => {
