@@ -12,7 +12,9 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
-import { ARTIFACTS, BIN, ROOT, WEB, launchBrowser, seriousA11yViolations, startStaticServer } from './harness.mjs';
+import {
+  ARTIFACTS, BIN, ROOT, WEB, launchBrowser, seriousA11yViolations, startCollector, startStaticServer, tempDir,
+} from './harness.mjs';
 
 const HOSTILE = '<img src=x onerror="window.__pwned=1">';
 let browser;
@@ -97,12 +99,11 @@ test('the report is axe-clean and lays out on screen and in print', async () => 
 });
 
 /** web/analyze.html with `file` chosen; resolves to { page, requests } once the status settles. */
-async function analyzePage(file, check = async () => {}) {
+async function analyzePage(file, base = server.url) {
   const page = await browser.newPage({ viewport: { width: 1100, height: 900 } });
   const requests = [];
   page.on('request', (r) => requests.push(r.url()));
-  await page.goto(`${server.url}/analyze.html`);
-  await check(page);
+  await page.goto(`${base}/analyze.html`);
   await page.setInputFiles('#file', { name: 'export.json', mimeType: 'application/json', buffer: Buffer.from(file) });
   await page.waitForFunction(() => !document.getElementById('status').textContent.startsWith('Reading'));
   return { page, requests };
@@ -137,4 +138,24 @@ test('web/analyze.html says what the CLI says about a file that is not an export
   assert.equal(await page.locator('#report').isVisible(), false);
   assert.deepEqual((await seriousA11yViolations(page)).map((v) => `${v.id}: ${v.help}`), []);
   await page.close();
+});
+
+test('served by the collector, its policy lets the report\'s own style through and nothing else', async () => {
+  const collector = await startCollector({ args: ['--db', join(tempDir(), 'db.sqlite')] });
+  try {
+    const messages = [];
+    const { page } = await analyzePage(input, collector.url).then(async (r) => {
+      r.page.on('console', (m) => messages.push(m.text()));
+      return r;
+    });
+    await page.check('#include-simulated');
+    await page.waitForFunction((want) => document.getElementById('report').getAttribute('srcdoc') === want, html);
+    const frame = page.frameLocator('#report');
+    // The report's stylesheet applied: its main column is capped (60rem), not the default.
+    assert.equal(await frame.locator('main').evaluate((m) => getComputedStyle(m).maxWidth), '960px');
+    assert.deepEqual(messages.filter((m) => m.includes('Content Security Policy')), []);
+    await page.close();
+  } finally {
+    await collector.stop();
+  }
 });

@@ -242,6 +242,8 @@ fn origins(list: &[String], flag: &str) -> Result<Vec<String>, ServeError> {
 
 /// The Content-Security-Policy of every response: the page's own scripts and its wasm module,
 /// its own styles and images, requests to its own origin, framed only by `frame_ancestors`.
+/// One inline style is allowed, by its hash: the HTML report's ([`crate::report::html`]), which
+/// the analysis page shows in a frame that inherits this policy.
 fn content_security_policy(frame_ancestors: &[String], connect_src: &[String]) -> String {
     let list = |extra: &[String]| {
         let mut out = String::from("'self'");
@@ -253,8 +255,9 @@ fn content_security_policy(frame_ancestors: &[String], connect_src: &[String]) -
     };
     format!(
         "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src 'self'; \
-         style-src 'self'; img-src 'self' data:; font-src 'self'; connect-src {}; \
+         style-src 'self' {}; img-src 'self' data:; font-src 'self'; connect-src {}; \
          object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors {}",
+        crate::report::html::STYLE_CSP_SOURCE,
         list(connect_src),
         list(frame_ancestors)
     )

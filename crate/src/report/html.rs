@@ -30,7 +30,7 @@ th:first-child,td:first-child{text-align:left}
 .figures{display:flex;flex-wrap:wrap;gap:1rem 1.5rem}
 figure{margin:0;break-inside:avoid}figcaption{font-size:.85rem;color:#333;max-width:40rem}
 .bar{width:300px}.bar figcaption{max-width:300px}
-svg{display:block;max-width:100%;height:auto}svg text{font:11px system-ui,sans-serif;fill:#1a1a1a}svg .mark{font-size:14px}
+svg{display:block;max-width:100%;height:auto}svg.swatch{display:inline}svg text{font:11px system-ui,sans-serif;fill:#1a1a1a}svg .mark{font-size:14px}
 .multiples{display:grid;grid-template-columns:repeat(auto-fill,minmax(11rem,1fr));gap:.6rem}
 details{margin:.3rem 0}summary{cursor:pointer;color:#1a4d8c}
 .scroll{overflow-x:auto;max-width:100%}
@@ -39,6 +39,13 @@ details{margin:.3rem 0}summary{cursor:pointer;color:#1a4d8c}
 h2{break-after:avoid}figure,table{break-inside:avoid}
 *{-webkit-print-color-adjust:exact;print-color-adjust:exact}@page{margin:15mm}}
 ";
+
+/// The Content-Security-Policy source that allows the page's one `<style>` element and nothing
+/// else inline: the SHA-256 of the stylesheet, base64. The collector's policy lists it, so the
+/// analysis page it serves can show the report in a frame (which inherits the page's policy).
+/// Change it with the stylesheet: `tests/e2e/analyze-report.test.mjs` fails otherwise, with
+/// Chromium's message naming the hash it wants.
+pub const STYLE_CSP_SOURCE: &str = "'sha256-642aofC+s2FwbeU1+EpDz9ay1TIThmUPtVnzuOdNQTM='";
 
 /// `s` safe in HTML text and in a quoted attribute.
 pub fn esc(s: &str) -> String {
@@ -379,7 +386,13 @@ fn bar_chart(out: &mut String, r: &Report, res: &MeasureResult, i: usize) {
         .filter(|x| x.is_finite())
         .fold(0.0, f64::min);
     let pairs = brackets(r, res);
-    let t = ticks(low_value, top_value.max(low_value + 1e-9), 4.0);
+    // No value (no participant in the tests): an empty unit axis.
+    let top_value = if top_value > low_value {
+        top_value
+    } else {
+        low_value + 1.0
+    };
+    let t = ticks(low_value, top_value, 4.0);
     let (y0, y1) = (t.0[0], *t.0.last().unwrap_or(&1.0));
     let f = Frame {
         w: 300.0,
@@ -787,7 +800,7 @@ fn participants(out: &mut String, r: &Report) {
     for k in 0..3 {
         let _ = write!(
             out,
-            " <svg width=\"26\" height=\"8\" aria-hidden=\"true\" style=\"display:inline\"><line x1=\"0\" x2=\"26\" y1=\"4\" y2=\"4\" stroke=\"{}\" stroke-width=\"2\" stroke-dasharray=\"{}\"/></svg> {}",
+            " <svg width=\"26\" height=\"8\" aria-hidden=\"true\" class=\"swatch\"><line x1=\"0\" x2=\"26\" y1=\"4\" y2=\"4\" stroke=\"{}\" stroke-width=\"2\" stroke-dasharray=\"{}\"/></svg> {}",
             COLOURS[k],
             DASHES[k],
             esc(r.strategies[k])
