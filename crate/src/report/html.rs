@@ -24,7 +24,7 @@ h3{font-size:.85rem;margin:.2rem 0;overflow-wrap:anywhere}
 table{border-collapse:collapse;margin:.6rem 0;font-variant-numeric:tabular-nums}
 caption{text-align:left;font-weight:600;padding:.3rem 0}
 th,td{padding:.2rem .6rem;text-align:right;vertical-align:top}
-th:first-child,td:first-child{text-align:left}
+th:first-child,td:first-child,.words th,.words td{text-align:left}
 .results thead th{border-bottom:1px solid #1a1a1a}.results{border-top:2px solid #1a1a1a;border-bottom:2px solid #1a1a1a}.results td{white-space:nowrap}
 .note{font-size:.85rem;color:#333}
 .figures{display:flex;flex-wrap:wrap;gap:1rem 1.5rem}
@@ -45,7 +45,7 @@ h2{break-after:avoid}figure,table{break-inside:avoid}
 /// analysis page it serves can show the report in a frame (which inherits the page's policy).
 /// Change it with the stylesheet: `tests/e2e/analyze-report.test.mjs` fails otherwise, with
 /// Chromium's message naming the hash it wants.
-pub const STYLE_CSP_SOURCE: &str = "'sha256-642aofC+s2FwbeU1+EpDz9ay1TIThmUPtVnzuOdNQTM='";
+pub const STYLE_CSP_SOURCE: &str = "'sha256-Wgzg9dnKvlgjvAsC+4EbRVP1LnI5ahvW5ubbbLqwZUw='";
 
 /// `s` safe in HTML text and in a quoted attribute.
 pub fn esc(s: &str) -> String {
@@ -110,7 +110,7 @@ fn sample(out: &mut String, r: &Report) {
     );
     if !r.excluded_missions.is_empty() {
         out.push_str(
-            "<table><caption>Missions excluded (their participant then lacks that strategy)</caption>\
+            "<table class=\"words\"><caption>Missions excluded (their participant then lacks that strategy)</caption>\
              <thead><tr><th scope=\"col\">Session</th><th scope=\"col\">Mission</th>\
              <th scope=\"col\">Strategy</th><th scope=\"col\">Reason</th></tr></thead><tbody>",
         );
@@ -372,7 +372,9 @@ fn brackets(r: &Report, res: &MeasureResult) -> Vec<(usize, usize, &'static str)
     pairs
 }
 
-fn bar_chart(out: &mut String, r: &Report, res: &MeasureResult, i: usize) {
+/// `rows`: the most brackets any chart has, room every chart keeps above its bars so that the
+/// charts of a row line up.
+fn bar_chart(out: &mut String, r: &Report, res: &MeasureResult, i: usize, rows: usize) {
     let top_value = res
         .descriptives
         .iter()
@@ -396,10 +398,10 @@ fn bar_chart(out: &mut String, r: &Report, res: &MeasureResult, i: usize) {
     let (y0, y1) = (t.0[0], *t.0.last().unwrap_or(&1.0));
     let f = Frame {
         w: 300.0,
-        h: 240.0 + 16.0 * pairs.len() as f64,
+        h: 240.0 + 16.0 * rows as f64,
         left: 48.0,
         right: 10.0,
-        top: 14.0 + 16.0 * pairs.len() as f64,
+        top: 14.0 + 16.0 * rows as f64,
         bottom: 36.0,
         x: (0.0, 3.0),
         y: (y0, y1),
@@ -534,8 +536,14 @@ fn bar_charts(out: &mut String, r: &Report) {
     out.push_str(
         "<section aria-labelledby=\"h-bars\"><h2 id=\"h-bars\">Each measure by strategy</h2><div class=\"figures\">",
     );
+    let rows = r
+        .measures
+        .iter()
+        .map(|m| brackets(r, m).len())
+        .max()
+        .unwrap_or(0);
     for (i, res) in r.measures.iter().enumerate() {
-        bar_chart(out, r, res, i);
+        bar_chart(out, r, res, i, rows);
     }
     out.push_str("</div></section>\n");
 }
