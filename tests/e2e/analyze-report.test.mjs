@@ -128,6 +128,20 @@ test('web/analyze.html computes the CLI\'s report, byte for byte, and is axe-cle
   await page.close();
 });
 
+test('a file dropped on web/analyze.html is analyzed as a chosen one', async () => {
+  const page = await browser.newPage();
+  await page.goto(`${server.url}/analyze.html`);
+  await page.check('#include-simulated');
+  const drop = await page.evaluateHandle((text) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([text], 'export.json', { type: 'application/json' }));
+    return dt;
+  }, input);
+  await page.dispatchEvent('#drop', 'drop', { dataTransfer: drop });
+  await page.waitForFunction((want) => document.getElementById('report').getAttribute('srcdoc') === want, html);
+  await page.close();
+});
+
 test('web/analyze.html says what the CLI says about a file that is not an export', async () => {
   const { page } = await analyzePage('{"rows": []}');
   const message = await page.locator('#status').innerText();
