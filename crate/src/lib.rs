@@ -27,8 +27,8 @@
 //! | [`participant_fit`] | a study's participants' own `theta` from their sessions' ratings (`trustaware fit`, docs/analysis.md) |
 //! | [`sim`] | the simulated human, simulated missions and sweeps; a population from a file |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
-//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests (native only) |
-//! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, Huynh-Feldt and lower-bound corrections, eta squared, paired t with Bonferroni p and intervals, `d_z` (native only) |
+//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests, its HTML page (native, and the browser's analysis module: the `analysis` feature, `wasm_analysis.rs`) |
+//! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, Huynh-Feldt and lower-bound corrections, eta squared, paired t with Bonferroni p and intervals, `d_z` (native, and the analysis module) |
 //! | [`schema`] | the TypeScript declarations of the records, configs and views, generated from these types (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |
 //!
@@ -63,7 +63,7 @@ pub mod mission;
 pub mod participant_fit;
 pub mod planner;
 pub mod record;
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 pub mod report;
 pub mod reward;
 #[cfg(not(target_arch = "wasm32"))]
@@ -72,12 +72,14 @@ pub mod scoring;
 pub mod session;
 pub mod sim;
 pub mod special;
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 pub mod stats;
 pub mod strategy;
 pub mod study;
 pub mod threat;
 pub mod trust;
 
-#[cfg(target_arch = "wasm32")]
+#[cfg(all(target_arch = "wasm32", not(feature = "analysis")))]
 pub mod wasm;
+#[cfg(all(target_arch = "wasm32", feature = "analysis"))]
+pub mod wasm_analysis;
