@@ -34,7 +34,7 @@ use super::{
 };
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionStart};
 use crate::record::{MissionSummary, RecordKind, SessionMeta, TrialRecord};
 use crate::strategy::Strategy;
 use crate::study::{
@@ -284,17 +284,111 @@ fn event(name: &str, fields: Value) -> Value {
     e
 }
 
-/// Plays participant `index` (Latin-square row `row`, missions in `order`).
+/// One mission of a simulated person as the engine returned it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlayedMission {
+    /// The preference reported on the slider before it.
+    pub reported_preference: f64,
+    /// The engine's start (slot, strategy, seed, initial rating).
+    pub start: MissionStart,
+    /// Its trial records, in site order.
+    pub trials: Vec<TrialRecord>,
+    /// Its summary.
+    pub summary: MissionSummary,
+}
+
+/// One simulated person's three missions (the practice apart), typed: what the export's
+/// records are made from, and what a power analysis measures without serializing them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlayedPerson {
+    /// The person's `theta`.
+    pub params: TrustParams,
+    /// The person's true health weight.
+    pub health_weight: f64,
+    /// The missions in the order played.
+    pub missions: Vec<PlayedMission>,
+}
+
+/// A fresh simulated human of participant `index` with `theta` `params` and weight `w`, and
+/// the random stream `stream` it chooses and rates from.
+fn human(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    stream: u64,
+    (params, w): (TrustParams, f64),
+) -> Result<(SimulatedHuman, ChaCha8Rng), FieldError> {
+    let rng = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, stream));
+    SimulatedHuman::new(params, w, study.missions.decision_costs()).map(|h| (h, rng))
+}
+
+/// Plays participant `index`'s three missions in `order`. The practice is played apart
+/// ([`play_practice`]) from its own streams, so skipping it changes nothing here.
+pub fn play_person(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    order: [Strategy; 3],
+) -> Result<PlayedPerson, FieldError> {
+    let s = &study.missions;
+    let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
+    let params = ParticipantGroup::All.draw(&mut person);
+    let w = options.health_weight.draw(&mut person);
+    let mut missions = Vec::with_capacity(3);
+    for (k, strategy) in order.into_iter().enumerate() {
+        let slot = MissionSlot::Position(k as u32);
+        let reported = reported_preference(w, person.random::<f64>(), options.preference_noise);
+        let (mut h, mut rng) = human(study, options, index, 2 + k as u64, (params, w))?;
+        let seed = s.seed(slot, stream_seed(options.seed, index, 5 + k as u64));
+        let mut m = s.mission(slot, strategy, seed)?;
+        let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
+        let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
+        let trials = play(&mut m, &mut h, &mut rng)?;
+        let summary = m.summary().map_err(engine)?;
+        missions.push(PlayedMission {
+            reported_preference: reported,
+            start,
+            trials,
+            summary,
+        });
+    }
+    Ok(PlayedPerson {
+        params,
+        health_weight: w,
+        missions,
+    })
+}
+
+/// Participant `index`'s practice mission (`None` when the study has none): its trials and
+/// summary.
+fn play_practice(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    person: (TrustParams, f64),
+) -> Result<Option<(Vec<TrialRecord>, MissionSummary)>, FieldError> {
+    let s = &study.missions;
+    if s.practice.num_sites == 0 {
+        return Ok(None);
+    }
+    let (mut h, mut rng) = human(study, options, index, 1, person)?;
+    let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
+    m.begin(None, None).map_err(engine)?;
+    let trials = play(&mut m, &mut h, &mut rng)?;
+    Ok(Some((trials, m.summary().map_err(engine)?)))
+}
+
+/// Plays participant `index` (Latin-square row `row`, missions in `order`) and writes the
+/// records the page would have sent, in its order.
 fn play_participant(
     study: &PilotStudy,
     options: &PilotOptions,
     index: usize,
     (row, order): (usize, [Strategy; 3]),
 ) -> Result<PilotSession, FieldError> {
-    let s = &study.missions;
-    let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
-    let params = ParticipantGroup::All.draw(&mut person);
-    let w = options.health_weight.draw(&mut person);
+    let played = play_person(study, options, index, order)?;
+    let (params, w) = (played.params, played.health_weight);
+    let practice = play_practice(study, options, index, (params, w))?;
     let mut records = vec![(
         RecordKind::SessionMeta,
         data(&SessionMeta {
@@ -306,48 +400,35 @@ fn play_participant(
             window: None,
             simulated: true,
             speed: None,
-            hidden_tab: Some(s.mission.hidden_tab),
+            hidden_tab: Some(study.missions.mission.hidden_tab),
         }),
     )];
-    let human = |stream: u64, reported: Option<f64>, records: &mut Vec<(RecordKind, Value)>| {
-        records.push((
+    let person_event = |reported: Option<f64>| {
+        (
             RecordKind::Event,
             event(
                 "simulated_participant",
                 json!({"health_weight": w, "trust_params": params, "reported_preference": reported}),
             ),
-        ));
-        let rng = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, stream));
-        SimulatedHuman::new(params, w, s.decision_costs()).map(|h| (h, rng))
+        )
     };
-    if s.practice.num_sites > 0 {
-        let (mut h, mut rng) = human(1, None, &mut records)?;
-        let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
-        m.begin(None, None).map_err(engine)?;
-        for trial in play(&mut m, &mut h, &mut rng)? {
+    if let Some((trials, summary)) = practice {
+        records.push(person_event(None));
+        for trial in trials {
             let mut t = data(&trial);
             t["mission"] = Value::Null;
             records.push((RecordKind::Event, event("practice_trial", t)));
         }
-        let summary = m.summary().map_err(engine)?;
         records.push((
             RecordKind::Event,
             json!({"name": "practice_done", "sites": summary.sites, "time_spent_s": summary.elapsed_s}),
         ));
     }
-    for (k, strategy) in order.into_iter().enumerate() {
-        let slot = MissionSlot::Position(k as u32);
-        let reported = reported_preference(w, person.random::<f64>(), options.preference_noise);
-        let (mut h, mut rng) = human(2 + k as u64, Some(reported), &mut records)?;
-        let seed = s.seed(slot, stream_seed(options.seed, index, 5 + k as u64));
-        let mut m = s.mission(slot, strategy, seed)?;
-        let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
-        let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
-        records.push((RecordKind::Event, event("mission_start", data(&start))));
-        let trials: Vec<TrialRecord> = play(&mut m, &mut h, &mut rng)?;
-        records.extend(trials.iter().map(|t| (RecordKind::Trial, data(t))));
-        let summary: MissionSummary = m.summary().map_err(engine)?;
-        records.push((RecordKind::MissionSummary, data(&summary)));
+    for m in &played.missions {
+        records.push(person_event(Some(m.reported_preference)));
+        records.push((RecordKind::Event, event("mission_start", data(&m.start))));
+        records.extend(m.trials.iter().map(|t| (RecordKind::Trial, data(t))));
+        records.push((RecordKind::MissionSummary, data(&m.summary)));
     }
     Ok(PilotSession {
         index,
@@ -435,7 +516,6 @@ pub fn session_rows(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mission::MissionStart;
     use crate::reward::Action;
 
     const DEFAULT: &str = include_str!("../../../web/studies/default.json");
