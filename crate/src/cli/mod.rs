@@ -5,6 +5,7 @@ mod analyze;
 mod fit;
 mod pilot;
 mod plan;
+mod power;
 mod serve;
 mod simulate;
 
@@ -35,6 +36,9 @@ enum Command {
     Pilot(pilot::PilotArgs),
     /// Turn the collector's JSON export into the paper's measures and statistics.
     Analyze(analyze::AnalyzeArgs),
+    /// Estimate the power of the study's tests by replicating the in-silico pilot; print it
+    /// per measure, test and number of participants.
+    Power(power::PowerArgs),
     /// Fit each participant's trust parameters from the export's ratings; print them as a
     /// population file for `simulate --participants`.
     Fit(fit::FitArgs),
@@ -60,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Analyze(args) => analyze::run(args),
         Command::Fit(args) => fit::run(args),
         Command::Pilot(args) => pilot::run(args),
+        Command::Power(args) => power::run(args),
         Command::Schema => {
             print!("{}", trustaware::schema::typescript());
             Ok(())
@@ -93,4 +98,18 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Strin
     de.end()
         .map_err(|e| format!("invalid JSON input: expected one JSON value, then {e}"))?;
     Ok(value)
+}
+
+/// A rayon pool of `--threads` workers (default: one per core).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(CliError::Input(
+                "invalid --threads: must be at least 1".into(),
+            ));
+        }
+        pool = pool.num_threads(n);
+    }
+    pool.build().map_err(|e| CliError::Runtime(e.to_string()))
 }

@@ -52,16 +52,7 @@ pub fn run(args: PilotArgs) -> Result<(), CliError> {
             e.reason
         ))
     })?;
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = args.threads {
-        if n == 0 {
-            return Err(CliError::Input(
-                "invalid --threads: must be at least 1".into(),
-            ));
-        }
-        pool = pool.num_threads(n);
-    }
-    let pool = pool.build().map_err(|e| CliError::Runtime(e.to_string()))?;
+    let pool = super::thread_pool(args.threads)?;
     let sessions = pool
         .install(|| pilot::run(&study, &options))
         .map_err(|e| CliError::Runtime(e.message()))?;

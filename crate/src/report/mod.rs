@@ -424,7 +424,9 @@ fn questionnaire_measures(scores: &[Scores]) -> Vec<String> {
     met
 }
 
-fn analyze_measure(
+/// One measure's descriptives and tests from each participant's values per strategy
+/// (listwise: a participant missing one is left out).
+pub fn analyze_measure(
     name: String,
     label: String,
     decimals: usize,

@@ -9,6 +9,8 @@ pub mod participants;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod pilot;
 pub mod population;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod power;
 pub mod sweep;
 
 use crate::error::FieldError;

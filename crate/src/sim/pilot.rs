@@ -198,6 +198,22 @@ impl WeightDistribution {
         }
     }
 
+    /// The distribution as [`WeightDistribution::parse`] reads it.
+    ///
+    /// ```
+    /// use trustaware::sim::pilot::WeightDistribution;
+    /// for t in ["uniform", "beta:2,5", "0.3"] {
+    ///     assert_eq!(WeightDistribution::parse(t).unwrap().text(), t);
+    /// }
+    /// ```
+    pub fn text(self) -> String {
+        match self {
+            WeightDistribution::Uniform => "uniform".into(),
+            WeightDistribution::Beta { a, b } => format!("beta:{a},{b}"),
+            WeightDistribution::Fixed { value } => value.to_string(),
+        }
+    }
+
     /// One weight.
     pub fn draw<R: Rng + ?Sized>(self, rng: &mut R) -> f64 {
         match self {

@@ -1,0 +1,266 @@
+//! `trustaware power`: the power of the study's tests by simulation, the in-silico pilot
+//! replicated and each replication tested as `trustaware analyze` tests it (docs/study.md,
+//! "Power analysis"; the library's [`trustaware::sim::power`]). Output: text (a table and a
+//! curve per measure), JSON (the estimate serialized) or CSV (one row per N x measure x test).
+//!
+//! Replications run in parallel (rayon), each from its own seed, so the output is identical
+//! whatever the number of threads. Nothing is written to stdout before the last replication is
+//! done: an interrupted run leaves no partial output.
+
+use std::io::Write;
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use trustaware::sim::pilot::{Counterbalance, PilotStudy, WeightDistribution};
+use trustaware::sim::power::{self, PowerEstimate, PowerSpec, parse_grid};
+
+use super::CliError;
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// A table and a curve per measure.
+    Text,
+    /// The estimate, with the settings.
+    Json,
+    /// One row per N x measure x test.
+    Csv,
+}
+
+#[derive(Args)]
+pub struct PowerArgs {
+    /// The page's study config (web/studies/*.json).
+    #[arg(long)]
+    study: String,
+    /// The designs' participant counts: `A:S:B` (A to B in steps of S), `N`, or `N1,N2,...`;
+    /// each at least 3.
+    #[arg(long, default_value = "6:6:60")]
+    participants: String,
+    /// Simulated pilots per design.
+    #[arg(long, default_value_t = 1000)]
+    replications: usize,
+    /// The tests' significance level.
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    alpha: f64,
+    /// Target powers, comma-separated: the smallest N reaching each is reported.
+    #[arg(long, value_delimiter = ',', default_value = "0.8,0.9", allow_negative_numbers = true)]
+    target: Vec<f64>,
+    /// Master seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The people's true health weights: `uniform` (on [0, 1]), `beta:A,B` or a number.
+    #[arg(long, value_parser = WeightDistribution::parse, default_value = "uniform")]
+    health_weight: WeightDistribution,
+    /// Half-width of the uniform noise on the reported preference (0-1 scale).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.05)]
+    preference_noise: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
+    /// Worker threads (default: one per core). The output does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl PowerArgs {
+    fn spec(&self) -> Result<PowerSpec, CliError> {
+        let participants = parse_grid(&self.participants)
+            .map_err(|e| CliError::Input(format!("invalid --participants: {e}")))?;
+        let spec = PowerSpec {
+            participants,
+            replications: self.replications,
+            alpha: self.alpha,
+            targets: self.target.clone(),
+            seed: self.seed,
+            health_weight: self.health_weight,
+            preference_noise: self.preference_noise,
+        };
+        spec.validate().map_err(|e| {
+            let flag = match e.field.as_str() {
+                "targets" => "target".to_string(),
+                f => f.replace('_', "-"),
+            };
+            CliError::Input(format!("invalid --{flag}: {}", e.reason))
+        })?;
+        Ok(spec)
+    }
+}
+
+/// Prints the progress about once a percent, with the time left at the rate so far.
+fn progress(total: usize, quiet: bool) -> impl Fn(usize) + Sync {
+    let started = Instant::now();
+    let every = (total / 100).max(1);
+    move |done: usize| {
+        if quiet || !(done.is_multiple_of(every) || done == total) {
+            return;
+        }
+        let elapsed = started.elapsed().as_secs_f64();
+        let left = elapsed / done as f64 * (total - done) as f64;
+        eprintln!(
+            "power: {done}/{total} replications ({:.0}%), {elapsed:.1} s, about {left:.0} s left",
+            100.0 * done as f64 / total as f64
+        );
+    }
+}
+
+pub fn run(args: PowerArgs) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(&args.study)
+        .map_err(|e| CliError::Input(format!("cannot read --study `{}`: {e}", args.study)))?;
+    let study = PilotStudy::parse(&text).map_err(|e| {
+        CliError::Input(format!("invalid --study `{}`: {}", args.study, e.message()))
+    })?;
+    let spec = args.spec()?;
+    let pool = super::thread_pool(args.threads)?;
+    let report = progress(spec.replications, args.quiet);
+    let estimate = pool
+        .install(|| power::run(&study, &spec, &report))
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let mut out = Vec::new();
+    match args.format {
+        Format::Text => write_text(&mut out, &study, &spec, &estimate),
+        Format::Json => write_json(&mut out, &study, &spec, &estimate),
+        Format::Csv => write_csv(&mut out, &estimate),
+    }
+    .map_err(|e| CliError::Runtime(format!("could not format output: {e}")))?;
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    lock.write_all(&out)
+        .and_then(|()| lock.flush())
+        .map_err(|e| CliError::Runtime(format!("could not write output: {e}")))
+}
+
+fn write_csv(out: &mut Vec<u8>, estimate: &PowerEstimate) -> std::io::Result<()> {
+    let mut csv = csv::Writer::from_writer(out);
+    csv.write_record([
+        "participants",
+        "measure",
+        "test",
+        "power",
+        "mc_se",
+        "replications",
+    ])?;
+    for m in &estimate.measures {
+        for t in &m.tests {
+            for p in &t.power {
+                csv.write_record([
+                    p.participants.to_string(),
+                    m.measure.to_string(),
+                    t.test.clone(),
+                    p.power.to_string(),
+                    p.mc_se.to_string(),
+                    estimate.replications.to_string(),
+                ])?;
+            }
+        }
+    }
+    csv.flush()
+}
+
+fn write_json(
+    out: &mut Vec<u8>,
+    study: &PilotStudy,
+    spec: &PowerSpec,
+    estimate: &PowerEstimate,
+) -> std::io::Result<()> {
+    let v = serde_json::json!({
+        "study_id": study.study_id,
+        "seed": spec.seed,
+        "health_weight": spec.health_weight.text(),
+        "preference_noise": spec.preference_noise,
+        "counterbalancing": counterbalancing(study),
+        "estimate": estimate,
+    });
+    serde_json::to_writer_pretty(&mut *out, &v)?;
+    writeln!(out)
+}
+
+/// How the rows of the Latin square are filled, in words.
+fn counterbalancing(study: &PilotStudy) -> String {
+    match study.counterbalance {
+        Counterbalance::LatinSquare => "Latin-square rows as the collector assigns them: each \
+             participant the least-used row (the lowest on a tie), so rows fill 0, 1, 2, 0, ...; \
+             an N not a multiple of 3 leaves the first rows one participant larger"
+            .into(),
+        Counterbalance::Fixed => "the study's fixed order for everyone".into(),
+    }
+}
+
+/// Participants per Latin-square row in a design of `n`, `a/b/c`.
+fn rows(study: &PilotStudy, n: usize) -> String {
+    let mut counts = [0; 3];
+    for (row, _) in study.orders(n) {
+        counts[row] += 1;
+    }
+    counts.map(|c| c.to_string()).join("/")
+}
+
+/// Power as a bar of eighths, one character per design.
+fn curve(points: &[power::PowerPoint]) -> String {
+    const BARS: [char; 9] = [' ', '▁', '▂', '▃', '▄', '▅', '▆', '▇', '█'];
+    points
+        .iter()
+        .map(|p| BARS[(p.power * 8.0).round() as usize])
+        .collect()
+}
+
+fn write_text(
+    out: &mut Vec<u8>,
+    study: &PilotStudy,
+    spec: &PowerSpec,
+    estimate: &PowerEstimate,
+) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "Power by simulation: study {}, {} replications per design, alpha {}, seed {}",
+        study.study_id, spec.replications, spec.alpha, spec.seed
+    )?;
+    writeln!(
+        out,
+        "Simulated people of the model (docs/study.md, \"Power analysis\"), health weight {}, \
+         preference noise {}.",
+        spec.health_weight.text(), spec.preference_noise
+    )?;
+    writeln!(out, "Counterbalancing: {}.", counterbalancing(study))?;
+    writeln!(
+        out,
+        "Each cell: the share of replications in which the test's p (omnibus: as reported, \
+         Greenhouse-Geisser when Mauchly rejects sphericity; pairs: Bonferroni) is below alpha, \
+         +- its Monte Carlo standard error."
+    )?;
+    for m in &estimate.measures {
+        writeln!(out, "\n{}", m.label)?;
+        write!(out, "{:>6}  {:>8}", "N", "rows")?;
+        for t in &m.tests {
+            write!(out, "  {:>30}", t.test)?;
+        }
+        writeln!(out)?;
+        for (i, &n) in estimate.participants.iter().enumerate() {
+            write!(out, "{n:>6}  {:>8}", rows(study, n))?;
+            for t in &m.tests {
+                let p = &t.power[i];
+                write!(out, "  {:>30}", format!("{:.3} +- {:.3}", p.power, p.mc_se))?;
+            }
+            writeln!(out)?;
+        }
+        for t in &m.tests {
+            let smallest: Vec<String> = t
+                .smallest_n
+                .iter()
+                .map(|s| match s.participants {
+                    Some(n) => format!("{:.0}%: N = {n}", 100.0 * s.target),
+                    None => format!("{:.0}%: not reached", 100.0 * s.target),
+                })
+                .collect();
+            writeln!(
+                out,
+                "  {:<28} |{}|  {}",
+                t.test,
+                curve(&t.power),
+                smallest.join(", ")
+            )?;
+        }
+    }
+    Ok(())
+}
