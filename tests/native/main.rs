@@ -9,6 +9,7 @@ mod findings;
 mod fit;
 mod pilot;
 mod planner_reference;
+mod power;
 mod sampling;
 mod stability;
 mod support;

@@ -141,15 +141,15 @@ fn write_csv(out: &mut Vec<u8>, estimate: &PowerEstimate) -> std::io::Result<()>
         "mc_se",
         "replications",
     ])?;
-    for m in &estimate.measures {
-        for t in &m.tests {
-            for p in &t.power {
+    for (i, &n) in estimate.participants.iter().enumerate() {
+        for m in &estimate.measures {
+            for t in &m.tests {
                 csv.write_record([
-                    p.participants.to_string(),
+                    n.to_string(),
                     m.measure.to_string(),
                     t.test.clone(),
-                    p.power.to_string(),
-                    p.mc_se.to_string(),
+                    t.power[i].power.to_string(),
+                    t.power[i].mc_se.to_string(),
                     estimate.replications.to_string(),
                 ])?;
             }

@@ -1,0 +1,208 @@
+//! `trustaware power` and its library core: a replication's tests are `analyze`'s on the
+//! pilot's export; on synthetic data the machinery's rejection rates are alpha under the null
+//! (within Monte Carlo error) and 1 under a huge effect; the seed fixes the output whatever the
+//! number of threads; bad input exits 2 naming the flag.
+
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde_json::Value;
+use trustaware::error::FieldError;
+use trustaware::report::{self, Options};
+use trustaware::sim::pilot::{self, PilotStudy, WeightDistribution};
+use trustaware::sim::power::{self, PersonValues, PowerSpec};
+
+use crate::support::run;
+
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+
+fn spec(participants: Vec<usize>, replications: usize) -> PowerSpec {
+    PowerSpec {
+        participants,
+        replications,
+        alpha: 0.05,
+        targets: vec![0.8, 0.9],
+        seed: 1,
+        health_weight: WeightDistribution::Uniform,
+        preference_noise: 0.05,
+    }
+}
+
+/// Replication 0 with 9 people, measured from the typed missions, against `analyze` on the
+/// export `trustaware pilot` writes for the same people (its seed is the replication's): the
+/// same values per person and strategy, and bit for bit the same reported omnibus p and
+/// Bonferroni pair p for every measure; so the estimate's rejections are the report's p below
+/// alpha.
+#[test]
+fn a_replication_is_what_analyze_reports_on_the_pilots_export() {
+    let study = PilotStudy::parse(&std::fs::read_to_string(STUDY).unwrap()).unwrap();
+    let spec = spec(vec![9], 1);
+    let people = power::pilot_people(&study, &spec, 0, 9).unwrap();
+    let options = spec.pilot_options(0, 9);
+    let sessions = pilot::run(&study, &options).unwrap();
+    let mut export = Vec::new();
+    trustaware::collector::write_json_sessions(
+        &pilot::session_rows(&study, &options, &sessions),
+        &mut export,
+    )
+    .unwrap();
+    let parsed = report::parse(std::str::from_utf8(&export).unwrap()).unwrap();
+    let options = Options {
+        include_simulated: true,
+        ..Options::default()
+    };
+    let report = report::build(&parsed, &options).unwrap();
+    assert_eq!(report.participants, 9);
+    for (person, out) in people.iter().zip(&report.per_participant) {
+        let values = person.expect("every mission measurable");
+        assert_eq!(values[0], out.average_trust);
+        assert_eq!(values[1], out.end_trust);
+        assert_eq!(values[2], out.agreements);
+        assert_eq!(values[3], out.performance);
+    }
+    let estimate = power::estimate(
+        &spec,
+        |r, n| power::pilot_people(&study, &spec, r, n),
+        &|_| {},
+    )
+    .unwrap();
+    for (k, m) in estimate.measures.iter().enumerate() {
+        let theirs = &report.measures[k];
+        assert_eq!(theirs.measure, m.measure);
+        let p = theirs.reported.as_ref().unwrap().p;
+        let mut decided = vec![p < spec.alpha];
+        decided.extend(theirs.pairwise.iter().map(|x| x.p_bonferroni < spec.alpha));
+        let values: Vec<_> = people.iter().flatten().map(|v| v[k]).collect();
+        let mine = report::analyze_measure(m.measure.into(), m.label.into(), 2, &values).unwrap();
+        assert_eq!(mine.reported.unwrap().p.to_bits(), p.to_bits(), "{}", m.measure);
+        for (a, b) in mine.pairwise.iter().zip(&theirs.pairwise) {
+            assert_eq!(a.p_bonferroni.to_bits(), b.p_bonferroni.to_bits());
+        }
+        let rejected: Vec<bool> = m.tests.iter().map(|t| t.power[0].rejections == 1).collect();
+        assert_eq!(rejected, decided, "{}", m.measure);
+    }
+}
+
+/// People whose four measures are `person + means[strategy] + noise`, all draws standard
+/// normal, from replication `r`'s own stream.
+fn synthetic(means: [f64; 3]) -> impl Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError> + Sync {
+    move |r, n| {
+        let mut rng = ChaCha8Rng::seed_from_u64(r as u64);
+        let mut z = || -> f64 { StandardNormal.sample(&mut rng) };
+        Ok((0..n)
+            .map(|_| {
+                Some([(); 4].map(|()| {
+                    let person = z();
+                    means.map(|m| Some(person + m + z()))
+                }))
+            })
+            .collect())
+    }
+}
+
+/// The null (three identical conditions, sphericity true), N = 12: over R = 1000
+/// replications, each measure's omnibus rejection rate is within 3 Monte Carlo standard errors of alpha,
+/// `0.05 +- 3 sqrt(0.05 * 0.95 / 1000) = 0.05 +- 0.0207`, and each Bonferroni pair's within 3 of
+/// `alpha / 3` (an exact t-test rejects at `p < alpha / 3` with that probability),
+/// `0.0167 +- 0.0121`. (Applying Greenhouse-Geisser when Mauchly rejects can only lower the
+/// omnibus' rate, by less than the 5% of replications in which Mauchly rejects times the
+/// chance the two p straddle alpha.) Sixteen checks at 3 standard errors each: a correct
+/// implementation fails one for a given seed with probability below 16 * 0.27% = 4.3%.
+#[test]
+fn the_null_rejects_at_alpha_within_monte_carlo_error() {
+    let spec = spec(vec![12], 1000);
+    let estimate = power::estimate(&spec, synthetic([0.0; 3]), &|_| {}).unwrap();
+    let r = spec.replications as f64;
+    for m in &estimate.measures {
+        for (t, test) in m.tests.iter().enumerate() {
+            let level = if t == 0 { spec.alpha } else { spec.alpha / 3.0 };
+            let tolerance = 3.0 * (level * (1.0 - level) / r).sqrt();
+            for p in &test.power {
+                assert!(
+                    (p.power - level).abs() <= tolerance,
+                    "{} {} N = {}: {} not within {tolerance} of {level}",
+                    m.measure,
+                    test.test,
+                    p.participants,
+                    p.power
+                );
+                assert_eq!(p.mc_se, (p.power * (1.0 - p.power) / r).sqrt());
+            }
+        }
+    }
+}
+
+/// Means 0, 5, 10 in units of the noise: every test rejects in every replication already at
+/// N = 6 (power 1, standard error 0), so the smallest N for 80% and 90% is at most 6.
+#[test]
+fn a_huge_effect_has_power_one() {
+    let spec = spec(vec![3, 6, 12], 200);
+    let estimate = power::estimate(&spec, synthetic([0.0, 5.0, 10.0]), &|_| {}).unwrap();
+    for m in &estimate.measures {
+        for t in &m.tests {
+            assert_eq!(t.power[1].power, 1.0, "{} {}", m.measure, t.test);
+            assert_eq!(t.power[1].mc_se, 0.0);
+            assert_eq!(t.power[2].power, 1.0);
+            let n: Vec<Option<usize>> = t.smallest_n.iter().map(|s| s.participants).collect();
+            assert!(n.iter().all(|n| n.is_some_and(|n| n <= 6)), "{n:?}");
+        }
+    }
+}
+
+fn power_cli(args: &[&str]) -> (i32, String, String) {
+    run(&[&["power", "--study", STUDY], args].concat(), "")
+}
+
+/// The same seed gives the same CSV on one thread and on two; one row per N x measure x test
+/// with the columns; the JSON says the same numbers; progress goes to stderr.
+#[test]
+fn the_seed_fixes_the_output_whatever_the_threads() {
+    let args = ["--participants", "3,5", "--replications", "3", "--format", "csv"];
+    let one = power_cli(&[&args[..], &["--threads", "1", "--quiet"]].concat());
+    let two = power_cli(&[&args[..], &["--threads", "2"]].concat());
+    assert_eq!((one.0, two.0), (0, 0), "{} {}", one.2, two.2);
+    assert!(one.1 == two.1, "1 and 2 threads differ:\n{}\n{}", one.1, two.1);
+    assert!(one.2.is_empty(), "--quiet: {}", one.2);
+    assert!(two.2.contains("3/3 replications"), "{}", two.2);
+    let mut lines = one.1.lines();
+    assert_eq!(
+        lines.next(),
+        Some("participants,measure,test,power,mc_se,replications")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * 4 * 4);
+    assert_eq!(rows[0][..3], ["3", "average_trust", "omnibus"]);
+    assert_eq!(rows[5][..3], ["3", "end_trust", "non-learner_vs_non-adaptive"]);
+    assert_eq!(rows[16][..3], ["5", "average_trust", "omnibus"]);
+    assert!(rows.iter().all(|r| r[5] == "3"));
+    let (code, json, err) = power_cli(&[&args[..4], &["--format", "json", "--quiet"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&json).unwrap();
+    let first = &v["estimate"]["measures"][0]["tests"][0]["power"][0];
+    assert_eq!(first["power"].as_f64().unwrap().to_string(), rows[0][3]);
+    assert_eq!(v["estimate"]["participants"], serde_json::json!([3, 5]));
+    let other = power_cli(&[&args[..], &["--seed", "2", "--quiet"]].concat());
+    assert_ne!(one.1, other.1, "another seed, other pilots");
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_flag() {
+    let cases: [(&[&str], &str); 9] = [
+        (&["--participants", "2:1:1"], "--participants"),
+        (&["--participants", "2"], "--participants"),
+        (&["--participants", "6:0:12"], "--participants"),
+        (&["--participants", "12,6"], "--participants"),
+        (&["--replications", "0"], "--replications"),
+        (&["--alpha", "1.5"], "--alpha"),
+        (&["--target", "0"], "--target"),
+        (&["--preference-noise", "2"], "--preference-noise"),
+        (&["--threads", "0"], "--threads"),
+    ];
+    for (args, needle) in cases {
+        // Checked before anything is simulated: the default 1,000 replications never run.
+        let (code, out, err) = power_cli(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}");
+        assert!(err.contains(needle), "{args:?}: `{err}` should name `{needle}`");
+    }
+}
