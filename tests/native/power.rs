@@ -74,7 +74,12 @@ fn a_replication_is_what_analyze_reports_on_the_pilots_export() {
         decided.extend(theirs.pairwise.iter().map(|x| x.p_bonferroni < spec.alpha));
         let values: Vec<_> = people.iter().flatten().map(|v| v[k]).collect();
         let mine = report::analyze_measure(m.measure.into(), m.label.into(), 2, &values).unwrap();
-        assert_eq!(mine.reported.unwrap().p.to_bits(), p.to_bits(), "{}", m.measure);
+        assert_eq!(
+            mine.reported.unwrap().p.to_bits(),
+            p.to_bits(),
+            "{}",
+            m.measure
+        );
         for (a, b) in mine.pairwise.iter().zip(&theirs.pairwise) {
             assert_eq!(a.p_bonferroni.to_bits(), b.p_bonferroni.to_bits());
         }
@@ -85,7 +90,9 @@ fn a_replication_is_what_analyze_reports_on_the_pilots_export() {
 
 /// People whose four measures are `person + means[strategy] + noise`, all draws standard
 /// normal, from replication `r`'s own stream.
-fn synthetic(means: [f64; 3]) -> impl Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError> + Sync {
+fn synthetic(
+    means: [f64; 3],
+) -> impl Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError> + Sync {
     move |r, n| {
         let mut rng = ChaCha8Rng::seed_from_u64(r as u64);
         let mut z = || -> f64 { StandardNormal.sample(&mut rng) };
@@ -154,14 +161,27 @@ fn power_cli(args: &[&str]) -> (i32, String, String) {
 }
 
 /// The same seed gives the same CSV on one thread and on two; one row per N x measure x test
-/// with the columns; the JSON says the same numbers; progress goes to stderr.
+/// with the columns; the JSON says the same numbers; the SVG has a line per measure
+/// and test; progress goes to stderr.
 #[test]
 fn the_seed_fixes_the_output_whatever_the_threads() {
-    let args = ["--participants", "3,5", "--replications", "3", "--format", "csv"];
+    let args = [
+        "--participants",
+        "3,5",
+        "--replications",
+        "3",
+        "--format",
+        "csv",
+    ];
     let one = power_cli(&[&args[..], &["--threads", "1", "--quiet"]].concat());
     let two = power_cli(&[&args[..], &["--threads", "2"]].concat());
     assert_eq!((one.0, two.0), (0, 0), "{} {}", one.2, two.2);
-    assert!(one.1 == two.1, "1 and 2 threads differ:\n{}\n{}", one.1, two.1);
+    assert!(
+        one.1 == two.1,
+        "1 and 2 threads differ:\n{}\n{}",
+        one.1,
+        two.1
+    );
     assert!(one.2.is_empty(), "--quiet: {}", one.2);
     assert!(two.2.contains("3/3 replications"), "{}", two.2);
     let mut lines = one.1.lines();
@@ -172,7 +192,10 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2 * 4 * 4);
     assert_eq!(rows[0][..3], ["3", "average_trust", "omnibus"]);
-    assert_eq!(rows[5][..3], ["3", "end_trust", "non-learner_vs_non-adaptive"]);
+    assert_eq!(
+        rows[5][..3],
+        ["3", "end_trust", "non-learner_vs_non-adaptive"]
+    );
     assert_eq!(rows[16][..3], ["5", "average_trust", "omnibus"]);
     assert!(rows.iter().all(|r| r[5] == "3"));
     let (code, json, err) = power_cli(&[&args[..4], &["--format", "json", "--quiet"]].concat());
@@ -181,6 +204,10 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
     let first = &v["estimate"]["measures"][0]["tests"][0]["power"][0];
     assert_eq!(first["power"].as_f64().unwrap().to_string(), rows[0][3]);
     assert_eq!(v["estimate"]["participants"], serde_json::json!([3, 5]));
+    let (code, svg, err) = power_cli(&[&args[..4], &["--format", "svg", "--quiet"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<polyline").count(), 4 * 4, "a line per measure x test");
     let other = power_cli(&[&args[..], &["--seed", "2", "--quiet"]].concat());
     assert_ne!(one.1, other.1, "another seed, other pilots");
 }
@@ -203,6 +230,9 @@ fn bad_input_exits_2_naming_the_flag() {
         let (code, out, err) = power_cli(args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(out.is_empty(), "{args:?}");
-        assert!(err.contains(needle), "{args:?}: `{err}` should name `{needle}`");
+        assert!(
+            err.contains(needle),
+            "{args:?}: `{err}` should name `{needle}`"
+        );
     }
 }

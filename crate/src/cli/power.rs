@@ -24,6 +24,8 @@ pub enum Format {
     Json,
     /// One row per N x measure x test.
     Csv,
+    /// The power curves: a panel per measure, a line per test.
+    Svg,
 }
 
 #[derive(Args)]
@@ -42,7 +44,12 @@ pub struct PowerArgs {
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     alpha: f64,
     /// Target powers, comma-separated: the smallest N reaching each is reported.
-    #[arg(long, value_delimiter = ',', default_value = "0.8,0.9", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.8,0.9",
+        allow_negative_numbers = true
+    )]
     target: Vec<f64>,
     /// Master seed.
     #[arg(long, default_value_t = 0)]
@@ -122,6 +129,7 @@ pub fn run(args: PowerArgs) -> Result<(), CliError> {
         Format::Text => write_text(&mut out, &study, &spec, &estimate),
         Format::Json => write_json(&mut out, &study, &spec, &estimate),
         Format::Csv => write_csv(&mut out, &estimate),
+        Format::Svg => write_svg(&mut out, &study, &spec, &estimate),
     }
     .map_err(|e| CliError::Runtime(format!("could not format output: {e}")))?;
     let stdout = std::io::stdout();
@@ -220,7 +228,8 @@ fn write_text(
         out,
         "Simulated people of the model (docs/study.md, \"Power analysis\"), health weight {}, \
          preference noise {}.",
-        spec.health_weight.text(), spec.preference_noise
+        spec.health_weight.text(),
+        spec.preference_noise
     )?;
     writeln!(out, "Counterbalancing: {}.", counterbalancing(study))?;
     writeln!(
@@ -263,4 +272,109 @@ fn write_text(
         }
     }
     Ok(())
+}
+
+/// The power curves as an SVG: one panel per measure (power 0-1 over N), one line per test
+/// (the legend's colours), the targets dashed.
+fn write_svg(
+    out: &mut Vec<u8>,
+    study: &PilotStudy,
+    spec: &PowerSpec,
+    estimate: &PowerEstimate,
+) -> std::io::Result<()> {
+    const COLOURS: [&str; 4] = ["#000000", "#0072b2", "#d55e00", "#009e73"];
+    const W: f64 = 320.0;
+    const H: f64 = 220.0;
+    const PAD: f64 = 40.0;
+    let ns = &estimate.participants;
+    let (lo, hi) = (ns[0] as f64, ns[ns.len() - 1] as f64);
+    let x = |n: usize| {
+        PAD + (W - 1.5 * PAD)
+            * if hi > lo {
+                (n as f64 - lo) / (hi - lo)
+            } else {
+                0.5
+            }
+    };
+    let y = |p: f64| H - PAD - (H - 1.6 * PAD) * p;
+    let width = W * estimate.measures.len() as f64;
+    writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{}" font-family="sans-serif" font-size="11">"#,
+        H + 20.0 * 4.0
+    )?;
+    writeln!(
+        out,
+        r#"<title>Power of {} by simulation: {} replications per N, alpha {}, seed {}</title>"#,
+        study.study_id, spec.replications, spec.alpha, spec.seed
+    )?;
+    for (i, m) in estimate.measures.iter().enumerate() {
+        writeln!(out, r#"<g transform="translate({})">"#, W * i as f64)?;
+        writeln!(
+            out,
+            r#"<text x="{}" y="16" text-anchor="middle">{}</text>"#,
+            W / 2.0,
+            m.label
+        )?;
+        let (x0, x1) = (x(ns[0]), x(ns[ns.len() - 1]));
+        writeln!(
+            out,
+            r##"<path d="M{x0},{} V{} H{x1}" fill="none" stroke="#888"/>"##,
+            y(1.0),
+            y(0.0)
+        )?;
+        for p in [0.0, 0.5, 1.0] {
+            writeln!(
+                out,
+                r#"<text x="{}" y="{}" text-anchor="end">{p}</text>"#,
+                x0 - 4.0,
+                y(p) + 4.0
+            )?;
+        }
+        for &n in [ns[0], ns[ns.len() - 1]].iter() {
+            writeln!(
+                out,
+                r#"<text x="{}" y="{}" text-anchor="middle">{n}</text>"#,
+                x(n),
+                y(0.0) + 14.0
+            )?;
+        }
+        writeln!(
+            out,
+            r#"<text x="{}" y="{}" text-anchor="middle">participants</text>"#,
+            (x0 + x1) / 2.0,
+            y(0.0) + 28.0
+        )?;
+        for &t in &spec.targets {
+            writeln!(
+                out,
+                r##"<path d="M{x0},{0} H{x1}" stroke="#bbb" stroke-dasharray="4 3"/>"##,
+                y(t)
+            )?;
+        }
+        for (t, colour) in m.tests.iter().zip(COLOURS) {
+            let points: Vec<String> = t
+                .power
+                .iter()
+                .map(|p| format!("{:.1},{:.1}", x(p.participants), y(p.power)))
+                .collect();
+            writeln!(
+                out,
+                r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.5"/>"#,
+                points.join(" ")
+            )?;
+        }
+        writeln!(out, "</g>")?;
+    }
+    for (k, (t, colour)) in estimate.measures[0].tests.iter().zip(COLOURS).enumerate() {
+        let ly = H + 14.0 + 18.0 * k as f64;
+        writeln!(
+            out,
+            r#"<path d="M{PAD},{ly} h24" stroke="{colour}" stroke-width="1.5"/><text x="{}" y="{}">{}</text>"#,
+            PAD + 30.0,
+            ly + 4.0,
+            t.test
+        )?;
+    }
+    writeln!(out, "</svg>")
 }

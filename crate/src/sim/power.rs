@@ -225,8 +225,10 @@ where
     let counts = (0..spec.replications)
         .into_par_iter()
         .map(|r| {
-            let people = sample(r, largest)
-                .map_err(|error| PowerError::Pilot { replication: r, error })?;
+            let people = sample(r, largest).map_err(|error| PowerError::Pilot {
+                replication: r,
+                error,
+            })?;
             let c = count_replication(spec, r, &people);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             c
