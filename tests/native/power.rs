@@ -1,6 +1,7 @@
 //! `trustaware power` and its library core: a replication's tests are `analyze`'s on the
 //! pilot's export; on synthetic data the machinery's rejection rates are alpha under the null
-//! (within Monte Carlo error) and 1 under a huge effect; the seed fixes the output whatever the
+//! and the analytic (noncentral t and F) power under a known effect, within Monte Carlo error,
+//! and 1 under a huge effect; the seed fixes the output whatever the
 //! number of threads; bad input exits 2 naming the flag.
 
 use rand::SeedableRng;
@@ -207,7 +208,11 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
     let (code, svg, err) = power_cli(&[&args[..4], &["--format", "svg", "--quiet"]].concat());
     assert_eq!(code, 0, "{err}");
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    assert_eq!(svg.matches("<polyline").count(), 4 * 4, "a line per measure x test");
+    assert_eq!(
+        svg.matches("<polyline").count(),
+        4 * 4,
+        "a line per measure x test"
+    );
     let other = power_cli(&[&args[..], &["--seed", "2", "--quiet"]].concat());
     assert_ne!(one.1, other.1, "another seed, other pilots");
 }
@@ -234,5 +239,93 @@ fn bad_input_exits_2_naming_the_flag() {
             err.contains(needle),
             "{args:?}: `{err}` should name `{needle}`"
         );
+    }
+}
+
+/// Power of a two-sided t-test at level `level` with `df` degrees of freedom and
+/// noncentrality `lambda`: `P(|Z + lambda| > c sqrt(V / df))` for `V ~ chi-square(df)`, by
+/// Simpson's rule over `V` (20,000 intervals up to the mean + 40 SD: error far below 1e-6).
+fn noncentral_t_power(lambda: f64, df: f64, level: f64) -> f64 {
+    use statrs::distribution::{ChiSquared, Continuous, ContinuousCDF, Normal, StudentsT};
+    let c = StudentsT::new(0.0, 1.0, df)
+        .unwrap()
+        .inverse_cdf(1.0 - level / 2.0);
+    let (chi, z) = (ChiSquared::new(df).unwrap(), Normal::standard());
+    let reject = |v: f64| {
+        let s = (v / df).sqrt();
+        (1.0 - z.cdf(c * s - lambda) + z.cdf(-c * s - lambda)) * chi.pdf(v)
+    };
+    let (steps, top) = (20_000, df + 40.0 * (2.0 * df).sqrt());
+    let h = top / steps as f64;
+    let inner: f64 = (1..steps)
+        .map(|i| reject(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
+        .sum();
+    h / 3.0 * (inner + reject(top)) // the density is 0 at v = 0 for df > 2
+}
+
+/// Power of the uncorrected F test of `F(d1, d2)` with noncentrality `lambda`: the Poisson
+/// mixture `sum_j Pois(j; lambda / 2) P(Beta(d1 / 2 + j, d2 / 2) > d1 f / (d1 f + d2))` at the
+/// critical `f`, summed to j = 400 (the Poisson tail beyond is below 1e-12 for lambda < 50).
+fn noncentral_f_power(lambda: f64, d1: f64, d2: f64, alpha: f64) -> f64 {
+    use statrs::distribution::{Beta, ContinuousCDF, Discrete, FisherSnedecor, Poisson};
+    let f = FisherSnedecor::new(d1, d2)
+        .unwrap()
+        .inverse_cdf(1.0 - alpha);
+    let x = d1 * f / (d1 * f + d2);
+    let pois = Poisson::new(lambda / 2.0).unwrap();
+    (0..400u64)
+        .map(|j| pois.pmf(j) * Beta::new(d1 / 2.0 + j as f64, d2 / 2.0).unwrap().sf(x))
+        .sum()
+}
+
+/// A known effect against the analytic power (issue 13, item 4). Means 0, 0, 1.2 and unit
+/// noise, N = 12, R = 1000 per measure: each Bonferroni pair is a paired t-test at alpha / 3
+/// of differences with SD sqrt(2), noncentrality `(mu_a - mu_b) sqrt(N / 2)`; the omnibus is
+/// the F test with noncentrality `N sum (mu_j - mean)^2 = 11.52` on (2, 22) df. Each estimate is
+/// within 3 of its Monte Carlo standard errors `sqrt(p (1 - p) / R)` of the analytic power (p
+/// the analytic value). The omnibus as `analyze` runs it switches to Greenhouse-Geisser when
+/// Mauchly rejects (about 5% of replications under this spherical design), which can only lower
+/// its power, by less than that 5%; the analytic powers here are 0.816 (omnibus), 0.564
+/// (each pair with the effect) and 0.0167 (the null pair).
+#[test]
+fn a_known_effect_has_the_analytic_power_within_monte_carlo_error() {
+    let spec = spec(vec![12], 1000);
+    let means = [0.0, 0.0, 1.2];
+    let estimate = power::estimate(&spec, synthetic(means), &|_| {}).unwrap();
+    let (n, r) = (12.0, spec.replications as f64);
+    let grand = means.iter().sum::<f64>() / 3.0;
+    let lambda_f = n * means.iter().map(|m| (m - grand).powi(2)).sum::<f64>();
+    let pairs = [(0, 1), (0, 2), (1, 2)];
+    let mut analytic = vec![noncentral_f_power(
+        lambda_f,
+        2.0,
+        2.0 * (n - 1.0),
+        spec.alpha,
+    )];
+    analytic.extend(pairs.map(|(a, b)| {
+        let lambda = (means[a] - means[b]) * (n / 2.0).sqrt();
+        noncentral_t_power(lambda, n - 1.0, spec.alpha / 3.0)
+    }));
+    // The references themselves: no effect has the level's power; G*Power's example of a
+    // paired t-test (d_z = 0.5, N = 34, two-sided alpha 0.05) has power 0.8077775.
+    assert!(
+        (analytic[1] - spec.alpha / 3.0).abs() < 1e-6,
+        "{}",
+        analytic[1]
+    );
+    assert!((noncentral_f_power(1e-12, 2.0, 22.0, 0.05) - 0.05).abs() < 1e-9);
+    let gpower = noncentral_t_power(0.5 * 34f64.sqrt(), 33.0, 0.05);
+    assert!((gpower - 0.8077775).abs() < 1e-5, "{gpower}");
+    for m in &estimate.measures {
+        for (t, p) in m.tests.iter().zip(&analytic) {
+            let tolerance = 3.0 * (p * (1.0 - p) / r).sqrt();
+            let got = t.power[0].power;
+            assert!(
+                (got - p).abs() <= tolerance,
+                "{} {}: {got} not within {tolerance} of {p}",
+                m.measure,
+                t.test
+            );
+        }
     }
 }
