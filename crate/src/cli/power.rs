@@ -242,17 +242,22 @@ fn write_text(
         writeln!(out, "\n{}", m.label)?;
         write!(out, "{:>6}  {:>8}", "N", "rows")?;
         for t in &m.tests {
-            write!(out, "  {:>30}", t.test)?;
+            write!(out, "  {:>w$}", t.test, w = t.test.len().max(15))?;
         }
         writeln!(out)?;
         for (i, &n) in estimate.participants.iter().enumerate() {
             write!(out, "{n:>6}  {:>8}", rows(study, n))?;
             for t in &m.tests {
                 let p = &t.power[i];
-                write!(out, "  {:>30}", format!("{:.3} +- {:.3}", p.power, p.mc_se))?;
+                let cell = format!("{:.3} +- {:.3}", p.power, p.mc_se);
+                write!(out, "  {cell:>w$}", w = t.test.len().max(15))?;
             }
             writeln!(out)?;
         }
+        writeln!(
+            out,
+            "  power over N (a bar per N: empty 0, full 1); the smallest N reaching each target:"
+        )?;
         for t in &m.tests {
             let smallest: Vec<String> = t
                 .smallest_n
