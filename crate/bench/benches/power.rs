@@ -1,8 +1,9 @@
 //! Native benchmark of `trustaware power` (docs/benchmarks.md, "Power analysis"): one
 //! replication at N = 24 (24 simulated people x 3 missions of the default study, measured and
 //! tested for the four measures), beside the reference of the same run: the in-silico pilot of
-//! the same 24 people with its export's records (`trustaware pilot`'s library core). Both on one
-//! thread. Run with `cargo bench --manifest-path crate/bench/Cargo.toml --bench power`.
+//! the same 24 people with its export's records (`trustaware pilot`'s library core), and the
+//! replication without its tests (the people played and measured). All on one thread. Run with
+//! `cargo bench --manifest-path crate/bench/Cargo.toml --bench power`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -36,6 +37,12 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let spec = spec();
             pool.install(|| power::run(&study, black_box(&spec), &|_| {}).unwrap())
+        })
+    });
+    group.bench_function("of which: the 24 people played and measured", |b| {
+        b.iter(|| {
+            let spec = spec();
+            power::pilot_people(&study, black_box(&spec), 0, 24).unwrap()
         })
     });
     group.bench_function("reference: the pilot with its records", |b| {
