@@ -3,9 +3,9 @@
 //! `trustaware power`).
 //!
 //! A replication plays the largest `N` of the grid through the study with
-//! [`pilot::play_person`], measures every mission with [`crate::analysis::mission_measures`]
-//! from its typed trials and summary (what the export's pipeline computes, without writing and
-//! reading JSON), and runs the report's own per-measure analysis
+//! [`pilot::play_person`], measures every mission by the export's pipeline
+//! ([`crate::session::missions`], which ends in [`crate::analysis::mission_measures`]) on its
+//! typed trial and summary records, without writing and reading JSON, and runs the report's own per-measure analysis
 //! ([`crate::report::analyze_measure`]: listwise deletion, the RM-ANOVA with Mauchly's test and
 //! the Greenhouse-Geisser correction when sphericity is rejected, Bonferroni-corrected paired
 //! t-tests) on the first `N` people for every `N` of the grid. A test "rejects" when the p the
@@ -26,9 +26,10 @@ use serde::Serialize;
 
 use super::mix_seed;
 use super::pilot::{self, PilotOptions, PilotStudy, PlayedPerson, WeightDistribution};
-use crate::analysis::{MissionLimits, mission_measures};
 use crate::error::{FieldError, check_range};
+use crate::record::Record;
 use crate::report::{Measure, ReportError, analyze_measure};
+use crate::session::{self, SessionData};
 use crate::strategy::Strategy;
 
 /// The fewest participants a design may have: the RM-ANOVA of three conditions needs at least
@@ -123,18 +124,30 @@ pub fn replication_seed(seed: u64, r: usize) -> u64 {
     mix_seed(seed, &[r as u64]) >> 11
 }
 
-/// A person's values from the typed missions: each mission measured as the export's pipeline
-/// measures it (limits and reported preference from its summary).
-pub fn person_values(person: &PlayedPerson) -> PersonValues {
+/// A person's values from the typed missions, through the export's own pipeline
+/// ([`session::missions`] on the trial and summary records, in the page's order; the checks
+/// and exclusions included), each strategy's kept mission as the report picks it.
+pub fn person_values(person: PlayedPerson) -> PersonValues {
+    let mut records = Vec::new();
+    for m in person.missions {
+        records.extend(m.trials.into_iter().map(SessionData::Trial));
+        records.push(SessionData::MissionSummary(m.summary));
+    }
+    let records: Vec<Record<SessionData>> = records
+        .into_iter()
+        .enumerate()
+        .map(|(seq, data)| Record {
+            seq: seq as i64,
+            kind: data.kind(),
+            data,
+        })
+        .collect();
+    let missions = session::missions(&records);
+    let kept = Strategy::ALL.map(|k| missions.kept().map(|(_, m)| m).find(|m| m.strategy == k));
     let mut values = [[None; 3]; 4];
-    for m in &person.missions {
-        let trials: Vec<_> = m.trials.iter().collect();
-        let limits = MissionLimits::from_summary(Some(&m.summary));
-        let measures =
-            mission_measures(&trials, limits, Some(m.summary.reported_health_weight)).ok()?;
-        let k = Strategy::ALL.iter().position(|s| *s == measures.strategy)?;
-        for (v, measure) in values.iter_mut().zip(Measure::ALL) {
-            v[k] = measure.of(&measures);
+    for (v, measure) in values.iter_mut().zip(Measure::ALL) {
+        for (x, m) in v.iter_mut().zip(kept) {
+            *x = measure.of(m?);
         }
     }
     Some(values)
@@ -259,9 +272,7 @@ pub fn pilot_people(
         .orders(n)
         .into_iter()
         .enumerate()
-        .map(|(i, (_, order))| {
-            pilot::play_person(study, &options, i, order).map(|p| person_values(&p))
-        })
+        .map(|(i, (_, order))| pilot::play_person(study, &options, i, order).map(person_values))
         .collect()
 }
 
