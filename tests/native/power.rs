@@ -329,3 +329,17 @@ fn a_known_effect_has_the_analytic_power_within_monte_carlo_error() {
         }
     }
 }
+
+/// The text names how the rows are filled: 4 people are rows 2/1/1, and each measure has its
+/// table with the four tests and the smallest N for each target.
+#[test]
+fn the_text_says_how_rows_are_filled() {
+    let (code, out, err) = power_cli(&["--participants", "4", "--replications", "2", "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("least-used row"), "{out}");
+    assert!(out.contains("     4     2/1/1"), "{out}");
+    for label in ["Average trust", "End-of-mission trust", "Agreements", "Performance"] {
+        assert!(out.contains(&format!("\n{label}\n")), "{label}");
+    }
+    assert_eq!(out.matches("80%: ").count(), 16, "a target line per measure x test");
+}
