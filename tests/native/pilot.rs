@@ -103,3 +103,42 @@ fn bad_input_exits_2_naming_the_problem() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--participants-file`: every person draws `theta` from the file's members (here one), as
+/// each `simulated_participant` event records; an empty file exits 2 naming the flag.
+#[test]
+fn a_population_file_is_whom_the_people_are_drawn_from() {
+    let dir = std::env::temp_dir().join(format!("trustaware-pilot-pop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let one = dir.join("one.json");
+    let member = serde_json::json!({"alpha0": 7.5, "beta0": 2.5, "ws": 11.0, "wf": 13.0});
+    std::fs::write(
+        &one,
+        serde_json::json!({"groups": {"me": [member]}}).to_string(),
+    )
+    .unwrap();
+    let (code, out, err) = pilot(&[
+        "--participants",
+        "3",
+        "--participants-file",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let export: Value = serde_json::from_str(&out).unwrap();
+    let mut events = 0;
+    for s in export["sessions"].as_array().unwrap() {
+        for r in s["records"].as_array().unwrap() {
+            if r["data"]["name"] == "simulated_participant" {
+                assert_eq!(r["data"]["trust_params"], member);
+                events += 1;
+            }
+        }
+    }
+    assert_eq!(events, 3 * 4, "practice and three missions per person");
+    let empty = dir.join("empty.json");
+    std::fs::write(&empty, r#"{"groups": {"me": []}}"#).unwrap();
+    let (code, _, err) = pilot(&["--participants-file", empty.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--participants-file"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

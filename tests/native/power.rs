@@ -26,6 +26,7 @@ fn spec(participants: Vec<usize>, replications: usize) -> PowerSpec {
         seed: 1,
         health_weight: WeightDistribution::Uniform,
         preference_noise: 0.05,
+        population: None,
     }
 }
 
@@ -338,8 +339,17 @@ fn the_text_says_how_rows_are_filled() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("least-used row"), "{out}");
     assert!(out.contains("     4     2/1/1"), "{out}");
-    for label in ["Average trust", "End-of-mission trust", "Agreements", "Performance"] {
+    for label in [
+        "Average trust",
+        "End-of-mission trust",
+        "Agreements",
+        "Performance",
+    ] {
         assert!(out.contains(&format!("\n{label}\n")), "{label}");
     }
-    assert_eq!(out.matches("80%: ").count(), 16, "a target line per measure x test");
+    assert_eq!(
+        out.matches("80%: ").count(),
+        16,
+        "a target line per measure x test"
+    );
 }

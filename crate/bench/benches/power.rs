@@ -29,6 +29,7 @@ fn benches(c: &mut Criterion) {
             seed,
             health_weight: WeightDistribution::Uniform,
             preference_noise: 0.05,
+            population: None,
         }
     };
     let mut group = c.benchmark_group("N = 24, one thread");

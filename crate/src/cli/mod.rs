@@ -100,6 +100,14 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Strin
     Ok(value)
 }
 
+/// The members of `--participants-file`, if given.
+pub fn members(
+    path: Option<&str>,
+) -> Result<Option<std::sync::Arc<[trustaware::trust::TrustParams]>>, CliError> {
+    path.map(|p| simulate::population("--participants-file", p).map(Into::into))
+        .transpose()
+}
+
 /// A rayon pool of `--threads` workers (default: one per core).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
     let mut pool = rayon::ThreadPoolBuilder::new();

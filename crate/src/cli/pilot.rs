@@ -28,6 +28,10 @@ pub struct PilotArgs {
     /// Half-width of the uniform noise on the reported preference (0-1 scale).
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.05)]
     preference_noise: f64,
+    /// Draw the people's trust parameters from this population file (`trustaware fit`'s
+    /// output) instead of the 45 fitted participants, uniformly over all its members.
+    #[arg(long, value_name = "FILE")]
+    participants_file: Option<String>,
     /// Worker threads (default: one per core). The output does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -44,6 +48,7 @@ pub fn run(args: PilotArgs) -> Result<(), CliError> {
         seed: args.seed,
         health_weight: args.health_weight,
         preference_noise: args.preference_noise,
+        population: super::members(args.participants_file.as_deref())?,
     };
     options.validate().map_err(|e| {
         CliError::Input(format!(

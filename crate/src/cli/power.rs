@@ -60,6 +60,10 @@ pub struct PowerArgs {
     /// Half-width of the uniform noise on the reported preference (0-1 scale).
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.05)]
     preference_noise: f64,
+    /// Draw the people's trust parameters from this population file (`trustaware fit`'s
+    /// output) instead of the 45 fitted participants, uniformly over all its members.
+    #[arg(long, value_name = "FILE")]
+    participants_file: Option<String>,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
@@ -83,6 +87,7 @@ impl PowerArgs {
             seed: self.seed,
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
+            population: super::members(self.participants_file.as_deref())?,
         };
         spec.validate().map_err(|e| {
             let flag = match e.field.as_str() {

@@ -189,14 +189,19 @@ impl SimulateArgs {
                 threat: self.reading_threat,
                 clear: self.reading_clear,
             },
-            participants: self.participants.as_deref().map(population).transpose()?,
+            participants: self
+                .participants
+                .as_deref()
+                .map(|p| population("--participants", p))
+                .transpose()?,
         })
     }
 }
 
-/// The members of the population file at `path`; an error names the file and the field.
-fn population(path: &str) -> Result<Vec<TrustParams>, CliError> {
-    let bad = |e: String| CliError::Input(format!("invalid --participants `{path}`: {e}"));
+/// The members of the population file at `path`, given by `flag`; an error names the flag,
+/// the file and the field.
+pub(super) fn population(flag: &str, path: &str) -> Result<Vec<TrustParams>, CliError> {
+    let bad = |e: String| CliError::Input(format!("invalid {flag} `{path}`: {e}"));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read it: {e}")))?;
     let population: Population = super::parse_json(&text).map_err(bad)?;
     population.validate().map_err(|e| bad(e.message()))?;

@@ -10,7 +10,7 @@
 //! in the page's order under the page's record kinds and event names.
 //!
 //! Each person is one simulated human across the session, as the page's `?simulate=1`
-//! participant: a `theta` drawn from the 45 fitted participants and a true health weight drawn
+//! participant: a `theta` drawn from the 45 fitted participants (or a population file's members) and a true health weight drawn
 //! from [`WeightDistribution`], both once; each mission a new [`SimulatedHuman`] with them
 //! (fresh trust), deciding and judging with the study's decision costs; a reported preference
 //! of the true weight plus uniform noise ([`reported_preference`]); ratings set on the page's
@@ -27,10 +27,11 @@ use rand_distr::{Beta, Distribution};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
+use std::sync::Arc;
 
 use super::{
-    ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, mix_seed, on_slider,
-    play_mission,
+    ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, draw_from, mix_seed,
+    on_slider, play_mission,
 };
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
@@ -242,7 +243,7 @@ pub fn reported_preference(w: f64, u: f64, noise: f64) -> f64 {
 }
 
 /// What a pilot simulates besides the study.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PilotOptions {
     /// Simulated participants (at least 1).
     pub participants: usize,
@@ -252,6 +253,9 @@ pub struct PilotOptions {
     pub health_weight: WeightDistribution,
     /// Half-width of the uniform noise on the reported preference (`[0, 1]`).
     pub preference_noise: f64,
+    /// The trust parameters people are drawn from, uniformly (a population file's members,
+    /// `trustaware fit`'s output); `None`: the 45 fitted participants.
+    pub population: Option<Arc<[TrustParams]>>,
 }
 
 impl PilotOptions {
@@ -261,6 +265,9 @@ impl PilotOptions {
             return Err(FieldError::new("participants", "must be at least 1"));
         }
         check_range("participants", self.participants as f64, 1.0, 100_000.0)?;
+        if self.population.as_ref().is_some_and(|m| m.is_empty()) {
+            return Err(FieldError::new("participants_file", "has no members"));
+        }
         check_range("preference_noise", self.preference_noise, 0.0, 1.0)
     }
 }
@@ -348,7 +355,10 @@ pub fn play_person(
 ) -> Result<PlayedPerson, FieldError> {
     let s = &study.missions;
     let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
-    let params = ParticipantGroup::All.draw(&mut person);
+    let params = match &options.population {
+        Some(members) => draw_from(members, &mut person),
+        None => ParticipantGroup::All.draw(&mut person),
+    };
     let w = options.health_weight.draw(&mut person);
     let mut missions = Vec::with_capacity(3);
     for (k, strategy) in order.into_iter().enumerate() {
@@ -546,6 +556,7 @@ mod tests {
             seed: 3,
             health_weight,
             preference_noise: 0.05,
+            population: None,
         }
     }
 

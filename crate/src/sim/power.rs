@@ -19,6 +19,7 @@
 //! `N` people are exactly `trustaware pilot --participants N --seed <that>`; the result is the
 //! same whatever the number of threads (counts are integers, summed in any order).
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
@@ -31,6 +32,7 @@ use crate::record::Record;
 use crate::report::{Measure, ReportError, analyze_measure};
 use crate::session::{self, SessionData};
 use crate::strategy::Strategy;
+use crate::trust::TrustParams;
 
 /// The fewest participants a design may have: the RM-ANOVA of three conditions needs at least
 /// as many participants as conditions.
@@ -70,6 +72,8 @@ pub struct PowerSpec {
     pub health_weight: WeightDistribution,
     /// Half-width of the noise on the reported preference.
     pub preference_noise: f64,
+    /// The trust parameters people are drawn from (`None`: the 45 fitted participants).
+    pub population: Option<Arc<[TrustParams]>>,
 }
 
 impl PowerSpec {
@@ -115,6 +119,7 @@ impl PowerSpec {
             seed: replication_seed(self.seed, replication),
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
+            population: self.population.clone(),
         }
     }
 }
