@@ -124,6 +124,10 @@ pub fn run(args: PowerArgs) -> Result<(), CliError> {
         CliError::Input(format!("invalid --study `{}`: {}", args.study, e.message()))
     })?;
     let spec = args.spec()?;
+    let people = match &args.participants_file {
+        Some(path) => format!("the members of {path}"),
+        None => "the 45 fitted participants".into(),
+    };
     let pool = super::thread_pool(args.threads)?;
     let report = progress(spec.replications, args.quiet);
     let estimate = pool
@@ -131,8 +135,8 @@ pub fn run(args: PowerArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Runtime(e.to_string()))?;
     let mut out = Vec::new();
     match args.format {
-        Format::Text => write_text(&mut out, &study, &spec, &estimate),
-        Format::Json => write_json(&mut out, &study, &spec, &estimate),
+        Format::Text => write_text(&mut out, &study, &spec, &estimate, &people),
+        Format::Json => write_json(&mut out, &study, &spec, &estimate, &people),
         Format::Csv => write_csv(&mut out, &estimate),
         Format::Svg => write_svg(&mut out, &study, &spec, &estimate),
     }
@@ -176,8 +180,10 @@ fn write_json(
     study: &PilotStudy,
     spec: &PowerSpec,
     estimate: &PowerEstimate,
+    people: &str,
 ) -> std::io::Result<()> {
     let v = serde_json::json!({
+        "trust_params": people,
         "study_id": study.study_id,
         "seed": spec.seed,
         "health_weight": spec.health_weight.text(),
@@ -223,6 +229,7 @@ fn write_text(
     study: &PilotStudy,
     spec: &PowerSpec,
     estimate: &PowerEstimate,
+    people: &str,
 ) -> std::io::Result<()> {
     writeln!(
         out,
@@ -231,8 +238,8 @@ fn write_text(
     )?;
     writeln!(
         out,
-        "Simulated people of the model (docs/study.md, \"Power analysis\"), health weight {}, \
-         preference noise {}.",
+        "Simulated people of the model (docs/study.md, \"Power analysis\"): trust parameters \
+         of {people}, health weight {}, preference noise {}.",
         spec.health_weight.text(),
         spec.preference_noise
     )?;
