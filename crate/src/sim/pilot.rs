@@ -10,7 +10,7 @@
 //! in the page's order under the page's record kinds and event names.
 //!
 //! Each person is one simulated human across the session, as the page's `?simulate=1`
-//! participant: a `theta` drawn from the 45 fitted participants and a true health weight drawn
+//! participant: a `theta` drawn from the 45 fitted participants (or a population file's members) and a true health weight drawn
 //! from [`WeightDistribution`], both once; each mission a new [`SimulatedHuman`] with them
 //! (fresh trust), deciding and judging with the study's decision costs; a reported preference
 //! of the true weight plus uniform noise ([`super::reported_preference`]); ratings set on the page's
@@ -27,14 +27,15 @@ use rand_distr::{Beta, Distribution};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
+use std::sync::Arc;
 
 use super::{
-    ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, mix_seed, on_slider,
-    play_mission, reported_preference,
+    ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, draw_from, mix_seed,
+    on_slider, play_mission, reported_preference,
 };
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionStart};
 use crate::record::{MissionSummary, RecordKind, SessionMeta, TrialRecord};
 use crate::strategy::Strategy;
 use crate::study::{
@@ -198,6 +199,22 @@ impl WeightDistribution {
         }
     }
 
+    /// The distribution as [`WeightDistribution::parse`] reads it.
+    ///
+    /// ```
+    /// use trustaware::sim::pilot::WeightDistribution;
+    /// for t in ["uniform", "beta:2,5", "0.3"] {
+    ///     assert_eq!(WeightDistribution::parse(t).unwrap().text(), t);
+    /// }
+    /// ```
+    pub fn text(self) -> String {
+        match self {
+            WeightDistribution::Uniform => "uniform".into(),
+            WeightDistribution::Beta { a, b } => format!("beta:{a},{b}"),
+            WeightDistribution::Fixed { value } => value.to_string(),
+        }
+    }
+
     /// One weight.
     pub fn draw<R: Rng + ?Sized>(self, rng: &mut R) -> f64 {
         match self {
@@ -210,7 +227,7 @@ impl WeightDistribution {
 }
 
 /// What a pilot simulates besides the study.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PilotOptions {
     /// Simulated participants (at least 1).
     pub participants: usize,
@@ -220,6 +237,9 @@ pub struct PilotOptions {
     pub health_weight: WeightDistribution,
     /// Half-width of the uniform noise on the reported preference (`[0, 1]`).
     pub preference_noise: f64,
+    /// The trust parameters people are drawn from, uniformly (a population file's members,
+    /// `trustaware fit`'s output); `None`: the 45 fitted participants.
+    pub population: Option<Arc<[TrustParams]>>,
 }
 
 impl PilotOptions {
@@ -229,6 +249,9 @@ impl PilotOptions {
             return Err(FieldError::new("participants", "must be at least 1"));
         }
         check_range("participants", self.participants as f64, 1.0, 100_000.0)?;
+        if self.population.as_ref().is_some_and(|m| m.is_empty()) {
+            return Err(FieldError::new("participants_file", "has no members"));
+        }
         check_range("preference_noise", self.preference_noise, 0.0, 1.0)
     }
 }
@@ -268,17 +291,114 @@ fn event(name: &str, fields: Value) -> Value {
     e
 }
 
-/// Plays participant `index` (Latin-square row `row`, missions in `order`).
+/// One mission of a simulated person as the engine returned it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlayedMission {
+    /// The preference reported on the slider before it.
+    pub reported_preference: f64,
+    /// The engine's start (slot, strategy, seed, initial rating).
+    pub start: MissionStart,
+    /// Its trial records, in site order.
+    pub trials: Vec<TrialRecord>,
+    /// Its summary.
+    pub summary: MissionSummary,
+}
+
+/// One simulated person's three missions (the practice apart), typed: what the export's
+/// records are made from, and what a power analysis measures without serializing them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlayedPerson {
+    /// The person's `theta`.
+    pub params: TrustParams,
+    /// The person's true health weight.
+    pub health_weight: f64,
+    /// The missions in the order played.
+    pub missions: Vec<PlayedMission>,
+}
+
+/// A fresh simulated human of participant `index` with `theta` `params` and weight `w`, and
+/// the random stream `stream` it chooses and rates from.
+fn human(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    stream: u64,
+    (params, w): (TrustParams, f64),
+) -> Result<(SimulatedHuman, ChaCha8Rng), FieldError> {
+    let rng = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, stream));
+    SimulatedHuman::new(params, w, study.missions.decision_costs()).map(|h| (h, rng))
+}
+
+/// Plays participant `index`'s three missions in `order`. The practice is played apart
+/// ([`play_practice`]) from its own streams, so skipping it changes nothing here.
+pub fn play_person(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    order: [Strategy; 3],
+) -> Result<PlayedPerson, FieldError> {
+    let s = &study.missions;
+    let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
+    let params = match &options.population {
+        Some(members) => draw_from(members, &mut person),
+        None => ParticipantGroup::All.draw(&mut person),
+    };
+    let w = options.health_weight.draw(&mut person);
+    let mut missions = Vec::with_capacity(3);
+    for (k, strategy) in order.into_iter().enumerate() {
+        let slot = MissionSlot::Position(k as u32);
+        let reported = reported_preference(w, person.random::<f64>(), options.preference_noise);
+        let (mut h, mut rng) = human(study, options, index, 2 + k as u64, (params, w))?;
+        let seed = s.seed(slot, stream_seed(options.seed, index, 5 + k as u64));
+        let mut m = s.mission(slot, strategy, seed)?;
+        let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
+        let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
+        let trials = play(&mut m, &mut h, &mut rng)?;
+        let summary = m.summary().map_err(engine)?;
+        missions.push(PlayedMission {
+            reported_preference: reported,
+            start,
+            trials,
+            summary,
+        });
+    }
+    Ok(PlayedPerson {
+        params,
+        health_weight: w,
+        missions,
+    })
+}
+
+/// Participant `index`'s practice mission (`None` when the study has none): its trials and
+/// summary.
+fn play_practice(
+    study: &PilotStudy,
+    options: &PilotOptions,
+    index: usize,
+    person: (TrustParams, f64),
+) -> Result<Option<(Vec<TrialRecord>, MissionSummary)>, FieldError> {
+    let s = &study.missions;
+    if s.practice.num_sites == 0 {
+        return Ok(None);
+    }
+    let (mut h, mut rng) = human(study, options, index, 1, person)?;
+    let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
+    m.begin(None, None).map_err(engine)?;
+    let trials = play(&mut m, &mut h, &mut rng)?;
+    Ok(Some((trials, m.summary().map_err(engine)?)))
+}
+
+/// Plays participant `index` (Latin-square row `row`, missions in `order`) and writes the
+/// records the page would have sent, in its order.
 fn play_participant(
     study: &PilotStudy,
     options: &PilotOptions,
     index: usize,
     (row, order): (usize, [Strategy; 3]),
 ) -> Result<PilotSession, FieldError> {
-    let s = &study.missions;
-    let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
-    let params = ParticipantGroup::All.draw(&mut person);
-    let w = options.health_weight.draw(&mut person);
+    let played = play_person(study, options, index, order)?;
+    let (params, w) = (played.params, played.health_weight);
+    let practice = play_practice(study, options, index, (params, w))?;
     let mut records = vec![(
         RecordKind::SessionMeta,
         data(&SessionMeta {
@@ -290,48 +410,35 @@ fn play_participant(
             window: None,
             simulated: true,
             speed: None,
-            hidden_tab: Some(s.mission.hidden_tab),
+            hidden_tab: Some(study.missions.mission.hidden_tab),
         }),
     )];
-    let human = |stream: u64, reported: Option<f64>, records: &mut Vec<(RecordKind, Value)>| {
-        records.push((
+    let person_event = |reported: Option<f64>| {
+        (
             RecordKind::Event,
             event(
                 "simulated_participant",
                 json!({"health_weight": w, "trust_params": params, "reported_preference": reported}),
             ),
-        ));
-        let rng = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, stream));
-        SimulatedHuman::new(params, w, s.decision_costs()).map(|h| (h, rng))
+        )
     };
-    if s.practice.num_sites > 0 {
-        let (mut h, mut rng) = human(1, None, &mut records)?;
-        let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
-        m.begin(None, None).map_err(engine)?;
-        for trial in play(&mut m, &mut h, &mut rng)? {
+    if let Some((trials, summary)) = practice {
+        records.push(person_event(None));
+        for trial in trials {
             let mut t = data(&trial);
             t["mission"] = Value::Null;
             records.push((RecordKind::Event, event("practice_trial", t)));
         }
-        let summary = m.summary().map_err(engine)?;
         records.push((
             RecordKind::Event,
             json!({"name": "practice_done", "sites": summary.sites, "time_spent_s": summary.elapsed_s}),
         ));
     }
-    for (k, strategy) in order.into_iter().enumerate() {
-        let slot = MissionSlot::Position(k as u32);
-        let reported = reported_preference(w, person.random::<f64>(), options.preference_noise);
-        let (mut h, mut rng) = human(2 + k as u64, Some(reported), &mut records)?;
-        let seed = s.seed(slot, stream_seed(options.seed, index, 5 + k as u64));
-        let mut m = s.mission(slot, strategy, seed)?;
-        let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
-        let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
-        records.push((RecordKind::Event, event("mission_start", data(&start))));
-        let trials: Vec<TrialRecord> = play(&mut m, &mut h, &mut rng)?;
-        records.extend(trials.iter().map(|t| (RecordKind::Trial, data(t))));
-        let summary: MissionSummary = m.summary().map_err(engine)?;
-        records.push((RecordKind::MissionSummary, data(&summary)));
+    for m in &played.missions {
+        records.push(person_event(Some(m.reported_preference)));
+        records.push((RecordKind::Event, event("mission_start", data(&m.start))));
+        records.extend(m.trials.iter().map(|t| (RecordKind::Trial, data(t))));
+        records.push((RecordKind::MissionSummary, data(&m.summary)));
     }
     Ok(PilotSession {
         index,
@@ -419,7 +526,6 @@ pub fn session_rows(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mission::MissionStart;
     use crate::reward::Action;
 
     const DEFAULT: &str = include_str!("../../../web/studies/default.json");
@@ -434,6 +540,7 @@ mod tests {
             seed: 3,
             health_weight,
             preference_noise: 0.05,
+            population: None,
         }
     }
 

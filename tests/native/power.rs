@@ -1,0 +1,355 @@
+//! `trustaware power` and its library core: a replication's tests are `analyze`'s on the
+//! pilot's export; on synthetic data the machinery's rejection rates are alpha under the null
+//! and the analytic (noncentral t and F) power under a known effect, within Monte Carlo error,
+//! and 1 under a huge effect; the seed fixes the output whatever the
+//! number of threads; bad input exits 2 naming the flag.
+
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde_json::Value;
+use trustaware::error::FieldError;
+use trustaware::report::{self, Options};
+use trustaware::sim::pilot::{self, PilotStudy, WeightDistribution};
+use trustaware::sim::power::{self, PersonValues, PowerSpec};
+
+use crate::support::run;
+
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+
+fn spec(participants: Vec<usize>, replications: usize) -> PowerSpec {
+    PowerSpec {
+        participants,
+        replications,
+        alpha: 0.05,
+        targets: vec![0.8, 0.9],
+        seed: 1,
+        health_weight: WeightDistribution::Uniform,
+        preference_noise: 0.05,
+        population: None,
+    }
+}
+
+/// Replication 0 with 9 people, measured from the typed missions, against `analyze` on the
+/// export `trustaware pilot` writes for the same people (its seed is the replication's): the
+/// same values per person and strategy, and bit for bit the same reported omnibus p and
+/// Bonferroni pair p for every measure; so the estimate's rejections are the report's p below
+/// alpha.
+#[test]
+fn a_replication_is_what_analyze_reports_on_the_pilots_export() {
+    let study = PilotStudy::parse(&std::fs::read_to_string(STUDY).unwrap()).unwrap();
+    let spec = spec(vec![9], 1);
+    let people = power::pilot_people(&study, &spec, 0, 9).unwrap();
+    let options = spec.pilot_options(0, 9);
+    let sessions = pilot::run(&study, &options).unwrap();
+    let mut export = Vec::new();
+    trustaware::collector::write_json_sessions(
+        &pilot::session_rows(&study, &options, &sessions),
+        &mut export,
+    )
+    .unwrap();
+    let parsed = report::parse(std::str::from_utf8(&export).unwrap()).unwrap();
+    let options = Options {
+        include_simulated: true,
+        ..Options::default()
+    };
+    let report = report::build(&parsed, &options).unwrap();
+    assert_eq!(report.participants, 9);
+    for (person, out) in people.iter().zip(&report.per_participant) {
+        let values = person.expect("every mission measurable");
+        assert_eq!(values[0], out.average_trust);
+        assert_eq!(values[1], out.end_trust);
+        assert_eq!(values[2], out.agreements);
+        assert_eq!(values[3], out.performance);
+    }
+    let estimate = power::estimate(
+        &spec,
+        |r, n| power::pilot_people(&study, &spec, r, n),
+        &|_| {},
+    )
+    .unwrap();
+    for (k, m) in estimate.measures.iter().enumerate() {
+        let theirs = &report.measures[k];
+        assert_eq!(theirs.measure, m.measure);
+        let p = theirs.reported.as_ref().unwrap().p;
+        let mut decided = vec![p < spec.alpha];
+        decided.extend(theirs.pairwise.iter().map(|x| x.p_bonferroni < spec.alpha));
+        let values: Vec<_> = people.iter().flatten().map(|v| v[k]).collect();
+        let mine = report::analyze_measure(m.measure.into(), m.label.into(), 2, &values).unwrap();
+        assert_eq!(
+            mine.reported.unwrap().p.to_bits(),
+            p.to_bits(),
+            "{}",
+            m.measure
+        );
+        for (a, b) in mine.pairwise.iter().zip(&theirs.pairwise) {
+            assert_eq!(a.p_bonferroni.to_bits(), b.p_bonferroni.to_bits());
+        }
+        let rejected: Vec<bool> = m.tests.iter().map(|t| t.power[0].rejections == 1).collect();
+        assert_eq!(rejected, decided, "{}", m.measure);
+    }
+}
+
+/// People whose four measures are `person + means[strategy] + noise`, all draws standard
+/// normal, from replication `r`'s own stream.
+fn synthetic(
+    means: [f64; 3],
+) -> impl Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError> + Sync {
+    move |r, n| {
+        let mut rng = ChaCha8Rng::seed_from_u64(r as u64);
+        let mut z = || -> f64 { StandardNormal.sample(&mut rng) };
+        Ok((0..n)
+            .map(|_| {
+                Some([(); 4].map(|()| {
+                    let person = z();
+                    means.map(|m| Some(person + m + z()))
+                }))
+            })
+            .collect())
+    }
+}
+
+/// The null (three identical conditions, sphericity true), N = 12: over R = 1000
+/// replications, each measure's omnibus rejection rate is within 3 Monte Carlo standard errors of alpha,
+/// `0.05 +- 3 sqrt(0.05 * 0.95 / 1000) = 0.05 +- 0.0207`, and each Bonferroni pair's within 3 of
+/// `alpha / 3` (an exact t-test rejects at `p < alpha / 3` with that probability),
+/// `0.0167 +- 0.0121`. (Applying Greenhouse-Geisser when Mauchly rejects can only lower the
+/// omnibus' rate, by less than the 5% of replications in which Mauchly rejects times the
+/// chance the two p straddle alpha.) Sixteen checks at 3 standard errors each: a correct
+/// implementation fails one for a given seed with probability below 16 * 0.27% = 4.3%.
+#[test]
+fn the_null_rejects_at_alpha_within_monte_carlo_error() {
+    let spec = spec(vec![12], 1000);
+    let estimate = power::estimate(&spec, synthetic([0.0; 3]), &|_| {}).unwrap();
+    let r = spec.replications as f64;
+    for m in &estimate.measures {
+        for (t, test) in m.tests.iter().enumerate() {
+            let level = if t == 0 { spec.alpha } else { spec.alpha / 3.0 };
+            let tolerance = 3.0 * (level * (1.0 - level) / r).sqrt();
+            for p in &test.power {
+                assert!(
+                    (p.power - level).abs() <= tolerance,
+                    "{} {} N = {}: {} not within {tolerance} of {level}",
+                    m.measure,
+                    test.test,
+                    p.participants,
+                    p.power
+                );
+                assert_eq!(p.mc_se, (p.power * (1.0 - p.power) / r).sqrt());
+            }
+        }
+    }
+}
+
+/// Means 0, 5, 10 in units of the noise: every test rejects in every replication already at
+/// N = 6 (power 1, standard error 0), so the smallest N for 80% and 90% is at most 6.
+#[test]
+fn a_huge_effect_has_power_one() {
+    let spec = spec(vec![3, 6, 12], 200);
+    let estimate = power::estimate(&spec, synthetic([0.0, 5.0, 10.0]), &|_| {}).unwrap();
+    for m in &estimate.measures {
+        for t in &m.tests {
+            assert_eq!(t.power[1].power, 1.0, "{} {}", m.measure, t.test);
+            assert_eq!(t.power[1].mc_se, 0.0);
+            assert_eq!(t.power[2].power, 1.0);
+            let n: Vec<Option<usize>> = t.smallest_n.iter().map(|s| s.participants).collect();
+            assert!(n.iter().all(|n| n.is_some_and(|n| n <= 6)), "{n:?}");
+        }
+    }
+}
+
+fn power_cli(args: &[&str]) -> (i32, String, String) {
+    run(&[&["power", "--study", STUDY], args].concat(), "")
+}
+
+/// The same seed gives the same CSV on one thread and on two; one row per N x measure x test
+/// with the issue's columns; the JSON says the same numbers; the SVG has a line per measure
+/// and test; progress goes to stderr.
+#[test]
+fn the_seed_fixes_the_output_whatever_the_threads() {
+    let args = [
+        "--participants",
+        "3,5",
+        "--replications",
+        "3",
+        "--format",
+        "csv",
+    ];
+    let one = power_cli(&[&args[..], &["--threads", "1", "--quiet"]].concat());
+    let two = power_cli(&[&args[..], &["--threads", "2"]].concat());
+    assert_eq!((one.0, two.0), (0, 0), "{} {}", one.2, two.2);
+    assert!(
+        one.1 == two.1,
+        "1 and 2 threads differ:\n{}\n{}",
+        one.1,
+        two.1
+    );
+    assert!(one.2.is_empty(), "--quiet: {}", one.2);
+    assert!(two.2.contains("3/3 replications"), "{}", two.2);
+    let mut lines = one.1.lines();
+    assert_eq!(
+        lines.next(),
+        Some("participants,measure,test,power,mc_se,replications")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * 4 * 4);
+    assert_eq!(rows[0][..3], ["3", "average_trust", "omnibus"]);
+    assert_eq!(
+        rows[5][..3],
+        ["3", "end_trust", "non-learner_vs_non-adaptive"]
+    );
+    assert_eq!(rows[16][..3], ["5", "average_trust", "omnibus"]);
+    assert!(rows.iter().all(|r| r[5] == "3"));
+    let (code, json, err) = power_cli(&[&args[..4], &["--format", "json", "--quiet"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&json).unwrap();
+    let first = &v["estimate"]["measures"][0]["tests"][0]["power"][0];
+    assert_eq!(first["power"].as_f64().unwrap().to_string(), rows[0][3]);
+    assert_eq!(v["estimate"]["participants"], serde_json::json!([3, 5]));
+    let (code, svg, err) = power_cli(&[&args[..4], &["--format", "svg", "--quiet"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(
+        svg.matches("<polyline").count(),
+        4 * 4,
+        "a line per measure x test"
+    );
+    let other = power_cli(&[&args[..], &["--seed", "2", "--quiet"]].concat());
+    assert_ne!(one.1, other.1, "another seed, other pilots");
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_flag() {
+    let cases: [(&[&str], &str); 9] = [
+        (&["--participants", "2:1:1"], "--participants"),
+        (&["--participants", "2"], "--participants"),
+        (&["--participants", "6:0:12"], "--participants"),
+        (&["--participants", "12,6"], "--participants"),
+        (&["--replications", "0"], "--replications"),
+        (&["--alpha", "1.5"], "--alpha"),
+        (&["--target", "0"], "--target"),
+        (&["--preference-noise", "2"], "--preference-noise"),
+        (&["--threads", "0"], "--threads"),
+    ];
+    for (args, needle) in cases {
+        // Checked before anything is simulated: the default 1,000 replications never run.
+        let (code, out, err) = power_cli(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: `{err}` should name `{needle}`"
+        );
+    }
+}
+
+/// Power of a two-sided t-test at level `level` with `df` degrees of freedom and
+/// noncentrality `lambda`: `P(|Z + lambda| > c sqrt(V / df))` for `V ~ chi-square(df)`, by
+/// Simpson's rule over `V` (20,000 intervals up to the mean + 40 SD: error far below 1e-6).
+fn noncentral_t_power(lambda: f64, df: f64, level: f64) -> f64 {
+    use statrs::distribution::{ChiSquared, Continuous, ContinuousCDF, Normal, StudentsT};
+    let c = StudentsT::new(0.0, 1.0, df)
+        .unwrap()
+        .inverse_cdf(1.0 - level / 2.0);
+    let (chi, z) = (ChiSquared::new(df).unwrap(), Normal::standard());
+    let reject = |v: f64| {
+        let s = (v / df).sqrt();
+        (1.0 - z.cdf(c * s - lambda) + z.cdf(-c * s - lambda)) * chi.pdf(v)
+    };
+    let (steps, top) = (20_000, df + 40.0 * (2.0 * df).sqrt());
+    let h = top / steps as f64;
+    let inner: f64 = (1..steps)
+        .map(|i| reject(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
+        .sum();
+    h / 3.0 * (inner + reject(top)) // the density is 0 at v = 0 for df > 2
+}
+
+/// Power of the uncorrected F test of `F(d1, d2)` with noncentrality `lambda`: the Poisson
+/// mixture `sum_j Pois(j; lambda / 2) P(Beta(d1 / 2 + j, d2 / 2) > d1 f / (d1 f + d2))` at the
+/// critical `f`, summed to j = 400 (the Poisson tail beyond is below 1e-12 for lambda < 50).
+fn noncentral_f_power(lambda: f64, d1: f64, d2: f64, alpha: f64) -> f64 {
+    use statrs::distribution::{Beta, ContinuousCDF, Discrete, FisherSnedecor, Poisson};
+    let f = FisherSnedecor::new(d1, d2)
+        .unwrap()
+        .inverse_cdf(1.0 - alpha);
+    let x = d1 * f / (d1 * f + d2);
+    let pois = Poisson::new(lambda / 2.0).unwrap();
+    (0..400u64)
+        .map(|j| pois.pmf(j) * Beta::new(d1 / 2.0 + j as f64, d2 / 2.0).unwrap().sf(x))
+        .sum()
+}
+
+/// A known effect against the analytic power (issue 13, item 4). Means 0, 0, 1.2 and unit
+/// noise, N = 12, R = 1000 per measure: each Bonferroni pair is a paired t-test at alpha / 3
+/// of differences with SD sqrt(2), noncentrality `(mu_a - mu_b) sqrt(N / 2)`; the omnibus is
+/// the F test with noncentrality `N sum (mu_j - mean)^2 = 11.52` on (2, 22) df. Each estimate is
+/// within 3 of its Monte Carlo standard errors `sqrt(p (1 - p) / R)` of the analytic power (p
+/// the analytic value). The omnibus as `analyze` runs it switches to Greenhouse-Geisser when
+/// Mauchly rejects (about 5% of replications under this spherical design), which can only lower
+/// its power, by less than that 5%; the analytic powers here are 0.816 (omnibus), 0.564
+/// (each pair with the effect) and 0.0167 (the null pair).
+#[test]
+fn a_known_effect_has_the_analytic_power_within_monte_carlo_error() {
+    let spec = spec(vec![12], 1000);
+    let means = [0.0, 0.0, 1.2];
+    let estimate = power::estimate(&spec, synthetic(means), &|_| {}).unwrap();
+    let (n, r) = (12.0, spec.replications as f64);
+    let grand = means.iter().sum::<f64>() / 3.0;
+    let lambda_f = n * means.iter().map(|m| (m - grand).powi(2)).sum::<f64>();
+    let pairs = [(0, 1), (0, 2), (1, 2)];
+    let mut analytic = vec![noncentral_f_power(
+        lambda_f,
+        2.0,
+        2.0 * (n - 1.0),
+        spec.alpha,
+    )];
+    analytic.extend(pairs.map(|(a, b)| {
+        let lambda = (means[a] - means[b]) * (n / 2.0).sqrt();
+        noncentral_t_power(lambda, n - 1.0, spec.alpha / 3.0)
+    }));
+    // The references themselves: no effect has the level's power; G*Power's example of a
+    // paired t-test (d_z = 0.5, N = 34, two-sided alpha 0.05) has power 0.8077775.
+    assert!(
+        (analytic[1] - spec.alpha / 3.0).abs() < 1e-6,
+        "{}",
+        analytic[1]
+    );
+    assert!((noncentral_f_power(1e-12, 2.0, 22.0, 0.05) - 0.05).abs() < 1e-9);
+    let gpower = noncentral_t_power(0.5 * 34f64.sqrt(), 33.0, 0.05);
+    assert!((gpower - 0.8077775).abs() < 1e-5, "{gpower}");
+    for m in &estimate.measures {
+        for (t, p) in m.tests.iter().zip(&analytic) {
+            let tolerance = 3.0 * (p * (1.0 - p) / r).sqrt();
+            let got = t.power[0].power;
+            assert!(
+                (got - p).abs() <= tolerance,
+                "{} {}: {got} not within {tolerance} of {p}",
+                m.measure,
+                t.test
+            );
+        }
+    }
+}
+
+/// The text names how the rows are filled: 4 people are rows 2/1/1, and each measure has its
+/// table with the four tests and the smallest N for each target.
+#[test]
+fn the_text_says_how_rows_are_filled() {
+    let (code, out, err) = power_cli(&["--participants", "4", "--replications", "2", "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("least-used row"), "{out}");
+    assert!(out.contains("     4     2/1/1"), "{out}");
+    for label in [
+        "Average trust",
+        "End-of-mission trust",
+        "Agreements",
+        "Performance",
+    ] {
+        assert!(out.contains(&format!("\n{label}\n")), "{label}");
+    }
+    assert_eq!(
+        out.matches("80%: ").count(),
+        16,
+        "a target line per measure x test"
+    );
+}
