@@ -173,3 +173,37 @@ test('served by the collector, its policy lets the report\'s own style through a
     await collector.stop();
   }
 });
+
+test('web/analyze.html loads the export from a collector with the admin token, and says why when refused', async () => {
+  const collector = await startCollector({ args: ['--db', join(tempDir(), 'db.sqlite')] });
+  try {
+    const page = await browser.newPage();
+    await page.goto(`${collector.url}/analyze.html`);
+    const requests = [];
+    page.on('request', (r) => requests.push(r.url()));
+    // A wrong token: refused, in the collector's words, and nothing shown.
+    await page.fill('#collector-token', 'not-the-token-0123456789');
+    await page.click('#collector-load');
+    await page.waitForFunction(() => document.getElementById('status').textContent.includes('refused'));
+    assert.match(await page.locator('#status').innerText(), /HTTP 401/);
+    assert.equal(await page.locator('#report').isVisible(), false);
+    // The right token, the address left empty (this page's own collector): the export the CLI
+    // would read, with the CLI's answer (this collector holds no session: the CLI's error).
+    const res = await fetch(`${collector.url}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${collector.token}` } });
+    const exported = await res.text();
+    let cli = '';
+    try { execFileSync(BIN, ['analyze', '-'], { input: exported, encoding: 'utf8', stdio: 'pipe' }); } catch (e) { cli = e.stderr; }
+    await page.fill('#collector-token', collector.token);
+    await page.click('#collector-load');
+    await page.waitForFunction(() => !document.getElementById('status').textContent.startsWith('Loading')
+      && !document.getElementById('status').textContent.includes('refused'));
+    const message = await page.locator('#status').innerText();
+    assert.ok(cli !== '' && cli.includes(message), `${message} vs ${cli}`);
+    // The token went in a header, never in the URL, and nowhere but this collector.
+    assert.ok(requests.every((u) => u.startsWith(collector.url) && !u.includes('token')), requests.join('\n'));
+    assert.equal(await page.evaluate(() => JSON.stringify({ ...localStorage }) + JSON.stringify({ ...sessionStorage })), '{}{}');
+    await page.close();
+  } finally {
+    await collector.stop();
+  }
+});

@@ -1,5 +1,6 @@
 // The analysis page (web/analyze.html, docs/analysis.md "In the browser"): reads the chosen or
-// dropped export and the form's options, asks the analysis module for the report's HTML (the
+// dropped export, or fetches it from a collector with the admin token (held in this tab's memory
+// only: never in the URL or in storage), and the form's options, asks the analysis module for the report's HTML (the
 // CLI's, by the same Rust: crate/src/wasm_analysis.rs) and shows it in a frame that runs no
 // script. Nothing is computed here.
 import init, { analyzeExport } from '../pkg-analysis/analysis.js';
@@ -63,9 +64,37 @@ async function read(file) {
   await analyze();
 }
 
+/**
+ * The export from the collector at the form's address (this page's own origin when left empty),
+ * with the admin token as a Bearer header; says what went wrong in the collector's own words.
+ */
+async function fetchExport() {
+  const base = input('collector-url').value.trim().replace(/\/+$/, '') || window.location.origin;
+  const token = input('collector-token').value.trim();
+  if (token === '') { say('Enter the admin token (the collector prints where it keeps it when it starts).', true); return; }
+  let res;
+  say(`Loading the export from ${base}...`);
+  try {
+    res = await fetch(`${base}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${token}` }, cache: 'no-store' });
+  } catch {
+    say(`Could not reach ${base}. Is the address right, and does the collector allow this page's origin (trustaware serve --allow-origin ${window.location.origin})?`, true);
+    return;
+  }
+  if (!res.ok) {
+    const body = await res.json().catch(() => null);
+    const why = typeof body?.error === 'string' ? body.error : res.statusText;
+    say(res.status === 401 || res.status === 403 ? `The collector refused the token (HTTP ${res.status}): ${why}` : `The collector answered HTTP ${res.status}: ${why}`, true);
+    return;
+  }
+  text = await res.text();
+  await analyze();
+}
+
+document.getElementById('collector-load').addEventListener('click', fetchExport);
 input('file').addEventListener('change', () => { const f = input('file').files[0]; if (f) read(f); });
 document.getElementById('analyze-form').addEventListener('change', (e) => {
-  if (/** @type {HTMLElement} */ (e.target).id !== 'file') analyze();
+  const id = /** @type {HTMLElement} */ (e.target).id;
+  if (id !== 'file' && !id.startsWith('collector-')) analyze();
 });
 drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
 drop.addEventListener('dragleave', () => drop.classList.remove('over'));

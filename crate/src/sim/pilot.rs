@@ -330,7 +330,7 @@ fn human(
 }
 
 /// Plays participant `index`'s three missions in `order`. The practice is played apart
-/// ([`play_practice`]) from its own streams, so skipping it changes nothing here.
+/// (`play_practice`) from its own streams, so skipping it changes nothing here.
 pub fn play_person(
     study: &PilotStudy,
     options: &PilotOptions,
