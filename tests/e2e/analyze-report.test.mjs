@@ -185,20 +185,16 @@ test('web/analyze.html loads the export from a collector with the admin token, a
     await page.fill('#collector-token', 'not-the-token-0123456789');
     await page.click('#collector-load');
     await page.waitForFunction(() => document.getElementById('status').textContent.includes('refused'));
-    assert.match(await page.locator('#status').innerText(), /HTTP 401/);
+    assert.match(await page.locator('#status').innerText(), /HTTP 403\): wrong admin token/);
     assert.equal(await page.locator('#report').isVisible(), false);
-    // The right token, the address left empty (this page's own collector): the export the CLI
-    // would read, with the CLI's answer (this collector holds no session: the CLI's error).
+    // The right token, the address left empty (this page's own collector): the report the CLI
+    // writes for the same export (this collector holds no session yet: an empty report).
     const res = await fetch(`${collector.url}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${collector.token}` } });
-    const exported = await res.text();
-    let cli = '';
-    try { execFileSync(BIN, ['analyze', '-'], { input: exported, encoding: 'utf8', stdio: 'pipe' }); } catch (e) { cli = e.stderr; }
+    const cli = execFileSync(BIN, ['analyze', '--format', 'html', '-'], { input: await res.text(), encoding: 'utf8' });
     await page.fill('#collector-token', collector.token);
     await page.click('#collector-load');
-    await page.waitForFunction(() => !document.getElementById('status').textContent.startsWith('Loading')
-      && !document.getElementById('status').textContent.includes('refused'));
-    const message = await page.locator('#status').innerText();
-    assert.ok(cli !== '' && cli.includes(message), `${message} vs ${cli}`);
+    await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('Report ready'));
+    assert.equal(await frameHtml(page), cli);
     // The token went in a header, never in the URL, and nowhere but this collector.
     assert.ok(requests.every((u) => u.startsWith(collector.url) && !u.includes('token')), requests.join('\n'));
     assert.equal(await page.evaluate(() => JSON.stringify({ ...localStorage }) + JSON.stringify({ ...sessionStorage })), '{}{}');
