@@ -6,6 +6,7 @@
 
 mod attacks;
 mod bad_inputs;
+mod codebook;
 mod concurrency;
 mod contract;
 mod export;

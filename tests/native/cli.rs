@@ -423,3 +423,20 @@ fn simulate_sensitivity_flags_change_the_model() {
     ]);
     assert_eq!(spelled, observed);
 }
+
+/// docs/codebook.md is what `trustaware codebook` prints today (regenerate it with
+/// `target/release/trustaware codebook > docs/codebook.md` when a column changes).
+#[test]
+fn the_committed_codebook_is_current() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_trustaware"))
+        .args(["codebook", "--format", "md"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let committed = std::fs::read_to_string(root.join("docs/codebook.md")).unwrap();
+    assert!(
+        String::from_utf8(out.stdout).unwrap() == committed,
+        "docs/codebook.md is stale: regenerate it with `trustaware codebook > docs/codebook.md`"
+    );
+}

@@ -42,6 +42,13 @@ enum Command {
     /// Fit each participant's trust parameters from the export's ratings; print them as a
     /// population file for `simulate --participants`.
     Fit(fit::FitArgs),
+    /// Print the codebook of the export's CSV tables: every column's type, unit, allowed values
+    /// and meaning (docs/codebook.md is its Markdown).
+    Codebook {
+        /// `md` (Markdown) or `csv`.
+        #[arg(long, default_value = "md", value_parser = ["md", "csv"])]
+        format: String,
+    },
     /// Print the TypeScript declarations of the records, configs and views (scripts/build
     /// writes them to web/pkg/types.d.ts).
     Schema,
@@ -65,6 +72,14 @@ pub fn main() -> ExitCode {
         Command::Fit(args) => fit::run(args),
         Command::Pilot(args) => pilot::run(args),
         Command::Power(args) => power::run(args),
+        Command::Codebook { format } => {
+            use trustaware::collector::columns;
+            match format.as_str() {
+                "csv" => print!("{}", columns::codebook_csv()),
+                _ => print!("{}", columns::codebook_markdown()),
+            }
+            Ok(())
+        }
         Command::Schema => {
             print!("{}", trustaware::schema::typescript());
             Ok(())

@@ -20,10 +20,10 @@ use serde_json::{Map, Value};
 use super::clock::Clock;
 use super::db::{self, Db, NewRecord, NewSession};
 use super::error::ApiError;
-use super::export;
 use super::json::{from_body, from_value};
 use super::limits::{ClientKey, RateLimiter, SessionRoom};
 use super::study::Studies;
+use super::{columns, export};
 
 /// The most records one batch may hold.
 pub const MAX_BATCH: usize = 1000;
@@ -484,36 +484,37 @@ pub async fn complete(
     })))
 }
 
-/// `GET /api/v1/export?format=csv|json[&table=trials|questionnaires|missions]` (admin).
+/// `GET /api/v1/export?format=csv|json[&table=NAME][&study=ID][&raw=true]` (admin); the
+/// tables are [`export::Kind::TABLES`].
 pub async fn export(
     State(state): State<Shared>,
     headers: HeaderMap,
     Query(query): Query<BTreeMap<String, String>>,
 ) -> Result<Response, ApiError> {
     require_admin(&headers, &state.admin_token)?;
-    for key in query.keys() {
-        if !matches!(key.as_str(), "format" | "table" | "raw") {
-            return Err(ApiError::field(
-                StatusCode::BAD_REQUEST,
-                key.clone(),
-                format!("unknown query parameter `{key}`"),
-            ));
-        }
-    }
+    only_params(&query, &["format", "table", "raw", "study"])?;
     let format = query.get("format").map(String::as_str).unwrap_or("json");
     let table = query.get("table").map(String::as_str);
     let kind = match (format, table) {
         ("json", None) => export::Kind::Json,
-        ("csv", None | Some("trials")) => export::Kind::Trials,
-        ("csv", Some("questionnaires")) => export::Kind::Questionnaires,
-        ("csv", Some("missions")) => export::Kind::Missions,
-        ("csv" | "json", Some(_)) => {
-            return Err(ApiError::field(
-                StatusCode::BAD_REQUEST,
-                "table",
-                "table must be trials, questionnaires or missions (with format=csv)",
-            ));
-        }
+        ("csv", None) => export::Kind::Trials,
+        ("csv" | "json", Some(name)) => match (format, export::Kind::table(name)) {
+            ("csv", Some(kind)) => kind,
+            _ => {
+                let names: Vec<&str> = export::Kind::TABLES
+                    .iter()
+                    .filter_map(|k| k.columns().map(|t| t.name))
+                    .collect();
+                return Err(ApiError::field(
+                    StatusCode::BAD_REQUEST,
+                    "table",
+                    format!(
+                        "table must be one of {} (with format=csv)",
+                        names.join(", ")
+                    ),
+                ));
+            }
+        },
         _ => {
             return Err(ApiError::field(
                 StatusCode::BAD_REQUEST,
@@ -522,6 +523,10 @@ pub async fn export(
             ));
         }
     };
+    let study = query
+        .get("study")
+        .map(|id| known_study(&state, id))
+        .transpose()?;
     let raw = match query.get("raw").map(String::as_str) {
         None | Some("false") => false,
         Some("true") => true,
@@ -533,7 +538,75 @@ pub async fn export(
             ));
         }
     };
-    export::stream(state.db.path(), kind, raw).await
+    export::stream(state.db.path(), kind, study, raw).await
+}
+
+/// A 400 naming the first query parameter not in `allowed`.
+fn only_params(query: &BTreeMap<String, String>, allowed: &[&str]) -> Result<(), ApiError> {
+    match query.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(key) => Err(ApiError::field(
+            StatusCode::BAD_REQUEST,
+            key.clone(),
+            format!("unknown query parameter `{key}`"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `id` as a `study=` filter: a study this collector serves (any id of at most 128 characters
+/// when it serves every study), else a 400 naming `study`.
+fn known_study(state: &Shared, id: &str) -> Result<String, ApiError> {
+    if id.is_empty() || id.len() > 128 || state.studies.get(id).is_err() {
+        return Err(ApiError::field(
+            StatusCode::BAD_REQUEST,
+            "study",
+            format!(
+                "unknown study {:?}",
+                id.chars().take(128).collect::<String>()
+            ),
+        ));
+    }
+    Ok(id.to_string())
+}
+
+/// `GET /api/v1/codebook?format=md|csv` (admin): every column of every export table.
+pub async fn codebook(
+    State(state): State<Shared>,
+    headers: HeaderMap,
+    Query(query): Query<BTreeMap<String, String>>,
+) -> Result<Response, ApiError> {
+    require_admin(&headers, &state.admin_token)?;
+    only_params(&query, &["format"])?;
+    let (body, content_type, name) = match query.get("format").map(String::as_str) {
+        None | Some("md") => (
+            columns::codebook_markdown(),
+            "text/markdown; charset=utf-8",
+            "codebook.md",
+        ),
+        Some("csv") => (
+            columns::codebook_csv(),
+            "text/csv; charset=utf-8",
+            "codebook.csv",
+        ),
+        Some(_) => {
+            return Err(ApiError::field(
+                StatusCode::BAD_REQUEST,
+                "format",
+                "format must be md or csv",
+            ));
+        }
+    };
+    Ok((
+        [
+            (header::CONTENT_TYPE, content_type.to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{name}\""),
+            ),
+        ],
+        body,
+    )
+        .into_response())
 }
 
 /// `GET /api/v1/status` (admin): per study and condition order, completed/active/abandoned.

@@ -696,7 +696,7 @@ pub struct RecordRow {
 #[cfg(test)]
 pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
     let mut sessions = Vec::new();
-    for_each_session(conn, |s| {
+    for_each_session(conn, None, |s| {
         sessions.push(s);
         Ok(())
     })?;
@@ -705,9 +705,10 @@ pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
 
 /// Hands `f` every session with its records, one at a time, in creation order and seq order,
 /// all from one snapshot: memory holds one session, whatever the database's size (the
-/// streamed export).
+/// streamed export). With `study`, only that study's sessions.
 pub fn for_each_session(
     conn: &Connection,
+    study: Option<&str>,
     mut f: impl FnMut(SessionRow) -> Result<(), ApiError>,
 ) -> Result<(), ApiError> {
     let tx = conn.unchecked_transaction()?; // one snapshot for every query
@@ -715,13 +716,13 @@ pub fn for_each_session(
         "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
                 order_row, created_ms, last_seen_ms, completed_ms, acked_through,
                 COALESCE(participant_key, participant_id), attempt, attempt_of, pilot
-         FROM sessions ORDER BY created_ms, id",
+         FROM sessions WHERE ?1 IS NULL OR study_id = ?1 ORDER BY created_ms, id",
     )?;
     let mut records = tx.prepare(
         "SELECT seq, kind, data, extra, received_ms FROM records
          WHERE session_id = ?1 ORDER BY seq",
     )?;
-    let mut rows = stmt.query([])?;
+    let mut rows = stmt.query(params![study])?;
     while let Some(r) = rows.next()? {
         let mut s = SessionRow {
             id: r.get(0)?,

@@ -21,7 +21,8 @@ use std::task::{Context, Poll};
 
 use crate::analysis::{self, MissionMeasures};
 use crate::record::{ItemValue, QuestionnaireRecord, Record, RecordKind, SessionMeta, TrialRecord};
-use crate::session::{self, SessionData};
+use crate::session::{self, MissionOutcome, SessionData};
+use crate::strategy::Strategy;
 use axum::body::Body;
 use axum::http::{HeaderValue, header};
 use axum::response::Response;
@@ -30,6 +31,7 @@ use rusqlite::Connection;
 use serde_json::{Value, json};
 use tokio::sync::mpsc;
 
+use super::columns;
 use super::db::{self, SessionRow, condition_order};
 use super::error::ApiError;
 
@@ -40,16 +42,47 @@ pub enum Kind {
     Trials,
     Questionnaires,
     Missions,
+    Wide,
+    Sessions,
+    Events,
 }
 
 impl Kind {
+    /// The CSV tables, by their `table=` name.
+    pub const TABLES: [Kind; 6] = [
+        Kind::Trials,
+        Kind::Questionnaires,
+        Kind::Missions,
+        Kind::Wide,
+        Kind::Sessions,
+        Kind::Events,
+    ];
+
+    /// The CSV table named `name` (`trials`, ...).
+    pub fn table(name: &str) -> Option<Kind> {
+        Kind::TABLES
+            .into_iter()
+            .find(|k| k.columns().is_some_and(|t| t.name == name))
+    }
+
+    /// The table's columns (none for the JSON export).
+    pub fn columns(self) -> Option<columns::Table> {
+        Some(match self {
+            Kind::Json => return None,
+            Kind::Trials => columns::trials(),
+            Kind::Questionnaires => columns::questionnaires(),
+            Kind::Missions => columns::missions(),
+            Kind::Wide => columns::wide(),
+            Kind::Sessions => columns::sessions(),
+            Kind::Events => columns::events(),
+        })
+    }
+
     /// Its content type and file name.
-    fn file(self) -> (&'static str, &'static str) {
-        match self {
-            Kind::Json => ("application/json", "trustaware.json"),
-            Kind::Trials => (CSV, "trials.csv"),
-            Kind::Questionnaires => (CSV, "questionnaires.csv"),
-            Kind::Missions => (CSV, "missions.csv"),
+    fn file(self) -> (&'static str, String) {
+        match self.columns() {
+            None => ("application/json", "trustaware.json".to_string()),
+            Some(t) => (CSV, format!("{}.csv", t.name)),
         }
     }
 }
@@ -60,8 +93,14 @@ const CSV: &str = "text/csv; charset=utf-8";
 const CHUNK: usize = 64 * 1024;
 const CHUNKS_WAITING: usize = 8;
 
-/// The export of the database at `path` as a streamed response (a 500 if it cannot be opened).
-pub async fn stream(path: &Path, kind: Kind, raw: bool) -> Result<Response, ApiError> {
+/// The export of the database at `path` (only `study`'s sessions, if given) as a streamed
+/// response (a 500 if it cannot be opened).
+pub async fn stream(
+    path: &Path,
+    kind: Kind,
+    study: Option<String>,
+    raw: bool,
+) -> Result<Response, ApiError> {
     let path = path.to_path_buf();
     let (tx, rx) = mpsc::channel::<io::Result<Bytes>>(CHUNKS_WAITING);
     let (opened_tx, opened) = tokio::sync::oneshot::channel::<Result<(), ApiError>>();
@@ -78,8 +117,8 @@ pub async fn stream(path: &Path, kind: Kind, raw: bool) -> Result<Response, ApiE
             buf: Vec::with_capacity(CHUNK),
             tx: tx.clone(),
         };
-        let done =
-            write(&conn, kind, raw, &mut out).and_then(|()| out.send().map_err(ApiError::internal));
+        let done = write(&conn, kind, study.as_deref(), raw, &mut out)
+            .and_then(|()| out.send().map_err(ApiError::internal));
         if done.is_err() && !tx.is_closed() {
             let _ = tx.blocking_send(Err(io::Error::other("the export failed")));
         }
@@ -96,43 +135,38 @@ pub async fn stream(path: &Path, kind: Kind, raw: bool) -> Result<Response, ApiE
     Ok(res)
 }
 
-/// Writes the whole export of `kind` from `conn` to `out`, session by session.
+/// Writes the whole export of `kind` from `conn` (only `study`'s sessions, if given) to `out`,
+/// session by session.
 pub fn write(
     conn: &Connection,
     kind: Kind,
+    study: Option<&str>,
     raw: bool,
     out: &mut impl Write,
 ) -> Result<(), ApiError> {
-    match kind {
-        Kind::Json => {
-            let mut json = JsonExport::start(out)?;
-            db::for_each_session(conn, |s| json.session(&s))?;
-            json.finish()
+    let Some(table) = kind.columns() else {
+        let mut json = JsonExport::start(out)?;
+        db::for_each_session(conn, study, |s| json.session(&s))?;
+        return json.finish();
+    };
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(table.header()).map_err(ApiError::internal)?;
+    db::for_each_session(conn, study, |s| {
+        let cells = session_cells(&s, raw)?;
+        let rows = match kind {
+            Kind::Trials => trial_rows(&s, &cells)?,
+            Kind::Questionnaires => questionnaire_rows(&s, &cells, raw)?,
+            Kind::Missions => mission_rows(&s, &cells, raw)?,
+            Kind::Wide => vec![wide_row(&s, cells, raw)?],
+            Kind::Sessions => vec![session_row(&s, cells, raw)?],
+            _ => event_rows(&s, &cells, raw)?,
+        };
+        for row in rows {
+            w.write_record(&row).map_err(ApiError::internal)?;
         }
-        Kind::Trials | Kind::Questionnaires | Kind::Missions => {
-            let mut w = csv::Writer::from_writer(out);
-            let columns: &[&str] = match kind {
-                Kind::Trials => &TRIAL_COLUMNS,
-                Kind::Questionnaires => &QUESTIONNAIRE_COLUMNS,
-                _ => &MISSION_COLUMNS,
-            };
-            let header: Vec<&str> = SESSION_COLUMNS.iter().chain(columns).copied().collect();
-            w.write_record(&header).map_err(ApiError::internal)?;
-            db::for_each_session(conn, |s| {
-                let cells = session_cells(&s, raw)?;
-                let rows = match kind {
-                    Kind::Trials => trial_rows(&s, &cells)?,
-                    Kind::Questionnaires => questionnaire_rows(&s, &cells, raw)?,
-                    _ => mission_rows(&s, &cells, raw)?,
-                };
-                for row in rows {
-                    w.write_record(&row).map_err(ApiError::internal)?;
-                }
-                Ok(())
-            })?;
-            w.flush().map_err(ApiError::internal)
-        }
-    }
+        Ok(())
+    })?;
+    w.flush().map_err(ApiError::internal)
 }
 
 /// The JSON export written session by session: `{"sessions":[...]}`.
@@ -287,19 +321,7 @@ fn session_json(s: &SessionRow) -> Result<Value, ApiError> {
     }))
 }
 
-/// The columns every CSV table starts with.
-const SESSION_COLUMNS: [&str; 9] = [
-    "session_id",
-    "study_id",
-    "platform",
-    "participant_id",
-    "condition_order",
-    "order_row",
-    "assigned_order",
-    "completed",
-    "simulated",
-];
-
+/// The cells of [`columns::session_columns`].
 fn session_cells(s: &SessionRow, raw: bool) -> Result<Vec<String>, ApiError> {
     // The last session_meta decides `simulated` (empty when the page sent none) and the
     // condition order the page actually ran, which differs from the collector's assignment
@@ -383,40 +405,6 @@ fn order_position(mission: u32) -> String {
     (u64::from(mission) + 1).to_string()
 }
 
-/// The trial columns after [`SESSION_COLUMNS`]; the posterior is in the JSON export only.
-pub const TRIAL_COLUMNS: [&str; 30] = [
-    "seq",
-    "attempt",
-    "mission",
-    "strategy",
-    "order_position",
-    "site",
-    "reading",
-    "threat",
-    "recommendation",
-    "action",
-    "followed",
-    "health_before",
-    "health_after",
-    "time_before_s",
-    "time_after_s",
-    "response_time_ms",
-    "trust_rating",
-    "agent_trust_estimate",
-    "agent_theta_hat_alpha0",
-    "agent_theta_hat_beta0",
-    "agent_theta_hat_ws",
-    "agent_theta_hat_wf",
-    "agent_health_weight_estimate",
-    "agent_robot_health_weight",
-    "agent_q0",
-    "agent_q1",
-    "agent_fit_iterations",
-    "agent_fit_gradient_norm",
-    "agent_fit_converged",
-    "received_at_ms",
-];
-
 /// The trials table's rows of one session (every cell after the session's is a number, a
 /// boolean or a strategy name).
 fn trial_rows(s: &SessionRow, cells: &[String]) -> Result<Vec<Vec<String>>, ApiError> {
@@ -469,28 +457,6 @@ fn trial_rows(s: &SessionRow, cells: &[String]) -> Result<Vec<Vec<String>>, ApiE
     }
     Ok(rows)
 }
-
-/// The questionnaire columns after [`SESSION_COLUMNS`]: one row per item. `other_text` is what
-/// was typed for a choice's "other" option; `attention_expected` and `attention_passed` are
-/// filled for attention-check items only.
-pub const QUESTIONNAIRE_COLUMNS: [&str; 16] = [
-    "seq",
-    "instrument",
-    "mission",
-    "strategy",
-    "order_position",
-    "item_index",
-    "item_id",
-    "value",
-    "min",
-    "max",
-    "reverse",
-    "subscale",
-    "response_time_ms",
-    "other_text",
-    "attention_expected",
-    "attention_passed",
-];
 
 /// The questionnaires table's rows of one session: a text answer, the item's id, subscale and
 /// other text are text cells, a numeric answer (or expected answer) stays a number.
@@ -552,32 +518,6 @@ fn questionnaire_rows(
     Ok(rows)
 }
 
-/// The per-mission columns after [`SESSION_COLUMNS`]: one row per mission of the last attempt,
-/// kept or excluded by [`session::missions`] (the pipeline `trustaware analyze` runs too), the
-/// measures from [`analysis::mission_measures`] (empty for an excluded mission);
-/// `page_performance` is what the page's `mission_summary` said.
-pub const MISSION_COLUMNS: [&str; 19] = [
-    "attempt",
-    "mission",
-    "ended_by",
-    "strategy",
-    "order_position",
-    "sites",
-    "agreements",
-    "initial_trust_rating",
-    "average_trust",
-    "end_trust",
-    "health_left_pct",
-    "time_spent_pct",
-    "time_limit_s",
-    "reported_health_weight",
-    "performance",
-    "page_performance",
-    "excluded",
-    "exclusion",
-    "exclusion_reason",
-];
-
 /// A session's stored records, typed for the pipeline. They were validated when they arrived,
 /// so a failure here is the collector's own.
 fn session_records(s: &SessionRow) -> Result<Vec<Record<SessionData>>, ApiError> {
@@ -597,52 +537,159 @@ fn session_records(s: &SessionRow) -> Result<Vec<Record<SessionData>>, ApiError>
         .collect()
 }
 
-/// The missions table's rows of one session (the exclusion reason is a text cell).
+/// The missions table's rows of one session: only its last attempt (the earlier ones are in
+/// the trials table), each mission kept with its measures or excluded with its reason.
 fn mission_rows(s: &SessionRow, cells: &[String], raw: bool) -> Result<Vec<Vec<String>>, ApiError> {
-    let mut rows = Vec::new();
-    {
-        // Only the session's last attempt (the earlier ones are in the trials table), each
-        // mission kept with its measures or excluded with its reason.
-        let decided = session::missions(&session_records(s)?);
-        for m in &decided.missions {
-            let summary = m.summary.as_ref();
-            let kept = m.measures.as_ref().ok();
-            let measure = |f: fn(&MissionMeasures) -> String| kept.map(f).unwrap_or_default();
+    let decided = session::missions(&session_records(s)?);
+    let attempt = session_attempt(s, decided.attempt);
+    Ok(decided
+        .missions
+        .iter()
+        .map(|m| {
             let mut row = cells.to_vec();
-            row.extend([
-                (decided.attempt + u32::try_from(s.attempt).unwrap_or(0)).to_string(),
-                m.mission.to_string(),
-                summary
-                    .and_then(|m| m.ended_by)
-                    .map(|e| e.name().to_string())
-                    .unwrap_or_default(),
-                m.strategy.map(|s| s.name().to_string()).unwrap_or_default(),
-                order_position(m.mission),
-                m.sites.to_string(),
-                measure(|x| x.agreements.to_string()),
-                opt(summary.and_then(|m| m.initial_trust_rating)),
-                measure(|x| opt(x.average_trust)),
-                measure(|x| opt(x.end_trust)),
-                measure(|x| x.health_left_pct.to_string()),
-                measure(|x| x.time_spent_pct.to_string()),
-                m.limits.time_limit_s.to_string(),
-                opt(m.reported_health_weight()),
-                measure(|x| opt(x.performance)),
-                opt(summary.map(|m| m.performance)),
-                m.measures.is_err().to_string(),
-                m.measures
+            row.push(attempt.clone());
+            row.extend(mission_cells(m, raw));
+            row
+        })
+        .collect())
+}
+
+/// The attempt number of a session's `attempt`-th restart.
+fn session_attempt(s: &SessionRow, attempt: u32) -> String {
+    (attempt + u32::try_from(s.attempt).unwrap_or(0)).to_string()
+}
+
+/// The cells of one mission in the missions table after `attempt` (the exclusion reason is a
+/// text cell).
+fn mission_cells(m: &MissionOutcome, raw: bool) -> Vec<String> {
+    let summary = m.summary.as_ref();
+    let kept = m.measures.as_ref().ok();
+    let measure = |f: fn(&MissionMeasures) -> String| kept.map(f).unwrap_or_default();
+    let excluded = m.measures.as_ref().err();
+    vec![
+        m.mission.to_string(),
+        summary
+            .and_then(|m| m.ended_by)
+            .map(|e| e.name().to_string())
+            .unwrap_or_default(),
+        m.strategy.map(|s| s.name().to_string()).unwrap_or_default(),
+        order_position(m.mission),
+        m.sites.to_string(),
+        measure(|x| x.agreements.to_string()),
+        opt(summary.and_then(|m| m.initial_trust_rating)),
+        measure(|x| opt(x.average_trust)),
+        measure(|x| opt(x.end_trust)),
+        measure(|x| x.health_left_pct.to_string()),
+        measure(|x| x.time_spent_pct.to_string()),
+        m.limits.time_limit_s.to_string(),
+        opt(m.reported_health_weight()),
+        measure(|x| opt(x.performance)),
+        opt(summary.map(|m| m.performance)),
+        excluded.is_some().to_string(),
+        excluded.map(|e| e.code().to_string()).unwrap_or_default(),
+        excluded
+            .map(|e| text_cell(&e.to_string(), raw))
+            .unwrap_or_default(),
+    ]
+}
+
+/// The wide table's row of one session: the missions table's measures of its last attempt,
+/// picked by column name for each strategy (empty where that strategy's mission is missing).
+fn wide_row(s: &SessionRow, mut cells: Vec<String>, raw: bool) -> Result<Vec<String>, ApiError> {
+    let decided = session::missions(&session_records(s)?);
+    cells.push(session_attempt(s, decided.attempt));
+    // The missions table's columns after the session's and `attempt`, as mission_cells has them.
+    let names: Vec<String> = columns::missions()
+        .columns
+        .into_iter()
+        .skip(columns::session_columns().len() + 1)
+        .map(|c| c.name)
+        .collect();
+    let measures = columns::wide_measures();
+    for strategy in Strategy::ALL {
+        let mission = decided
+            .missions
+            .iter()
+            .find(|m| m.strategy == Some(strategy))
+            .map(|m| mission_cells(m, raw));
+        for measure in &measures {
+            let at = names.iter().position(|n| *n == measure.name);
+            cells.push(
+                mission
                     .as_ref()
-                    .err()
-                    .map(|e| e.code().to_string())
+                    .zip(at)
+                    .map(|(m, i)| m[i].clone())
                     .unwrap_or_default(),
-                m.measures
-                    .as_ref()
-                    .err()
-                    .map(|e| text_cell(&e.to_string(), raw))
-                    .unwrap_or_default(),
-            ]);
-            rows.push(row);
+            );
         }
+    }
+    Ok(cells)
+}
+
+/// The sessions table's row of one session.
+fn session_row(s: &SessionRow, mut cells: Vec<String>, raw: bool) -> Result<Vec<String>, ApiError> {
+    let meta = typed::<SessionMeta>(s, "session_meta")?
+        .pop()
+        .map(|(_, m)| m);
+    let (mut hidden, mut hidden_ms) = (0u32, 0.0);
+    for (_, e) in typed::<Value>(s, "event")? {
+        if e.get("name").and_then(Value::as_str) == Some("clock_paused") {
+            hidden += 1;
+            hidden_ms += e.get("paused_ms").and_then(Value::as_f64).unwrap_or(0.0);
+        }
+    }
+    let end = s.completed_ms.unwrap_or(s.last_seen_ms);
+    let text = |t: Option<&str>| t.map(|t| text_cell(t, raw)).unwrap_or_default();
+    let window = meta.as_ref().and_then(|m| m.window);
+    cells.extend([
+        s.attempt.to_string(),
+        s.created_ms.to_string(),
+        s.last_seen_ms.to_string(),
+        s.completed_ms.map(|t| t.to_string()).unwrap_or_default(),
+        ((end - s.created_ms).max(0) as f64 / 1000.0).to_string(),
+        s.records.len().to_string(),
+        text(meta.as_ref().map(|m| m.app_version.as_str())),
+        text(s.config_hash.as_deref()),
+        text(meta.as_ref().and_then(|m| m.user_agent.as_deref())),
+        window.map(|w| w.width.to_string()).unwrap_or_default(),
+        window.map(|w| w.height.to_string()).unwrap_or_default(),
+        hidden.to_string(),
+        hidden_ms.to_string(),
+    ]);
+    Ok(cells)
+}
+
+/// The events table's rows of one session (the name and the whole event are text cells).
+fn event_rows(s: &SessionRow, cells: &[String], raw: bool) -> Result<Vec<Vec<String>>, ApiError> {
+    let attempt = attempts(s);
+    let mut rows = Vec::new();
+    for (r, attempt) in s
+        .records
+        .iter()
+        .zip(&attempt)
+        .filter(|(r, _)| r.kind == "event")
+    {
+        let e: Value = parse(&r.data)?;
+        let client_ts = r
+            .extra
+            .as_deref()
+            .map(parse)
+            .transpose()?
+            .and_then(|x| x.get("client_ts").and_then(Value::as_i64));
+        let mut row = cells.to_vec();
+        row.extend([
+            r.seq.to_string(),
+            attempt.to_string(),
+            text_cell(e.get("name").and_then(Value::as_str).unwrap_or(""), raw),
+            e.get("mission")
+                .and_then(Value::as_u64)
+                .map(|m| m.to_string())
+                .unwrap_or_default(),
+            client_ts.map(|t| t.to_string()).unwrap_or_default(),
+            r.received_ms.to_string(),
+            text_cell(&r.data, raw),
+        ]);
+        rows.push(row);
     }
     Ok(rows)
 }

@@ -41,6 +41,7 @@
 
 mod api;
 mod clock;
+pub mod columns;
 mod conn;
 mod db;
 mod error;
@@ -320,6 +321,7 @@ fn router(
         .route("/api/v1/participants/status", post(api::participant_status))
         .route("/api/v1/export", get(api::export))
         .route("/api/v1/status", get(api::status))
+        .route("/api/v1/codebook", get(api::codebook))
         .route("/api", any(api::api_not_found))
         .route("/api/{*rest}", any(api::api_not_found))
         .route("/healthz", get(move || health::healthz(db.clone())))
