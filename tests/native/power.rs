@@ -27,6 +27,7 @@ fn spec(participants: Vec<usize>, replications: usize) -> PowerSpec {
         health_weight: WeightDistribution::Uniform,
         preference_noise: 0.05,
         population: None,
+        null: None,
     }
 }
 
@@ -141,6 +142,51 @@ fn the_null_rejects_at_alpha_within_monte_carlo_error() {
     }
 }
 
+/// The null design of the default study (issue 13, item 4): the adaptive agent in all three
+/// conditions, N = 12 (four per Latin-square row), R = 400 replications. Each test's rejection
+/// rate is its Type I error rate, checked against the level the test is run at: `alpha =
+/// 0.05` for the omnibus and `alpha / 3` for each Bonferroni pair (its Bonferroni p is below
+/// alpha exactly when its own p is below alpha / 3), with the binomial Monte Carlo standard
+/// error `sqrt(level (1 - level) / R)` and z = 3: `0.05 + 0.0327` and `0.0167 + 0.0191`.
+///
+/// The check is one-sided: no test rejects more often than its level allows. A test that did
+/// would inflate every power the analysis reports. It is not two-sided, because on these data
+/// the omnibus is conservative: the measures are not normal (agreements are counts, ratings lie
+/// on a slider, people differ widely in how much their trust moves), Mauchly's test rejects
+/// often and the Greenhouse-Geisser correction then lowers the rate below alpha (average trust:
+/// 0.017 over 600 replications; docs/planning.md, "The null design", has every rate). Sixteen
+/// checks at z = 3: a correct implementation fails one for a given seed with probability below
+/// 16 * 0.13% = 2.2%. The same spec without `null` rejects the omnibus of agreements far more
+/// often than the bound, so the check can fail.
+#[test]
+fn the_null_design_of_the_study_keeps_each_tests_level() {
+    let study = PilotStudy::parse(&std::fs::read_to_string(STUDY).unwrap()).unwrap();
+    let mut spec = spec(vec![12], 400);
+    spec.null = Some(trustaware::strategy::Strategy::Adaptive);
+    let estimate = power::run(&study, &spec, &|_| {}).unwrap();
+    let r = spec.replications as f64;
+    let z = 3.0;
+    let mut rates = Vec::new();
+    let mut above = Vec::new();
+    for m in &estimate.measures {
+        for (t, test) in m.tests.iter().enumerate() {
+            let level = if t == 0 { spec.alpha } else { spec.alpha / 3.0 };
+            let bound = level + z * (level * (1.0 - level) / r).sqrt();
+            let got = test.power[0].power;
+            rates.push(format!("{} {} {got}", m.measure, test.test));
+            if got > bound {
+                above.push(format!("{} {}: {got} > {bound}", m.measure, test.test));
+            }
+        }
+    }
+    assert!(above.is_empty(), "above the level: {above:?}; all: {rates:?}");
+    spec.null = None;
+    spec.replications = 40;
+    let study_design = power::run(&study, &spec, &|_| {}).unwrap();
+    let agreements = study_design.measures[2].tests[0].power[0].power;
+    assert!(agreements > 0.05 + 0.0327, "the study's own effect: {agreements}");
+}
+
 /// Means 0, 5, 10 in units of the noise: every test rejects in every replication already at
 /// N = 6 (power 1, standard error 0), so the smallest N for 80% and 90% is at most 6.
 #[test]
@@ -220,7 +266,7 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
 
 #[test]
 fn bad_input_exits_2_naming_the_flag() {
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 10] = [
         (&["--participants", "2:1:1"], "--participants"),
         (&["--participants", "2"], "--participants"),
         (&["--participants", "6:0:12"], "--participants"),
@@ -230,6 +276,7 @@ fn bad_input_exits_2_naming_the_flag() {
         (&["--target", "0"], "--target"),
         (&["--preference-noise", "2"], "--preference-noise"),
         (&["--threads", "0"], "--threads"),
+        (&["--null", "random"], "--null"),
     ];
     for (args, needle) in cases {
         // Checked before anything is simulated: the default 1,000 replications never run.

@@ -30,6 +30,7 @@ fn benches(c: &mut Criterion) {
             health_weight: WeightDistribution::Uniform,
             preference_noise: 0.05,
             population: None,
+            null: None,
         }
     };
     let mut group = c.benchmark_group("N = 24, one thread");

@@ -1,6 +1,6 @@
 //! `trustaware power`: the power of the study's tests by simulation, the in-silico pilot
-//! replicated and each replication tested as `trustaware analyze` tests it (docs/study.md,
-//! "Power analysis"; the library's [`trustaware::sim::power`]). Output: text (a table and a
+//! replicated and each replication tested as `trustaware analyze` tests it (docs/planning.md;
+//! the library's [`trustaware::sim::power`]). Output: text (a table and a
 //! curve per measure), JSON (the estimate serialized) or CSV (one row per N x measure x test).
 //!
 //! Replications run in parallel (rayon), each from its own seed, so the output is identical
@@ -13,6 +13,7 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 use trustaware::sim::pilot::{Counterbalance, PilotStudy, WeightDistribution};
 use trustaware::sim::power::{self, PowerEstimate, PowerSpec, parse_grid};
+use trustaware::strategy::Strategy;
 
 use super::CliError;
 
@@ -64,6 +65,10 @@ pub struct PowerArgs {
     /// output) instead of the 45 fitted participants, uniformly over all its members.
     #[arg(long, value_name = "FILE")]
     participants_file: Option<String>,
+    /// The null design: the agent plays this strategy in all three conditions (each mission
+    /// keeps its condition's label), so every rejection is a Type I error.
+    #[arg(long, value_name = "STRATEGY", value_parser = super::simulate::strategy)]
+    null: Option<Strategy>,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
@@ -88,6 +93,7 @@ impl PowerArgs {
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
             population: super::members(self.participants_file.as_deref())?,
+            null: self.null,
         };
         spec.validate().map_err(|e| {
             let flag = match e.field.as_str() {
@@ -189,6 +195,7 @@ fn write_json(
         "health_weight": spec.health_weight.text(),
         "preference_noise": spec.preference_noise,
         "counterbalancing": counterbalancing(study),
+        "null": spec.null.map(Strategy::name),
         "estimate": estimate,
     });
     serde_json::to_writer_pretty(&mut *out, &v)?;
@@ -238,12 +245,20 @@ fn write_text(
     )?;
     writeln!(
         out,
-        "Simulated people of the model (docs/study.md, \"Power analysis\"): trust parameters \
+        "Simulated people of the model (docs/planning.md): trust parameters \
          of {people}, health weight {}, preference noise {}.",
         spec.health_weight.text(),
         spec.preference_noise
     )?;
     writeln!(out, "Counterbalancing: {}.", counterbalancing(study))?;
+    if let Some(s) = spec.null {
+        writeln!(
+            out,
+            "Null design: the agent plays {} in all three conditions, so each rejection is a \
+             Type I error and each power below is a test's Type I error rate.",
+            s.name()
+        )?;
+    }
     writeln!(
         out,
         "Each cell: the share of replications in which the test's p (omnibus: as reported, \

@@ -28,14 +28,17 @@ fn axis(text: &str) -> Result<Axis, String> {
 #[derive(Clone)]
 pub struct Strategies(Vec<Strategy>);
 
+/// One strategy by its name (`--null` of `power` too).
+pub fn strategy(text: &str) -> Result<Strategy, String> {
+    Strategy::from_name(text.trim()).ok_or_else(|| {
+        let names: Vec<&str> = Strategy::ALL.iter().map(|s| s.name()).collect();
+        format!("`{}` is not one of {}", text.trim(), names.join(", "))
+    })
+}
+
 fn strategies(text: &str) -> Result<Strategies, String> {
     text.split(',')
-        .map(|s| {
-            Strategy::from_name(s.trim()).ok_or_else(|| {
-                let names: Vec<&str> = Strategy::ALL.iter().map(|s| s.name()).collect();
-                format!("`{}` is not one of {}", s.trim(), names.join(", "))
-            })
-        })
+        .map(strategy)
         .collect::<Result<Vec<_>, _>>()
         .map(Strategies)
 }

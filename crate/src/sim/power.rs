@@ -1,5 +1,5 @@
 //! Power analysis by simulation: the in-silico pilot ([`super::pilot`]) replicated, each
-//! replication tested as `trustaware analyze` tests a study (docs/study.md, "Power analysis";
+//! replication tested as `trustaware analyze` tests a study (docs/planning.md;
 //! `trustaware power`).
 //!
 //! A replication plays the largest `N` of the grid through the study with
@@ -14,6 +14,10 @@
 //! The smaller designs of a replication are the first people of its largest one (common random
 //! numbers): each `N`'s estimate is still that of `replications` independent pilots of `N`
 //! people, and the curve over `N` is smoother than independent pilots would make it.
+//!
+//! The null design ([`PowerSpec::null`]): every condition's agent plays one strategy, each
+//! mission still labelled with the condition it stands for, so the three conditions differ by
+//! chance alone and each test's rejection rate is its Type I error rate on this study's data.
 //!
 //! Seeds: replication `r` is the pilot of seed [`replication_seed`]`(seed, r)`, so its first
 //! `N` people are exactly `trustaware pilot --participants N --seed <that>`; the result is the
@@ -74,6 +78,9 @@ pub struct PowerSpec {
     pub preference_noise: f64,
     /// The trust parameters people are drawn from (`None`: the 45 fitted participants).
     pub population: Option<Arc<[TrustParams]>>,
+    /// The null design: `Some(s)` plays strategy `s` in all three conditions (`None`: each
+    /// condition its own strategy, the study as run).
+    pub null: Option<Strategy>,
 }
 
 impl PowerSpec {
@@ -265,7 +272,9 @@ where
 }
 
 /// The people of replication `r` of the pilot of `study`: its first `n` simulated
-/// participants in the collector's rows, measured.
+/// participants in the collector's rows, measured. Under a null design each person plays
+/// `spec.null` in every mission of the row's order (the same sites and the same person as
+/// otherwise), each mission relabelled with the condition it stands for.
 pub fn pilot_people(
     study: &PilotStudy,
     spec: &PowerSpec,
@@ -277,7 +286,17 @@ pub fn pilot_people(
         .orders(n)
         .into_iter()
         .enumerate()
-        .map(|(i, (_, order))| pilot::play_person(study, &options, i, order).map(person_values))
+        .map(|(i, (_, order))| {
+            let Some(null) = spec.null else {
+                return pilot::play_person(study, &options, i, order).map(person_values);
+            };
+            let mut played = pilot::play_person(study, &options, i, [null; 3])?;
+            for (m, condition) in played.missions.iter_mut().zip(order) {
+                m.summary.strategy = condition;
+                m.trials.iter_mut().for_each(|t| t.strategy = condition);
+            }
+            Ok(person_values(played))
+        })
         .collect()
 }
 
