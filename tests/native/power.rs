@@ -179,12 +179,18 @@ fn the_null_design_of_the_study_keeps_each_tests_level() {
             }
         }
     }
-    assert!(above.is_empty(), "above the level: {above:?}; all: {rates:?}");
+    assert!(
+        above.is_empty(),
+        "above the level: {above:?}; all: {rates:?}"
+    );
     spec.null = None;
     spec.replications = 40;
     let study_design = power::run(&study, &spec, &|_| {}).unwrap();
     let agreements = study_design.measures[2].tests[0].power[0].power;
-    assert!(agreements > 0.05 + 0.0327, "the study's own effect: {agreements}");
+    assert!(
+        agreements > 0.05 + 0.0327,
+        "the study's own effect: {agreements}"
+    );
 }
 
 /// Means 0, 5, 10 in units of the noise: every test rejects in every replication already at
