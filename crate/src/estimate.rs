@@ -185,43 +185,95 @@ fn ln_beta(a: f64, b: f64) -> f64 {
 /// assert!((ll - 1.5f64.ln()).abs() < 1e-12);
 /// ```
 pub fn ln_likelihood(theta: &TrustParams, ratings: &[RatingObservation]) -> f64 {
-    ratings
-        .iter()
-        .map(|r| {
-            let a = theta.alpha0 + f64::from(r.successes) * theta.v_s;
-            let b = theta.beta0 + f64::from(r.failures) * theta.v_f;
-            (a - 1.0) * ln(r.rating) + (b - 1.0) * ln(1.0 - r.rating) - ln_beta(a, b)
-        })
-        .sum()
+    let prepared: Vec<Prepared> = ratings.iter().map(Prepared::new).collect();
+    sum_ln_likelihood(&to_array(theta), &prepared)
 }
 
-/// Gradient and Hessian of the negative log-likelihood `F = -ll` in `(alpha0, beta0, ws, wf)`.
-fn derivatives(x: &[f64; 4], ratings: &[RatingObservation]) -> ([f64; 4], [[f64; 4]; 4]) {
-    let mut g = [0.0; 4];
-    let mut h = [[0.0; 4]; 4];
-    for r in ratings {
-        let (s, n) = (f64::from(r.successes), f64::from(r.failures));
+/// A rating with what the fit needs of it that does not depend on `theta`: its counts as
+/// `f64` and the logarithms of the rating and its complement, computed once per rating instead
+/// of at every evaluation (the same values, so the same sums bit for bit).
+#[derive(Clone, Copy, Debug)]
+struct Prepared {
+    s: f64,
+    n: f64,
+    ln_f: f64,
+    ln_1f: f64,
+}
+
+impl Prepared {
+    fn new(r: &RatingObservation) -> Self {
+        Prepared {
+            s: f64::from(r.successes),
+            n: f64::from(r.failures),
+            ln_f: ln(r.rating),
+            ln_1f: ln(1.0 - r.rating),
+        }
+    }
+
+    /// `ln BetaPdf(f; a, b)` with `a = alpha_0 + s v^s`, `b = beta_0 + n v^f`.
+    fn ln_pdf(&self, x: &[f64; 4]) -> f64 {
+        let a = x[0] + self.s * x[2];
+        let b = x[1] + self.n * x[3];
+        (a - 1.0) * self.ln_f + (b - 1.0) * self.ln_1f - ln_beta(a, b)
+    }
+
+    /// Adds this rating's gradient and Hessian of `F = -ll` to `g` and `h`.
+    ///
+    /// The shapes are `a = (1, 0, s, 0) . x` and `b = (0, 1, 0, n) . x`, so the Hessian is
+    /// `haa ja ja^T + hbb jb jb^T + hab (ja jb^T + jb ja^T)`; only its nonzero entries are
+    /// added, each as the product the dense sum would give (the dense sum's other terms are
+    /// exact zeros, because the trigamma terms are finite for positive shapes).
+    fn add_derivatives(&self, x: &[f64; 4], g: &mut [f64; 4], h: &mut [[f64; 4]; 4]) {
+        let (s, n) = (self.s, self.n);
         let a = x[0] + s * x[2];
         let b = x[1] + n * x[3];
         let psi_ab = digamma(a + b);
         // dF/da, dF/db (negated d ll)
-        let ga = -(ln(r.rating) - digamma(a) + psi_ab);
-        let gb = -(ln(1.0 - r.rating) - digamma(b) + psi_ab);
-        let t_ab = trigamma(a + b);
-        let haa = trigamma(a) - t_ab;
-        let hbb = trigamma(b) - t_ab;
-        let hab = -t_ab;
-        // Jacobian rows: a = (1, 0, s, 0) . x ; b = (0, 1, 0, n) . x
+        let ga = -(self.ln_f - digamma(a) + psi_ab);
+        let gb = -(self.ln_1f - digamma(b) + psi_ab);
+        // The gradient as a dense sum: an infinite `gb` (a rating of exactly 1) makes NaNs
+        // through its zero Jacobian entries, as it always has.
         let ja = [1.0, 0.0, s, 0.0];
         let jb = [0.0, 1.0, 0.0, n];
         for i in 0..4 {
             g[i] += ga * ja[i] + gb * jb[i];
-            for j in 0..4 {
-                h[i][j] += haa * ja[i] * ja[j]
-                    + hbb * jb[i] * jb[j]
-                    + hab * (ja[i] * jb[j] + jb[i] * ja[j]);
+        }
+        let t_ab = trigamma(a + b);
+        let haa = trigamma(a) - t_ab;
+        let hbb = trigamma(b) - t_ab;
+        let hab = -t_ab;
+        let upper = [
+            (0, 0, haa),
+            (0, 1, hab),
+            (0, 2, haa * s),
+            (0, 3, hab * n),
+            (1, 1, hbb),
+            (1, 2, hab * s),
+            (1, 3, hbb * n),
+            (2, 2, haa * s * s),
+            (2, 3, hab * (s * n)),
+            (3, 3, hbb * n * n),
+        ];
+        for (i, j, v) in upper {
+            h[i][j] += v;
+            if i != j {
+                h[j][i] += v;
             }
         }
+    }
+}
+
+/// `sum_k ln BetaPdf(...)` over `ratings`, in order.
+fn sum_ln_likelihood(x: &[f64; 4], ratings: &[Prepared]) -> f64 {
+    ratings.iter().map(|r| r.ln_pdf(x)).sum()
+}
+
+/// Gradient and Hessian of the negative log-likelihood `F = -ll` in `(alpha0, beta0, ws, wf)`.
+fn derivatives(x: &[f64; 4], ratings: &[Prepared]) -> ([f64; 4], [[f64; 4]; 4]) {
+    let mut g = [0.0; 4];
+    let mut h = [[0.0; 4]; 4];
+    for r in ratings {
+        r.add_derivatives(x, &mut g, &mut h);
     }
     (g, h)
 }
@@ -302,81 +354,157 @@ pub fn fit(
     bounds: &FitBounds,
     options: &FitOptions,
 ) -> FitReport {
-    let (lo, hi) = bounds.as_arrays();
-    let mut x = clamp4(to_array(&start), &lo, &hi);
-    let objective = |x: &[f64; 4]| -ln_likelihood(&from_array(*x), ratings);
-    let mut f = objective(&x);
-    let mut iterations = 0;
-    let mut converged = ratings.is_empty();
-    let mut gradient_norm = 0.0;
-    if !converged {
-        loop {
-            let (g, h) = derivatives(&x, ratings);
-            // A coordinate at a bound whose gradient pushes outward is blocked.
-            let blocked: [bool; 4] = [0, 1, 2, 3]
-                .map(|i| (x[i] <= lo[i] && g[i] > 0.0) || (x[i] >= hi[i] && g[i] < 0.0));
-            gradient_norm = (0..4)
-                .filter(|&i| !blocked[i])
-                .map(|i| g[i] * g[i])
-                .sum::<f64>()
-                .sqrt();
-            if gradient_norm <= options.gradient_tolerance {
-                converged = true;
-                break;
-            }
-            if iterations >= options.max_iterations {
-                break;
-            }
-            // Coordinates within a hair of a bound with an outward gradient are held fixed
-            // (Bertsekas' epsilon-active set), so the reduced Hessian stays meaningful.
-            let eps = [0, 1, 2, 3].map(|i| (1e-10 * (hi[i] - lo[i])).max(1e-12));
-            let free: [bool; 4] = [0, 1, 2, 3].map(|i| {
-                !((x[i] <= lo[i] + eps[i] && g[i] > 0.0) || (x[i] >= hi[i] - eps[i] && g[i] < 0.0))
-            });
-            let d = newton_direction(&g, &h, &free);
-            let decrement: f64 = -(0..4).map(|i| g[i] * d[i]).sum::<f64>();
-            iterations += 1;
-            if decrement >= 0.0 && decrement / 2.0 <= 1e-12 {
-                converged = true;
-                break;
-            }
-            // Backtracking along the projection arc with an Armijo condition.
-            let mut step = 1.0;
-            let mut accepted = false;
-            for _ in 0..50 {
-                let trial = clamp4([0, 1, 2, 3].map(|i| x[i] + step * d[i]), &lo, &hi);
-                let ft = objective(&trial);
-                let predicted: f64 = (0..4).map(|i| g[i] * (trial[i] - x[i])).sum();
-                if ft.is_finite() && ft <= f + 1e-4 * predicted.min(0.0) && ft <= f {
-                    let moved = (0..4).any(|i| trial[i] != x[i]);
-                    x = trial;
-                    f = ft;
-                    accepted = moved;
+    Fitter::new(ratings).fit(start, bounds, options)
+}
+
+/// The trust fit of a rating sequence that grows one rating at a time, as the agent's does
+/// (it refits after every rating, starting from the previous optimum).
+///
+/// [`Fitter::fit`] gives exactly what [`fit`] gives for the same ratings and start. It is
+/// faster for two reasons that change no number: each rating's logarithms are computed once,
+/// when it is pushed; and the likelihood, gradient and Hessian at the previous optimum are
+/// kept, so a pushed rating adds its own terms to them (the sums run over the ratings in
+/// order either way) instead of the next fit summing every rating again at its start.
+#[derive(Clone, Debug, Default)]
+pub struct Fitter {
+    ratings: Vec<Prepared>,
+    last: Option<Point>,
+}
+
+/// The sums over a fitter's ratings at one point `x`: `ln L`, and the gradient and Hessian of
+/// `-ln L`.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    x: [f64; 4],
+    ln_likelihood: f64,
+    g: [f64; 4],
+    h: [[f64; 4]; 4],
+}
+
+impl Fitter {
+    /// A fitter of `ratings`, in order.
+    pub fn new(ratings: &[RatingObservation]) -> Self {
+        let mut fitter = Fitter::default();
+        for r in ratings {
+            fitter.push(r);
+        }
+        fitter
+    }
+
+    /// How many ratings it fits.
+    pub fn len(&self) -> usize {
+        self.ratings.len()
+    }
+
+    /// Whether it has no ratings.
+    pub fn is_empty(&self) -> bool {
+        self.ratings.is_empty()
+    }
+
+    /// Adds a rating after the others.
+    pub fn push(&mut self, rating: &RatingObservation) {
+        let r = Prepared::new(rating);
+        if let Some(p) = &mut self.last {
+            p.ln_likelihood += r.ln_pdf(&p.x);
+            r.add_derivatives(&p.x, &mut p.g, &mut p.h);
+        }
+        self.ratings.push(r);
+    }
+
+    /// Fits `theta` to the ratings by maximum likelihood within `bounds`, starting from
+    /// `start`: see [`fit`].
+    pub fn fit(
+        &mut self,
+        start: TrustParams,
+        bounds: &FitBounds,
+        options: &FitOptions,
+    ) -> FitReport {
+        let ratings = &self.ratings;
+        let (lo, hi) = bounds.as_arrays();
+        let mut x = clamp4(to_array(&start), &lo, &hi);
+        let objective = |x: &[f64; 4]| -sum_ln_likelihood(x, ratings);
+        let cached = self.last.filter(|p| p.x == x);
+        let mut f = cached.map_or_else(|| objective(&x), |p| -p.ln_likelihood);
+        let mut at_x = cached.map(|p| (p.g, p.h));
+        let mut iterations = 0;
+        let mut converged = ratings.is_empty();
+        let mut gradient_norm = 0.0;
+        let (mut g, mut h) = ([0.0; 4], [[0.0; 4]; 4]);
+        if !converged {
+            loop {
+                (g, h) = at_x.take().unwrap_or_else(|| derivatives(&x, ratings));
+                gradient_norm = projected_norm(&x, &g, &lo, &hi);
+                if gradient_norm <= options.gradient_tolerance {
+                    converged = true;
                     break;
                 }
-                step *= 0.5;
-            }
-            if !accepted {
-                // No representable improvement along the Newton arc: at machine precision.
-                let (g, _) = derivatives(&x, ratings);
-                gradient_norm = (0..4)
-                    .filter(|&i| !((x[i] <= lo[i] && g[i] > 0.0) || (x[i] >= hi[i] && g[i] < 0.0)))
-                    .map(|i| g[i] * g[i])
-                    .sum::<f64>()
-                    .sqrt();
-                converged =
-                    gradient_norm <= options.gradient_tolerance.max(1e-6 * f.abs().max(1.0));
-                break;
+                if iterations >= options.max_iterations {
+                    break;
+                }
+                // Coordinates within a hair of a bound with an outward gradient are held fixed
+                // (Bertsekas' epsilon-active set), so the reduced Hessian stays meaningful.
+                let eps = [0, 1, 2, 3].map(|i| (1e-10 * (hi[i] - lo[i])).max(1e-12));
+                let free: [bool; 4] = [0, 1, 2, 3].map(|i| {
+                    !((x[i] <= lo[i] + eps[i] && g[i] > 0.0)
+                        || (x[i] >= hi[i] - eps[i] && g[i] < 0.0))
+                });
+                let d = newton_direction(&g, &h, &free);
+                let decrement: f64 = -(0..4).map(|i| g[i] * d[i]).sum::<f64>();
+                iterations += 1;
+                if decrement >= 0.0 && decrement / 2.0 <= 1e-12 {
+                    converged = true;
+                    break;
+                }
+                // Backtracking along the projection arc with an Armijo condition.
+                let mut step = 1.0;
+                let mut accepted = false;
+                for _ in 0..50 {
+                    let trial = clamp4([0, 1, 2, 3].map(|i| x[i] + step * d[i]), &lo, &hi);
+                    let ft = objective(&trial);
+                    let predicted: f64 = (0..4).map(|i| g[i] * (trial[i] - x[i])).sum();
+                    if ft.is_finite() && ft <= f + 1e-4 * predicted.min(0.0) && ft <= f {
+                        let moved = (0..4).any(|i| trial[i] != x[i]);
+                        x = trial;
+                        f = ft;
+                        accepted = moved;
+                        break;
+                    }
+                    step *= 0.5;
+                }
+                if !accepted {
+                    // No representable improvement along the Newton arc: at machine precision.
+                    // `x` has not moved, so `g` is still its gradient.
+                    converged =
+                        gradient_norm <= options.gradient_tolerance.max(1e-6 * f.abs().max(1.0));
+                    break;
+                }
             }
         }
+        // Every exit leaves `g` and `h` computed at the final `x` (or zero, with no ratings).
+        self.last = Some(Point {
+            x,
+            ln_likelihood: -f,
+            g,
+            h,
+        });
+        FitReport {
+            theta: from_array(x),
+            ln_likelihood: -f,
+            iterations,
+            gradient_norm,
+            converged,
+        }
     }
-    FitReport {
-        theta: from_array(x),
-        ln_likelihood: -f,
-        iterations,
-        gradient_norm,
-        converged,
-    }
+}
+
+/// The Euclidean norm of the gradient `g` at `x` over the coordinates not blocked by a bound
+/// (at a bound, with the gradient pushing outward).
+fn projected_norm(x: &[f64; 4], g: &[f64; 4], lo: &[f64; 4], hi: &[f64; 4]) -> f64 {
+    (0..4)
+        .filter(|&i| !((x[i] <= lo[i] && g[i] > 0.0) || (x[i] >= hi[i] && g[i] < 0.0)))
+        .map(|i| g[i] * g[i])
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Standard errors of a fit: the square roots of the diagonal of the inverse observed
@@ -395,7 +523,8 @@ pub fn standard_errors(
     let (lo, hi) = bounds.as_arrays();
     let x = to_array(theta);
     let free = [0, 1, 2, 3].map(|i| x[i] > lo[i] && x[i] < hi[i]);
-    let (_, h) = derivatives(&x, ratings);
+    let prepared: Vec<Prepared> = ratings.iter().map(Prepared::new).collect();
+    let (_, h) = derivatives(&x, &prepared);
     let idx: Vec<usize> = (0..4).filter(|&i| free[i]).collect();
     let reduced: Vec<Vec<f64>> = idx
         .iter()
@@ -477,7 +606,8 @@ mod tests {
     fn gradient_matches_finite_differences() {
         let r = sample_ratings();
         let x = [12.0, 7.0, 3.0, 9.0];
-        let (g, _) = derivatives(&x, &r);
+        let prepared: Vec<Prepared> = r.iter().map(Prepared::new).collect();
+        let (g, _) = derivatives(&x, &prepared);
         let n = numeric_gradient(&x, &r);
         for i in 0..4 {
             assert!(
@@ -487,6 +617,75 @@ mod tests {
                 n[i]
             );
         }
+    }
+
+    /// The Hessian as the dense sum it was written as before only its nonzero entries were
+    /// added: `sum_k haa ja ja^T + hbb jb jb^T + hab (ja jb^T + jb ja^T)`.
+    fn dense_hessian(x: &[f64; 4], ratings: &[RatingObservation]) -> [[f64; 4]; 4] {
+        let mut h = [[0.0; 4]; 4];
+        for r in ratings {
+            let (s, n) = (f64::from(r.successes), f64::from(r.failures));
+            let a = x[0] + s * x[2];
+            let b = x[1] + n * x[3];
+            let t_ab = trigamma(a + b);
+            let (haa, hbb, hab) = (trigamma(a) - t_ab, trigamma(b) - t_ab, -t_ab);
+            let ja = [1.0, 0.0, s, 0.0];
+            let jb = [0.0, 1.0, 0.0, n];
+            for i in 0..4 {
+                for j in 0..4 {
+                    h[i][j] += haa * ja[i] * ja[j]
+                        + hbb * jb[i] * jb[j]
+                        + hab * (ja[i] * jb[j] + jb[i] * ja[j]);
+                }
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn hessian_is_the_dense_sum_bit_for_bit() {
+        // Counts of zero too (the first ratings), where the dense sum's zeros carry signs.
+        let r = sample_ratings();
+        for x in [
+            [12.0, 7.0, 3.0, 9.0],
+            [1e-3, 200.0, 0.1, 57.5],
+            [60.0, 37.0, 13.0, 18.0],
+        ] {
+            let prepared: Vec<Prepared> = r.iter().map(Prepared::new).collect();
+            let (_, h) = derivatives(&x, &prepared);
+            assert_eq!(h, dense_hessian(&x, &r), "at {x:?}");
+        }
+    }
+
+    #[test]
+    fn a_growing_fitter_gives_the_fits_of_its_prefixes_bit_for_bit() {
+        // As the agent uses it: a rating, a fit from the previous optimum, again. Each fit must
+        // equal a fresh `fit` of the same prefix from the same start, in every field.
+        let r = sample_ratings();
+        let (bounds, options) = (FitBounds::default(), FitOptions::default());
+        let mut fitter = Fitter::default();
+        let mut theta = TrustParams::new(60.0, 37.0, 13.0, 18.0).unwrap();
+        let mut cached_starts = 0;
+        for k in 1..=r.len() {
+            let reused = fitter.last.is_some_and(|p| p.x == to_array(&theta));
+            cached_starts += usize::from(reused);
+            fitter.push(&r[k - 1]);
+            let report = fitter.fit(theta, &bounds, &options);
+            assert_eq!(
+                report,
+                fit(&r[..k], theta, &bounds, &options),
+                "{k} ratings"
+            );
+            theta = report.theta;
+        }
+        // Every fit after the first started where the previous one ended: the cache was used.
+        assert_eq!(cached_starts, r.len() - 1);
+        // Another start is not the cached point: it is summed afresh, with the same result.
+        let other = TrustParams::new(5.0, 5.0, 5.0, 5.0).unwrap();
+        assert_eq!(
+            fitter.fit(other, &bounds, &options),
+            fit(&r, other, &bounds, &options)
+        );
     }
 
     #[test]

@@ -15,7 +15,7 @@
 //! maximum likelihood to every rating so far (warm-started from the previous fit).
 
 use crate::error::{FieldError, check_range};
-use crate::estimate::{FitBounds, FitOptions, FitReport, RatingObservation, fit};
+use crate::estimate::{FitBounds, FitOptions, FitReport, Fitter, RatingObservation};
 use crate::human::BehaviorModel;
 use crate::irl::HealthWeightBelief;
 use crate::planner::{PlanInput, Planner};
@@ -346,11 +346,15 @@ pub struct Agent {
     pending: Option<Recommendation>,
     #[serde(skip)]
     planner: Planner,
+    /// The fit of `ratings`, kept between sites (empty in a restored snapshot until the next
+    /// rating rebuilds it).
+    #[serde(skip)]
+    fitter: Fitter,
 }
 
 impl PartialEq for Agent {
     fn eq(&self, other: &Self) -> bool {
-        // The planner is a scratch buffer, not state.
+        // The planner is a scratch buffer and the fitter a cache of `ratings`, not state.
         self.config == other.config
             && self.site == other.site
             && self.belief == other.belief
@@ -382,6 +386,7 @@ impl Agent {
             ratings: Vec::new(),
             pending: None,
             planner: Planner::new(),
+            fitter: Fitter::default(),
             config,
         })
     }
@@ -587,13 +592,13 @@ impl Agent {
     }
 
     fn add_rating(&mut self, rating: f64) -> FitReport {
-        self.ratings.push(RatingObservation::new(
-            rating,
-            self.successes,
-            self.failures,
-        ));
-        let report = fit(
-            &self.ratings,
+        if self.fitter.len() != self.ratings.len() {
+            self.fitter = Fitter::new(&self.ratings);
+        }
+        let rating = RatingObservation::new(rating, self.successes, self.failures);
+        self.ratings.push(rating);
+        self.fitter.push(&rating);
+        let report = self.fitter.fit(
             self.theta,
             &self.config.fit_bounds,
             &self.config.fit_options,
