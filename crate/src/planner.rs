@@ -98,10 +98,11 @@ fn stage_trust(input: &PlanInput, t: usize, j: usize) -> f64 {
     alpha / (alpha + beta)
 }
 
-/// A planner with a reusable value buffer (no allocation per step once warm).
+/// A planner with reusable value buffers (no allocation per step once warm).
 #[derive(Clone, Debug, Default)]
 pub struct Planner {
     values: Vec<f64>,
+    next: Vec<f64>,
 }
 
 impl Planner {
@@ -119,19 +120,24 @@ impl Planner {
         let now = StageTerms::new(input, input.reading);
         self.values.clear();
         self.values.resize(horizon + 1, 0.0); // V_T(j) = 0 for j in 0..=T
-        let v = &mut self.values;
-        // Stages T-1 down to 1: V_t(j) for j in 0..=t, in place; ascending j reads the old
-        // V_{t+1}(j + 1) before it is overwritten.
+        self.next.clear();
+        self.next.resize(horizon + 1, 0.0);
+        // Stages T-1 down to 1: V_t(j) for j in 0..=t from V_{t+1}(j) and V_{t+1}(j + 1). Two
+        // buffers rather than one updated in place, so the cells of a stage are independent
+        // and the compiler can compute several at once (each cell's arithmetic is unchanged).
         for t in (1..horizon).rev() {
-            for j in 0..=t {
+            let (v, out) = (&self.values[..=t + 1], &mut self.next[..=t]);
+            for (j, slot) in out.iter_mut().enumerate() {
                 let r = later.rewards(stage_trust(input, t, j), input);
                 let q0 =
                     r[0] + input.discount * (later.pi[0] * v[j + 1] + (1.0 - later.pi[0]) * v[j]);
                 let q1 =
                     r[1] + input.discount * (later.pi[1] * v[j + 1] + (1.0 - later.pi[1]) * v[j]);
-                v[j] = q0.max(q1);
+                *slot = q0.max(q1);
             }
+            std::mem::swap(&mut self.values, &mut self.next);
         }
+        let v = &self.values;
         let r = now.rewards(stage_trust(input, 0, 0), input);
         let q =
             [0, 1].map(|a| r[a] + input.discount * (now.pi[a] * v[1] + (1.0 - now.pi[a]) * v[0]));
