@@ -191,25 +191,34 @@ fn bad_input_throws_errors_that_name_the_problem() {
 fn sites_and_humans_are_seeded() {
     let seed = random_seed().unwrap();
     assert!((0.0..9_007_199_254_740_992.0).contains(&seed) && seed.fract() == 0.0);
-    let mut h1 =
-        SimulatedHuman::new(0.7, JsValue::UNDEFINED, None, JsValue::UNDEFINED, 5.0).unwrap();
-    let mut h2 =
-        SimulatedHuman::new(0.7, JsValue::UNDEFINED, None, JsValue::UNDEFINED, 5.0).unwrap();
-    assert_eq!(rs(&h1.params().unwrap()), rs(&h2.params().unwrap()));
+    // One person per seed: the same theta and weight in every mission, the same draws for
+    // the same mission, reports within the noise of the weight; a bad mission is refused.
+    let study = Study::new(js(&json!({
+        "mission": {"num_sites": 5, "threats_per_mission": 2},
+        "practice": {"num_sites": 1, "threats": 1, "seed": 1, "strategy": "non-learner"},
+        "agent": {"robot_health_weight": 0.7}
+    })))
+    .unwrap();
+    let mut h1 = SimulatedHuman::new(&study, 5.0, JsValue::from(0)).unwrap();
+    let mut h2 = SimulatedHuman::new(&study, 5.0, JsValue::from(0)).unwrap();
+    let practice = SimulatedHuman::new(&study, 5.0, JsValue::from("practice")).unwrap();
+    assert_eq!(rs(&h1.params().unwrap()), rs(&practice.params().unwrap()));
+    assert_eq!(h1.health_weight(), practice.health_weight());
     for _ in 0..10 {
         assert_eq!(h1.choose(0.8, 1).unwrap(), h2.choose(0.8, 1).unwrap());
         assert_eq!(h1.rate(), h2.rate());
     }
-    assert!(
-        SimulatedHuman::new(
-            0.7,
-            JsValue::UNDEFINED,
-            Some("sceptic".into()),
-            JsValue::UNDEFINED,
-            5.0
-        )
-        .is_err()
+    for k in 0..3 {
+        let v = SimulatedHuman::reported_preference(5.0, k).unwrap();
+        assert!((v / 100.0 - h1.health_weight()).abs() <= 0.055, "{v}");
+    }
+    assert_ne!(
+        SimulatedHuman::mission_seed(5.0, 0).unwrap(),
+        SimulatedHuman::mission_seed(5.0, 1).unwrap()
     );
+    assert!(SimulatedHuman::reported_preference(5.0, 3).is_err());
+    assert!(SimulatedHuman::new(&study, 5.0, JsValue::from(3)).is_err());
+    assert!(SimulatedHuman::new(&study, -1.0, JsValue::from(0)).is_err());
     // A snapshot through JSON continues with exactly the draws the original makes.
     h1.experience(1, true, 0.8).unwrap();
     let stored = String::from(JSON::stringify(&h1.snapshot().unwrap()).unwrap());
@@ -264,8 +273,9 @@ fn get(v: &JsValue, key: &str) -> JsValue {
     Reflect::get(v, &key.into()).unwrap()
 }
 
-/// The mission engine in the browser gives the native records bit for bit: the pinned study
-/// mission of `tests/native/stability.rs::seeded_study_mission_is_pinned`, played through the
+/// The mission engine and the simulated person in the browser give the native records bit for
+/// bit: the pinned study mission of `tests/native/stability.rs::seeded_study_mission_is_pinned`
+/// (the simulated participant of seed 11 in its second mission), played through the
 /// wasm `Study`, `Mission` and `SimulatedHuman` handles in the order web/app/simulate.js and
 /// web/app/flow.js call them (response time, choice, outcome, rating), restored from its
 /// snapshot halfway.
@@ -279,17 +289,11 @@ fn study_mission_matches_the_native_build() {
         "agent": {"robot_health_weight": 0.7, "costs": {"health": 10, "time": 10}}
     });
     let study = Study::new(js(&settings)).unwrap();
-    let mut human = SimulatedHuman::new(
-        0.3,
-        js(&json!({"alpha0": 60.0, "beta0": 37.0, "ws": 13.0, "wf": 18.0})),
-        None,
-        js(&json!({"health": 5.0, "time": 15.0})),
-        11.0,
-    )
-    .unwrap();
+    let mut human = SimulatedHuman::new(&study, 11.0, JsValue::from(1)).unwrap();
+    let reported = SimulatedHuman::reported_preference(11.0, 1).unwrap() / 100.0;
     let initial = human.rate();
     let mut mission = study.mission(JsValue::from(1), "adaptive", 7.0).unwrap();
-    mission.begin(Some(0.35), Some(initial)).unwrap();
+    mission.begin(Some(reported), Some(initial)).unwrap();
     let mut trials = vec![];
     loop {
         if trials.len() == 20 {
@@ -316,6 +320,7 @@ fn study_mission_matches_the_native_build() {
         }
     }
     let got = json!({
+        "reported_preference": reported,
         "initial_rating": initial,
         "trials": trials,
         "summary": rs(&mission.summary().unwrap()),

@@ -2,8 +2,8 @@
 // some sites and not at others, and for a person whose values differ from the robot's (a
 // risk-taker against the default robot, which weighs health 0.7) the adaptive learner adopts
 // the person's weight and is followed far more often than the non-adaptive one
-// (docs/reproduction.md). Runs the real wasm study (the Mission engine the page plays) and simulated
-// human in node, seeded.
+// (docs/reproduction.md). Runs the real wasm study (the Mission engine the page plays) and the
+// page's simulated participants (one per seed, trustaware::sim::person) in node, seeded.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -11,15 +11,16 @@ import init, { Study, SimulatedHuman, studyDesign } from '../../web/pkg/trustawa
 import { validateConfig } from '../../web/app/config.js';
 
 const DEFAULT = JSON.parse(readFileSync(new URL('../../web/studies/default.json', import.meta.url)));
-const SEEDS = [1, 2, 3, 4, 5, 6];
+const SEEDS = [...Array(18).keys()].map((i) => i + 1);
 const ready = init({ module_or_path: readFileSync(new URL('../../web/pkg/trustaware_bg.wasm', import.meta.url)) });
 
-/** One seeded mission of the default study, driven through the engine the page drives: the
- *  agent's recommendations and whether the person followed them, site by site. */
-function play(study, strategy, healthWeight, seed) {
-  const human = new SimulatedHuman(healthWeight, undefined, 'all', study.humanCosts(), seed + 1000);
+/** The first mission of the default study by the simulated participant of `seed`, driven
+ *  through the engine the page drives: the agent's recommendations and whether the person
+ *  followed them, site by site, and the person's true health weight. */
+function play(study, strategy, seed) {
+  const human = new SimulatedHuman(study, seed, 0);
   const engine = study.mission(0, strategy, seed);
-  engine.begin(healthWeight, human.rate());
+  engine.begin(SimulatedHuman.reportedPreference(seed, 0) / 100, human.rate());
   const recs = [];
   let agreements = 0;
   while (engine.view().phase !== 'ended') {
@@ -35,9 +36,10 @@ function play(study, strategy, healthWeight, seed) {
     assert.equal(trial.action, action);
     agreements += trial.followed ? 1 : 0;
   }
+  const w = human.healthWeight;
   engine.free();
   human.free();
-  return { recs, agreements };
+  return { recs, agreements, w };
 }
 
 const count = (xs, v) => xs.filter((x) => x === v).length;
@@ -48,8 +50,8 @@ test('the default study config is valid and its agent recommends both actions', 
   const study = new Study({ mission: DEFAULT.mission, practice: DEFAULT.practice, agent: DEFAULT.agent });
   for (const strategy of DEFAULT.conditions.strategies) {
     const all = [];
-    for (const w of [0.2, 0.5, 0.9]) {
-      const recs = SEEDS.flatMap((s) => play(study, strategy, w, s).recs);
+    for (const seed of SEEDS) {
+      const { recs, w } = play(study, strategy, seed);
       all.push(...recs);
       if (strategy !== 'adaptive') {
         // A robot with its own fixed weight recommends by the drone's reading, whoever it meets.
@@ -64,10 +66,13 @@ test('the default study config is valid and its agent recommends both actions', 
 test('for a risk-taker the adaptive learner is followed far more often than the non-adaptive one', async () => {
   await ready;
   const study = new Study({ mission: DEFAULT.mission, practice: DEFAULT.practice, agent: DEFAULT.agent });
-  const sum = (strategy) => SEEDS.map((s) => play(study, strategy, 0.2, s).agreements).reduce((a, b) => a + b, 0);
+  // The risk-takers among the simulated participants: true health weight at most 0.25.
+  const takers = SEEDS.filter((s) => play(study, 'adaptive', s).w <= 0.25);
+  assert.ok(takers.length >= 3, `${takers.length} risk-takers in ${SEEDS.length} seeds`);
+  const sum = (strategy) => takers.map((s) => play(study, strategy, s).agreements).reduce((a, b) => a + b, 0);
   const adaptive = sum('adaptive');
   const fixed = sum('non-adaptive');
   study.free();
-  // Seeded: a margin of 30 of 240 leaves room for model changes.
-  assert.ok(adaptive > fixed + 30, `agreements: adaptive ${adaptive} vs non-adaptive ${fixed} of ${SEEDS.length * 40}`);
+  // Seeded: a margin of 5 agreements per person leaves room for model changes.
+  assert.ok(adaptive > fixed + 5 * takers.length, `agreements: adaptive ${adaptive} vs non-adaptive ${fixed} of ${takers.length * 40}`);
 });

@@ -421,35 +421,32 @@ test('storage: localStorage refused (or failing later) falls back to memory, onc
 });
 
 // ---- the simulated participant ---------------------------------------------------------------
-import { simulatedPerson } from '../../web/app/simulate.js';
+import { personSeed } from '../../web/app/simulate.js';
 
-test('the simulated participant is one person: w_h and theta drawn once, a fresh trust per mission', () => {
-  let u = 0.37;
-  const rand = () => { u = (u * 9301 + 49297) % 233280 / 233280; return u; };
-  const saved = {};
-  const person = simulatedPerson({ SimulatedHuman, costs: { health: 5, time: 15 }, seed: 7, saved, rand });
-  const humans = [];
-  for (let m = 0; m < 3; m++) {
-    const h = person.forMission();
-    humans.push({ params: h.params(), trust: h.trust });
+test('the simulated participant is one person of its seed: theta and w_h in every mission, a fresh trust per mission', () => {
+  // The seed is kept: a reload is the same person.
+  const kept = new Map();
+  const storage = { getItem: (k) => kept.get(k) ?? null, setItem: (k, v) => kept.set(k, v) };
+  assert.equal(personSeed(storage, 'k:sim', 7), 7);
+  assert.equal(personSeed(storage, 'k:sim', 8), 7, 'the stored seed, not the fresh one');
+  const c = DEFAULT;
+  const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
+  const humans = ['practice', 0, 1, 2].map((slot) => {
+    const h = new SimulatedHuman(study, 7, slot);
+    const seen = { params: h.params(), w: h.healthWeight, trust: h.trust };
     for (let i = 0; i < 5; i++) h.experience(1, i % 2 === 0, 0.8); // trust moves within a mission
+    return seen;
+  });
+  for (const h of humans.slice(1)) {
+    assert.deepEqual(h.params, humans[0].params, 'the same theta in every mission');
+    assert.equal(h.w, humans[0].w, 'the same w_h');
+    assert.equal(h.trust, humans[0].trust, 'trust starts afresh each mission');
   }
-  assert.ok(person.w >= 0 && person.w <= 1);
-  assert.deepEqual(humans[1].params, humans[0].params, 'the same theta in mission 2');
-  assert.deepEqual(humans[2].params, humans[0].params, 'and in mission 3');
-  assert.equal(humans[1].trust, humans[0].trust, 'trust starts afresh each mission');
-  assert.deepEqual(saved.params, humans[0].params);
-  // After a reload (the saved object), the same person continues.
-  const again = simulatedPerson({ SimulatedHuman, costs: { health: 5, time: 15 }, seed: 7, saved: JSON.parse(JSON.stringify(saved)), rand: () => 0.99 });
-  assert.equal(again.w, person.w);
-  assert.deepEqual(again.forMission().params(), humans[0].params);
-  // The slider reports w_h within the noise (the core's rule, trustaware::sim::reported_preference).
-  assert.equal(SimulatedHuman.preferenceNoise(), 0.05);
-  for (const r of [0, 0.25, 0.5, 0.999]) {
-    const v = SimulatedHuman.reportedPreference(0.6, r) / 100;
-    assert.ok(Math.abs(v - 0.6) <= SimulatedHuman.preferenceNoise() + 0.005, `${v}`);
+  // The slider reports w_h within the noise (trustaware::sim::PREFERENCE_NOISE = 0.05, half a
+  // slider step of rounding).
+  for (const m of [0, 1, 2]) {
+    const v = SimulatedHuman.reportedPreference(7, m) / 100;
+    assert.ok(Math.abs(v - humans[0].w) <= 0.055, `${v} ~ ${humans[0].w}`);
   }
-  assert.equal(SimulatedHuman.reportedPreference(0.5, 0.75), 53, '0.5 + 0.5 x 0.05 = 0.525, on the slider 53');
-  assert.equal(SimulatedHuman.reportedPreference(0.99, 0.999), 100);
-  assert.equal(SimulatedHuman.reportedPreference(0.01, 0), 0);
+  assert.throws(() => new SimulatedHuman(study, 7, 3), /position 0, 1 or 2/);
 });

@@ -12,15 +12,12 @@ use serde_json::Value;
 #[path = "../support/json_compare.rs"]
 mod json_compare;
 use json_compare::assert_same;
-use trustaware::reward::Costs;
+use trustaware::sim::person::{PersonModel, SimulatedPerson};
 use trustaware::sim::sweep::SweepSpec;
-use trustaware::sim::{
-    MissionSpec, ParticipantGroup, RatingNoise, SimulatedHuman, play_mission, simulate_mission,
-};
+use trustaware::sim::{MissionSpec, ParticipantGroup, RatingNoise, play_mission, simulate_mission};
 use trustaware::strategy::{AgentConfig, Strategy};
 use trustaware::study::{MissionSlot, StudyMissions};
 use trustaware::threat::ThreatSchedule;
-use trustaware::trust::TrustParams;
 
 const FIXTURE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -64,9 +61,9 @@ const STUDY_FIXTURE: &str = concat!(
     "/../tests/fixtures/seeded-study-mission.json"
 );
 
-/// The pinned study mission: the default study's mission settings, the adaptive agent, a
-/// simulated participant with fixed `theta` deciding in its own drawn response times (the
-/// page's `?simulate=1` person). `tests/browser` plays the same through the wasm `Study`,
+/// The pinned study mission: the default study's mission settings, the adaptive agent, the
+/// simulated participant of seed 11 (the page's `?simulate=1&sim_seed=11` person, pilot
+/// participant 0 of seed 11) in its second mission, deciding in its own drawn response times. `tests/browser` plays the same through the wasm `Study`,
 /// `Mission` and `SimulatedHuman` handles, in the order web/app/simulate.js calls them, and must
 /// get these records bit for bit: the page and the native build run one engine.
 pub fn pinned_study() -> StudyMissions {
@@ -86,15 +83,13 @@ fn seeded_study_mission_is_pinned() {
     let mut mission = study
         .mission(MissionSlot::Position(1), Strategy::Adaptive, 7)
         .unwrap();
-    let params = TrustParams::new(60.0, 37.0, 13.0, 18.0).unwrap();
-    let costs = Costs {
-        health: 5.0,
-        time: 15.0,
-    };
-    let mut human = SimulatedHuman::new(params, 0.3, costs).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let person = SimulatedPerson::draw(11, 0, &PersonModel::default());
+    let (mut human, mut rng) = person
+        .human(MissionSlot::Position(1), study.decision_costs())
+        .unwrap();
     let initial = human.rate(RatingNoise::Beta, &mut rng);
-    mission.begin(Some(0.35), Some(initial)).unwrap();
+    let reported = person.reported_preferences[1];
+    mission.begin(Some(reported), Some(initial)).unwrap();
     let trials = play_mission(
         &mut mission,
         &mut human,
@@ -106,6 +101,7 @@ fn seeded_study_mission_is_pinned() {
     .unwrap();
     assert!(trials.iter().all(|t| t.response_time_ms.is_some()));
     let got = serde_json::json!({
+        "reported_preference": reported,
         "initial_rating": initial,
         "trials": trials,
         "summary": mission.summary().unwrap(),

@@ -31,7 +31,7 @@ export class StudyFlow {
    * @param {import('./queue.js').RecordQueue} o.queue
    * @param {object} o.endpoint     an endpoint adapter (endpoints/index.js)
    * @param {import('./timers.js').Timers} o.timers
-   * @param {object} o.env          {participant, platformIds, simulated, speed, responseTimes (under simulation), configHash, appVersion, notices, client, makeSessionId}
+   * @param {object} o.env          {participant, platformIds, simulated, speed, responseTimes and missionSeed(m) (under simulation), configHash, appVersion, notices, client, makeSessionId}
    * @param {typeof import('./timers.js').Stopwatch} o.Stopwatch
    */
   constructor({ config, ui, wasm, store, queue, endpoint, timers, env, Stopwatch }) {
@@ -40,6 +40,9 @@ export class StudyFlow {
     this.state = store.load() ?? { v: 1, step: 0, answered: {} };
     /** @type {import('../pkg/types.js').Briefing | null} */
     this.briefingCache = null;
+    /** The mission being played ("practice" or 0-2; null before the practice), for the simulated participant. */
+    /** @type {'practice'|number|null} */
+    this.slot = null;
   }
 
   save() { this.store.save(this.state); }
@@ -272,6 +275,7 @@ export class StudyFlow {
 
   async step_practice() {
     const p = this.config.practice;
+    this.slot = 'practice';
     const st = this.state.practice ??= { slot: 'practice', strategy: p.strategy, seed: p.seed, phase: 'sites' };
     if (!st.engine) {
       const engine = this.wasm.study.mission('practice', st.strategy, st.seed);
@@ -300,8 +304,10 @@ export class StudyFlow {
     const order = this.state.session.order;
     this.state.missions ??= {};
     let st = this.state.missions[m];
+    this.slot = m;
     if (!st) {
-      const seed = this.wasm.study.seed(m, this.wasm.randomSeed());
+      // A simulated person's fresh seeds are its own (the pilot's for the same person).
+      const seed = this.wasm.study.seed(m, this.env.missionSeed?.(m) ?? this.wasm.randomSeed());
       st = this.state.missions[m] = { slot: m, strategy: order[m], seed, phase: 'preference' };
       this.save();
     }

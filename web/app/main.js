@@ -13,7 +13,7 @@ import { ScreensView } from './views/screens.js';
 import { MissionView } from './views/mission-view.js';
 import { StatusView } from './views/status-view.js';
 import { SizeGuard } from './views/size-guard.js';
-import { startSimulatedParticipant } from './simulate.js';
+import { personSeed, startSimulatedParticipant } from './simulate.js';
 
 // For web/app/boot-check.js: the module graph loaded and runs (else it tells the participant).
 document.documentElement.dataset.appStarted = 'true';
@@ -156,11 +156,14 @@ async function main() {
   // Under simulation the mission clock advances by the simulated person's own response times
   // (drawn by the wasm SimulatedHuman, handed over here), not by the page's sped-up clock.
   const responseTimes = simulate ? { drawn: [], take() { return this.drawn.shift() ?? 0; } } : undefined;
+  // The simulated person is the one of its seed (?sim_seed=, else a fresh one, kept for reloads).
+  const simSeed = simulate ? personSeed(storage, `${key}:sim`, params.simSeed ?? (Number.parseInt(randomHex(4), 16) >>> 0)) : 0;
+  const missionSeed = simulate ? (/** @type {number} */ m) => SimulatedHuman.missionSeed(simSeed, m) : undefined;
   const flow = new StudyFlow({
     config, ui, queue, endpoint, timers, store, Stopwatch,
     wasm: { study, randomSeed, fallbackOrder, design },
     env: {
-      participant, platformIds: params.platformIds, simulated: simulate, speed, responseTimes,
+      participant, platformIds: params.platformIds, simulated: simulate, speed, responseTimes, missionSeed,
       configHash, appVersion: version, notices,
       client: { user_agent: navigator.userAgent, width: window.innerWidth, height: window.innerHeight, language: navigator.language },
       makeSessionId: () => randomHex(16),
@@ -192,9 +195,8 @@ async function main() {
   let sim = null;
   if (simulate) {
     sim = startSimulatedParticipant({
-      root, SimulatedHuman, timers, storage, key: `${key}:sim`,
-      costs: study.humanCosts(),
-      seed: params.simSeed ?? (Number.parseInt(randomHex(4), 16) >>> 0),
+      root, SimulatedHuman, study, timers, storage, key: `${key}:sim`,
+      slot: () => flow.slot, seed: simSeed,
       record: (name, data) => logEvent(name, data),
       onResponseTime: (ms) => responseTimes.drawn.push(ms),
     });

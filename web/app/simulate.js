@@ -4,10 +4,12 @@
 // does. It reads what it needs from the screen (the threat level, the recommendation, the ground
 // truth in the feedback dialog), like a participant. Its answers are seeded.
 //
-// It is one person across the three missions: its health weight `w_h` and its trust parameters
-// (theta, drawn from the fitted participants) are drawn once; each mission starts a new
-// SimulatedHuman with those parameters (its trust starts afresh, as with a new agent), and the
-// preference slider reports `w_h` plus a little seeded noise.
+// It is one person across the practice and the three missions, the simulated participant of
+// its seed: who it is (theta, true health weight w_h, the preference it reports before each
+// mission) and each mission's human (fresh trust, its own random stream) are drawn in Rust
+// (trustaware::sim::person::SimulatedPerson, through the wasm SimulatedHuman), the same person
+// as participant 0 of `trustaware pilot --seed` the same seed. Only the questionnaire and
+// comprehension answers, which the pilot does not simulate, are drawn here (mulberry32).
 
 function mulberry32(seed) {
   let a = seed >>> 0;
@@ -40,56 +42,53 @@ function press(key) {
 }
 
 /**
- * The participant's profile and the human for each mission. `saved` is the persisted object
- * (`w`, `params`, `humanSeed`, `human` snapshot); `rand` the seeded stream. `forMission()`
- * makes the next mission's human: the same `w` and `params`, a fresh trust and random stream.
+ * The seed of the simulated person of the participant stored under `key`: the one stored, or
+ * `fresh` (stored), so a reload continues with the same person.
+ * @param {{getItem(key: string): string|null, setItem(key: string, value: string): void}} storage
+ * @param {string} key
+ * @param {number} fresh
+ * @returns {number}
  */
-export function simulatedPerson({ SimulatedHuman, costs, seed, saved, rand }) {
-  saved.w ??= Math.round(rand() * 1000) / 1000;
-  saved.humanSeed ??= seed;
-  let human = saved.human ? SimulatedHuman.restore(saved.human) : null;
-  return {
-    get w() { return saved.w; },
-    get params() { return saved.params; },
-    get human() { return human; },
-    forMission() {
-      saved.humanSeed = (saved.humanSeed * 1103515245 + 12345) % 2147483648;
-      human?.free?.();
-      // The first mission draws theta from the fitted participants; later ones reuse it.
-      human = new SimulatedHuman(saved.w, saved.params ?? undefined, 'all', costs, saved.humanSeed);
-      saved.params ??= human.params();
-      return human;
-    },
-  };
+export function personSeed(storage, key, fresh) {
+  const saved = JSON.parse(storage.getItem(key) ?? '{}');
+  saved.seed ??= fresh;
+  storage.setItem(key, JSON.stringify(saved));
+  return saved.seed;
 }
 
 /**
  * Starts the simulated participant. `root` is the main region, `SimulatedHuman` the wasm class,
- * `costs` {health, time} (the study's health loss and RARV time), `timers` the tracked timers,
- * `record(name, data)` logs an event (who the simulated participant is, for the analysis),
- * `onResponseTime(ms)` receives the time it took to decide at each site.
- */
-/**
+ * `study` the wasm Study (whose decision costs the person weighs), `seed` the person's
+ * (personSeed), `slot()` the mission the page is on ("practice" or 0-2), `timers` the tracked
+ * timers, `record(name, data)` logs an event (who the simulated participant is, for the
+ * analysis), `onResponseTime(ms)` receives the time it took to decide at each site.
  * @param {{root: HTMLElement, SimulatedHuman: typeof import('../pkg/trustaware.js').SimulatedHuman,
- *   costs: {health: number, time: number}, timers: import('./timers.js').Timers, seed: number,
+ *   study: import('../pkg/trustaware.js').Study, slot: () => 'practice'|number|null,
+ *   timers: import('./timers.js').Timers, seed: number,
  *   storage: {getItem(key: string): string|null, setItem(key: string, value: string): void}, key: string,
  *   record?: (name: string, data: object) => void, onResponseTime?: (ms: number) => void}} o
  */
-export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers, seed, storage, key, record = () => {}, onResponseTime = () => {} }) {
+export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, timers, seed, storage, key, record = () => {}, onResponseTime = () => {} }) {
   const rand = mulberry32(seed);
   const saved = JSON.parse(storage.getItem(key) ?? '{}');
-  const person = simulatedPerson({ SimulatedHuman, costs, seed, saved, rand });
-  let human = person.human;
+  let human = saved.human ? SimulatedHuman.restore(saved.human) : null;
   // The human's whole state (trust and random stream) is saved after every draw, so a reload
   // continues with exactly the participant it was.
   const persist = () => {
     if (human) saved.human = human.snapshot();
     storage.setItem(key, JSON.stringify(saved));
   };
-  const makeHuman = (reported) => {
-    human = person.forMission();
+  // The human of the mission the page is on, made fresh when the page moves to another.
+  const humanHere = () => {
+    const here = slot();
+    if (human && saved.slot === here) return human;
+    human?.free?.();
+    human = new SimulatedHuman(study, seed, here);
+    saved.slot = here;
     persist();
-    record('simulated_participant', { health_weight: person.w, trust_params: person.params, reported_preference: reported });
+    const reported = typeof here === 'number' ? SimulatedHuman.reportedPreference(seed, here) / 100 : null;
+    record('simulated_participant', { health_weight: human.healthWeight, trust_params: human.params(), reported_preference: reported });
+    return human;
   };
   persist();
   let lastAct = '';
@@ -140,21 +139,18 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
       }
       case 'preference': {
         const input = root.querySelector('input[type=range]');
-        const v = SimulatedHuman.reportedPreference(person.w, rand());
-        setRange(input, v);
-        makeHuman(v / 100);
+        setRange(input, SimulatedHuman.reportedPreference(seed, Number(slot())));
         click('#slider-continue');
         break;
       }
       case 'initial-trust': {
-        if (!human) makeHuman(null);
-        setRange(root.querySelector('input[type=range]'), Math.round(human.rate() * 50) * 2);
+        setRange(root.querySelector('input[type=range]'), Math.round(humanHere().rate() * 50) * 2);
         persist();
         click('#slider-continue');
         break;
       }
       case 'mission': {
-        if (!human) makeHuman(null);
+        const human = humanHere();
         if (phase === 'decide') {
           const reading = Number(root.dataset.reading);
           const rec = Number(root.dataset.recommendation);
@@ -184,5 +180,5 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
     }
   };
   const stop = timers.every(300, () => { try { act(); } catch (e) { console.error('simulated participant:', e); } });
-  return { stop, person };
+  return { stop };
 }

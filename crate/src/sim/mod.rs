@@ -6,6 +6,7 @@
 //! a rating sampled from `Beta(alpha_i, beta_i)`. Every draw comes from the caller's RNG.
 
 pub mod participants;
+pub mod person;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod pilot;
 pub mod population;

@@ -9,30 +9,23 @@
 //! are the engine's ([`Mission::begin`], [`Mission::rate`], [`Mission::summary`]) and pushed
 //! in the page's order under the page's record kinds and event names.
 //!
-//! Each person is one simulated human across the session, as the page's `?simulate=1`
-//! participant: a `theta` drawn from the 45 fitted participants (or a population file's members) and a true health weight drawn
-//! from [`WeightDistribution`], both once; each mission a new [`SimulatedHuman`] with them
-//! (fresh trust), deciding and judging with the study's decision costs; a reported preference
-//! of the true weight plus uniform noise ([`super::reported_preference`]); ratings set on the page's
-//! step-2 sliders ([`on_slider`]). Questionnaires, comprehension answers, breaks and paradata
-//! are not simulated.
-//!
-//! Seeds: participant `i` draws everything from streams of [`mix_seed`]`(seed, [i, ...])`, so
-//! the export is the same whatever order or thread the participants run in.
+//! Each person is the page's `?simulate=1` participant: [`SimulatedPerson`] (the one home of
+//! the person's draws: `theta`, true health weight from [`WeightDistribution`], reported
+//! preferences, each mission's human and fresh site seed, all from streams of the seed and the
+//! arrival index, so the export is the same whatever order or thread the participants run in).
+//! Each mission a new [`SimulatedHuman`] of that person (fresh trust), deciding and judging
+//! with the study's decision costs; ratings set on the page's step-2 sliders ([`on_slider`]).
+//! Questionnaires, comprehension answers, breaks and paradata are not simulated.
 
-use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use rand::{Rng, RngExt};
-use rand_distr::{Beta, Distribution};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::sync::Arc;
 
-use super::{
-    ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, draw_from, mix_seed,
-    on_slider, play_mission, reported_preference,
-};
+pub use super::person::WeightDistribution;
+use super::person::{PersonModel, SimulatedPerson};
+use super::{RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, on_slider, play_mission};
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
 use crate::mission::{Mission, MissionStart};
@@ -143,89 +136,6 @@ impl PilotStudy {
     }
 }
 
-/// Where the simulated people's true health weights `w^h_h` come from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum WeightDistribution {
-    /// Uniform on `[0, 1]`.
-    Uniform,
-    /// `Beta(a, b)`.
-    Beta {
-        /// `a`.
-        a: f64,
-        /// `b`.
-        b: f64,
-    },
-    /// The same weight for everyone.
-    Fixed {
-        /// The weight.
-        value: f64,
-    },
-}
-
-impl WeightDistribution {
-    /// Parses `uniform`, `beta:A,B` (both positive) or a number in `[0, 1]`.
-    ///
-    /// ```
-    /// use trustaware::sim::pilot::WeightDistribution;
-    /// assert_eq!(WeightDistribution::parse("beta:2,5"), Ok(WeightDistribution::Beta { a: 2.0, b: 5.0 }));
-    /// assert_eq!(WeightDistribution::parse("0.3"), Ok(WeightDistribution::Fixed { value: 0.3 }));
-    /// assert!(WeightDistribution::parse("beta:0,1").is_err());
-    /// assert!(WeightDistribution::parse("1.5").is_err());
-    /// ```
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let t = text.trim();
-        if t == "uniform" {
-            return Ok(WeightDistribution::Uniform);
-        }
-        if let Some(ab) = t.strip_prefix("beta:") {
-            let nums: Vec<Option<f64>> = ab.split(',').map(|x| x.trim().parse().ok()).collect();
-            return match nums.as_slice() {
-                [Some(a), Some(b)] if *a > 0.0 && *b > 0.0 && a.is_finite() && b.is_finite() => {
-                    Ok(WeightDistribution::Beta { a: *a, b: *b })
-                }
-                _ => Err(format!(
-                    "`{t}`: beta needs two positive numbers, `beta:A,B`"
-                )),
-            };
-        }
-        match t.parse::<f64>() {
-            Ok(value) => {
-                check_range("health weight", value, 0.0, 1.0).map_err(|e| e.message())?;
-                Ok(WeightDistribution::Fixed { value })
-            }
-            Err(_) => Err(format!(
-                "`{t}` is not `uniform`, `beta:A,B` or a number in [0, 1]"
-            )),
-        }
-    }
-
-    /// The distribution as [`WeightDistribution::parse`] reads it.
-    ///
-    /// ```
-    /// use trustaware::sim::pilot::WeightDistribution;
-    /// for t in ["uniform", "beta:2,5", "0.3"] {
-    ///     assert_eq!(WeightDistribution::parse(t).unwrap().text(), t);
-    /// }
-    /// ```
-    pub fn text(self) -> String {
-        match self {
-            WeightDistribution::Uniform => "uniform".into(),
-            WeightDistribution::Beta { a, b } => format!("beta:{a},{b}"),
-            WeightDistribution::Fixed { value } => value.to_string(),
-        }
-    }
-
-    /// One weight.
-    pub fn draw<R: Rng + ?Sized>(self, rng: &mut R) -> f64 {
-        match self {
-            WeightDistribution::Uniform => rng.random::<f64>(),
-            // Parameters are checked positive and finite by `parse`.
-            WeightDistribution::Beta { a, b } => Beta::new(a, b).map_or(0.5, |d| d.sample(rng)),
-            WeightDistribution::Fixed { value } => value,
-        }
-    }
-}
-
 /// What a pilot simulates besides the study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PilotOptions {
@@ -254,6 +164,16 @@ impl PilotOptions {
         }
         check_range("preference_noise", self.preference_noise, 0.0, 1.0)
     }
+
+    /// Participant `index` ([`SimulatedPerson::draw`], the page's simulated participant's draws).
+    pub fn person(&self, index: usize) -> SimulatedPerson {
+        let model = PersonModel {
+            members: self.population.as_deref(),
+            health_weight: self.health_weight,
+            preference_noise: self.preference_noise,
+        };
+        SimulatedPerson::draw(self.seed, index, &model)
+    }
 }
 
 /// One simulated session: who the person was and the records the page would have sent.
@@ -269,13 +189,6 @@ pub struct PilotSession {
     pub health_weight: f64,
     /// The records, in `seq` order: kind and data.
     pub records: Vec<(RecordKind, Value)>,
-}
-
-/// The seed of participant `index`'s stream `stream` (0: the person, 1: the practice's human,
-/// 2-4: the missions' humans, 5-7: the missions' fresh site seeds), below 2^53 so it is exact
-/// as a JavaScript number.
-fn stream_seed(seed: u64, index: usize, stream: u64) -> u64 {
-    mix_seed(seed, &[index as u64, stream]) >> 11
 }
 
 fn data<T: Serialize>(value: &T) -> Value {
@@ -316,19 +229,6 @@ pub struct PlayedPerson {
     pub missions: Vec<PlayedMission>,
 }
 
-/// A fresh simulated human of participant `index` with `theta` `params` and weight `w`, and
-/// the random stream `stream` it chooses and rates from.
-fn human(
-    study: &PilotStudy,
-    options: &PilotOptions,
-    index: usize,
-    stream: u64,
-    (params, w): (TrustParams, f64),
-) -> Result<(SimulatedHuman, ChaCha8Rng), FieldError> {
-    let rng = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, stream));
-    SimulatedHuman::new(params, w, study.missions.decision_costs()).map(|h| (h, rng))
-}
-
 /// Plays participant `index`'s three missions in `order`. The practice is played apart
 /// (`play_practice`) from its own streams, so skipping it changes nothing here.
 pub fn play_person(
@@ -338,19 +238,14 @@ pub fn play_person(
     order: [Strategy; 3],
 ) -> Result<PlayedPerson, FieldError> {
     let s = &study.missions;
-    let mut person = ChaCha8Rng::seed_from_u64(stream_seed(options.seed, index, 0));
-    let params = match &options.population {
-        Some(members) => draw_from(members, &mut person),
-        None => ParticipantGroup::All.draw(&mut person),
-    };
-    let w = options.health_weight.draw(&mut person);
+    let person = options.person(index);
     let mut missions = Vec::with_capacity(3);
     for (k, strategy) in order.into_iter().enumerate() {
-        let slot = MissionSlot::Position(k as u32);
-        let reported = reported_preference(w, person.random::<f64>(), options.preference_noise);
-        let (mut h, mut rng) = human(study, options, index, 2 + k as u64, (params, w))?;
-        let seed = s.seed(slot, stream_seed(options.seed, index, 5 + k as u64));
-        let mut m = s.mission(slot, strategy, seed)?;
+        let position = k as u32;
+        let slot = MissionSlot::Position(position);
+        let reported = person.reported_preferences[k];
+        let (mut h, mut rng) = person.human(slot, s.decision_costs())?;
+        let mut m = s.mission(slot, strategy, s.seed(slot, person.mission_seed(position)))?;
         let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
         let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
         let trials = play(&mut m, &mut h, &mut rng)?;
@@ -363,8 +258,8 @@ pub fn play_person(
         });
     }
     Ok(PlayedPerson {
-        params,
-        health_weight: w,
+        params: person.params,
+        health_weight: person.health_weight,
         missions,
     })
 }
@@ -375,13 +270,13 @@ fn play_practice(
     study: &PilotStudy,
     options: &PilotOptions,
     index: usize,
-    person: (TrustParams, f64),
 ) -> Result<Option<(Vec<TrialRecord>, MissionSummary)>, FieldError> {
     let s = &study.missions;
     if s.practice.num_sites == 0 {
         return Ok(None);
     }
-    let (mut h, mut rng) = human(study, options, index, 1, person)?;
+    let person = options.person(index);
+    let (mut h, mut rng) = person.human(MissionSlot::Practice, s.decision_costs())?;
     let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
     m.begin(None, None).map_err(engine)?;
     let trials = play(&mut m, &mut h, &mut rng)?;
@@ -398,7 +293,7 @@ fn play_participant(
 ) -> Result<PilotSession, FieldError> {
     let played = play_person(study, options, index, order)?;
     let (params, w) = (played.params, played.health_weight);
-    let practice = play_practice(study, options, index, (params, w))?;
+    let practice = play_practice(study, options, index)?;
     let mut records = vec![(
         RecordKind::SessionMeta,
         data(&SessionMeta {
@@ -527,6 +422,8 @@ pub fn session_rows(
 mod tests {
     use super::*;
     use crate::reward::Action;
+    use crate::sim::ParticipantGroup;
+    use rand::SeedableRng;
 
     const DEFAULT: &str = include_str!("../../../web/studies/default.json");
 

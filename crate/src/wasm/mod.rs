@@ -23,10 +23,10 @@
 
 use crate::error::{FieldError, deserialize_at};
 use crate::record::{AgentBeliefsRecord, RecommendationRecord};
-use crate::reward::{Action, Costs};
-use crate::sim::{ParticipantGroup, SimulatedHuman as CoreHuman};
+use crate::reward::Action;
+use crate::sim::SimulatedHuman as CoreHuman;
+use crate::sim::person::{PersonModel, SimulatedPerson};
 use crate::strategy::{Agent as CoreAgent, AgentConfig, Outcome};
-use crate::trust::TrustParams;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use serde::Serialize;
@@ -260,6 +260,16 @@ pub fn app_version() -> String {
     crate::record::WEB_APP_VERSION.into()
 }
 
+/// The simulated participant of seed `person_seed`, with the page's population
+/// (`trustaware::sim::person::PersonModel::default`).
+fn person(person_seed: f64) -> Result<SimulatedPerson, JsValue> {
+    Ok(SimulatedPerson::draw(
+        seed(person_seed)?,
+        0,
+        &PersonModel::default(),
+    ))
+}
+
 /// A simulated participant that plays the real page (`?simulate=1`).
 #[wasm_bindgen]
 pub struct SimulatedHuman {
@@ -269,34 +279,41 @@ pub struct SimulatedHuman {
 
 #[wasm_bindgen]
 impl SimulatedHuman {
-    /// A human with health weight `health_weight`; `params` (`TrustParams`) or, if `undefined`,
-    /// a draw from `group` (`"all"`, `"bayesian-decision-maker"`, `"disbeliever"`,
-    /// `"oscillator"`); `costs` `{health, time}` or `undefined` for 10/10.
+    /// The human of the simulated participant of seed `person_seed` for mission `slot`
+    /// (`"practice"` or 0-2), deciding and judging with `study`'s decision costs: participant 0
+    /// of `trustaware pilot --seed person_seed` (`trustaware::sim::person::SimulatedPerson`,
+    /// the one home of the person's draws).
     #[wasm_bindgen(constructor)]
-    pub fn new(
-        health_weight: f64,
-        params: JsValue,
-        group: Option<String>,
-        costs: JsValue,
-        seed_value: f64,
-    ) -> Result<SimulatedHuman, JsValue> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed(seed_value)?);
-        let params: TrustParams = if params.is_undefined() || params.is_null() {
-            let group: ParticipantGroup = match group {
-                Some(g) => from_js("participant group", JsValue::from_str(&g))?,
-                None => ParticipantGroup::All,
-            };
-            group.draw(&mut rng)
-        } else {
-            from_js("trust params", params)?
-        };
-        let costs: Costs = if costs.is_undefined() || costs.is_null() {
-            Costs::default()
-        } else {
-            from_js("costs", costs)?
-        };
-        let inner = CoreHuman::new(params, health_weight, costs).map_err(into_error)?;
+    pub fn new(study: &Study, person_seed: f64, slot: JsValue) -> Result<SimulatedHuman, JsValue> {
+        let (inner, rng) = person(person_seed)?
+            .human(study::slot(&slot)?, study.missions().decision_costs())
+            .map_err(|e| field_error(e, ""))?;
         Ok(SimulatedHuman { inner, rng })
+    }
+
+    /// The preference slider's position (0-100) that person reports before mission
+    /// `position` (0-2).
+    #[wasm_bindgen(js_name = reportedPreference)]
+    pub fn reported_preference(person_seed: f64, position: u32) -> Result<f64, JsValue> {
+        let p = person(person_seed)?;
+        let r = p
+            .reported_preferences
+            .get(position as usize)
+            .ok_or_else(|| js_error("mission", "the mission must be a position 0, 1 or 2"))?;
+        Ok((100.0 * r).round())
+    }
+
+    /// The fresh site seed of that person's mission `position` (what the page plays when the
+    /// study fixes no seed).
+    #[wasm_bindgen(js_name = missionSeed)]
+    pub fn mission_seed(person_seed: f64, position: u32) -> Result<f64, JsValue> {
+        Ok(person(person_seed)?.mission_seed(position) as f64)
+    }
+
+    /// Its true health weight.
+    #[wasm_bindgen(getter, js_name = healthWeight)]
+    pub fn health_weight(&self) -> f64 {
+        self.inner.health_weight()
     }
 
     /// Its trust parameters (`TrustParams`).
@@ -344,20 +361,6 @@ impl SimulatedHuman {
     #[wasm_bindgen(js_name = responseTimeMs)]
     pub fn response_time_ms(&mut self) -> f64 {
         self.inner.response_time_ms(&mut self.rng)
-    }
-
-    /// The preference slider's position (0-100) a person of true health weight `w` reports,
-    /// with a uniform draw `u` in [0, 1) (`trustaware::sim::reported_preference`, the pilot's
-    /// rule too).
-    #[wasm_bindgen(js_name = reportedPreference)]
-    pub fn reported_preference(w: f64, u: f64) -> f64 {
-        (100.0 * crate::sim::reported_preference(w, u, crate::sim::PREFERENCE_NOISE)).round()
-    }
-
-    /// Half-width of that noise on the 0-1 scale (`trustaware::sim::PREFERENCE_NOISE`).
-    #[wasm_bindgen(js_name = preferenceNoise)]
-    pub fn preference_noise() -> f64 {
-        crate::sim::PREFERENCE_NOISE
     }
 
     /// A trust rating in [0, 1] sampled from its trust distribution.

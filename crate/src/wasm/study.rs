@@ -40,7 +40,7 @@ fn strategy(name: &str) -> Result<Strategy, JsValue> {
 }
 
 /// `"practice"` or a mission position 0, 1, 2.
-fn slot(value: &JsValue) -> Result<MissionSlot, JsValue> {
+pub(super) fn slot(value: &JsValue) -> Result<MissionSlot, JsValue> {
     if value.as_string().as_deref() == Some("practice") {
         return Ok(MissionSlot::Practice);
     }
@@ -88,16 +88,14 @@ impl Study {
         Ok(Study { inner })
     }
 
+    /// The settings (for the simulated participant's costs).
+    pub(super) fn missions(&self) -> &StudyMissions {
+        &self.inner
+    }
+
     /// The seed of mission `slot` (`"practice"` or 0-2): the study's, or `fresh`.
     pub fn seed(&self, slot_value: JsValue, fresh: f64) -> Result<f64, JsValue> {
         Ok(self.inner.seed(slot(&slot_value)?, seed(fresh)?) as f64)
-    }
-
-    /// The costs a simulated participant decides and judges with (`Costs`): the study's
-    /// decision costs, the ones the agent assumes (`trustaware::study::Study::decision_costs`).
-    #[wasm_bindgen(js_name = humanCosts, unchecked_return_type = "Costs")]
-    pub fn human_costs(&self) -> Result<JsValue, JsValue> {
-        to_js(&self.inner.decision_costs())
     }
 
     /// The numbers the instructions state (`Briefing`): the settings and what follows from

@@ -1,0 +1,90 @@
+// The in-silico pilot and the page's simulated participant are the same person: participant 0
+// of `trustaware pilot --study web/studies/default.json --participants 1 --seed 7` and the page
+// played with `?simulate=1&sim_seed=7` against the real collector (a fresh database, so the
+// collector assigns the first Latin-square row, as the pilot does for its first participant)
+// give the same records, compared field by field after both went through the collector's JSON
+// export: every trial (choices, outcomes, recommendations and the agent's beliefs, health,
+// mission time, response times, trust ratings), every practice trial, each mission's start
+// (seed, strategy, reported preference, initial rating) and summary, and who the simulated
+// person is (theta, w_h, reported preference). The default study's own missions: 40 sites, its
+// clock and costs, no fixed seeds (so the page plays the person's fresh seeds, the pilot's).
+//
+// Excluded from the comparison, and why: the events' `t_ms` (the page's wall clock, absent
+// from the pilot), `session_meta` (browser, window, speed, config hash and app version differ by
+// design), the questionnaires and comprehension answers (the pilot does not simulate them, docs/
+// study.md), the paradata events (visibility, resizes, timings of screens), and the session's
+// ids and receipt times. The page's questionnaires are cut to two items each to keep the run
+// short; they are not compared, and the missions are the default study's.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { BIN, launchBrowser, tempDir, WEB } from './harness.mjs';
+import { exportJson, freePort, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
+
+const SEED = 7;
+const SPEED = 1000;
+const DEFAULT_PATH = join(WEB, 'studies', 'default.json');
+const DEFAULT = JSON.parse(readFileSync(DEFAULT_PATH, 'utf8'));
+let browser; let collector;
+before(async () => {
+  browser = await launchBrowser();
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite') });
+});
+after(async () => { await browser?.close(); await collector?.stop(); });
+
+/** The default study as a pilot runs it on the page: simulation allowed, questionnaires short. */
+function pageConfig() {
+  const c = structuredClone(DEFAULT);
+  c.allow_simulation = true;
+  for (const q of [c.demographics, ...c.pre_questionnaires, ...c.post_mission_questionnaires]) q.items = q.items.slice(0, 2);
+  return c;
+}
+
+/** What is compared of a session: its trials, practice trials, mission starts and summaries, and the person. */
+function comparable(session) {
+  const of = (kind) => session.records.filter((r) => r.kind === kind).map((r) => r.data);
+  const events = (name) => of('event').filter((e) => e.name === name).map(({ t_ms, ...e }) => e);
+  return {
+    order: session.condition_order,
+    trials: of('trial'),
+    practice: events('practice_trial'),
+    starts: events('mission_start'),
+    summaries: of('mission_summary'),
+    people: events('simulated_participant'),
+  };
+}
+
+test('a pilot session and the same person played through the page give the same records', { timeout: 600000 }, async () => {
+  const pilot = spawnSync(BIN, ['pilot', '--study', DEFAULT_PATH, '--participants', '1', '--seed', String(SEED)], { encoding: 'utf8', maxBuffer: 64 << 20 });
+  assert.equal(pilot.status, 0, pilot.stderr);
+  const [fromPilot] = JSON.parse(pilot.stdout).sessions;
+
+  const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  const config = pageConfig();
+  await context.route('**/studies/default.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
+  const page = await context.newPage();
+  const errors = watchErrors(page);
+  await page.goto(`${collector.url}/?simulate=1&speed=${SPEED}&sim_seed=${SEED}&PROLIFIC_PID=pilot-twin`);
+  await until(async () => (await page.evaluate(() => document.querySelector('#app').dataset.screen)) === 'completion', { ms: 480000, every: 250, what: 'the end of the simulated study' });
+  await until(async () => (await page.evaluate(() => window.trustaware.queue.pending)) === 0, { what: 'every record sent' });
+  await context.close();
+  assert.deepEqual(errors, [], 'no page errors');
+  const sessions = (await exportJson(collector)).sessions;
+  assert.equal(sessions.length, 1);
+
+  const want = comparable(fromPilot);
+  const got = comparable(sessions[0]);
+  // The comparison means something: three whole missions of the default study and a practice.
+  assert.equal(want.summaries.length, 3);
+  assert.equal(want.practice.length, DEFAULT.practice.num_sites);
+  assert.ok(want.trials.length > 100, `${want.trials.length} trials`);
+  assert.deepEqual(got.order, want.order, 'the same Latin-square row');
+  assert.equal(got.trials.length, want.trials.length, 'as many trials');
+  got.trials.forEach((t, i) => assert.deepEqual(t, want.trials[i], `trial ${i} (mission ${t.mission}, site ${t.site})`));
+  assert.deepEqual(got.practice, want.practice, 'practice trials');
+  assert.deepEqual(got.starts, want.starts, 'mission starts (seed, strategy, reported preference, initial rating)');
+  assert.deepEqual(got.summaries, want.summaries, 'mission summaries');
+  assert.deepEqual(got.people, want.people, 'the person: theta, w_h, reported preferences');
+});
