@@ -203,3 +203,59 @@ test('web/analyze.html loads the export from a collector with the admin token, a
     await collector.stop();
   }
 });
+
+/** The CORS preflight a page of `origin` sends before fetching the export with the admin token. */
+const preflight = (collector, origin) => fetch(`${collector.url}/api/v1/export?format=json`, {
+  method: 'OPTIONS',
+  headers: { origin, 'access-control-request-method': 'GET', 'access-control-request-headers': 'authorization' },
+});
+
+test('web/analyze.html on another origin than the collector: loads when the collector allows the origin, says why when not', async () => {
+  // The page on a static host (server.url), the collectors elsewhere: one allowing the page's
+  // origin (`--allow-origin`), one allowing none.
+  const allowing = await startCollector({ args: ['--db', join(tempDir(), 'db.sqlite'), '--allow-origin', server.url] });
+  const closed = await startCollector({ args: ['--db', join(tempDir(), 'db.sqlite')] });
+  try {
+    // The preflight with Authorization: allowed for the listed origin only.
+    const ok = await preflight(allowing, server.url);
+    assert.ok(ok.status < 300, `preflight HTTP ${ok.status}`);
+    assert.equal(ok.headers.get('access-control-allow-origin'), server.url);
+    assert.match(ok.headers.get('access-control-allow-headers') ?? '', /authorization/i);
+    assert.match(ok.headers.get('access-control-allow-methods') ?? '', /GET/);
+    for (const [c, origin] of [[allowing, 'http://127.0.0.1:9'], [closed, server.url]]) {
+      const refused = await preflight(c, origin);
+      assert.equal(refused.headers.get('access-control-allow-origin'), null, `${origin} at ${c.url}`);
+    }
+
+    const page = await browser.newPage();
+    await page.goto(`${server.url}/analyze.html`);
+    const load = async (url, token) => {
+      await page.evaluate(() => { document.getElementById('status').textContent = ''; });
+      await page.fill('#collector-url', url);
+      await page.fill('#collector-token', token);
+      await page.click('#collector-load');
+      await page.waitForFunction(() => /^(Report ready|Could not|The collector)/.test(document.getElementById('status').textContent));
+      return page.locator('#status').innerText();
+    };
+    // Allowed: the report the CLI writes for the same export.
+    const res = await fetch(`${allowing.url}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${allowing.token}` } });
+    const cli = execFileSync(BIN, ['analyze', '--format', 'html', '-'], { input: await res.text(), encoding: 'utf8' });
+    assert.match(await load(allowing.url, allowing.token), /^Report ready/);
+    assert.equal(await frameHtml(page), cli);
+    // The wrong token across origins: the collector's refusal is readable, in its words.
+    assert.match(await load(allowing.url, 'not-the-token-0123456789'), /HTTP 403\): wrong admin token/);
+    assert.equal(await page.locator('#report').isVisible(), false, 'the earlier report is not left beside the refusal');
+    // Not allowed: the page says the collector answered but refuses this origin, and how to allow it.
+    const origin = server.url;
+    assert.equal(await load(closed.url, closed.token),
+      `The collector at ${closed.url} answered but does not allow this page's origin (${origin}): start it with --allow-origin ${origin}.`);
+    // Nobody there: the page says it could not reach it.
+    await closed.stop();
+    assert.equal(await load(closed.url, closed.token), `Could not reach ${closed.url}: is the address right and the collector running?`);
+    await page.screenshot({ path: join(ARTIFACTS, 'analyze-cross-origin.png') });
+    await page.close();
+  } finally {
+    await allowing.stop();
+    await closed.stop();
+  }
+});

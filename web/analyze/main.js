@@ -35,6 +35,13 @@ function say(message, error = false) {
   status.classList.toggle('error', error);
 }
 
+/** Says what went wrong and shows no report (none, or an earlier one, would mislead). @param {string} message */
+function fail(message) {
+  say(message, true);
+  frame.hidden = true;
+  download.hidden = true;
+}
+
 async function analyze() {
   if (text === null) return;
   await ready;
@@ -42,9 +49,7 @@ async function analyze() {
   try {
     html = analyzeExport(text, options());
   } catch (e) {
-    say(e.message, true);
-    frame.hidden = true;
-    download.hidden = true;
+    fail(e.message);
     return;
   }
   frame.onload = () => { frame.style.height = `${frame.contentDocument.documentElement.scrollHeight + 24}px`; };
@@ -65,25 +70,41 @@ async function read(file) {
 }
 
 /**
+ * Why a fetch from `base` failed, which the browser does not say: a request that needs no
+ * permission (mode no-cors, its answer unreadable) tells a collector that answered but does not
+ * allow this page's origin from one that could not be reached at all.
+ * @param {string} base
+ */
+async function unreachable(base) {
+  const origin = window.location.origin;
+  try {
+    await fetch(`${base}/healthz`, { mode: 'no-cors', cache: 'no-store' });
+  } catch {
+    return `Could not reach ${base}: is the address right and the collector running?`;
+  }
+  return `The collector at ${base} answered but does not allow this page's origin (${origin}): start it with --allow-origin ${origin}.`;
+}
+
+/**
  * The export from the collector at the form's address (this page's own origin when left empty),
  * with the admin token as a Bearer header; says what went wrong in the collector's own words.
  */
 async function fetchExport() {
   const base = input('collector-url').value.trim().replace(/\/+$/, '') || window.location.origin;
   const token = input('collector-token').value.trim();
-  if (token === '') { say('Enter the admin token (the collector prints where it keeps it when it starts).', true); return; }
+  if (token === '') { fail('Enter the admin token (the collector prints where it keeps it when it starts).'); return; }
   let res;
   say(`Loading the export from ${base}...`);
   try {
     res = await fetch(`${base}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${token}` }, cache: 'no-store' });
   } catch {
-    say(`Could not reach ${base}. Is the address right, and does the collector allow this page's origin (trustaware serve --allow-origin ${window.location.origin})?`, true);
+    fail(await unreachable(base));
     return;
   }
   if (!res.ok) {
     const body = await res.json().catch(() => null);
     const why = typeof body?.error === 'string' ? body.error : res.statusText;
-    say(res.status === 401 || res.status === 403 ? `The collector refused the token (HTTP ${res.status}): ${why}` : `The collector answered HTTP ${res.status}: ${why}`, true);
+    fail(res.status === 401 || res.status === 403 ? `The collector refused the token (HTTP ${res.status}): ${why}` : `The collector answered HTTP ${res.status}: ${why}`);
     return;
   }
   text = await res.text();
