@@ -13,33 +13,24 @@
 // from the pilot), `session_meta` (browser, window, speed, config hash and app version differ by
 // design), the questionnaires and comprehension answers (the pilot does not simulate them, docs/
 // study.md), the paradata events (visibility, resizes, timings of screens), and the session's
-// ids and receipt times. The page's questionnaires are cut to two items each to keep the run
-// short; they are not compared, and the missions are the default study's.
-import { test, before, after } from 'node:test';
+// ids and receipt times. The page's questionnaires are cut short to keep the run short; they
+// are not compared, and the missions are the default study's.
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { BIN, launchBrowser, tempDir, WEB } from './harness.mjs';
-import { exportJson, freePort, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
+import { exportJson, freePort, shortStudy, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
 
 const SEED = 7;
 const SPEED = 1000;
 const DEFAULT_PATH = join(WEB, 'studies', 'default.json');
 const DEFAULT = JSON.parse(readFileSync(DEFAULT_PATH, 'utf8'));
-let browser; let collector;
-before(async () => {
-  browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite') });
-});
-after(async () => { await browser?.close(); await collector?.stop(); });
-
-/** The default study as a pilot runs it on the page: simulation allowed, questionnaires short. */
+/** The default study's missions and practice as a pilot runs them on the page (simulation
+ *  allowed), its questionnaires cut short (shortStudy's, which are not compared). */
 function pageConfig() {
-  const c = structuredClone(DEFAULT);
-  c.allow_simulation = true;
-  for (const q of [c.demographics, ...c.pre_questionnaires, ...c.post_mission_questionnaires]) q.items = q.items.slice(0, 2);
-  return c;
+  return { ...shortStudy(DEFAULT), mission: DEFAULT.mission, practice: DEFAULT.practice };
 }
 
 /** What is compared of a session: its trials, practice trials, mission starts and summaries, and the person. */
@@ -56,11 +47,8 @@ function comparable(session) {
   };
 }
 
-test('a pilot session and the same person played through the page give the same records', { timeout: 600000 }, async () => {
-  const pilot = spawnSync(BIN, ['pilot', '--study', DEFAULT_PATH, '--participants', '1', '--seed', String(SEED)], { encoding: 'utf8', maxBuffer: 64 << 20 });
-  assert.equal(pilot.status, 0, pilot.stderr);
-  const [fromPilot] = JSON.parse(pilot.stdout).sessions;
-
+/** The page's simulated participant of SEED through `collector`; the collector's export's sessions. */
+async function playPage(browser, collector) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
   const config = pageConfig();
   await context.route('**/studies/default.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
@@ -71,7 +59,23 @@ test('a pilot session and the same person played through the page give the same 
   await until(async () => (await page.evaluate(() => window.trustaware.queue.pending)) === 0, { what: 'every record sent' });
   await context.close();
   assert.deepEqual(errors, [], 'no page errors');
-  const sessions = (await exportJson(collector)).sessions;
+  return (await exportJson(collector)).sessions;
+}
+
+test('a pilot session and the same person played through the page give the same records', { timeout: 600000 }, async () => {
+  const pilot = spawnSync(BIN, ['pilot', '--study', DEFAULT_PATH, '--participants', '1', '--seed', String(SEED)], { encoding: 'utf8', maxBuffer: 64 << 20 });
+  assert.equal(pilot.status, 0, pilot.stderr);
+  const [fromPilot] = JSON.parse(pilot.stdout).sessions;
+
+  const browser = await launchBrowser();
+  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite') });
+  let sessions;
+  try {
+    sessions = await playPage(browser, collector);
+  } finally {
+    await browser.close();
+    await collector.stop();
+  }
   assert.equal(sessions.length, 1);
 
   const want = comparable(fromPilot);
