@@ -1,13 +1,14 @@
 // The in-silico pilot and the page's simulated participant are the same person: participant 0
 // of `trustaware pilot --study web/studies/default.json --participants 1 --seed 7` and the page
-// played with `?simulate=1&sim_seed=7` against the real collector (a fresh database, so the
+// played with `?simulate=1&sim_seed=7` against the real collector (and the same for the paper's
+// study, web/studies/paper.json, which asks no pre-mission rating) (a fresh database, so the
 // collector assigns the first Latin-square row, as the pilot does for its first participant)
 // give the same records, compared field by field after both went through the collector's JSON
 // export: every trial (choices, outcomes, recommendations and the agent's beliefs, health,
 // mission time, response times, trust ratings), every practice trial, each mission's start
 // (seed, strategy, reported preference, initial rating) and summary, and who the simulated
-// person is (theta, w_h, reported preference). The default study's own missions: 40 sites, its
-// clock and costs, no fixed seeds (so the page plays the person's fresh seeds, the pilot's).
+// person is (theta, w_h, reported preference). The studies' own missions: 40 sites, their
+// clocks and costs, no fixed seeds (so the page plays the person's fresh seeds, the pilot's).
 //
 // Excluded from the comparison, and why: the events' `t_ms` (the page's wall clock, absent
 // from the pilot), `session_meta` (browser, window, speed, config hash and app version differ by
@@ -21,16 +22,15 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { BIN, launchBrowser, tempDir, WEB } from './harness.mjs';
-import { exportJson, freePort, shortStudy, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
+import { exportJson, freePort, serverStudy, shortStudy, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
 
 const SEED = 7;
 const SPEED = 1000;
-const DEFAULT_PATH = join(WEB, 'studies', 'default.json');
-const DEFAULT = JSON.parse(readFileSync(DEFAULT_PATH, 'utf8'));
-/** The default study's missions and practice as a pilot runs them on the page (simulation
- *  allowed), its questionnaires cut short (shortStudy's, which are not compared). */
-function pageConfig() {
-  return { ...shortStudy(DEFAULT), mission: DEFAULT.mission, practice: DEFAULT.practice };
+const study = (file) => JSON.parse(readFileSync(join(WEB, 'studies', file), 'utf8'));
+/** A study's missions and practice as a pilot runs them on the page (simulation allowed), its
+ *  questionnaires cut short (shortStudy's, which are not compared). */
+function pageConfig(c) {
+  return { ...shortStudy(c), mission: c.mission, practice: c.practice };
 }
 
 /** What is compared of a session: its trials, practice trials, mission starts and summaries, and the person. */
@@ -47,14 +47,14 @@ function comparable(session) {
   };
 }
 
-/** The page's simulated participant of SEED through `collector`; the collector's export's sessions. */
-async function playPage(browser, collector) {
+/** The page's simulated participant of SEED in study `file` through `collector`; the collector's export's sessions. */
+async function playPage(browser, collector, file) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
-  const config = pageConfig();
-  await context.route('**/studies/default.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
+  const config = pageConfig(study(file));
+  await context.route(`**/studies/${file}`, (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
   const page = await context.newPage();
   const errors = watchErrors(page);
-  await page.goto(`${collector.url}/?simulate=1&speed=${SPEED}&sim_seed=${SEED}&PROLIFIC_PID=pilot-twin`);
+  await page.goto(`${collector.url}/?study=studies/${file}&simulate=1&speed=${SPEED}&sim_seed=${SEED}&PROLIFIC_PID=pilot-twin`);
   await until(async () => (await page.evaluate(() => document.querySelector('#app').dataset.screen)) === 'completion', { ms: 480000, every: 250, what: 'the end of the simulated study' });
   await until(async () => (await page.evaluate(() => window.trustaware.queue.pending)) === 0, { what: 'every record sent' });
   await context.close();
@@ -62,16 +62,17 @@ async function playPage(browser, collector) {
   return (await exportJson(collector)).sessions;
 }
 
-test('a pilot session and the same person played through the page give the same records', { timeout: 600000 }, async () => {
-  const pilot = spawnSync(BIN, ['pilot', '--study', DEFAULT_PATH, '--participants', '1', '--seed', String(SEED)], { encoding: 'utf8', maxBuffer: 64 << 20 });
+for (const file of ['default.json', 'paper.json']) test(`a pilot session and the same person played through the page give the same records (${file})`, { timeout: 600000 }, async () => {
+  const c = study(file);
+  const pilot = spawnSync(BIN, ['pilot', '--study', join(WEB, 'studies', file), '--participants', '1', '--seed', String(SEED)], { encoding: 'utf8', maxBuffer: 64 << 20 });
   assert.equal(pilot.status, 0, pilot.stderr);
   const [fromPilot] = JSON.parse(pilot.stdout).sessions;
 
   const browser = await launchBrowser();
-  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite') });
+  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite'), study: serverStudy({ studyId: c.study_id, pageConfig: file }) });
   let sessions;
   try {
-    sessions = await playPage(browser, collector);
+    sessions = await playPage(browser, collector, file);
   } finally {
     await browser.close();
     await collector.stop();
@@ -80,9 +81,11 @@ test('a pilot session and the same person played through the page give the same 
 
   const want = comparable(fromPilot);
   const got = comparable(sessions[0]);
-  // The comparison means something: three whole missions of the default study and a practice.
+  // The comparison means something: three whole missions of the study and a practice, with an
+  // initial rating where the study asks one.
   assert.equal(want.summaries.length, 3);
-  assert.equal(want.practice.length, DEFAULT.practice.num_sites);
+  assert.equal(want.practice.length, c.practice.num_sites);
+  assert.ok(want.starts.every((st) => (st.initial_trust_rating == null) === (c.trust_rating.pre_mission === false)));
   assert.ok(want.trials.length > 100, `${want.trials.length} trials`);
   assert.deepEqual(got.order, want.order, 'the same Latin-square row');
   assert.equal(got.trials.length, want.trials.length, 'as many trials');

@@ -19,7 +19,8 @@ pub struct PilotArgs {
     /// Simulated participants (1 to 100,000).
     #[arg(long, default_value_t = 24)]
     participants: usize,
-    /// Master seed.
+    /// Master seed. With the default people, participant 0 is the study page's
+    /// `?simulate=1&sim_seed=SEED` participant, draw for draw.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// The people's true health weights: `uniform` (on [0, 1]), `beta:A,B` or a number.

@@ -361,9 +361,9 @@ impl SimulatedHuman {
 pub const PREFERENCE_NOISE: f64 = 0.05;
 
 /// The reported preference (in `[0, 1]`, on the slider's 0-100 positions) of a person of true
-/// weight `w`, with a uniform draw `u` in `[0, 1)` and noise of half-width `noise`: the page's
-/// simulated participant's rule (the wasm `SimulatedHuman.reportedPreference`, which
-/// `web/app/simulate.js` calls) and the pilot's.
+/// weight `w`, with a uniform draw `u` in `[0, 1)` and noise of half-width `noise`: the rule
+/// [`person::SimulatedPerson::draw`] reports by, for the pilot and the page's simulated
+/// participant alike.
 ///
 /// ```
 /// use trustaware::sim::reported_preference;

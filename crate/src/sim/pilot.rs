@@ -66,6 +66,15 @@ struct PageConfig {
     agent: AgentSettings,
     #[serde(default)]
     conditions: Option<Conditions>,
+    #[serde(default)]
+    trust_rating: TrustRating,
+}
+
+/// The page config's `trust_rating` object, as far as a pilot plays it.
+#[derive(Default, Deserialize)]
+struct TrustRating {
+    /// `false`: no rating before each mission (the paper's way); absent or `true`: one.
+    pre_mission: Option<bool>,
 }
 
 /// A study as a pilot plays it.
@@ -79,6 +88,9 @@ pub struct PilotStudy {
     pub counterbalance: Counterbalance,
     /// The fixed order (`conditions.strategies`), used with [`Counterbalance::Fixed`].
     pub fixed_order: [Strategy; 3],
+    /// Whether each mission starts with a trust rating given to the agent
+    /// (`trust_rating.pre_mission`, default true), as the page asks it.
+    pub pre_mission_rating: bool,
 }
 
 impl PilotStudy {
@@ -112,6 +124,7 @@ impl PilotStudy {
             missions,
             counterbalance: conditions.counterbalance,
             fixed_order: conditions.strategies,
+            pre_mission_rating: c.trust_rating.pre_mission != Some(false),
         })
     }
 
@@ -246,8 +259,11 @@ pub fn play_person(
         let reported = person.reported_preferences[k];
         let (mut h, mut rng) = person.human(slot, s.decision_costs())?;
         let mut m = s.mission(slot, strategy, s.seed(slot, person.mission_seed(position)))?;
-        let initial = on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP);
-        let start = m.begin(Some(reported), Some(initial)).map_err(engine)?;
+        // The page's initial slider, when it shows one (the first draw of the mission's human).
+        let initial = study
+            .pre_mission_rating
+            .then(|| on_slider(h.rate(RatingNoise::Beta, &mut rng), TRUST_SLIDER_STEP));
+        let start = m.begin(Some(reported), initial).map_err(engine)?;
         let trials = play(&mut m, &mut h, &mut rng)?;
         let summary = m.summary().map_err(engine)?;
         missions.push(PlayedMission {
@@ -544,6 +560,33 @@ mod tests {
                 assert!((r - r.round()).abs() < 1e-9, "{r}");
             }
         }
+    }
+
+    /// `trust_rating.pre_mission: false` (the paper's study): no initial rating, as on the page;
+    /// the default study has one, on the slider.
+    #[test]
+    fn the_pre_mission_rating_is_the_configs() {
+        let starts = |text: &str| -> Vec<MissionStart> {
+            let study = PilotStudy::parse(text).unwrap();
+            let s = run(&study, &options(1, WeightDistribution::Uniform)).unwrap();
+            events(&s[0], "mission_start")
+                .into_iter()
+                .map(|e| serde_json::from_value(e).unwrap())
+                .collect()
+        };
+        let paper = include_str!("../../../web/studies/paper.json");
+        assert!(!PilotStudy::parse(paper).unwrap().pre_mission_rating);
+        assert!(
+            starts(paper)
+                .iter()
+                .all(|s| s.initial_trust_rating.is_none())
+        );
+        assert!(study().pre_mission_rating);
+        assert!(
+            starts(DEFAULT)
+                .iter()
+                .all(|s| s.initial_trust_rating.is_some())
+        );
     }
 
     /// The collector's rows: each row once per three arrivals, 24 people 8 per row; a fixed
