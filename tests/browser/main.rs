@@ -5,7 +5,7 @@
 //! the `Study`, `Mission` and `SimulatedHuman` handles gives the native records bit for bit and
 //! survives snapshot/restore through JSON (`tests/fixtures/seeded-study-mission.json`), and that
 //! bad input reaches JS as an `Error` naming the problem (its `field` property the path).
-#![cfg(target_arch = "wasm32")]
+#![cfg(all(target_arch = "wasm32", not(feature = "analysis")))]
 
 use js_sys::{JSON, Reflect};
 use serde_json::{Value, json};
