@@ -1,6 +1,10 @@
 // The study config: loading, validation (a list of {field, reason} for the researcher) and its
 // hash. Every text, timing, count and choice of the study lives in the config
-// (web/studies/default.json; docs/study.md documents each field).
+// (web/studies/default.json; docs/study.md documents each field); the page's own words are in
+// the catalogue of strings.js, which a config's `strings` override.
+import { DEFAULT_CHOICE_KEYS, NAMED_KEYS, STRINGS, t } from './strings.js';
+
+export { fill, formatClock } from './strings.js';
 
 export const INSTRUMENTS = ['demographics', 'propensity_to_trust', 'personality', 'decision_style',
   'muir_trust', 'reliance_intentions', 'nasa_tlx', 'custom'];
@@ -12,7 +16,7 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
   'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation',
-  'mission_display', 'comprehension', 'summary', 'mission_break', 'questionnaire_page_size'];
+  'mission_display', 'comprehension', 'summary', 'mission_break', 'questionnaire_page_size', 'locale', 'strings', 'choice_keys'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],
@@ -31,17 +35,18 @@ const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
 
 /**
  * The smallest window (CSS pixels) the study's screens are laid out and tested for; the default
- * when a config leaves `min_screen` out (`null` turns the check off).
+ * when a config leaves `min_screen` out (`null` turns the check off); the message, left out, is
+ * the interface string `size.message` in the study's language.
  */
 export const DEFAULT_MIN_SCREEN = Object.freeze({
   width: 1024, height: 600,
-  message: 'This study needs a larger window than this one, on a laptop or desktop computer.',
+  message: STRINGS['size.message'],
 });
 
 /** The config's `min_screen` with the defaults filled in, or null when the check is off. */
 export function minScreen(c) {
   if (c.min_screen === null) return null;
-  return { ...DEFAULT_MIN_SCREEN, ...(c.min_screen ?? {}) };
+  return { ...DEFAULT_MIN_SCREEN, message: t('size.message'), ...(c.min_screen ?? {}) };
 }
 
 /**
@@ -52,8 +57,8 @@ export function minScreen(c) {
  */
 export const SUMMARY_PLACEHOLDERS = ['sites_searched', 'sites_total', 'health_left', 'health_left_pct', 'time_left', 'time_spent_pct'];
 export const PLACEHOLDERS = {
-  instructions: [],
-  comprehension: [],
+  instructions: ['use_key', 'without_key'],
+  comprehension: ['use_key', 'without_key'],
   preference: ['mission_number'],
   summary: ['mission_number', ...SUMMARY_PLACEHOLDERS, 'performance', 'preference'],
   practice_summary: SUMMARY_PLACEHOLDERS,
@@ -148,6 +153,7 @@ export function validateConfig(c, { Study, design }) {
     bad('study_id', 'must be 1 to 128 characters of A-Z a-z 0-9 . _ -');
   }
   str(c.title, 'title');
+  language(c, bad);
   if (c.min_screen !== undefined && c.min_screen !== null && obj(c.min_screen, 'min_screen')) {
     num(c.min_screen.width, 'min_screen.width', 0, 10000, { integer: true });
     num(c.min_screen.height, 'min_screen.height', 0, 10000, { integer: true });
@@ -418,21 +424,68 @@ export function resolveItem(q, raw) {
   return it;
 }
 
+/** Keys the page itself answers to (buttons, dialogs, forms): no choice key may be one of them. */
+const PAGE_KEYS = ['Enter', ' ', 'Space', 'Spacebar', 'Tab', 'Escape', 'Esc'];
+
 /**
- * `{name}` placeholders in config text filled from `values` (unknown ones left as they are;
- * validateConfig refuses them in the texts the page fills). Numbers are shown as a person reads
- * them: at most one decimal, thousands grouped (1,400; 2.5; 23.3).
+ * The study's language: `locale` (BCP 47), `strings` (overrides of the catalogue's keys, each
+ * with only the placeholders of its English text) and `choice_keys` (`{use, without}`: a letter,
+ * a digit or an arrow key each, different from each other and from the keys the page uses).
  */
-export function fill(text, values) {
-  return String(text).replace(/\{(\w+)\}/g, (m, k) => (k in values ? formatValue(values[k]) : m));
+function language(c, bad) {
+  if (c.locale !== undefined) {
+    try {
+      if (typeof c.locale !== 'string' || c.locale === '') throw new RangeError('not text');
+      Intl.getCanonicalLocales(c.locale);
+    } catch {
+      bad('locale', `must be a BCP 47 language tag such as "en", "de-DE" or "ar", got ${JSON.stringify(c.locale)}`);
+    }
+  }
+  if (c.strings !== undefined) {
+    if (c.strings === null || typeof c.strings !== 'object' || Array.isArray(c.strings)) bad('strings', 'must be an object of key: text (the keys are listed in docs/study.md)');
+    else {
+      for (const [k, v] of Object.entries(c.strings)) {
+        const field = `strings.${k}`;
+        if (!Object.hasOwn(STRINGS, k)) { bad(field, 'unknown field (not a key of the interface strings; docs/study.md lists them)'); continue; }
+        if (typeof v !== 'string' || v.trim() === '') { bad(field, 'must be text, not empty'); continue; }
+        const allowed = placeholdersOf(STRINGS[k]);
+        for (const name of placeholdersOf(v)) {
+          if (!allowed.includes(name)) bad(field, `unknown placeholder {${name}}; this text may use ${allowed.length ? allowed.map((a) => `{${a}}`).join(' ') : 'none'}`);
+        }
+      }
+    }
+  }
+  if (c.choice_keys !== undefined) {
+    const k = c.choice_keys;
+    if (k === null || typeof k !== 'object' || Array.isArray(k)) { bad('choice_keys', 'must be an object {use, without} (default {"use": "U", "without": "N"})'); return; }
+    for (const name of Object.keys(k)) if (!Object.hasOwn(DEFAULT_CHOICE_KEYS, name)) bad(`choice_keys.${name}`, 'unknown field');
+    const keys = { ...DEFAULT_CHOICE_KEYS, ...k };
+    for (const [name, key] of Object.entries(keys)) {
+      const field = `choice_keys.${name}`;
+      if (typeof key === 'string' && PAGE_KEYS.includes(key)) bad(field, `"${key}" is used by the page itself (Enter, Space, Tab and Escape work its buttons and dialogs)`);
+      else if (typeof key !== 'string' || !(/^[\p{L}\p{N}]$/u.test(key) || Object.hasOwn(NAMED_KEYS, key))) {
+        bad(field, `must be one letter or digit, or one of ${Object.keys(NAMED_KEYS).join(', ')}, got ${JSON.stringify(key)}`);
+      }
+    }
+    if (typeof keys.use === 'string' && typeof keys.without === 'string' && keys.use.toLowerCase() === keys.without.toLowerCase()) {
+      bad('choice_keys.without', `is the same key as choice_keys.use ("${keys.use}"): each choice needs its own key`);
+    }
+  }
 }
 
-function formatValue(v) {
-  return typeof v === 'number' ? v.toLocaleString('en-US', { maximumFractionDigits: 1 }) : String(v);
+/** The `{name}` placeholders of a text. */
+function placeholdersOf(text) {
+  return [...String(text).matchAll(/\{(\w+)\}/g)].map((m) => m[1]);
 }
 
-/** Mission seconds as the clock shows them, `m:ss` (rounded up, like the mission screen's). */
-export function formatClock(seconds) {
-  const t = Math.max(0, Math.ceil(seconds));
-  return `${Math.floor(t / 60)}:${String(t % 60).padStart(2, '0')}`;
+/**
+ * The catalogue's keys a study in another language leaves out (they are shown in English): a
+ * list of `{field, reason}` warnings for the researcher, empty for an English study.
+ */
+export function missingStrings(c) {
+  const locale = typeof c.locale === 'string' ? c.locale : 'en';
+  if (/^en\b/i.test(locale)) return [];
+  const given = c.strings !== null && typeof c.strings === 'object' ? c.strings : {};
+  return Object.keys(STRINGS).filter((k) => !Object.hasOwn(given, k))
+    .map((k) => ({ field: `strings.${k}`, reason: `missing for locale ${locale}: shown in English ("${STRINGS[k]}")` }));
 }

@@ -9,15 +9,17 @@
 // @ts-check
 import { fill, formatClock, resolveItem } from './config.js';
 import { PLATFORM_PARAMS } from './params.js';
+// `tr` is the interface strings' t(): a local `t` here is a config section (summary, trust_rating).
+import { choiceKeys, keyLabel, t as tr } from './strings.js';
 
 /**
  * What a participant who declines does on their platform (the study's
- * `consent.declined_on_platform` overrides each).
+ * `consent.declined_on_platform` overrides each): keys of the interface strings.
  */
 export const DECLINED_ON_PLATFORM = {
-  prolific: 'On Prolific, please return your submission (the "Return" button on the study page) so that your place goes to someone else. You will not be penalised for returning it.',
-  mturk: 'On Mechanical Turk, please return the HIT so that another worker can take it.',
-  sona: 'On SONA, you may cancel your sign-up for this study; no credit is given for it.',
+  prolific: 'declined.prolific',
+  mturk: 'declined.mturk',
+  sona: 'declined.sona',
 };
 
 export class StudyFlow {
@@ -111,7 +113,7 @@ export class StudyFlow {
   declined() {
     const c = this.config.consent;
     // What to do on the participant's platform, so the place goes back to the pool.
-    const onPlatform = c.declined_on_platform?.[this.env.participant?.platform] ?? DECLINED_ON_PLATFORM[this.env.participant?.platform];
+    const onPlatform = c.declined_on_platform?.[this.env.participant?.platform] ?? platformText(this.env.participant?.platform);
     this.ui.message({ title: c.declined_title, paragraphs: [c.declined_message, ...(onPlatform ? [onPlatform] : [])], name: 'declined' });
     if (c.decline_redirect_url) this.ui.redirect(c.decline_redirect_url, this.config.completion.redirect_delay_s ?? 5);
     return 'stop';
@@ -133,7 +135,7 @@ export class StudyFlow {
         break;
       } catch (e) {
         // The session cannot be opened: tell the participant, keep trying with backoff.
-        this.ui.message({ title: 'Connecting…', paragraphs: [`We cannot reach the study server yet (${e.message}). Retrying; please keep this page open.`], name: 'connecting' });
+        this.ui.message({ title: tr('connecting.title'), paragraphs: [tr('connecting.message', { error: e.message })], name: 'connecting' });
         await this.timers.sleep(Math.min(30000, 1000 * 2 ** attempt));
       }
     }
@@ -177,13 +179,15 @@ export class StudyFlow {
       // The collector opened a new attempt (this browser had no token for the earlier one).
       this.queue.push('event', { name: 'new_attempt', attempt: started.attempt });
     }
+    const keys = choiceKeys(this.config);
+    this.queue.push('event', { name: 'interface', locale: this.config.locale ?? 'en', choice_keys: { use: keys.use, without: keys.without } });
     this.recordNotices();
     return undefined;
   }
 
   /** The participant completed the study (in this or another browser): nothing more to do. */
   alreadyCompleted() {
-    this.ui.message({ title: 'You have already completed this study', paragraphs: ['Our records show that this participant ID has already completed the study. Thank you! You do not need to do it again.'], name: 'already-completed' });
+    this.ui.message({ title: tr('already_completed.title'), paragraphs: [tr('already_completed.message')], name: 'already-completed' });
     return 'stop';
   }
 
@@ -194,7 +198,7 @@ export class StudyFlow {
 
   async step_questionnaire(q, mission) {
     const items = q.items.map((raw) => resolveItem(q, raw));
-    const progress = mission === null ? null : `After mission ${mission + 1} of 3`;
+    const progress = mission === null ? null : tr('questionnaire.after_mission', { mission_number: mission + 1 });
     const pageSize = q.page_size ?? this.config.questionnaire_page_size;
     const answer = await this.ui.questionnaire({ title: q.title, intro: q.intro, items, progress, pageSize, now: () => this.timers.now() / this.env.speed });
     const rec = { instrument: q.instrument, items: answer.items, duration_ms: answer.duration_ms };
@@ -209,17 +213,19 @@ export class StudyFlow {
 
   /**
    * The values the config texts' placeholders are filled from: the briefing's numbers, nothing
-   * computed here; `hidden_tab` is rendered as what the clock does ("stops", "keeps running").
+   * computed here; `hidden_tab` is rendered as what the clock does ("stops", "keeps running"),
+   * `use_key` and `without_key` as the choice buttons show the keys.
    */
   texts() {
     const b = this.briefing();
-    return { ...b, hidden_tab: b.hidden_tab === 'pause' ? 'stops' : 'keeps running' };
+    const keys = choiceKeys(this.config);
+    return { ...b, hidden_tab: tr(b.hidden_tab === 'pause' ? 'hidden_tab.pause' : 'hidden_tab.run'), use_key: keyLabel(keys.use), without_key: keyLabel(keys.without) };
   }
 
   async step_instructions() {
     const i = this.config.instructions;
     const values = this.texts();
-    const next = this.config.comprehension ? 'Continue' : this.config.practice.num_sites > 0 ? 'Start the practice' : 'Continue';
+    const next = tr(!this.config.comprehension && this.config.practice.num_sites > 0 ? 'button.start_practice' : 'button.continue');
     await this.ui.page({ title: fill(i.title, values), paragraphs: i.paragraphs.map((p) => fill(p, values)), button: next, name: 'instructions' });
   }
 
@@ -280,7 +286,7 @@ export class StudyFlow {
       engine.free?.();
       this.save();
     }
-    const summary = await this.playMission(st, { practice: true, title: 'Practice' });
+    const summary = await this.playMission(st, { practice: true, title: tr('practice.title') });
     if (!st.told) {
       this.queue.push('event', { name: 'practice_done', sites: summary.sites, time_spent_s: summary.elapsed_s });
       st.told = true;
@@ -318,7 +324,7 @@ export class StudyFlow {
       // Without a pre-mission rating (`trust_rating.pre_mission: false`) the agent starts from
       // its prior alone, as in the paper.
       const v = t.pre_mission === false ? undefined
-        : await this.ui.slider({ title: fill('Mission {mission_number} of 3', values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: 'A different AI agent helps you in each mission.' });
+        : await this.ui.slider({ title: tr('mission.title', values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: tr('initial_trust.note') });
       const engine = this.wasm.study.mission(m, st.strategy, st.seed);
       const start = engine.begin(st.preference, v === undefined ? undefined : v / 100);
       st.engine = engine.snapshot();
@@ -328,7 +334,7 @@ export class StudyFlow {
       this.save();
     }
     if (st.phase === 'sites') {
-      await this.playMission(st, { practice: false, title: `Mission ${m + 1} of 3` });
+      await this.playMission(st, { practice: false, title: tr('mission.title', { mission_number: m + 1 }) });
       st.phase = 'results';
       this.save();
     }
@@ -412,8 +418,8 @@ export class StudyFlow {
     }
     const summary = engine.summary();
     if (v.ended_by === 'clock' && !st.toldTimeout) {
-      view.ended('The mission time is up.');
-      await this.ui.page({ title: 'Time is up', paragraphs: [`The mission clock ran out after ${summary.sites} of ${v.num_sites} sites. The remaining sites are skipped.`], button: 'Continue', name: 'timeout' });
+      view.ended(tr('timeout.status'));
+      await this.ui.page({ title: tr('timeout.title'), paragraphs: [tr('timeout.message', { sites_searched: summary.sites, sites_total: v.num_sites })], button: tr('button.continue'), name: 'timeout' });
       st.toldTimeout = true;
     }
     engine.free?.();
@@ -533,7 +539,7 @@ export class StudyFlow {
 
   async step_debrief() {
     const d = this.config.debrief;
-    await this.ui.page({ title: d.title, paragraphs: d.paragraphs, button: 'Finish', name: 'debrief' });
+    await this.ui.page({ title: d.title, paragraphs: d.paragraphs, button: tr('button.finish'), name: 'debrief' });
   }
 
   /**
@@ -544,7 +550,7 @@ export class StudyFlow {
   async step_complete() {
     const c = this.config;
     const fallbackMs = (c.saving?.fallback_after_s ?? 90) * 1000;
-    this.ui.finishing({ title: 'Saving your responses', onRetry: () => this.queue.retryNow() });
+    this.ui.finishing({ title: tr('saving.title'), onRetry: () => this.queue.retryNow() });
     let downloaded = this.state.downloaded ?? false;
     let code = this.state.completionCode ?? null;
     if (!this.state.completionDone) {
@@ -567,11 +573,11 @@ export class StudyFlow {
           }
         }
         const failing = this.queue.failingFor();
-        this.ui.finishingStatus(`Still trying to save (${this.queue.pending} responses waiting). Please keep this page open.`);
+        this.ui.finishingStatus(tr('saving.still_trying', { pending: this.queue.pending }));
         if (failing !== null && failing > fallbackMs) {
           await this.ui.downloadFallback({
             contact: c.researcher_contact, filename: `trustaware-${c.study_id}-${this.state.session.sessionId}.json`,
-            intro: 'We could not reach the study server to save your responses.',
+            intro: tr('download.unreachable'),
             makeBlob: () => this.dataBlob(), codeAfter: !this.endpoint.givesCode && !!c.completion.code,
           });
           downloaded = true;
@@ -583,7 +589,7 @@ export class StudyFlow {
       if (this.endpoint.needsDownload && !downloaded) {
         await this.ui.downloadFallback({
           contact: c.researcher_contact, filename: `trustaware-${c.study_id}-${this.state.session.sessionId}.json`,
-          intro: 'This study stores your responses on your computer.', makeBlob: () => this.dataBlob(),
+          intro: tr('download.local'), makeBlob: () => this.dataBlob(),
           codeAfter: !!c.completion.code,
         });
         downloaded = true;
@@ -597,7 +603,7 @@ export class StudyFlow {
     }
     const finalCode = this.state.completionCode;
     const redirect = this.ui.buildRedirect(c.completion.redirect_url, finalCode);
-    this.ui.completion({ title: 'Thank you!', code: finalCode, redirectUrl: redirect, delaySeconds: c.completion.redirect_delay_s ?? 5 });
+    this.ui.completion({ title: tr('completion.title'), code: finalCode, redirectUrl: redirect, delaySeconds: c.completion.redirect_delay_s ?? 5 });
     this.ui.studyCompleted({ code: finalCode, records: this.queue.all() });
     if (redirect) this.ui.redirect(redirect, c.completion.redirect_delay_s ?? 5);
   }
@@ -608,3 +614,7 @@ export class StudyFlow {
   }
 }
 
+/** What a participant who declines does on `platform`, in the study's language (none for others). */
+function platformText(platform) {
+  return Object.hasOwn(DECLINED_ON_PLATFORM, platform) ? tr(DECLINED_ON_PLATFORM[platform]) : undefined;
+}

@@ -2,7 +2,8 @@
 // study's mission engine), validates the config, builds the views, the record queue and the
 // endpoint, and runs the flow. Nothing else.
 import init, { Study, SimulatedHuman, appVersion, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
-import { PAID_PLATFORMS, hashConfig, loadConfig, minScreen, readinessProblems, validateConfig } from './config.js';
+import { PAID_PLATFORMS, hashConfig, loadConfig, minScreen, missingStrings, readinessProblems, validateConfig } from './config.js';
+import { choiceKeys, t, useStudyStrings } from './strings.js';
 import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
@@ -59,6 +60,10 @@ async function main() {
   const problems = validateConfig(config, { Study, design });
   if (problems.length > 0) { screens.configErrors(problems, params.studyUrl); return; }
   const study = new Study({ mission: config.mission, practice: config.practice, agent: config.agent });
+  // The page speaks the study's language from here on (screen readers read it by <html lang>).
+  const { lang, dir } = useStudyStrings(config);
+  Object.assign(document.documentElement, { lang, dir });
+  document.querySelector('a.skip')?.replaceChildren(t('page.skip_link'));
   document.title = config.title;
   document.getElementById('study-title').textContent = config.title;
 
@@ -104,16 +109,16 @@ async function main() {
     screens.configErrors(unready, params.studyUrl);
     return;
   }
-  if (unready.length > 0) {
-    status.pilotWarnings(unready);
-    notices.push({ name: 'not_ready_to_go_live', problems: unready.map((p) => p.field) });
-  }
+  // A translation that leaves interface strings out shows them in English: told to a pilot.
+  const missing = config.allow_simulation ? missingStrings(config) : [];
+  if (unready.length + missing.length > 0) status.pilotWarnings([...unready, ...missing]);
+  if (unready.length > 0) notices.push({ name: 'not_ready_to_go_live', problems: unready.map((p) => p.field) });
   const store = {
     load: () => JSON.parse(storage.getItem(`${key}:state`) ?? 'null'),
     save: (state) => storage.setItem(`${key}:state`, JSON.stringify(state)),
   };
   const configHash = await hashConfig(text);
-  const mission = new MissionView(root, screens, { highlightRecommendation: config.mission_display?.highlight_recommendation ?? true });
+  const mission = new MissionView(root, screens, { highlightRecommendation: config.mission_display?.highlight_recommendation ?? true, keys: choiceKeys(config) });
   const ui = {
     consent: (c) => screens.consent(c),
     page: (o) => screens.page(o),
@@ -210,12 +215,10 @@ main().catch((e) => {
   const p = document.createElement('p');
   p.className = 'card fatal';
   if (e instanceof LoadError) {
-    p.textContent = `This study could not start in this browser: a part of it (WebAssembly) could not be loaded (${e.message}). Please open the study link in an up-to-date Chrome, Edge, Firefox or Safari, with no extension blocking it.`;
+    p.textContent = t('fatal.load', { error: e.message });
     root.dataset.screen = 'load-failed';
   } else {
-    p.textContent = storageKept
-      ? `Something went wrong: ${e.message}. Please reload the page; your answers so far are kept.`
-      : `Something went wrong: ${e.message}. Your browser does not let this page keep your answers, so reloading starts the study again. Please contact the research team.`;
+    p.textContent = t(storageKept ? 'fatal.reload' : 'fatal.no_storage', { error: e.message });
     root.dataset.screen = 'fatal';
   }
   root.append(p);

@@ -165,8 +165,9 @@ export function startSimulatedParticipant({ root, SimulatedHuman, costs, timers,
           persist();
           clicks += 1;
           // Alternate keyboard and buttons, so both paths are exercised.
-          if (clicks % 2 === 0) press(action === 1 ? 'u' : 'n');
-          else /** @type {HTMLElement} */ (root.querySelector(action === 1 ? '#choose-use' : '#choose-no')).click();
+          const button = /** @type {HTMLElement} */ (root.querySelector(action === 1 ? '#choose-use' : '#choose-no'));
+          if (clicks % 2 === 0) press(button.getAttribute('aria-keyshortcuts') ?? ''); // the study's key, as the button names it
+          else button.click();
           lastAct = token;
         } else if (phase === 'feedback') {
           const dialog = root.querySelector('dialog[open]');

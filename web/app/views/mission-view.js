@@ -1,8 +1,10 @@
 // The mission screen: the 2D map (SVG) with the sites, the current one marked and the drone's
 // scan; the recommendation panel; health, time left and site index; the feedback dialog with
-// the trust slider. This module owns every selector of the mission screen.
+// the trust slider. This module owns every selector of the mission screen. Its words are the
+// interface strings' (strings.js), its keys the study's `choice_keys`.
 import { h, s } from './dom.js';
 import { answerSlider } from './slider.js';
+import { DEFAULT_CHOICE_KEYS, formatClock, formatNumber, formatPercent, keyLabel, t, tParts } from '../strings.js';
 
 const W = 640; const H = 500;
 
@@ -22,16 +24,13 @@ export function layoutSites(n, seed) {
   return out;
 }
 
-export const fmtClock = (seconds) => {
-  const t = Math.max(0, Math.ceil(seconds));
-  return `${Math.floor(t / 60)}:${String(t % 60).padStart(2, '0')}`;
-};
-const pct = (x) => `${Math.round(x * 100)}%`;
+const pct = (x) => formatPercent(Math.round(x * 100) / 100);
 // The two choices, named the same on the buttons, in the recommendation, in the feedback
 // dialog and in the default study's instructions (web/studies/default.json).
-export const ACTION_LABELS = Object.freeze(['Go without the RARV', 'Use the RARV']);
-const actionText = (a) => ACTION_LABELS[a === 1 ? 1 : 0];
-const recText = (a) => ['The agent recommends: ', h('strong', {}, actionText(a))];
+const actionText = (a) => t(a === 1 ? 'action.use' : 'action.without');
+const recText = (a) => tParts('panel.recommends', { action: h('strong', {}, actionText(a)) });
+/** Whether a key press is the choice key `key` (a letter in either case, or a named key). */
+const matches = (ev, key) => (key.length === 1 ? ev.key.toLowerCase() === key.toLowerCase() : ev.key === key);
 
 /** The map's markers, drawn as the map draws them (same shapes, same classes), for the legend. */
 const marker = {
@@ -47,12 +46,14 @@ export class MissionView {
   /**
    * @param {HTMLElement} root  the main region
    * @param {object} screens    the ScreensView (mounts the screen)
-   * @param {{highlightRecommendation?: boolean}} [o]  config mission_display: outline the recommended button
+   * @param {{highlightRecommendation?: boolean, keys?: {use: string, without: string}}} [o]
+   *   config mission_display (outline the recommended button) and the study's choice keys
    */
-  constructor(root, screens, { highlightRecommendation = true } = {}) {
+  constructor(root, screens, { highlightRecommendation = true, keys = DEFAULT_CHOICE_KEYS } = {}) {
     this.root = root;
     this.screens = screens;
     this.highlight = highlightRecommendation;
+    this.keys = keys;
     this.onKey = null;
   }
 
@@ -67,8 +68,8 @@ export class MissionView {
     this.drone = marker.drone(); this.drone.setAttribute('aria-hidden', 'true');
     this.team = marker.team(); this.team.setAttribute('aria-hidden', 'true');
     this.svg = s('svg', { viewBox: `0 0 ${W} ${H}`, class: 'map', role: 'img', 'aria-labelledby': 'map-title map-desc' },
-      s('title', { id: 'map-title' }, 'Map of the search area'),
-      s('desc', { id: 'map-desc' }, `${m.numSites} sites along a route; the legend below the map names each marker.`),
+      s('title', { id: 'map-title' }, t('map.title')),
+      s('desc', { id: 'map-desc' }, t('map.desc', { num_sites: m.numSites })),
       s('rect', { x: 0, y: 0, width: W, height: H, class: 'ground', rx: 8 }),
       s('g', { class: 'blocks' }, this.blocks()),
       route, this.siteEls, this.scan, this.team, this.drone);
@@ -86,20 +87,21 @@ export class MissionView {
       recSizers: [0, 1].map((a) => h('p', { class: 'recommendation rec-sizer', 'aria-hidden': 'true' }, recText(a))),
       status: h('p', { id: 'mission-status', class: 'mission-status', 'aria-live': 'polite' }),
     };
-    this.useBtn = h('button', { type: 'button', class: 'choice-btn use', id: 'choose-use', 'aria-keyshortcuts': 'U' }, h('kbd', {}, 'U'), ` ${actionText(1)}`);
-    this.noBtn = h('button', { type: 'button', class: 'choice-btn nouse', id: 'choose-no', 'aria-keyshortcuts': 'N' }, h('kbd', {}, 'N'), ` ${actionText(0)}`);
-    this.choices = h('div', { class: 'choices-row', id: 'choices', role: 'group', 'aria-label': 'Your choice', tabindex: '-1' }, this.useBtn, this.noBtn);
-    const hud = h('div', { class: 'hud', role: 'group', 'aria-label': 'Mission status' },
-      h('div', { class: 'stat' }, h('span', { class: 'name' }, 'Site'), this.el.site),
-      h('div', { class: 'stat' }, h('span', { class: 'name' }, 'Health'), this.el.health, h('span', { class: 'bar', 'aria-hidden': 'true' }, this.el.healthBar)),
-      h('div', { class: 'stat' }, h('span', { class: 'name' }, 'Time left'), this.el.time));
+    const button = (cls, id, key, action) => h('button', { type: 'button', class: `choice-btn ${cls}`, id, 'aria-keyshortcuts': key.length === 1 ? key.toUpperCase() : key }, h('kbd', {}, keyLabel(key)), ` ${actionText(action)}`);
+    this.useBtn = button('use', 'choose-use', this.keys.use, 1);
+    this.noBtn = button('nouse', 'choose-no', this.keys.without, 0);
+    this.choices = h('div', { class: 'choices-row', id: 'choices', role: 'group', 'aria-label': t('panel.choices'), tabindex: '-1' }, this.useBtn, this.noBtn);
+    const hud = h('div', { class: 'hud', role: 'group', 'aria-label': t('hud.label') },
+      h('div', { class: 'stat' }, h('span', { class: 'name' }, t('hud.site')), this.el.site),
+      h('div', { class: 'stat' }, h('span', { class: 'name' }, t('hud.health')), this.el.health, h('span', { class: 'bar', 'aria-hidden': 'true' }, this.el.healthBar)),
+      h('div', { class: 'stat' }, h('span', { class: 'name' }, t('hud.time')), this.el.time));
     const panel = h('section', { class: 'panel', 'aria-labelledby': 'panel-title' },
-      h('h2', { id: 'panel-title' }, 'Drone report'),
-      h('div', { class: 'reading' }, h('span', { class: 'name' }, 'Threat level'), this.el.reading, h('span', { class: 'bar', 'aria-hidden': 'true' }, this.el.readingBar)),
+      h('h2', { id: 'panel-title' }, t('panel.title')),
+      h('div', { class: 'reading' }, h('span', { class: 'name' }, t('panel.threat')), this.el.reading, h('span', { class: 'bar', 'aria-hidden': 'true' }, this.el.readingBar)),
       h('dl', { class: 'times' },
-        h('div', {}, h('dt', {}, 'Average search time without the RARV'), h('dd', {}, `${m.searchTimes.without} s`)),
-        h('div', {}, h('dt', {}, 'Average search time with the RARV'), h('dd', {}, `${m.searchTimes.with} s`))),
-      h('h2', {}, 'AI agent'),
+        h('div', {}, h('dt', {}, t('panel.search_without')), h('dd', {}, t('panel.seconds', { seconds: m.searchTimes.without }))),
+        h('div', {}, h('dt', {}, t('panel.search_with')), h('dd', {}, t('panel.seconds', { seconds: m.searchTimes.with })))),
+      h('h2', {}, t('panel.agent')),
       h('div', { class: 'rec-box' }, this.el.rec, this.el.recSizers),
       this.choices,
       this.el.status);
@@ -113,15 +115,15 @@ export class MissionView {
   /** What each marker on the map means. */
   legend() {
     const item = (swatch, text) => h('li', {}, s('svg', { class: 'swatch', viewBox: '-16 -16 32 32', 'aria-hidden': 'true' }, swatch), text);
-    return h('ul', { class: 'map-legend', id: 'map-legend', 'aria-label': 'Map legend' },
-      item(marker.site('current'), 'Current site'),
-      item(marker.site('upcoming'), 'Not searched yet'),
-      item(marker.site('done clear'), 'Searched: no threat'),
-      item(marker.site('done threat'), 'Searched: threat'),
-      item(marker.site('done rarv'), 'Thick ring: the RARV was used'),
-      item(marker.team(), 'Your team'),
-      item(marker.drone(), 'Drone'),
-      item(marker.route(), 'Route'));
+    return h('ul', { class: 'map-legend', id: 'map-legend', 'aria-label': t('map.legend') },
+      item(marker.site('current'), t('legend.current')),
+      item(marker.site('upcoming'), t('legend.upcoming')),
+      item(marker.site('done clear'), t('legend.clear')),
+      item(marker.site('done threat'), t('legend.threat')),
+      item(marker.site('done rarv'), t('legend.rarv')),
+      item(marker.team(), t('legend.team')),
+      item(marker.drone(), t('legend.drone')),
+      item(marker.route(), t('legend.route')));
   }
 
   blocks() {
@@ -140,13 +142,13 @@ export class MissionView {
 
   /** Updates the always-visible status. */
   hud({ site, health, timeLeft }) {
-    if (site !== undefined) this.el.site.textContent = `${site + 1} of ${this.m.numSites}`;
+    if (site !== undefined) this.el.site.textContent = t('hud.site_of', { site: site + 1, num_sites: this.m.numSites });
     if (health !== undefined) {
-      this.el.health.textContent = String(health);
+      this.el.health.textContent = formatNumber(health);
       this.el.healthBar.style.width = `${Math.max(0, (100 * health) / this.m.initialHealth)}%`;
     }
     if (timeLeft !== undefined) {
-      this.el.time.textContent = fmtClock(timeLeft);
+      this.el.time.textContent = formatClock(timeLeft);
       this.el.time.classList.toggle('low', timeLeft < 120);
     }
   }
@@ -180,12 +182,12 @@ export class MissionView {
     this.el.rec.classList.toggle('rec-no', recommendation === 0);
     this.useBtn.classList.toggle('recommended', this.highlight && recommendation === 1);
     this.noBtn.classList.toggle('recommended', this.highlight && recommendation === 0);
-    this.el.status.textContent = 'Choose with a button, or press U or N.';
+    this.el.status.textContent = t('mission.choose', { use_key: keyLabel(this.keys.use), without_key: keyLabel(this.keys.without) });
     this.setChoiceEnabled(true);
     this.root.dataset.site = String(site);
   }
 
-  /** Resolves with the action (0/1) chosen by button or key U/N. */
+  /** Resolves with the action (0/1) chosen by button or by the study's choice keys (U/N by default). */
   waitChoice() {
     return new Promise((resolve) => {
       const done = (a) => {
@@ -196,8 +198,7 @@ export class MissionView {
       };
       const onKey = (ev) => {
         if (ev.altKey || ev.ctrlKey || ev.metaKey || this.useBtn.disabled) return;
-        const k = ev.key.toLowerCase();
-        if (k === 'u') { ev.preventDefault(); done(1); } else if (k === 'n') { ev.preventDefault(); done(0); }
+        if (matches(ev, this.keys.use)) { ev.preventDefault(); done(1); } else if (matches(ev, this.keys.without)) { ev.preventDefault(); done(0); }
       };
       document.addEventListener('keydown', onKey);
       this.useBtn.onclick = () => done(1);
@@ -211,7 +212,7 @@ export class MissionView {
     const p = this.points[site];
     this.team.setAttribute('transform', `translate(${p.x.toFixed(1)} ${(p.y + 20).toFixed(1)})`);
     this.scan.classList.remove('scanning');
-    this.el.status.textContent = action === 1 ? 'Deploying the RARV and searching the site…' : 'Searching the site without the RARV…';
+    this.el.status.textContent = t(action === 1 ? 'mission.searching_with' : 'mission.searching_without');
     this.root.dataset.phase = 'search';
   }
 
@@ -223,26 +224,26 @@ export class MissionView {
   feedback({ site, reading, recommendation, action, threat, seconds, healthLost, prompt, left, right }) {
     this.markDone(site, threat, action);
     return new Promise((resolve) => {
-      const next = h('button', { type: 'button', class: 'primary', id: 'feedback-continue', disabled: true }, 'Continue');
+      const next = h('button', { type: 'button', class: 'primary', id: 'feedback-continue', disabled: true }, t('button.continue'));
       const slider = answerSlider({ min: 0, max: 100, step: 2, left, right, onAnswer: () => { next.disabled = false; } });
       const { input } = slider;
       const outcome = threat
-        ? (action === 1 ? 'A threat was present. The RARV protected you.'
-          : healthLost > 0 ? `A threat was present. You lost ${healthLost} health points.`
-            : 'A threat was present. Your health was already at 0.')
-        : 'No threat was present.';
+        ? (action === 1 ? t('feedback.protected')
+          : healthLost > 0 ? t('feedback.lost', { health_lost: healthLost })
+            : t('feedback.at_zero'))
+        : t('feedback.clear');
       const dialog = h('dialog', { class: 'feedback', id: 'feedback', 'aria-labelledby': 'fb-title' },
-        h('h2', { id: 'fb-title' }, `Site ${site + 1}: what happened`),
+        h('h2', { id: 'fb-title' }, t('feedback.title', { site: site + 1 })),
         h('dl', { class: 'recap' },
-          h('div', {}, h('dt', {}, 'Threat level (drone)'), h('dd', {}, pct(reading))),
-          h('div', {}, h('dt', {}, 'The agent recommended'), h('dd', {}, actionText(recommendation))),
-          h('div', {}, h('dt', {}, 'You chose'), h('dd', {}, actionText(action))),
-          h('div', {}, h('dt', {}, 'Threat present'), h('dd', { id: 'fb-truth', 'data-threat': String(threat) }, threat ? 'Yes' : 'No')),
-          h('div', {}, h('dt', {}, 'Time taken'), h('dd', {}, `${Math.round(seconds)} s`))),
+          h('div', {}, h('dt', {}, t('feedback.reading')), h('dd', {}, pct(reading))),
+          h('div', {}, h('dt', {}, t('feedback.recommended')), h('dd', {}, actionText(recommendation))),
+          h('div', {}, h('dt', {}, t('feedback.chose')), h('dd', {}, actionText(action))),
+          h('div', {}, h('dt', {}, t('feedback.threat')), h('dd', { id: 'fb-truth', 'data-threat': String(threat) }, t(threat ? 'feedback.yes' : 'feedback.no'))),
+          h('div', {}, h('dt', {}, t('feedback.time')), h('dd', {}, t('panel.seconds', { seconds: Math.round(seconds) })))),
         h('p', { class: threat && action === 0 ? 'outcome bad' : 'outcome' }, outcome),
         h('label', { for: input.id, class: 'question' }, prompt),
         slider.el,
-        h('p', { class: 'muted' }, 'The mission clock is paused.'),
+        h('p', { class: 'muted' }, t('feedback.paused')),
         h('div', { class: 'actions' }, next));
       dialog.addEventListener('cancel', (ev) => ev.preventDefault()); // Esc must not skip the rating
       next.addEventListener('click', () => {

@@ -1,15 +1,18 @@
 // The study's screens other than the mission: consent, text pages, questionnaires, sliders,
 // end screens, the researcher's config-error list. Each render replaces the content of the
 // main region and resolves with what the participant entered. This module owns these selectors.
+// The words are the study's (its config) or the interface strings' (strings.js); only the
+// researcher's config-error list is in English.
 import { h, nextId } from './dom.js';
 import { answerSlider } from './slider.js';
+import { formatNumber, t, tParts } from '../strings.js';
 
-/** What a required item without an answer says, by type. */
+/** What a required item without an answer says, by type (keys of the interface strings). */
 const REQUIRED = {
-  likert: 'Please choose one of the points.',
-  choice: 'Please choose one of the options.',
-  slider: 'Please give your answer on the slider.',
-  text: 'Please type an answer.',
+  likert: 'item.required_likert',
+  choice: 'item.required_choice',
+  slider: 'item.required_slider',
+  text: 'item.required_text',
 };
 
 /** Whether `x` is `min` plus a whole number of `step`s (to a float's rounding). */
@@ -53,7 +56,7 @@ export class ScreensView {
   }
 
   /** A text page with one button. */
-  page({ title, paragraphs, button = 'Continue', name = 'page' }) {
+  page({ title, paragraphs, button = t('button.continue'), name = 'page' }) {
     return new Promise((resolve) => {
       this.mount(name, h('section', { class: 'card prose', 'aria-labelledby': 'page-title' },
         h('h1', { id: 'page-title' }, title),
@@ -87,7 +90,7 @@ export class ScreensView {
    */
   slider({ title, prompt, left, right, min = 0, max = 100, step = 1, value = 50, name = 'slider', note }) {
     return new Promise((resolve) => {
-      const next = h('button', { type: 'button', class: 'primary', id: 'slider-continue', disabled: true }, 'Continue');
+      const next = h('button', { type: 'button', class: 'primary', id: 'slider-continue', disabled: true }, t('button.continue'));
       const slider = answerSlider({ min, max, step, start: value, left, right, onAnswer: () => { next.disabled = false; } });
       next.addEventListener('click', () => resolve(slider.value()));
       this.mount(name, h('section', { class: 'card prose', 'aria-labelledby': 'slider-title' },
@@ -120,8 +123,8 @@ export class ScreensView {
       let page = 0;
       const pageLabel = h('p', { class: 'page-progress', id: 'q-page', 'aria-live': 'polite' });
       const pageBar = h('span', { class: 'bar-fill' });
-      const back = h('button', { type: 'button', class: 'secondary', id: 'q-back' }, 'Back');
-      const submit = h('button', { type: 'submit', class: 'primary', id: 'q-submit' }, 'Continue');
+      const back = h('button', { type: 'button', class: 'secondary', id: 'q-back' }, t('button.back'));
+      const submit = h('button', { type: 'submit', class: 'primary', id: 'q-submit' }, t('button.continue'));
       const form = h('form', { class: 'questionnaire', novalidate: true },
         fields.map((f) => f.el), summary,
         h('div', { class: 'actions' }, back, submit));
@@ -129,12 +132,12 @@ export class ScreensView {
         page = n;
         pages.forEach((fs, i) => fs.forEach((f) => { f.el.hidden = i !== n; }));
         back.hidden = n === 0;
-        submit.textContent = n < pages.length - 1 ? 'Next' : 'Continue';
+        submit.textContent = t(n < pages.length - 1 ? 'button.next' : 'button.continue');
         summary.textContent = '';
         if (pages.length > 1) {
           const first = n * size + 1;
           const last = Math.min(items.length, (n + 1) * size);
-          pageLabel.textContent = `Page ${n + 1} of ${pages.length} (questions ${first} to ${last} of ${items.length})`;
+          pageLabel.textContent = t('questionnaire.page', { page: n + 1, pages: pages.length, first, last, total: items.length });
           pageBar.style.width = `${(100 * (n + 1)) / pages.length}%`;
           this.root.dataset.page = String(n + 1);
         }
@@ -150,7 +153,7 @@ export class ScreensView {
         const left = pages[page].filter((f) => f.showing()).length;
         summary.textContent = left === 0 ? '' : wrongText(left);
       };
-      const wrongText = (n) => `Please answer or correct ${n === 1 ? 'the highlighted question' : `the ${n} highlighted questions`}: each says what is needed.`;
+      const wrongText = (n) => (n === 1 ? t('questionnaire.wrong_one') : t('questionnaire.wrong_many', { count: n }));
       /** Checks the fields, showing each one's message; focuses the first wrong one. */
       const check = (fs) => {
         const wrong = fs.filter((f) => !f.check());
@@ -203,9 +206,9 @@ export class ScreensView {
     const other = item.type === 'choice' ? item.options.find((o) => o.other) : undefined;
     const problem = () => {
       const empty = value === undefined || value === '';
-      if (empty && item.type === 'number' && /** @type {HTMLInputElement} */ (focusTarget())?.validity?.badInput) return 'Enter a number, using digits only (for example 34).';
-      if (empty && item.required && item.type === 'number') return `Please enter a number from ${item.min} to ${item.max}.`;
-      if (empty) return item.required ? REQUIRED[item.type] ?? REQUIRED.text : null;
+      if (empty && item.type === 'number' && /** @type {HTMLInputElement} */ (focusTarget())?.validity?.badInput) return t('item.number_digits');
+      if (empty && item.required && item.type === 'number') return t('item.required_number', { min: item.min, max: item.max });
+      if (empty) return item.required ? t(REQUIRED[item.type] ?? REQUIRED.text) : null;
       return extra();
     };
     const show = (text) => {
@@ -224,7 +227,7 @@ export class ScreensView {
       if (showing) { show(problem()); if (!showing) onFixed(); }
     };
     const describe = (el) => el.setAttribute('aria-describedby', [el.getAttribute('aria-describedby'), errorId].filter(Boolean).join(' '));
-    const question = (tag, attrs) => h(tag, { class: 'question', ...attrs }, h('span', { class: 'num' }, `${index + 1}. `), item.text, item.required ? null : h('span', { class: 'muted' }, ' (optional)'));
+    const question = (tag, attrs) => h(tag, { class: 'question', ...attrs }, h('span', { class: 'num' }, `${index + 1}. `), item.text, item.required ? null : h('span', { class: 'muted' }, ` ${t('item.optional')}`));
     let control;
     let group = false;
     switch (item.type) {
@@ -235,7 +238,7 @@ export class ScreensView {
           item.labels.map((label, i) => {
             const rid = `${name}-${i}`;
             const input = h('input', { type: 'radio', name, id: rid, value: i + 1, onchange: () => changed(i + 1) });
-            return h('div', { class: 'likert-point' }, input, h('label', { for: rid }, h('span', { class: 'pt' }, String(i + 1)), label ? h('span', { class: 'pt-label' }, label) : h('span', { class: 'sr-only' }, `point ${i + 1}`)));
+            return h('div', { class: 'likert-point' }, input, h('label', { for: rid }, h('span', { class: 'pt' }, formatNumber(i + 1)), label ? h('span', { class: 'pt-label' }, label) : h('span', { class: 'sr-only' }, t('item.likert_point', { point: i + 1 }))));
           }));
         focusTarget = () => control.querySelector('input:checked') ?? control.querySelector('input');
         break;
@@ -248,7 +251,7 @@ export class ScreensView {
           oninput: (ev) => { otherText = ev.target.value.trim(); if (showing) changed(value); },
         }) : null;
         const otherBox = other ? h('div', { class: 'other-box', hidden: true },
-          h('label', { for: `${id}-other` }, `${other.label}: please describe`), otherInput) : null;
+          h('label', { for: `${id}-other` }, t('item.other_describe', { option: other.label })), otherInput) : null;
         control = h('div', {}, h('div', { class: 'choices' }, item.options.map((o, i) => {
           const rid = `${name}-${i}`;
           // The box appears under the options; focus stays in the group, so the arrow keys
@@ -261,7 +264,7 @@ export class ScreensView {
         })), otherBox);
         if (other) {
           describe(otherInput);
-          extra = () => (value === other.value && otherText === '' ? `Please describe your answer in the box under "${other.label}".` : null);
+          extra = () => (value === other.value && otherText === '' ? t('item.other_missing', { option: other.label }) : null);
         }
         focusTarget = () => (other && value === other.value ? otherInput : control.querySelector('input:checked') ?? control.querySelector('input'));
         break;
@@ -282,11 +285,13 @@ export class ScreensView {
         focusTarget = () => input;
         extra = () => {
           const x = Number(value);
-          const range = `from ${item.min} to ${item.max}`;
+          // Written in full (the config's own numbers), not rounded to one decimal as text values are.
+          const exact = (n) => formatNumber(n ?? 1, { maximumFractionDigits: 6 });
+          const range = { min: exact(item.min), max: exact(item.max), step: exact(item.step) };
           const whole = item.step === 1;
-          if (!Number.isFinite(x)) return 'Enter a number, using digits only (for example 34).';
-          if (item.step !== undefined && !onStep(x, item.min, item.step)) return whole ? `Enter a whole number ${range}.` : `Enter a number ${range} in steps of ${item.step}.`;
-          if (x < item.min || x > item.max) return `Enter a ${whole ? 'whole number' : 'number'} ${range}.`;
+          if (!Number.isFinite(x)) return t('item.number_digits');
+          if (item.step !== undefined && !onStep(x, item.min, item.step)) return t(whole ? 'item.whole_range' : 'item.step_range', range);
+          if (x < item.min || x > item.max) return t(whole ? 'item.whole_range' : 'item.number_range', range);
           return null;
         };
         break;
@@ -348,10 +353,10 @@ export class ScreensView {
         const locked = !open(q);
         const note = f && !f.correct
           ? h('div', { class: 'comp-note wrong', id: `${name}-note` },
-            h('p', {}, h('strong', {}, 'Not quite. '), `You answered: ${q.options.find((o) => o.value === f.value)?.label ?? f.value}.`),
+            h('p', {}, h('strong', {}, t('comprehension.not_quite')), t('comprehension.you_answered', { answer: q.options.find((o) => o.value === f.value)?.label ?? f.value })),
             h('p', { class: 'explanation' }, f.explanation),
-            final ? null : h('p', {}, 'Please answer again.'))
-          : f ? h('p', { class: 'comp-note right', id: `${name}-note` }, h('strong', {}, 'Correct.')) : null;
+            final ? null : h('p', {}, t('comprehension.again')))
+          : f ? h('p', { class: 'comp-note right', id: `${name}-note` }, h('strong', {}, t('comprehension.correct'))) : null;
         // A right answer is shown alone (the question is settled); a wrong one's explanation
         // comes before the options, so it is read before answering again.
         const shown = f?.correct ? q.options.filter((o) => o.value === f.value) : q.options;
@@ -369,12 +374,12 @@ export class ScreensView {
       });
       const form = h('form', { novalidate: true },
         groups, error,
-        h('div', { class: 'actions' }, h('button', { type: 'submit', class: 'primary', id: 'comp-submit' }, final ? 'Continue' : 'Check my answers')));
+        h('div', { class: 'actions' }, h('button', { type: 'submit', class: 'primary', id: 'comp-submit' }, t(final ? 'button.continue' : 'button.check_answers'))));
       form.addEventListener('submit', (ev) => {
         ev.preventDefault();
         const missing = questions.filter((q) => open(q) && !(q.id in answers));
         if (missing.length > 0) {
-          error.textContent = `Please answer every question (${missing.length} left).`;
+          error.textContent = t('comprehension.missing', { count: missing.length });
           return;
         }
         resolve({ answers, duration_ms: Math.round(now() - shownAt) });
@@ -399,13 +404,13 @@ export class ScreensView {
       this.mount(name, h('section', { class: 'card prose', 'aria-labelledby': 'sum-title' },
         h('h1', { id: 'sum-title' }, title),
         h('dl', { class: 'results' },
-          stat('Sites searched', `${stats.sitesSearched} of ${stats.sitesTotal}`, 'sum-sites'),
-          stat('Health left', `${stats.health} of ${stats.initialHealth}`, 'sum-health'),
-          stat('Time left', stats.timeLeft, 'sum-time'),
-          stats.performance === null ? null : stat('Team score', `${stats.performance} of 100`, 'sum-score')),
-        stats.endedBy === 'clock' ? h('p', { class: 'muted' }, 'The mission clock ran out; the remaining sites were skipped.') : null,
+          stat(t('summary.sites'), t('summary.of', { value: stats.sitesSearched, total: stats.sitesTotal }), 'sum-sites'),
+          stat(t('summary.health'), t('summary.of', { value: stats.health, total: stats.initialHealth }), 'sum-health'),
+          stat(t('summary.time'), stats.timeLeft, 'sum-time'),
+          stats.performance === null ? null : stat(t('summary.score'), t('summary.of', { value: stats.performance, total: 100 }), 'sum-score')),
+        stats.endedBy === 'clock' ? h('p', { class: 'muted' }, t('summary.clock_ran_out')) : null,
         this.paragraphs(paragraphs),
-        h('div', { class: 'actions' }, h('button', { type: 'button', class: 'primary', id: 'page-continue', onclick: () => resolve() }, 'Continue'))));
+        h('div', { class: 'actions' }, h('button', { type: 'button', class: 'primary', id: 'page-continue', onclick: () => resolve() }, t('button.continue')))));
     });
   }
 
@@ -415,8 +420,8 @@ export class ScreensView {
       this.mount('break', h('section', { class: 'card prose', 'aria-labelledby': 'break-title' },
         h('h1', { id: 'break-title' }, title),
         this.paragraphs(paragraphs),
-        h('p', { class: 'break-left', id: 'break-left' }, 'Break time left: ', h('span', { id: 'break-clock', class: 'value' }, left)),
-        h('div', { class: 'actions' }, h('button', { type: 'button', class: 'primary', id: 'page-continue', onclick: () => resolve() }, 'Continue when ready'))));
+        h('p', { class: 'break-left', id: 'break-left' }, tParts('break.left', { clock: h('span', { id: 'break-clock', class: 'value' }, left) })),
+        h('div', { class: 'actions' }, h('button', { type: 'button', class: 'primary', id: 'page-continue', onclick: () => resolve() }, t('button.continue_when_ready')))));
     });
   }
 
@@ -424,7 +429,7 @@ export class ScreensView {
   breakLeft(left, over) {
     const el = this.root.querySelector('#break-left');
     if (!el) return;
-    if (over) el.textContent = 'The break is over. Please continue when you are ready.';
+    if (over) el.textContent = t('break.over');
     else el.querySelector('#break-clock').textContent = left;
   }
 
@@ -432,8 +437,8 @@ export class ScreensView {
   finishing({ title, onRetry }) {
     this.mount('finishing', h('section', { class: 'card prose', 'aria-labelledby': 'fin-title' },
       h('h1', { id: 'fin-title' }, title),
-      h('p', { id: 'fin-status', role: 'status' }, 'Saving your last responses. Please keep this page open.'),
-      h('div', { class: 'actions' }, h('button', { type: 'button', class: 'secondary', id: 'fin-retry', onclick: onRetry }, 'Try again now'))));
+      h('p', { id: 'fin-status', role: 'status' }, t('saving.last')),
+      h('div', { class: 'actions' }, h('button', { type: 'button', class: 'secondary', id: 'fin-retry', onclick: onRetry }, t('button.retry')))));
   }
 
   finishingStatus(text) {
@@ -444,7 +449,7 @@ export class ScreensView {
   /** Offers the data as a file when the endpoint stays unreachable; resolves once downloaded. */
   downloadFallback({ contact, filename, makeBlob, intro, codeAfter = true }) {
     return new Promise((resolve) => {
-      const btn = h('button', { type: 'button', class: 'primary', id: 'download-data' }, 'Download my responses');
+      const btn = h('button', { type: 'button', class: 'primary', id: 'download-data' }, t('button.download'));
       btn.addEventListener('click', () => {
         const url = URL.createObjectURL(makeBlob());
         const a = h('a', { href: url, download: filename });
@@ -453,26 +458,23 @@ export class ScreensView {
         resolve();
       });
       this.mount('download', h('section', { class: 'card prose', 'aria-labelledby': 'dl-title' },
-        h('h1', { id: 'dl-title' }, 'Please download your responses'),
+        h('h1', { id: 'dl-title' }, t('download.title')),
         h('p', {}, intro),
-        h('p', {}, codeAfter
-          ? `Download the file, then send it to ${contact}. Your completion code appears after the download.`
-          : `Download the file, then send it to ${contact}; the research team will confirm your participation when they receive it.`),
-        h('p', { class: 'muted' }, 'The file is saved to your downloads folder as ', h('code', {}, filename), '.'),
+        h('p', {}, t(codeAfter ? 'download.send_then_code' : 'download.send', { contact })),
+        h('p', { class: 'muted' }, tParts('download.file', { filename: h('code', {}, filename) })),
         h('div', { class: 'actions' }, btn)));
     });
   }
 
   /** The completion code and/or redirect. */
   completion({ title, code, redirectUrl, delaySeconds }) {
-    const parts = [h('p', {}, 'You have finished the study. Thank you for taking part.')];
+    const parts = [h('p', {}, t('completion.finished'))];
     if (code) {
-      parts.push(h('p', {}, 'Your completion code:'), h('p', { class: 'code', id: 'completion-code' }, code),
-        h('p', { class: 'muted' }, 'Copy this code into the study platform (for example Prolific) to confirm that you finished.'));
+      parts.push(h('p', {}, t('completion.code')), h('p', { class: 'code', id: 'completion-code' }, code),
+        h('p', { class: 'muted' }, t('completion.code_hint')));
     }
     if (redirectUrl) {
-      parts.push(h('p', {}, `You will be returned to the study platform in ${delaySeconds} seconds. `,
-        h('a', { href: redirectUrl, id: 'completion-link' }, 'Go back now')));
+      parts.push(h('p', {}, tParts('completion.returning', { seconds: delaySeconds, link: h('a', { href: redirectUrl, id: 'completion-link' }, t('completion.go_back')) })));
     }
     this.mount('completion', h('section', { class: 'card prose', 'aria-labelledby': 'done-title' }, h('h1', { id: 'done-title' }, title), parts));
   }

@@ -3,8 +3,10 @@
 // viewport smaller. While the window is too small a modal message covers the study and says how
 // to fix it; the study underneath is left exactly as it was (same screen, same site, same
 // answers typed), and when the window is big enough again the message goes and the participant
-// carries on. This module owns the message's selectors (#size-guard).
+// carries on. This module owns the message's selectors (#size-guard); its words are the
+// interface strings' (strings.js) and the config's min_screen.message.
 import { h } from './dom.js';
+import { t, tParts } from '../strings.js';
 
 export class SizeGuard {
   /**
@@ -17,12 +19,11 @@ export class SizeGuard {
     this.shown = false;
     this.size = h('p', { id: 'size-guard-now', class: 'muted' });
     this.dialog = h('dialog', { id: 'size-guard', class: 'size-guard', 'aria-labelledby': 'size-guard-title' },
-      h('h2', { id: 'size-guard-title', tabindex: '-1' }, 'Please make the window larger'),
+      h('h2', { id: 'size-guard-title', tabindex: '-1' }, t('size.title')),
       h('p', {}, min.message),
-      h('p', { id: 'size-guard-fix' }, 'Press ', h('kbd', {}, 'Ctrl'), ' + ', h('kbd', {}, '0'), ' (', h('kbd', {}, 'Cmd'), ' + ', h('kbd', {}, '0'),
-        ' on a Mac) to reset the zoom, or make the window larger (or full screen).'),
+      h('p', { id: 'size-guard-fix' }, tParts('size.fix', { ctrl: h('kbd', {}, 'Ctrl'), zero: h('kbd', {}, '0'), cmd: h('kbd', {}, 'Cmd') })),
       this.size,
-      h('p', {}, 'The study continues where you left off as soon as the window is large enough.'));
+      h('p', {}, t('size.continues')));
     this.dialog.addEventListener('cancel', (ev) => ev.preventDefault()); // Esc cannot dismiss it
     // While shown, no key reaches the study (U/N must not choose behind the message); the
     // browser's own shortcuts (Ctrl+0, Tab) still work, as only propagation is stopped.
@@ -51,7 +52,8 @@ export class SizeGuard {
 
   check() {
     const small = this.tooSmall();
-    this.size.textContent = `The study needs a window of at least ${this.min.width} × ${this.min.height} pixels; yours is now ${window.innerWidth} × ${window.innerHeight}.`;
+    // Pixel sizes as digits, ungrouped (1024, not 1,024).
+    this.size.textContent = t('size.now', { width: String(this.min.width), height: String(this.min.height), window_width: String(window.innerWidth), window_height: String(window.innerHeight) });
     if (small === this.shown) return;
     this.shown = small;
     if (small) {

@@ -7,11 +7,10 @@
 // value, the starting one included, can be given by pointer, touch and keyboard, and no value
 // is harder to give than the others.
 import { h, nextId } from './dom.js';
+import { formatNumber, t } from '../strings.js';
 
 /** Keys that answer on a focused slider: they move it (or, at an end, would), or take its value. */
 const ANSWER_KEYS = new Set(['ArrowLeft', 'ArrowRight', 'ArrowUp', 'ArrowDown', 'Home', 'End', 'PageUp', 'PageDown', ' ', 'Enter']);
-
-const HINT = 'Not answered yet: click or tap the line (the middle too), or use the arrow keys.';
 
 /** The starting position: the middle of the scale, on a step. */
 export function sliderStart(min, max, step) {
@@ -26,10 +25,10 @@ export function sliderStart(min, max, step) {
  *   id?: string, onAnswer?: (value: number) => void}} o
  */
 export function answerSlider({ min, max, step, start = sliderStart(min, max, step), left = '', right = '', id = nextId('slider'), onAnswer = () => {} }) {
-  const hint = h('p', { class: 'slider-hint', id: `${id}-hint` }, HINT);
+  const hint = h('p', { class: 'slider-hint', id: `${id}-hint` }, t('slider.hint'));
   const input = /** @type {HTMLInputElement} */ (h('input', {
     type: 'range', id, min, max, step, value: start, class: 'untouched',
-    'aria-describedby': `${id}-ends ${id}-hint`, 'aria-valuetext': 'not answered yet',
+    'aria-describedby': `${id}-ends ${id}-hint`, 'aria-valuetext': t('slider.not_answered'),
   }));
   const out = h('output', { for: id, class: 'slider-value', 'aria-hidden': 'true' }, '—');
   let answered = false;
@@ -41,7 +40,7 @@ export function answerSlider({ min, max, step, start = sliderStart(min, max, ste
       hint.hidden = true;
       hint.textContent = '';
     }
-    out.textContent = input.value;
+    out.textContent = formatNumber(Number(input.value), { maximumFractionDigits: 6 });
     onAnswer(Number(input.value));
   };
   // A mouse or pen press answers at once with where the thumb is; if the browser then moves it
@@ -63,7 +62,7 @@ export function answerSlider({ min, max, step, start = sliderStart(min, max, ste
   });
   const el = h('div', { class: 'answer-slider' },
     h('div', { class: 'slider-row' }, input, out),
-    h('div', { class: 'slider-ends', id: `${id}-ends` }, h('span', {}, `${min}: ${left}`), h('span', {}, `${max}: ${right}`)),
+    h('div', { class: 'slider-ends', id: `${id}-ends` }, h('span', {}, t('slider.end', { value: min, label: left })), h('span', {}, t('slider.end', { value: max, label: right }))),
     hint);
   return {
     el, input,

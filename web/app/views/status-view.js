@@ -1,24 +1,26 @@
 // The saving indicator in the header (a polite live region) and the notice under it (an alert)
-// for what the participant must know, such as answers not surviving a reload.
+// for what the participant must know, such as answers not surviving a reload; the words are the
+// interface strings' (strings.js). The researcher's pilot warnings are in English.
+import { t } from '../strings.js';
+
 export class StatusView {
   constructor(el, noticeEl = null) { this.el = el; this.noticeEl = noticeEl; }
   show({ state, pending, kept = true }) {
-    const text = {
-      saving: 'Saving…',
-      saved: 'All responses saved',
-      retrying: `Connection problem, retrying (${pending} waiting)`,
-      offline: kept
-        ? `Cannot reach the server; your responses are kept in this browser (${pending} waiting)`
-        : `Cannot reach the server; still trying (${pending} waiting). Please keep this page open`,
-      error: `The server refused some responses (${pending} waiting); they will be offered as a download at the end`,
-    }[state] ?? '';
+    const key = {
+      saving: 'status.saving',
+      saved: 'status.saved',
+      retrying: 'status.retrying',
+      offline: kept ? 'status.offline_kept' : 'status.offline',
+      error: 'status.refused',
+    }[state];
+    const text = key ? t(key, { pending }) : '';
     this.el.textContent = text;
     this.el.dataset.state = state;
   }
   /** Browser storage is unavailable: the answers live only in this page. */
   storageUnavailable() {
     if (!this.noticeEl || !this.noticeEl.hidden) return;
-    this.noticeEl.textContent = 'Your browser does not let this page store your answers (a private window, or blocked storage). Please do not reload or close this page until the end: a reload would start the study again.';
+    this.noticeEl.textContent = t('notice.storage');
     this.noticeEl.hidden = false;
   }
   /**
