@@ -64,6 +64,8 @@ fn csv_tables_have_the_columns_and_values() {
         "assigned_order",
         "completed",
         "simulated",
+        "session_excluded",
+        "session_exclusion_reason",
         "seq",
         "attempt",
         "mission",
@@ -131,7 +133,7 @@ fn csv_tables_have_the_columns_and_values() {
 
     let (h, rows) = table(&server, "questionnaires");
     assert_eq!(
-        &h[9..],
+        &h[11..],
         [
             "seq",
             "instrument",
@@ -164,7 +166,7 @@ fn csv_tables_have_the_columns_and_values() {
 
     let (h, rows) = table(&server, "missions");
     assert_eq!(
-        &h[9..],
+        &h[11..],
         [
             "attempt",
             "mission",

@@ -4,6 +4,7 @@
 //! timestamps against the library's app served in-process on a manual clock
 //! ([`support::InProcess`]), so they need no sleeps.
 
+mod admin;
 mod attacks;
 mod bad_inputs;
 mod concurrency;

@@ -53,7 +53,7 @@ pub struct AppState {
 pub type Shared = Arc<AppState>;
 
 /// 415 unless the request says `Content-Type: application/json` (parameters allowed).
-fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
+pub(super) fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
     let ok = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
@@ -71,7 +71,7 @@ fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
 }
 
 /// The body, or the rejection (413 over the limit) as a JSON error.
-fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
+pub(super) fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
     body.map_err(|e| {
         let status = e.status();
         if status == StatusCode::PAYLOAD_TOO_LARGE {
@@ -84,7 +84,7 @@ fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
 
 /// 401 without a bearer token, 403 with a wrong one. The scheme is case-insensitive
 /// (RFC 9110, section 11.1).
-fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
+pub(super) fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
     let given = headers
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())

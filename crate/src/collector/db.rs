@@ -57,6 +57,14 @@ ALTER TABLE sessions ADD COLUMN rule_met INTEGER;      -- 1: completed with the 
 UPDATE sessions SET participant_key = participant_id;
 CREATE INDEX sessions_participant_key ON sessions (study_id, platform, participant_key);
 "#,
+    r#"
+-- The researcher's exclusion (the console, docs/collector.md): the session stays stored and
+-- exported, but the analysis and the Latin-square balance leave it out.
+ALTER TABLE sessions ADD COLUMN excluded_reason TEXT;   -- NULL: not excluded
+ALTER TABLE sessions ADD COLUMN excluded_ms INTEGER;
+-- The console reads records by kind (events, summaries) across sessions.
+CREATE INDEX records_kind ON records (kind, session_id);
+"#,
 ];
 
 /// Opens (creating if needed) the database and runs the migrations it lacks.
@@ -376,23 +384,8 @@ pub fn create_session(
     let row = match row {
         Some(r) => r,
         None => {
-            let mut counts = [0i64; 3];
-            let mut stmt = tx.prepare_cached(
-                "SELECT order_row, COUNT(DISTINCT COALESCE(attempt_of, id)) FROM sessions
-                 WHERE study_id = ?1 AND pilot = 0
-                   AND (rule_met = 1 OR (completed_ms IS NULL AND last_seen_ms >= ?2))
-                 GROUP BY order_row",
-            )?;
-            let rows = stmt.query_map(params![req.study_id, now_ms - abandon_after_ms], |r| {
-                Ok((r.get::<_, i64>(0)?, r.get::<_, i64>(1)?))
-            })?;
-            for r in rows {
-                let (r, n) = r?;
-                if let Some(c) = counts.get_mut(r as usize) {
-                    *c = n;
-                }
-            }
-            crate::study::least_used_row(counts)
+            let held = row_holders(&tx, &req.study_id, now_ms - abandon_after_ms)?;
+            crate::study::least_used_row(held.map(|h| h.participants))
         }
     };
     tx.execute(
@@ -430,6 +423,69 @@ pub fn create_session(
         acked_through: -1,
         next_seq: 0,
     }))
+}
+
+/// Who holds one Latin-square row of a study.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct RowHolders {
+    /// Participants (a participant's attempts once) that hold the row: what assignment counts.
+    pub participants: i64,
+    /// Of the sessions holding it, those completed with the completion rule met.
+    pub completed: i64,
+    /// Of the sessions holding it, those unfinished and active.
+    pub active: i64,
+}
+
+/// Per Latin-square row, who holds it: the one home of the balance rule. A session holds its
+/// row unless it is a pilot (simulated) one or excluded by the researcher, and only while it
+/// is active (seen at or after `active_since_ms`) or completed with the completion rule met.
+pub fn row_holders(
+    conn: &Connection,
+    study_id: &str,
+    active_since_ms: i64,
+) -> rusqlite::Result<[RowHolders; 3]> {
+    let mut held = [RowHolders::default(); 3];
+    let mut stmt = conn.prepare_cached(
+        "SELECT order_row, COUNT(DISTINCT COALESCE(attempt_of, id)),
+                COALESCE(SUM(rule_met = 1), 0), COALESCE(SUM(completed_ms IS NULL), 0)
+         FROM sessions
+         WHERE study_id = ?1 AND pilot = 0 AND excluded_reason IS NULL
+           AND (rule_met = 1 OR (completed_ms IS NULL AND last_seen_ms >= ?2))
+         GROUP BY order_row",
+    )?;
+    let rows = stmt.query_map(params![study_id, active_since_ms], |r| {
+        Ok((r.get::<_, i64>(0)?, r.get(1)?, r.get(2)?, r.get(3)?))
+    })?;
+    for r in rows {
+        let (row, participants, completed, active) = r?;
+        if let Some(h) = held.get_mut(row as usize) {
+            *h = RowHolders {
+                participants,
+                completed,
+                active,
+            };
+        }
+    }
+    Ok(held)
+}
+
+/// Marks a session excluded with `reason` (`Some`), or lifts its exclusion (`None`); 404 for
+/// an unknown session. Nothing of its data changes.
+pub fn set_exclusion(
+    conn: &mut Connection,
+    session_id: &str,
+    reason: Option<&str>,
+    now_ms: i64,
+) -> Result<(), ApiError> {
+    let changed = conn.execute(
+        "UPDATE sessions SET excluded_reason = ?2, excluded_ms = CASE WHEN ?2 IS NULL
+                                                   THEN NULL ELSE ?3 END WHERE id = ?1",
+        params![session_id, reason, now_ms],
+    )?;
+    if changed == 0 {
+        return Err(ApiError::not_found("session"));
+    }
+    Ok(())
 }
 
 /// 404 for an unknown session, 403 unless `token` is the session's; its `acked_through`.
@@ -530,12 +586,12 @@ pub fn add_records(
 }
 
 /// What the completion rule's check reads: the session's summaries and questionnaires.
-fn missing(
-    tx: &rusqlite::Transaction<'_>,
+pub fn missing(
+    conn: &Connection,
     session_id: &str,
     rule: &CompletionRule,
 ) -> Result<Vec<String>, ApiError> {
-    let mut stmt = tx.prepare_cached(
+    let mut stmt = conn.prepare_cached(
         "SELECT kind, data FROM records WHERE session_id = ?1
          AND kind IN ('mission_summary', 'questionnaire')",
     )?;
@@ -696,65 +752,101 @@ pub struct RecordRow {
 #[cfg(test)]
 pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
     let mut sessions = Vec::new();
-    for_each_session(conn, |s| {
+    for_each_session(conn, |s, _| {
         sessions.push(s);
         Ok(())
     })?;
     Ok(sessions)
 }
 
-/// Hands `f` every session with its records, one at a time, in creation order and seq order,
-/// all from one snapshot: memory holds one session, whatever the database's size (the
-/// streamed export).
-pub fn for_each_session(
-    conn: &Connection,
-    mut f: impl FnMut(SessionRow) -> Result<(), ApiError>,
-) -> Result<(), ApiError> {
-    let tx = conn.unchecked_transaction()?; // one snapshot for every query
-    let mut stmt = tx.prepare(
-        "SELECT id, study_id, platform, participant_id, participant, config_hash, client,
-                order_row, created_ms, last_seen_ms, completed_ms, acked_through,
-                COALESCE(participant_key, participant_id), attempt, attempt_of, pilot
-         FROM sessions ORDER BY created_ms, id",
-    )?;
-    let mut records = tx.prepare(
-        "SELECT seq, kind, data, extra, received_ms FROM records
-         WHERE session_id = ?1 ORDER BY seq",
-    )?;
-    let mut rows = stmt.query([])?;
-    while let Some(r) = rows.next()? {
-        let mut s = SessionRow {
-            id: r.get(0)?,
-            study_id: r.get(1)?,
-            platform: r.get(2)?,
-            participant_id: r.get(3)?,
-            participant: r.get(4)?,
-            config_hash: r.get(5)?,
-            client: r.get(6)?,
-            order_row: r.get::<_, i64>(7)? as usize,
-            created_ms: r.get(8)?,
-            last_seen_ms: r.get(9)?,
-            completed_ms: r.get(10)?,
-            acked_through: r.get(11)?,
-            participant_key: r.get(12)?,
-            attempt: r.get(13)?,
-            attempt_of: r.get(14)?,
-            pilot: r.get(15)?,
-            records: Vec::new(),
-        };
-        let mut recs = records.query(params![s.id])?;
-        while let Some(r) = recs.next()? {
-            s.records.push(RecordRow {
-                seq: r.get(0)?,
-                kind: r.get(1)?,
-                data: r.get(2)?,
-                extra: r.get(3)?,
-                received_ms: r.get(4)?,
-            });
-        }
-        f(s)?;
+/// The columns [`session_row`] reads, in its order.
+const SESSION_COLUMNS: &str =
+    "id, study_id, platform, participant_id, participant, config_hash, client, order_row,
+     created_ms, last_seen_ms, completed_ms, acked_through,
+     COALESCE(participant_key, participant_id), attempt, attempt_of, pilot, excluded_reason";
+
+/// A session as [`SESSION_COLUMNS`] read it, without its records, and its exclusion reason.
+fn session_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<(SessionRow, Option<String>)> {
+    let s = SessionRow {
+        id: r.get(0)?,
+        study_id: r.get(1)?,
+        platform: r.get(2)?,
+        participant_id: r.get(3)?,
+        participant: r.get(4)?,
+        config_hash: r.get(5)?,
+        client: r.get(6)?,
+        order_row: r.get::<_, i64>(7)? as usize,
+        created_ms: r.get(8)?,
+        last_seen_ms: r.get(9)?,
+        completed_ms: r.get(10)?,
+        acked_through: r.get(11)?,
+        participant_key: r.get(12)?,
+        attempt: r.get(13)?,
+        attempt_of: r.get(14)?,
+        pilot: r.get(15)?,
+        records: Vec::new(),
+    };
+    Ok((s, r.get(16)?))
+}
+
+/// Reads the records of `s` (in seq order) with `records`, the prepared [`RECORDS`] query.
+fn load_records(records: &mut rusqlite::Statement<'_>, s: &mut SessionRow) -> rusqlite::Result<()> {
+    let mut recs = records.query(params![s.id])?;
+    while let Some(r) = recs.next()? {
+        s.records.push(RecordRow {
+            seq: r.get(0)?,
+            kind: r.get(1)?,
+            data: r.get(2)?,
+            extra: r.get(3)?,
+            received_ms: r.get(4)?,
+        });
     }
     Ok(())
+}
+
+/// One session's records, in seq order.
+const RECORDS: &str = "SELECT seq, kind, data, extra, received_ms FROM records
+                       WHERE session_id = ?1 ORDER BY seq";
+
+/// Hands `f` every session with its records and its exclusion reason, one at a time, in
+/// creation order and seq order, all from one snapshot: memory holds one session, whatever the
+/// database's size (the streamed export).
+pub fn for_each_session(
+    conn: &Connection,
+    mut f: impl FnMut(SessionRow, Option<String>) -> Result<(), ApiError>,
+) -> Result<(), ApiError> {
+    let tx = conn.unchecked_transaction()?; // one snapshot for every query
+    let mut stmt = tx.prepare(&format!(
+        "SELECT {SESSION_COLUMNS} FROM sessions ORDER BY created_ms, id"
+    ))?;
+    let mut records = tx.prepare(RECORDS)?;
+    let mut rows = stmt.query([])?;
+    while let Some(r) = rows.next()? {
+        let (mut s, excluded) = session_row(r)?;
+        load_records(&mut records, &mut s)?;
+        f(s, excluded)?;
+    }
+    Ok(())
+}
+
+/// One session with its records and its exclusion reason; `None` if there is no such session.
+pub fn load_session(
+    conn: &Connection,
+    id: &str,
+) -> Result<Option<(SessionRow, Option<String>)>, ApiError> {
+    let tx = conn.unchecked_transaction()?;
+    let found = tx
+        .query_row(
+            &format!("SELECT {SESSION_COLUMNS} FROM sessions WHERE id = ?1"),
+            params![id],
+            session_row,
+        )
+        .optional()?;
+    let Some((mut s, excluded)) = found else {
+        return Ok(None);
+    };
+    load_records(&mut tx.prepare(RECORDS)?, &mut s)?;
+    Ok(Some((s, excluded)))
 }
 
 /// Counts of one Latin square row in one study.

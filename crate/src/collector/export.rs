@@ -106,7 +106,7 @@ pub fn write(
     match kind {
         Kind::Json => {
             let mut json = JsonExport::start(out)?;
-            db::for_each_session(conn, |s| json.session(&s))?;
+            db::for_each_session(conn, |s, excluded| json.session(&s, excluded.as_deref()))?;
             json.finish()
         }
         Kind::Trials | Kind::Questionnaires | Kind::Missions => {
@@ -118,8 +118,8 @@ pub fn write(
             };
             let header: Vec<&str> = SESSION_COLUMNS.iter().chain(columns).copied().collect();
             w.write_record(&header).map_err(ApiError::internal)?;
-            db::for_each_session(conn, |s| {
-                let cells = session_cells(&s, raw)?;
+            db::for_each_session(conn, |s, excluded| {
+                let cells = session_cells(&s, excluded.as_deref(), raw)?;
                 let rows = match kind {
                     Kind::Trials => trial_rows(&s, &cells)?,
                     Kind::Questionnaires => questionnaire_rows(&s, &cells, raw)?,
@@ -148,12 +148,13 @@ impl<'a, W: Write> JsonExport<'a, W> {
         Ok(JsonExport { out, first: true })
     }
 
-    fn session(&mut self, s: &SessionRow) -> Result<(), ApiError> {
+    fn session(&mut self, s: &SessionRow, excluded: Option<&str>) -> Result<(), ApiError> {
         if !self.first {
             self.out.write_all(b",").map_err(ApiError::internal)?;
         }
         self.first = false;
-        serde_json::to_writer(&mut *self.out, &session_json(s)?).map_err(ApiError::internal)
+        serde_json::to_writer(&mut *self.out, &session_json(s, excluded)?)
+            .map_err(ApiError::internal)
     }
 
     fn finish(self) -> Result<(), ApiError> {
@@ -167,7 +168,7 @@ impl<'a, W: Write> JsonExport<'a, W> {
 pub fn write_json_sessions(sessions: &[SessionRow], out: &mut impl Write) -> Result<(), String> {
     let mut json = JsonExport::start(out).map_err(export_failed)?;
     for s in sessions {
-        json.session(s).map_err(export_failed)?;
+        json.session(s, None).map_err(export_failed)?;
     }
     json.finish().map_err(export_failed)
 }
@@ -252,7 +253,8 @@ fn parse(text: &str) -> Result<Value, ApiError> {
     serde_json::from_str(text).map_err(ApiError::internal)
 }
 
-fn session_json(s: &SessionRow) -> Result<Value, ApiError> {
+/// A session's object in the JSON export, with the researcher's exclusion reason if any.
+pub fn session_json(s: &SessionRow, excluded: Option<&str>) -> Result<Value, ApiError> {
     let mut records = Vec::with_capacity(s.records.len());
     for r in &s.records {
         let mut rec = json!({
@@ -283,12 +285,14 @@ fn session_json(s: &SessionRow) -> Result<Value, ApiError> {
         "completed": s.completed_ms.is_some(),
         "completed_at_ms": s.completed_ms,
         "acked_through": s.acked_through,
+        "excluded": excluded.is_some(),
+        "exclusion_reason": excluded,
         "records": records,
     }))
 }
 
 /// The columns every CSV table starts with.
-const SESSION_COLUMNS: [&str; 9] = [
+const SESSION_COLUMNS: [&str; 11] = [
     "session_id",
     "study_id",
     "platform",
@@ -298,9 +302,15 @@ const SESSION_COLUMNS: [&str; 9] = [
     "assigned_order",
     "completed",
     "simulated",
+    "session_excluded",
+    "session_exclusion_reason",
 ];
 
-fn session_cells(s: &SessionRow, raw: bool) -> Result<Vec<String>, ApiError> {
+fn session_cells(
+    s: &SessionRow,
+    excluded: Option<&str>,
+    raw: bool,
+) -> Result<Vec<String>, ApiError> {
     // The last session_meta decides `simulated` (empty when the page sent none) and the
     // condition order the page actually ran, which differs from the collector's assignment
     // when the study counterbalances itself (`fixed`) or fell back to its own order.
@@ -319,6 +329,8 @@ fn session_cells(s: &SessionRow, raw: bool) -> Result<Vec<String>, ApiError> {
         condition_order(s.order_row).join("|"),
         s.completed_ms.is_some().to_string(),
         simulated,
+        excluded.is_some().to_string(),
+        excluded.map(|r| text_cell(r, raw)).unwrap_or_default(),
     ])
 }
 

@@ -4,6 +4,7 @@
 //! | module | what |
 //! |---|---|
 //! | `api` | the handlers of `/api/v1/*` (contract: `docs/api.md`) |
+//! | `admin` | the researcher's console API, `/api/v1/admin/*` (`docs/api.md`, `docs/collector.md`) |
 //! | `db` | schema, migrations, and the single writer thread |
 //! | `export` | JSON and the long-format CSV tables, streamed from the database |
 //! | `health` | the start-up checks of the database and `/healthz` |
@@ -39,6 +40,7 @@
 //! Session ids, session tokens and a generated admin token come from the OS's randomness:
 //! they must be unguessable, not reproducible.
 
+mod admin;
 mod api;
 mod clock;
 mod conn;
@@ -320,6 +322,18 @@ fn router(
         .route("/api/v1/participants/status", post(api::participant_status))
         .route("/api/v1/export", get(api::export))
         .route("/api/v1/status", get(api::status))
+        .route("/api/v1/admin/overview", get(admin::overview))
+        .route("/api/v1/admin/sessions", get(admin::sessions))
+        .route("/api/v1/admin/events", get(admin::events))
+        .route("/api/v1/admin/approvals", get(admin::approvals))
+        .route(
+            "/api/v1/admin/sessions/{id}/records",
+            get(admin::session_records),
+        )
+        .route(
+            "/api/v1/admin/sessions/{id}/exclusion",
+            post(admin::exclude).delete(admin::lift),
+        )
         .route("/api", any(api::api_not_found))
         .route("/api/{*rest}", any(api::api_not_found))
         .route("/healthz", get(move || health::healthz(db.clone())))
@@ -346,7 +360,7 @@ fn router(
         api.layer(
             CorsLayer::new()
                 .allow_origin(AllowOrigin::list(list))
-                .allow_methods([Method::GET, Method::POST])
+                .allow_methods([Method::GET, Method::POST, Method::DELETE])
                 .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION])
                 // navigator.sendBeacon always sends credentials mode "include"; without this a
                 // cross-origin page's beacon is dropped by the browser. Safe: no cookies are

@@ -233,6 +233,9 @@ pub struct Study {
     pub pilot_completion_code: Option<String>,
     /// What `/complete` checks.
     pub rule: CompletionRule,
+    /// `sha256:<hex>` of the page config file's text, the hash the study page sends as
+    /// `config_hash` when it loaded that file; none without a `page_config`.
+    pub page_config_hash: Option<String>,
 }
 
 impl Study {
@@ -244,6 +247,7 @@ impl Study {
             allow_simulation: false,
             pilot_completion_code: None,
             rule: CompletionRule::default(),
+            page_config_hash: None,
         }
     }
 }
@@ -253,6 +257,14 @@ impl Study {
 #[derive(Clone, Debug, Default)]
 pub struct Studies {
     by_id: BTreeMap<String, Study>,
+}
+
+/// `sha256:<hex>` of `text`, as the study page writes its config's hash.
+fn sha256(text: &str) -> String {
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(text.as_bytes());
+    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    format!("sha256:{hex}")
 }
 
 /// `p` made absolute and free of `..` where it exists (else as given).
@@ -294,10 +306,10 @@ impl Studies {
                             deserialize_at(&v, "").map_err(|e| format!("invalid {}", e.message()))
                         })
                         .map_err(|e| at(format!("page_config {}: {e}", path.display())))?;
-                    Some((path, page))
+                    Some((path, page, sha256(&text)))
                 }
             };
-            if let Some((path, page)) = &page {
+            if let Some((path, page, _)) = &page {
                 let collector = page.endpoint.as_ref().is_none_or(|e| e.kind == "collector");
                 let code = page.completion.as_ref().and_then(|c| c.code.as_deref());
                 if collector && code.is_some_and(|c| !c.is_empty()) {
@@ -311,7 +323,7 @@ impl Studies {
             }
             let rule = match (file.completion_rule, &page) {
                 (Some(rule), _) => rule,
-                (None, Some((_, page))) => CompletionRule::from_page(page),
+                (None, Some((_, page, _))) => CompletionRule::from_page(page),
                 (None, None) => CompletionRule::default(),
             };
             let study = Study {
@@ -320,6 +332,7 @@ impl Studies {
                 allow_simulation: file.allow_simulation,
                 pilot_completion_code: file.pilot_completion_code.filter(|c| !c.is_empty()),
                 rule,
+                page_config_hash: page.map(|(_, _, hash)| hash),
             };
             if by_id.insert(file.study_id, study).is_some() {
                 return Err(at("duplicate study_id".into()));
@@ -358,6 +371,11 @@ impl Studies {
                 )
             })
             .collect()
+    }
+
+    /// The study ids of the study files.
+    pub fn ids(&self) -> impl Iterator<Item = String> + '_ {
+        self.by_id.keys().cloned()
     }
 
     /// The completion rule of `study_id` (the default for a study no file configures).
