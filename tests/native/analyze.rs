@@ -636,6 +636,50 @@ fn analyze_json_matches_measures_computed_from_the_traces() {
 }
 
 #[test]
+fn a_session_the_researcher_excluded_is_left_out_and_listed_with_its_reason() {
+    let (mut export, expected) = export();
+    let all = analyze_json(&export, &[]);
+    export["sessions"][0]["excluded"] = json!(true);
+    export["sessions"][0]["exclusion_reason"] = json!("answered at random");
+    let v = analyze_json(&export, &[]);
+    assert_eq!(v["skipped_sessions"]["excluded"], 1);
+    assert_eq!(
+        v["excluded_sessions"],
+        json!([{"session_id": "s00", "participant_id": "P0", "reason": "answered at random"}])
+    );
+    assert_eq!(v["participants"], all["participants"].as_i64().unwrap() - 1);
+    assert!(
+        v["per_participant"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["session_id"] != "s00")
+    );
+    // The mean average trust under the first strategy is now that of participants 1..=5 only.
+    let want: f64 = expected[1..]
+        .iter()
+        .map(|e| e[0].average_trust)
+        .sum::<f64>()
+        / 5.0;
+    let got = v["measures"][0]["descriptives"][0]["mean"]
+        .as_f64()
+        .unwrap();
+    close(got, want, 1e-12, "mean without the excluded session");
+    let (code, out, err) = run(&["analyze", "-"], &export.to_string());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("0 of other studies, 1 excluded by the researcher)"),
+        "{out}"
+    );
+    assert!(
+        out.contains(
+            "excluded by the researcher: session s00 (participant P0): answered at random."
+        ),
+        "{out}"
+    );
+}
+
+#[test]
 fn analyze_text_reads_like_a_results_section() {
     let (export, _) = export();
     let dir = std::env::temp_dir().join(format!("trustaware-analyze-{}", std::process::id()));

@@ -635,9 +635,18 @@ mod tests {
 
     #[test]
     fn rows_more_than_one_apart_are_uneven() {
-        let flags = |n| balance(held(n)).iter().map(|r| r.uneven).collect::<Vec<_>>();
+        let flags = |n| {
+            balance(held(n))
+                .iter()
+                .map(|r| r.uneven)
+                .collect::<Vec<_>>()
+        };
         assert_eq!(flags([3, 2, 1]), [true, false, true]);
-        assert_eq!(flags([2, 2, 1]), [false, false, false], "what assignment keeps");
+        assert_eq!(
+            flags([2, 2, 1]),
+            [false, false, false],
+            "what assignment keeps"
+        );
         assert_eq!(flags([5, 1, 1]), [true, true, true]);
         assert_eq!(flags([0, 0, 0]), [false, false, false]);
         // The even share: 7 participants over 3 rows, rounded up.

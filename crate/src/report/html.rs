@@ -94,6 +94,7 @@ fn sample(out: &mut String, r: &Report) {
         "<section aria-labelledby=\"h-sample\"><h2 id=\"h-sample\">Participants</h2>\
          <table><caption>Sessions, analyzed and excluded</caption><tbody>\
          <tr><th scope=\"row\">Sessions in the export</th><td>{}</td></tr>\
+         <tr><th scope=\"row\">Skipped: excluded by the researcher</th><td>{}</td></tr>\
          <tr><th scope=\"row\">Skipped: simulated</th><td>{}</td></tr>\
          <tr><th scope=\"row\">Skipped: not completed</th><td>{}</td></tr>\
          <tr><th scope=\"row\">Skipped: other studies</th><td>{}</td></tr>\
@@ -102,12 +103,30 @@ fn sample(out: &mut String, r: &Report) {
          <tr><th scope=\"row\">In the tests</th><td>{tested}</td></tr>\
          </tbody></table>",
         r.sessions_in_export,
+        s.excluded,
         s.simulated,
         s.incomplete,
         s.other_study,
         r.participants,
         r.excluded_missing_strategy,
     );
+    if !r.excluded_sessions.is_empty() {
+        out.push_str(
+            "<table class=\"words\"><caption>Sessions excluded by the researcher</caption>\
+             <thead><tr><th scope=\"col\">Session</th><th scope=\"col\">Participant</th>\
+             <th scope=\"col\">Reason</th></tr></thead><tbody>",
+        );
+        for x in &r.excluded_sessions {
+            let _ = write!(
+                out,
+                "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
+                esc(&x.session_id),
+                esc(x.participant_id.as_deref().unwrap_or("")),
+                esc(&x.reason)
+            );
+        }
+        out.push_str("</tbody></table>\n");
+    }
     if !r.excluded_missions.is_empty() {
         out.push_str(
             "<table class=\"words\"><caption>Missions excluded (their participant then lacks that strategy)</caption>\

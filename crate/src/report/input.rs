@@ -26,6 +26,9 @@ struct ExportSession {
     #[serde(default)]
     participant: Value,
     completed: bool,
+    /// The researcher's exclusion (the console): its reason; absent in older exports.
+    #[serde(default)]
+    exclusion_reason: Option<String>,
     records: Vec<ExportRecord>,
 }
 
@@ -50,6 +53,8 @@ pub struct Session {
     pub platform: Option<String>,
     /// The session was marked completed.
     pub completed: bool,
+    /// Excluded by the researcher in the collector's console, with this reason.
+    pub excluded: Option<String>,
     /// The last `session_meta` says so, or `participant.simulated` is `true`.
     pub simulated: bool,
     /// The last attempt's missions, kept or excluded.
@@ -174,6 +179,7 @@ fn session(i: usize, s: &ExportSession) -> Result<(Session, Vec<Record<SessionDa
         participant_id: participant("id"),
         platform: participant("platform"),
         completed: s.completed,
+        excluded: s.exclusion_reason.clone(),
         simulated: missions.simulated == Some(true)
             || s.participant.get("simulated") == Some(&Value::Bool(true)),
         sites: site_observations(&records, &attempts, missions.attempt),

@@ -154,6 +154,19 @@ pub struct Skipped {
     pub simulated: usize,
     /// Not marked completed.
     pub incomplete: usize,
+    /// Excluded by the researcher (listed in [`Report::excluded_sessions`]).
+    pub excluded: usize,
+}
+
+/// A session the researcher excluded in the collector's console.
+#[derive(Serialize)]
+pub struct ExcludedSession {
+    /// The session.
+    pub session_id: String,
+    /// `participant.id`.
+    pub participant_id: Option<String>,
+    /// The reason the researcher gave.
+    pub reason: String,
 }
 
 /// A measure's mean and SD under one strategy.
@@ -363,6 +376,9 @@ pub struct Report {
     pub sessions_in_export: usize,
     /// Sessions skipped, by why.
     pub skipped_sessions: Skipped,
+    /// Sessions of the study the researcher excluded, with the reason (skipped whatever else
+    /// holds for them).
+    pub excluded_sessions: Vec<ExcludedSession>,
     /// Sessions analyzed (after skipping), one participant each.
     pub participants: usize,
     /// Participants without a kept mission of each strategy, left out of every measure.
@@ -644,11 +660,20 @@ pub fn build(sessions: &[Session], options: &Options) -> Result<Report, ReportEr
         other_study: 0,
         simulated: 0,
         incomplete: 0,
+        excluded: 0,
     };
     let mut kept: Vec<&Session> = Vec::new();
+    let mut excluded_sessions = Vec::new();
     for s in sessions {
         if Some(&s.study_id) != study_id.as_ref() {
             skipped.other_study += 1;
+        } else if let Some(reason) = &s.excluded {
+            skipped.excluded += 1;
+            excluded_sessions.push(ExcludedSession {
+                session_id: s.session_id.clone(),
+                participant_id: s.participant_id.clone(),
+                reason: reason.clone(),
+            });
         } else if s.simulated && !options.include_simulated {
             skipped.simulated += 1;
         } else if !s.completed && !options.include_incomplete {
@@ -747,6 +772,7 @@ pub fn build(sessions: &[Session], options: &Options) -> Result<Report, ReportEr
             .collect(),
         sessions_in_export: sessions.len(),
         skipped_sessions: skipped,
+        excluded_sessions,
         participants: kept.len(),
         excluded_missing_strategy: kept.len() - included.len(),
         excluded_missions,

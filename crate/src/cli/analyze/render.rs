@@ -26,14 +26,24 @@ pub fn text(r: &Report) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Study {}: {} analyzed ({} in the export; skipped: {} simulated, {} incomplete, {} of other studies).",
+        "Study {}: {} analyzed ({} in the export; skipped: {} simulated, {} incomplete, {} of other studies, {} excluded by the researcher).",
         r.study_id.as_deref().unwrap_or("(none)"),
         plural(r.participants, "participant"),
         plural(r.sessions_in_export, "session"),
         r.skipped_sessions.simulated,
         r.skipped_sessions.incomplete,
         r.skipped_sessions.other_study,
+        r.skipped_sessions.excluded,
     );
+    for x in &r.excluded_sessions {
+        let _ = writeln!(
+            out,
+            "  excluded by the researcher: session {} (participant {}): {}.",
+            x.session_id,
+            x.participant_id.as_deref().unwrap_or("unknown"),
+            x.reason
+        );
+    }
     let _ = writeln!(
         out,
         "Excluded listwise for missing a strategy: {}.",
