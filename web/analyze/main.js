@@ -2,8 +2,8 @@
 // dropped export, or fetches it from a collector with the admin token (held in this tab's memory
 // only: never in the URL or in storage), and the form's options, asks the analysis module for the report's HTML (the
 // CLI's, by the same Rust: crate/src/wasm_analysis.rs) and shows it in a frame that runs no
-// script. Nothing is computed here.
-import init, { analyzeExport } from '../pkg-analysis/analysis.js';
+// script (both through ./report.js, which the console shares). Nothing is computed here.
+import { adminFetch, showReport } from './report.js';
 
 /** @param {string} id */
 const input = (id) => /** @type {HTMLInputElement} */ (document.getElementById(id));
@@ -11,7 +11,6 @@ const status = /** @type {HTMLElement} */ (document.getElementById('status'));
 const frame = /** @type {HTMLIFrameElement} */ (document.getElementById('report'));
 const download = /** @type {HTMLAnchorElement} */ (document.getElementById('download'));
 const drop = /** @type {HTMLElement} */ (document.getElementById('drop'));
-const ready = init();
 /** @type {string | null} */
 let text = null;
 /** @type {string | null} */
@@ -37,19 +36,15 @@ function say(message, error = false) {
 
 async function analyze() {
   if (text === null) return;
-  await ready;
   let html;
   try {
-    html = analyzeExport(text, options());
+    html = await showReport(frame, text, options());
   } catch (e) {
     say(e.message, true);
     frame.hidden = true;
     download.hidden = true;
     return;
   }
-  frame.onload = () => { frame.style.height = `${frame.contentDocument.documentElement.scrollHeight + 24}px`; };
-  frame.srcdoc = html;
-  frame.hidden = false;
   if (url) URL.revokeObjectURL(url);
   url = URL.createObjectURL(new Blob([html], { type: 'text/html' }));
   download.href = url;
@@ -72,18 +67,12 @@ async function fetchExport() {
   const base = input('collector-url').value.trim().replace(/\/+$/, '') || window.location.origin;
   const token = input('collector-token').value.trim();
   if (token === '') { say('Enter the admin token (the collector prints where it keeps it when it starts).', true); return; }
-  let res;
   say(`Loading the export from ${base}...`);
+  let res;
   try {
-    res = await fetch(`${base}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${token}` }, cache: 'no-store' });
-  } catch {
-    say(`Could not reach ${base}. Is the address right, and does the collector allow this page's origin (trustaware serve --allow-origin ${window.location.origin})?`, true);
-    return;
-  }
-  if (!res.ok) {
-    const body = await res.json().catch(() => null);
-    const why = typeof body?.error === 'string' ? body.error : res.statusText;
-    say(res.status === 401 || res.status === 403 ? `The collector refused the token (HTTP ${res.status}): ${why}` : `The collector answered HTTP ${res.status}: ${why}`, true);
+    res = await adminFetch(base, '/api/v1/export?format=json', token);
+  } catch (e) {
+    say(e.message, true);
     return;
   }
   text = await res.text();

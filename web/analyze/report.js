@@ -1,0 +1,56 @@
+// What the analysis page (web/analyze.html) and the researcher's console (web/admin.html) share:
+// the report of `trustaware analyze --format html` computed by the analysis module
+// (web/pkg-analysis, crate/src/wasm_analysis.rs) and shown in a frame that runs no script, and
+// requests to a collector's admin endpoints with the admin token as a Bearer header, their
+// refusals told in the collector's own words (docs/analysis.md "In the browser",
+// docs/collector.md "The console"). Nothing is computed here.
+import init, { analyzeExport } from '../pkg-analysis/analysis.js';
+
+/** @type {Promise<unknown> | null} */
+let ready = null;
+
+/**
+ * The report of the export `text` under `options` (the CLI's flags), shown in `frame`; resolves
+ * to its HTML. Rejects with the module's message when the export or an option is wrong.
+ * @param {HTMLIFrameElement} frame @param {string} text @param {object} options
+ */
+export async function showReport(frame, text, options) {
+  ready ??= init();
+  await ready;
+  const html = analyzeExport(text, options);
+  frame.onload = () => { frame.style.height = `${frame.contentDocument.documentElement.scrollHeight + 24}px`; };
+  frame.srcdoc = html;
+  frame.hidden = false;
+  return html;
+}
+
+/** A refused or failed request to the collector; `status` 0 when it could not be reached. */
+export class CollectorError extends Error {
+  /** @param {string} message @param {number} status */
+  constructor(message, status) {
+    super(message);
+    this.status = status;
+  }
+
+  /** The admin token was missing or wrong. */
+  get refused() { return this.status === 401 || this.status === 403; }
+}
+
+/**
+ * `path` of the collector at `base` with the admin `token` as a Bearer header; resolves to the
+ * response when it is a 2xx, else rejects with a CollectorError in the collector's words.
+ * @param {string} base @param {string} path @param {string} token @param {RequestInit} [init]
+ */
+export async function adminFetch(base, path, token, init = {}) {
+  let res;
+  try {
+    res = await fetch(`${base}${path}`, { ...init, headers: { ...init.headers, authorization: `Bearer ${token}` }, cache: 'no-store' });
+  } catch {
+    throw new CollectorError(`Could not reach ${base}. Is the address right, and does the collector allow this page's origin (trustaware serve --allow-origin ${window.location.origin})?`, 0);
+  }
+  if (res.ok) return res;
+  const body = await res.json().catch(() => null);
+  const why = typeof body?.error === 'string' ? body.error : res.statusText;
+  const refused = res.status === 401 || res.status === 403;
+  throw new CollectorError(refused ? `The collector refused the token (HTTP ${res.status}): ${why}` : `The collector answered HTTP ${res.status}: ${why}`, res.status);
+}
