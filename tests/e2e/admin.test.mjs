@@ -8,9 +8,9 @@
 // Needs target/release/trustaware and web/pkg-analysis (`bash scripts/build`), or TRUSTAWARE_BIN.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { WEB, launchBrowser, seriousA11yViolations, tempDir } from './harness.mjs';
+import { ARTIFACTS, AXE_PATH, WEB, launchBrowser, tempDir } from './harness.mjs';
 import { freePort, shortStudy, shot, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
 
 const STUDY = 'value-alignment-trust';
@@ -20,7 +20,14 @@ let collector;
 
 before(async () => {
   browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'console.sqlite') });
+  // The default study with a completion rule of the three mission summaries only, so a real
+  // participant sent through the API can complete; its page config is the default one.
+  const dir = tempDir();
+  writeFileSync(join(dir, 'study.json'), JSON.stringify({
+    study_id: STUDY, completion_code: 'SHORT-CODE', pilot_completion_code: 'PILOT', allow_simulation: true,
+    page_config: join(WEB, 'studies', 'default.json'), completion_rule: { mission_summaries: 3 },
+  }));
+  collector = await startCollectorAt(await freePort(), { db: join(dir, 'console.sqlite'), study: ['--study', join(dir, 'study.json')] });
 });
 after(async () => { await browser?.close(); await collector?.stop(); });
 
@@ -60,6 +67,17 @@ async function login(page, token) {
   await page.click('#login button[type=submit]');
 }
 
+/**
+ * axe-core's serious and critical violations, axe loaded from the page's own origin (a routed
+ * URL), so the collector's CSP stays on and would report anything the console itself broke.
+ */
+async function a11y(page) {
+  await page.route('**/__axe.js', (route) => route.fulfill({ path: AXE_PATH, contentType: 'text/javascript' }));
+  await page.addScriptTag({ url: '/__axe.js' });
+  const result = await page.evaluate(async () => window.axe.run(document, { resultTypes: ['violations'] }));
+  return result.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical').map((v) => `${v.id}: ${v.nodes.map((n) => n.target).join(' ')}`);
+}
+
 /** A cell of the counts table, by its row heading. */
 const count = (page, name) => page.locator('#counts tr', { hasText: name }).locator('td').innerText();
 
@@ -74,7 +92,7 @@ test('without a valid token the console shows nothing and says why', async () =>
   assert.equal(await page.locator('#sessions tbody tr').count(), 0);
   assert.equal(await page.evaluate(() => JSON.stringify({ ...localStorage }) + JSON.stringify({ ...sessionStorage })), '{}{}', 'nothing stored');
   assert.equal(new URL(page.url()).search, '', 'nothing in the URL');
-  assert.deepEqual(await seriousA11yViolations(page), []);
+  assert.deepEqual(await a11y(page), []);
   await shot(page, 'admin-refused');
   assert.deepEqual(errors.filter((e) => !e.includes('403')), []);
   await context.close();
@@ -84,6 +102,7 @@ test('the console follows participants live; an exclusion changes the analysis a
   const { context, page, errors } = await openConsole();
   await login(page, collector.token);
   await page.waitForSelector('#console:not([hidden])');
+  assert.equal(await page.locator('#login').isHidden(), true, 'the token form goes once the token is taken');
   const startedBefore = Number(await count(page, 'Started'));
 
   // Six real participants: two per row. The first completes; the second's page met a conflict.
@@ -146,8 +165,9 @@ test('the console follows participants live; an exclusion changes the analysis a
   const row = real[0].order_row;
   await until(async () => (await page.locator('#rows tbody tr').nth(row).locator('td').nth(4).innerText()) === '0', { what: 'the row freed' });
   assert.ok(await page.locator('#rows tbody tr.uneven').count() > 0, 'the emptied row is highlighted');
-  await shot(page, 'admin-console');
-  assert.deepEqual(await seriousA11yViolations(page), []);
+  await page.screenshot({ path: join(ARTIFACTS, 'admin-console-full.png'), fullPage: true });
+  await page.screenshot({ path: join(ARTIFACTS, 'admin-console-top.png'), fullPage: true, clip: { x: 0, y: 0, width: 1280, height: 1150 } });
+  assert.deepEqual(await a11y(page), []);
   const next = await participant('real-next');
   assert.equal(next.order_row, row, 'the next participant gets the row the exclusions freed');
 
@@ -159,7 +179,7 @@ test('the console follows participants live; an exclusion changes the analysis a
   assert.equal(csv.length, 2, 'simulated sessions are not paid');
 
   // Lifted again from the page.
-  await page.getByRole('button', { name: 'Lift the exclusion of real-3', exact: true }).click();
+  await page.getByRole('button', { name: 'Lift exclusion of real-3', exact: true }).click();
   await page.locator('#sessions tbody tr:not(.excluded)', { hasText: 'real-3' }).waitFor();
   assert.deepEqual(errors, []);
   await context.close();

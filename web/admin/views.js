@@ -160,7 +160,7 @@ export function renderSessions(sessions, filter, on) {
     records.addEventListener('click', () => on.records(s));
     const toggle = el('button', s.excluded ? 'Lift exclusion' : 'Exclude');
     toggle.type = 'button';
-    toggle.setAttribute('aria-label', `${s.excluded ? 'Lift the exclusion of' : 'Exclude'} ${s.participant_id}`);
+    toggle.setAttribute('aria-label', `${s.excluded ? 'Lift exclusion of' : 'Exclude'} ${s.participant_id}`);
     toggle.addEventListener('click', () => (s.excluded ? on.lift(s) : on.exclude(s)));
     td.append(records, toggle);
     tr.append(td);
