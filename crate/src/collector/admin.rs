@@ -448,19 +448,53 @@ pub async fn overview(
     })))
 }
 
+/// `{key: [...]}`: what `f` lists for each study the query names, concatenated.
+async fn listed<T: Serialize + Send + 'static>(
+    state: Shared,
+    headers: HeaderMap,
+    query: BTreeMap<String, String>,
+    key: &str,
+    f: impl Fn(&Connection, &Studies, &str, i64) -> Result<Vec<T>, ApiError> + Send + 'static,
+) -> Result<Json<Value>, ApiError> {
+    let lists = per_study(&state, &headers, &query, f).await?;
+    let all: Vec<T> = lists.into_iter().flatten().collect();
+    Ok(Json(json!({ key: all })))
+}
+
+/// One study's sessions, each with its count of problems.
+fn listed_sessions(
+    conn: &Connection,
+    studies: &Studies,
+    study_id: &str,
+    since: i64,
+) -> Result<Vec<SessionSummary>, ApiError> {
+    let mut s = summaries(conn, studies, study_id, since)?;
+    problems(conn, studies, study_id, &mut s)?;
+    Ok(s)
+}
+
+/// One study's problems.
+fn listed_problems(
+    conn: &Connection,
+    studies: &Studies,
+    study_id: &str,
+    since: i64,
+) -> Result<Vec<Problem>, ApiError> {
+    problems(
+        conn,
+        studies,
+        study_id,
+        &mut summaries(conn, studies, study_id, since)?,
+    )
+}
+
 /// `GET /api/v1/admin/sessions[?study=]`.
 pub async fn sessions(
     State(state): State<Shared>,
     headers: HeaderMap,
     Query(query): Query<BTreeMap<String, String>>,
 ) -> Result<Json<Value>, ApiError> {
-    let lists = per_study(&state, &headers, &query, |conn, studies, id, since| {
-        let mut s = summaries(conn, studies, id, since)?;
-        problems(conn, studies, id, &mut s)?;
-        Ok(s)
-    })
-    .await?;
-    Ok(Json(json!({ "sessions": lists.concat() })))
+    listed(state, headers, query, "sessions", listed_sessions).await
 }
 
 /// `GET /api/v1/admin/events[?study=]`: the problems across sessions.
@@ -469,11 +503,7 @@ pub async fn events(
     headers: HeaderMap,
     Query(query): Query<BTreeMap<String, String>>,
 ) -> Result<Json<Value>, ApiError> {
-    let lists = per_study(&state, &headers, &query, |conn, studies, id, since| {
-        problems(conn, studies, id, &mut summaries(conn, studies, id, since)?)
-    })
-    .await?;
-    Ok(Json(json!({ "events": lists.concat() })))
+    listed(state, headers, query, "events", listed_problems).await
 }
 
 /// `GET /api/v1/admin/approvals[?study=]`: CSV of the completed, not simulated sessions'

@@ -335,7 +335,10 @@ fn router(
             post(admin::exclude).delete(admin::lift),
         )
         // The researcher's console (web/admin.html, docs/collector.md), at a short address.
-        .route("/admin", get(|| async { axum::response::Redirect::to("/admin.html") }))
+        .route(
+            "/admin",
+            get(|| async { axum::response::Redirect::to("/admin.html") }),
+        )
         .route("/api", any(api::api_not_found))
         .route("/api/{*rest}", any(api::api_not_found))
         .route("/healthz", get(move || health::healthz(db.clone())))
