@@ -83,6 +83,12 @@ fn every_console_endpoint_refuses_a_missing_or_wrong_token() {
         ("GET", records.as_str()),
         ("POST", exclusion.as_str()),
         ("DELETE", exclusion.as_str()),
+        ("DELETE", &records[..records.len() - "/records".len()]),
+        (
+            "DELETE",
+            "/api/v1/admin/participants?study=s&platform=prolific&id=p1",
+        ),
+        ("GET", "/api/v1/admin/audit"),
     ];
     let body = br#"{"reason": "x"}"#;
     for (method, path) in endpoints {
@@ -114,9 +120,10 @@ fn every_console_endpoint_refuses_a_missing_or_wrong_token() {
         assert_eq!(r.status, 403, "{method} {path}: {}", r.body);
         assert_eq!(r.json()["error"], "wrong admin token");
     }
-    // Nothing was excluded by the refused requests.
+    // Nothing was excluded or deleted by the refused requests.
     let listed = admin(&server, "GET", "/api/v1/admin/sessions", None).json();
     assert_eq!(listed["sessions"][0]["excluded"], false);
+    assert_eq!(listed["sessions"].as_array().unwrap().len(), 1);
 }
 
 #[test]
@@ -430,4 +437,127 @@ fn an_exclusion_frees_the_row_and_reaches_the_export_and_the_approvals() {
     let rows = &o["studies"][0]["condition_orders"];
     assert_eq!(rows[0]["participants"], 2);
     assert_eq!(export_json(&server)["sessions"][0]["excluded"], false);
+}
+
+#[test]
+fn a_withdrawal_deletes_every_attempt_of_the_participant_and_audits_only_counts() {
+    let dir = TempDir::new("admin-withdraw");
+    let server = console(&dir.0);
+    let first = open(&server, "5F8E-WITHDRAWS", EMPTY_CONFIG_HASH);
+    assert_eq!(
+        post_records(&server, &first, &json!({"records": three_summaries(0)})).status,
+        200
+    );
+    // The same participant without the token: a second attempt, with a record of its own.
+    let second = open(&server, "5f8e-withdraws", EMPTY_CONFIG_HASH);
+    assert_eq!(second["attempt"], 1);
+    assert_eq!(
+        post_records(
+            &server,
+            &second,
+            &json!({"records": [env_rec(0, "event", event("x"))]})
+        )
+        .status,
+        200
+    );
+    let stays = open(&server, "stays", EMPTY_CONFIG_HASH);
+    assert_eq!(
+        post_records(
+            &server,
+            &stays,
+            &json!({"records": [env_rec(0, "event", event("y"))]})
+        )
+        .status,
+        200
+    );
+
+    for (path, status, field) in [
+        (
+            "/api/v1/admin/participants?study=s&platform=prolific",
+            400,
+            None,
+        ),
+        (
+            "/api/v1/admin/participants?study=s&platform=prolific&id=x&extra=1",
+            400,
+            None,
+        ),
+        (
+            "/api/v1/admin/participants?study=a%2Fb&platform=prolific&id=x",
+            400,
+            Some("study"),
+        ),
+        (
+            "/api/v1/admin/participants?study=s&platform=prolific&id=nobody",
+            404,
+            None,
+        ),
+        ("/api/v1/admin/sessions/xyz", 400, Some("id")),
+    ] {
+        let r = admin(&server, "DELETE", path, None);
+        assert_eq!(r.status, status, "{path}: {}", r.body);
+        assert_eq!(
+            r.json().get("field").and_then(Value::as_str),
+            field,
+            "{path}: {}",
+            r.body
+        );
+    }
+    // By participant id, as typed by the researcher (spaces, case): both attempts go.
+    let r = admin(
+        &server,
+        "DELETE",
+        "/api/v1/admin/participants?study=s&platform=prolific&id=%205f8e-WITHDRAWS",
+        None,
+    );
+    assert_eq!(r.status, 200, "{}", r.body);
+    assert_eq!(
+        r.json(),
+        json!({"study_id": "s", "sessions": 2, "records": 4})
+    );
+    let export = export_json(&server);
+    let ids: Vec<&str> = export["sessions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["session_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, [sid(&stays)]);
+    let r = admin(
+        &server,
+        "DELETE",
+        &format!("/api/v1/admin/sessions/{}", sid(&first)),
+        None,
+    );
+    assert_eq!(r.status, 404, "already gone: {}", r.body);
+    // By session: its participant's data go.
+    let r = admin(
+        &server,
+        "DELETE",
+        &format!("/api/v1/admin/sessions/{}", sid(&stays)),
+        None,
+    );
+    assert_eq!(
+        r.json(),
+        json!({"study_id": "s", "sessions": 1, "records": 1})
+    );
+    assert_eq!(export_json(&server)["sessions"], json!([]));
+    let audit = admin(&server, "GET", "/api/v1/admin/audit", None);
+    assert_eq!(
+        audit.json(),
+        json!({"audit": [
+            {"at_ms": CLOCK_START_MS, "action": "withdrawal", "study_id": "s", "sessions": 2, "records": 4},
+            {"at_ms": CLOCK_START_MS, "action": "withdrawal", "study_id": "s", "sessions": 1, "records": 1},
+        ]})
+    );
+    for personal in ["5f8e", "5F8E", "stays", sid(&first), sid(&stays)] {
+        assert!(
+            !audit.body.contains(personal),
+            "{personal} in the audit: {}",
+            audit.body
+        );
+    }
+    // The overview no longer counts them.
+    let overview = admin(&server, "GET", "/api/v1/admin/overview", None).json();
+    assert_eq!(overview["studies"][0]["sessions"]["started"], 0);
 }

@@ -652,6 +652,98 @@ async fn set(state: &Shared, id: String, reason: Option<String>) -> Result<Json<
     })))
 }
 
+/// `DELETE /api/v1/admin/sessions/{id}`: a withdrawal, by session: deletes every session and
+/// record of that session's participant in its study.
+pub async fn withdraw_session(
+    State(state): State<Shared>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<Json<db::Deleted>, ApiError> {
+    require_admin(&headers, &state.admin_token)?;
+    session_id(&id)?;
+    withdraw(&state, move |conn, now| {
+        db::withdraw(conn, db::Withdrawing::Session(&id), now)
+    })
+    .await
+}
+
+/// The query of a withdrawal by participant id.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WithdrawalQuery {
+    study: String,
+    platform: String,
+    id: String,
+}
+
+/// `DELETE /api/v1/admin/participants?study=&platform=&id=`: a withdrawal, by participant id
+/// (compared normalized, as the repeat check does).
+pub async fn withdraw_participant(
+    State(state): State<Shared>,
+    headers: HeaderMap,
+    query: Result<Query<WithdrawalQuery>, axum::extract::rejection::QueryRejection>,
+) -> Result<Json<db::Deleted>, ApiError> {
+    require_admin(&headers, &state.admin_token)?;
+    let Query(q) = query.map_err(|e| ApiError::new(StatusCode::BAD_REQUEST, e.body_text()))?;
+    check_study_id(&q.study).map_err(|e| {
+        ApiError::field(
+            StatusCode::BAD_REQUEST,
+            "study",
+            e.error.replace("study_id", "study"),
+        )
+    })?;
+    if q.platform.is_empty() || q.id.is_empty() || q.platform.len() > 64 || q.id.len() > 256 {
+        return Err(ApiError::field(
+            StatusCode::BAD_REQUEST,
+            "id",
+            "platform (1-64 characters) and id (1-256) are required",
+        ));
+    }
+    withdraw(&state, move |conn, now| {
+        let key = db::participant_key(&q.platform, &q.id);
+        db::withdraw(
+            conn,
+            db::Withdrawing::Participant(&q.study, &q.platform, &key),
+            now,
+        )
+    })
+    .await
+}
+
+async fn withdraw(
+    state: &Shared,
+    f: impl FnOnce(&mut Connection, i64) -> Result<db::Deleted, ApiError> + Send + 'static,
+) -> Result<Json<db::Deleted>, ApiError> {
+    let clock = state.clock.clone();
+    let done = state.db.write(move |conn| f(conn, clock.now_ms())).await?;
+    Ok(Json(done))
+}
+
+/// `GET /api/v1/admin/audit`: the withdrawals, oldest first (counts only).
+pub async fn audit(
+    State(state): State<Shared>,
+    headers: HeaderMap,
+) -> Result<Json<Value>, ApiError> {
+    require_admin(&headers, &state.admin_token)?;
+    let entries = state
+        .db
+        .read(|conn| {
+            let mut stmt = conn.prepare(
+                "SELECT at_ms, action, study_id, sessions, records FROM audit ORDER BY rowid",
+            )?;
+            let rows = stmt.query_map([], |r| {
+                Ok(
+                    json!({"at_ms": r.get::<_, i64>(0)?, "action": r.get::<_, String>(1)?,
+                          "study_id": r.get::<_, String>(2)?, "sessions": r.get::<_, i64>(3)?,
+                          "records": r.get::<_, i64>(4)?}),
+                )
+            })?;
+            Ok(rows.collect::<rusqlite::Result<Vec<Value>>>()?)
+        })
+        .await?;
+    Ok(Json(json!({ "audit": entries })))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

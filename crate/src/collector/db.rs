@@ -65,6 +65,16 @@ ALTER TABLE sessions ADD COLUMN excluded_ms INTEGER;
 -- The console reads records by kind (events, summaries) across sessions.
 CREATE INDEX records_kind ON records (kind, session_id);
 "#,
+    r#"
+-- Withdrawals (the console, docs/api.md): what was deleted, never whose. No id, no participant.
+CREATE TABLE audit (
+    at_ms     INTEGER NOT NULL,
+    action    TEXT NOT NULL,      -- 'withdrawal'
+    study_id  TEXT NOT NULL,
+    sessions  INTEGER NOT NULL,   -- sessions deleted (a participant's attempts)
+    records   INTEGER NOT NULL    -- records deleted
+);
+"#,
 ];
 
 /// Opens (creating if needed) the database and runs the migrations it lacks.
@@ -486,6 +496,72 @@ pub fn set_exclusion(
         return Err(ApiError::not_found("session"));
     }
     Ok(())
+}
+
+/// What a withdrawal deleted.
+#[derive(Debug, PartialEq, Eq, Serialize)]
+pub struct Deleted {
+    pub study_id: String,
+    pub sessions: i64,
+    pub records: i64,
+}
+
+/// Whose data a withdrawal deletes: the participant of a session, or a participant by id.
+pub enum Withdrawing<'a> {
+    /// The participant who holds this session.
+    Session(&'a str),
+    /// `(study_id, platform, participant_key)`.
+    Participant(&'a str, &'a str, &'a str),
+}
+
+/// Deletes every session (all attempts) and record of one participant in one study, in one
+/// transaction, and writes an audit entry with the counts only; 404 when there is nothing.
+pub fn withdraw(
+    conn: &mut Connection,
+    who: Withdrawing<'_>,
+    now_ms: i64,
+) -> Result<Deleted, ApiError> {
+    let tx = conn.transaction()?;
+    let found: Option<(String, String, String)> = match who {
+        Withdrawing::Session(id) => tx
+            .query_row(
+                "SELECT study_id, platform, COALESCE(participant_key, participant_id)
+                 FROM sessions WHERE id = ?1",
+                params![id],
+                |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+            )
+            .optional()?,
+        Withdrawing::Participant(study, platform, key) => {
+            Some((study.to_string(), platform.to_string(), key.to_string()))
+        }
+    };
+    let Some((study_id, platform, key)) = found else {
+        return Err(ApiError::not_found("session"));
+    };
+    const THEIRS: &str = "SELECT id FROM sessions WHERE study_id = ?1 AND platform = ?2
+                          AND COALESCE(participant_key, participant_id) = ?3";
+    let records = tx.execute(
+        &format!("DELETE FROM records WHERE session_id IN ({THEIRS})"),
+        params![study_id, platform, key],
+    )? as i64;
+    let sessions = tx.execute(
+        &format!("DELETE FROM sessions WHERE id IN ({THEIRS})"),
+        params![study_id, platform, key],
+    )? as i64;
+    if sessions == 0 {
+        return Err(ApiError::not_found("participant"));
+    }
+    tx.execute(
+        "INSERT INTO audit (at_ms, action, study_id, sessions, records)
+         VALUES (?1, 'withdrawal', ?2, ?3, ?4)",
+        params![now_ms, study_id, sessions, records],
+    )?;
+    tx.commit()?;
+    Ok(Deleted {
+        study_id,
+        sessions,
+        records,
+    })
 }
 
 /// 404 for an unknown session, 403 unless `token` is the session's; its `acked_through`.

@@ -331,6 +331,15 @@ fn router(
             get(admin::session_records),
         )
         .route(
+            "/api/v1/admin/sessions/{id}",
+            axum::routing::delete(admin::withdraw_session),
+        )
+        .route(
+            "/api/v1/admin/participants",
+            axum::routing::delete(admin::withdraw_participant),
+        )
+        .route("/api/v1/admin/audit", get(admin::audit))
+        .route(
             "/api/v1/admin/sessions/{id}/exclusion",
             post(admin::exclude).delete(admin::lift),
         )
