@@ -1,5 +1,5 @@
-//! Load benchmark of the collector: `cargo bench --bench collector_load [-- throughput|flood|export]`
-//! (no argument: all three).
+//! Load benchmark of the collector: `cargo bench --bench collector_load
+//! [-- throughput|flood|export|console]` (no argument: all four).
 //!
 //! - `throughput`: the real `trustaware serve` (the bench build) on loopback with a fresh
 //!   database and the rate limits off; `CLIENTS` threads each stream trial records into their
@@ -15,6 +15,10 @@
 //! - `export`: a database of about `EXPORT_MB` MB written directly (2000 sessions), then the
 //!   server's peak resident memory (`VmHWM`) before and after streaming the JSON and the trials
 //!   CSV export.
+//!
+//! - `console`: a database of 2,000 sessions and 300,000 records written directly (147 trials,
+//!   3 mission summaries, some problem events each), then each of the console's requests
+//!   (`/api/v1/admin/*`) timed 20 times: p50 and max.
 //!
 //! Numbers go to `docs/benchmarks.md`; nothing here asserts a time.
 
@@ -125,6 +129,9 @@ mod bench {
         }
         if wants("export") {
             export();
+        }
+        if wants("console") {
+            console();
         }
     }
 
@@ -442,6 +449,116 @@ mod bench {
                 "  {query:<24} {:.0} MB in {:.1} s; server VmHWM {peak:.1} MB (VmRSS {rss:.1} MB)",
                 bytes as f64 / 1e6,
                 t.elapsed().as_secs_f64()
+            );
+        }
+        let _ = child.kill();
+        let _ = child.wait();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Sessions and records per session of the `console` scenario.
+    const CONSOLE_SESSIONS: usize = 2000;
+    const CONSOLE_RECORDS: usize = 150;
+
+    fn console() {
+        let dir = fresh_dir("console");
+        let (mut child, _) = start(&dir, &[]);
+        let _ = child.kill();
+        let _ = child.wait();
+        {
+            let mut conn = rusqlite::Connection::open(dir.join("load.sqlite")).unwrap();
+            let tx = conn.transaction().unwrap();
+            {
+                let mut session = tx
+                    .prepare(
+                        "INSERT INTO sessions (id, study_id, platform, participant_id, participant,
+                             order_row, created_ms, last_seen_ms, completed_ms, rule_met,
+                             participant_key, config_hash)
+                         VALUES (?1, 'load', 'prolific', ?2, '{}', ?3, ?4, ?4, ?5, ?6, ?2,
+                                 'sha256:x')",
+                    )
+                    .unwrap();
+                let mut record = tx
+                    .prepare(
+                        "INSERT INTO records (session_id, seq, kind, data, received_ms)
+                         VALUES (?1, ?2, ?3, ?4, 0)",
+                    )
+                    .unwrap();
+                let summary = |m: usize| {
+                    json!({"mission": m, "strategy": "adaptive", "reported_health_weight": 0.5,
+                           "agreements": 30, "sites": 49, "health_left_pct": 80.0,
+                           "time_spent_pct": 50.0, "performance": 65.0, "elapsed_s": 700.0 + m as f64})
+                    .to_string()
+                };
+                for s in 0..CONSOLE_SESSIONS {
+                    let id = format!("{s:032x}");
+                    let done = s % 2 == 0;
+                    session
+                        .execute(rusqlite::params![
+                            id,
+                            format!("P{s}"),
+                            (s % 3) as i64,
+                            s as i64,
+                            done.then_some(s as i64 + 1),
+                            done.then_some(1)
+                        ])
+                        .unwrap();
+                    for seq in 0..CONSOLE_RECORDS {
+                        let (kind, data) = match seq {
+                            0 if s % 10 == 0 => (
+                                "event",
+                                json!({"name": "storage_unavailable", "reason": "x"}).to_string(),
+                            ),
+                            n if n >= CONSOLE_RECORDS - 3 => {
+                                ("mission_summary", summary(n + 3 - CONSOLE_RECORDS))
+                            }
+                            n => ("trial", trial(n)["data"].to_string()),
+                        };
+                        record
+                            .execute(rusqlite::params![id, seq as i64, kind, data])
+                            .unwrap();
+                    }
+                }
+            }
+            tx.commit().unwrap();
+            conn.execute_batch("PRAGMA wal_checkpoint(TRUNCATE)")
+                .unwrap();
+        }
+        let (mut child, base) = start(&dir, &[]);
+        let agent = ureq::AgentBuilder::new()
+            .timeout(Duration::from_secs(120))
+            .build();
+        println!(
+            "console requests: {CONSOLE_SESSIONS} sessions, {} records, 20 requests each",
+            CONSOLE_SESSIONS * CONSOLE_RECORDS
+        );
+        let one = format!("/api/v1/admin/sessions/{:032x}/records", 7);
+        for path in [
+            "/api/v1/admin/overview",
+            "/api/v1/admin/overview?study=load",
+            "/api/v1/admin/sessions?study=load",
+            "/api/v1/admin/events?study=load",
+            "/api/v1/admin/approvals?study=load",
+            one.as_str(),
+        ] {
+            let mut times = Vec::new();
+            let mut bytes = 0;
+            for _ in 0..20 {
+                let t = Instant::now();
+                let res = agent
+                    .get(&format!("{base}{path}"))
+                    .set("Authorization", &format!("Bearer {TOKEN}"))
+                    .call()
+                    .unwrap();
+                bytes = res.into_string().unwrap().len();
+                times.push(t.elapsed());
+            }
+            times.sort();
+            let ms = |d: Duration| d.as_secs_f64() * 1000.0;
+            println!(
+                "  {path:<48} {bytes:>8} B  p50 {:6.1} ms  max {:6.1} ms",
+                ms(percentile(&times, 0.5)),
+                ms(times[times.len() - 1])
             );
         }
         let _ = child.kill();

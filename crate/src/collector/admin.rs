@@ -488,22 +488,19 @@ fn listed_problems(
     )
 }
 
+/// The query string, as the list endpoints take it.
+type Params = Query<BTreeMap<String, String>>;
+/// A list endpoint's answer.
+type Listed = Result<Json<Value>, ApiError>;
+
 /// `GET /api/v1/admin/sessions[?study=]`.
-pub async fn sessions(
-    State(state): State<Shared>,
-    headers: HeaderMap,
-    Query(query): Query<BTreeMap<String, String>>,
-) -> Result<Json<Value>, ApiError> {
-    listed(state, headers, query, "sessions", listed_sessions).await
+pub async fn sessions(State(s): State<Shared>, h: HeaderMap, Query(q): Params) -> Listed {
+    listed(s, h, q, "sessions", listed_sessions).await
 }
 
 /// `GET /api/v1/admin/events[?study=]`: the problems across sessions.
-pub async fn events(
-    State(state): State<Shared>,
-    headers: HeaderMap,
-    Query(query): Query<BTreeMap<String, String>>,
-) -> Result<Json<Value>, ApiError> {
-    listed(state, headers, query, "events", listed_problems).await
+pub async fn events(State(s): State<Shared>, h: HeaderMap, Query(q): Params) -> Listed {
+    listed(s, h, q, "events", listed_problems).await
 }
 
 /// `GET /api/v1/admin/approvals[?study=]`: CSV of the completed, not simulated sessions'
@@ -579,14 +576,19 @@ fn session_id(id: &str) -> Result<(), ApiError> {
     }
 }
 
+/// A request about one session: the admin token, then a well-formed session id.
+fn session_request(state: &Shared, headers: &HeaderMap, id: &str) -> Result<(), ApiError> {
+    require_admin(headers, &state.admin_token)?;
+    session_id(id)
+}
+
 /// `GET /api/v1/admin/sessions/{id}/records`: the session as the JSON export has it.
 pub async fn session_records(
     State(state): State<Shared>,
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<Json<Value>, ApiError> {
-    require_admin(&headers, &state.admin_token)?;
-    session_id(&id)?;
+    session_request(&state, &headers, &id)?;
     let found = state
         .db
         .read(move |conn| db::load_session(conn, &id))
@@ -609,8 +611,7 @@ pub async fn exclude(
     Path(id): Path<String>,
     raw: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
-    require_admin(&headers, &state.admin_token)?;
-    session_id(&id)?;
+    session_request(&state, &headers, &id)?;
     require_json(&headers)?;
     let req: Exclusion = from_body(&body(raw)?)?;
     let reason = req.reason.trim().to_string();
@@ -633,8 +634,7 @@ pub async fn lift(
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<Json<Value>, ApiError> {
-    require_admin(&headers, &state.admin_token)?;
-    session_id(&id)?;
+    session_request(&state, &headers, &id)?;
     set(&state, id, None).await
 }
 
@@ -659,8 +659,7 @@ pub async fn withdraw_session(
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<Json<db::Deleted>, ApiError> {
-    require_admin(&headers, &state.admin_token)?;
-    session_id(&id)?;
+    session_request(&state, &headers, &id)?;
     withdraw(&state, move |conn, now| {
         db::withdraw(conn, db::Withdrawing::Session(&id), now)
     })
