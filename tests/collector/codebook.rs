@@ -227,13 +227,15 @@ fn study_keeps_one_studys_sessions_and_names_a_bad_one() {
     assert_eq!(sessions[0]["study_id"], "cb-a");
 
     let long = "x".repeat(5000);
-    for query in [
-        "format=csv&study=cb-c".to_string(),
-        "format=csv&study=".to_string(),
-        format!("format=json&study={long}"),
+    // A well-formed id of no study file and no session is a typo (404), not an empty export.
+    for (query, status) in [
+        ("format=csv&study=cb-c".to_string(), 404),
+        ("format=csv&study=".to_string(), 400),
+        (format!("format=json&study={long}"), 400),
+        ("format=csv&study=%3Cscript%3E".to_string(), 400),
     ] {
         let r = admin_get(&server, &format!("/api/v1/export?{query}"));
-        assert_eq!(r.status, 400, "{query}");
+        assert_eq!(r.status, status, "{query}: {}", r.body);
         assert_eq!(r.json()["field"], "study", "{query}");
         assert!(
             r.body.len() < 1000,

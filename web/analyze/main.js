@@ -2,8 +2,8 @@
 // dropped export, or fetches it from a collector with the admin token (held in this tab's memory
 // only: never in the URL or in storage), and the form's options, asks the analysis module for the report's HTML (the
 // CLI's, by the same Rust: crate/src/wasm_analysis.rs) and shows it in a frame that runs no
-// script. Nothing is computed here.
-import init, { analyzeExport } from '../pkg-analysis/analysis.js';
+// script (both through ./report.js, which the console shares). Nothing is computed here.
+import { adminFetch, showReport } from './report.js';
 
 /** @param {string} id */
 const input = (id) => /** @type {HTMLInputElement} */ (document.getElementById(id));
@@ -11,7 +11,6 @@ const status = /** @type {HTMLElement} */ (document.getElementById('status'));
 const frame = /** @type {HTMLIFrameElement} */ (document.getElementById('report'));
 const download = /** @type {HTMLAnchorElement} */ (document.getElementById('download'));
 const drop = /** @type {HTMLElement} */ (document.getElementById('drop'));
-const ready = init();
 /** @type {string | null} */
 let text = null;
 /** @type {string | null} */
@@ -44,17 +43,13 @@ function fail(message) {
 
 async function analyze() {
   if (text === null) return;
-  await ready;
   let html;
   try {
-    html = analyzeExport(text, options());
+    html = await showReport(frame, text, options());
   } catch (e) {
     fail(e.message);
     return;
   }
-  frame.onload = () => { frame.style.height = `${frame.contentDocument.documentElement.scrollHeight + 24}px`; };
-  frame.srcdoc = html;
-  frame.hidden = false;
   if (url) URL.revokeObjectURL(url);
   url = URL.createObjectURL(new Blob([html], { type: 'text/html' }));
   download.href = url;
@@ -70,22 +65,6 @@ async function read(file) {
 }
 
 /**
- * Why a fetch from `base` failed, which the browser does not say: a request that needs no
- * permission (mode no-cors, its answer unreadable) tells a collector that answered but does not
- * allow this page's origin from one that could not be reached at all.
- * @param {string} base
- */
-async function unreachable(base) {
-  const origin = window.location.origin;
-  try {
-    await fetch(`${base}/healthz`, { mode: 'no-cors', cache: 'no-store' });
-  } catch {
-    return `Could not reach ${base}: is the address right and the collector running?`;
-  }
-  return `The collector at ${base} answered but does not allow this page's origin (${origin}): start it with --allow-origin ${origin}.`;
-}
-
-/**
  * The export from the collector at the form's address (this page's own origin when left empty),
  * with the admin token as a Bearer header; says what went wrong in the collector's own words.
  */
@@ -93,18 +72,12 @@ async function fetchExport() {
   const base = input('collector-url').value.trim().replace(/\/+$/, '') || window.location.origin;
   const token = input('collector-token').value.trim();
   if (token === '') { fail('Enter the admin token (the collector prints where it keeps it when it starts).'); return; }
-  let res;
   say(`Loading the export from ${base}...`);
+  let res;
   try {
-    res = await fetch(`${base}/api/v1/export?format=json`, { headers: { authorization: `Bearer ${token}` }, cache: 'no-store' });
-  } catch {
-    fail(await unreachable(base));
-    return;
-  }
-  if (!res.ok) {
-    const body = await res.json().catch(() => null);
-    const why = typeof body?.error === 'string' ? body.error : res.statusText;
-    fail(res.status === 401 || res.status === 403 ? `The collector refused the token (HTTP ${res.status}): ${why}` : `The collector answered HTTP ${res.status}: ${why}`);
+    res = await adminFetch(base, '/api/v1/export?format=json', token);
+  } catch (e) {
+    fail(e.message);
     return;
   }
   text = await res.text();

@@ -23,7 +23,7 @@ use super::error::ApiError;
 use super::json::{from_body, from_value};
 use super::limits::{ClientKey, RateLimiter, SessionRoom};
 use super::study::Studies;
-use super::{columns, export};
+use super::{admin, columns, export};
 
 /// The most records one batch may hold.
 pub const MAX_BATCH: usize = 1000;
@@ -53,7 +53,7 @@ pub struct AppState {
 pub type Shared = Arc<AppState>;
 
 /// 415 unless the request says `Content-Type: application/json` (parameters allowed).
-fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
+pub(super) fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
     let ok = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
@@ -71,7 +71,7 @@ fn require_json(headers: &HeaderMap) -> Result<(), ApiError> {
 }
 
 /// The body, or the rejection (413 over the limit) as a JSON error.
-fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
+pub(super) fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
     body.map_err(|e| {
         let status = e.status();
         if status == StatusCode::PAYLOAD_TOO_LARGE {
@@ -84,7 +84,7 @@ fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
 
 /// 401 without a bearer token, 403 with a wrong one. The scheme is case-insensitive
 /// (RFC 9110, section 11.1).
-fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
+pub(super) fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
     let given = headers
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
@@ -492,7 +492,7 @@ pub async fn export(
     Query(query): Query<BTreeMap<String, String>>,
 ) -> Result<Response, ApiError> {
     require_admin(&headers, &state.admin_token)?;
-    only_params(&query, &["format", "table", "raw", "study"])?;
+    let study = admin::params(&query, &["format", "table", "raw", "study"])?;
     let format = query.get("format").map(String::as_str).unwrap_or("json");
     let table = query.get("table").map(String::as_str);
     let kind = match (format, table) {
@@ -523,10 +523,6 @@ pub async fn export(
             ));
         }
     };
-    let study = query
-        .get("study")
-        .map(|id| known_study(&state, id))
-        .transpose()?;
     let raw = match query.get("raw").map(String::as_str) {
         None | Some("false") => false,
         Some("true") => true,
@@ -538,35 +534,15 @@ pub async fn export(
             ));
         }
     };
+    if let Some(id) = study.clone() {
+        // A study with neither a file nor a session is a typo: a 404 naming it, not an empty file.
+        let studies = state.studies.clone();
+        state
+            .db
+            .read(move |conn| admin::studies_of(conn, &studies, Some(&id)))
+            .await?;
+    }
     export::stream(state.db.path(), kind, study, raw).await
-}
-
-/// A 400 naming the first query parameter not in `allowed`.
-fn only_params(query: &BTreeMap<String, String>, allowed: &[&str]) -> Result<(), ApiError> {
-    match query.keys().find(|k| !allowed.contains(&k.as_str())) {
-        Some(key) => Err(ApiError::field(
-            StatusCode::BAD_REQUEST,
-            key.clone(),
-            format!("unknown query parameter `{key}`"),
-        )),
-        None => Ok(()),
-    }
-}
-
-/// `id` as a `study=` filter: a study this collector serves (any id of at most 128 characters
-/// when it serves every study), else a 400 naming `study`.
-fn known_study(state: &Shared, id: &str) -> Result<String, ApiError> {
-    if id.is_empty() || id.len() > 128 || state.studies.get(id).is_err() {
-        return Err(ApiError::field(
-            StatusCode::BAD_REQUEST,
-            "study",
-            format!(
-                "unknown study {:?}",
-                id.chars().take(128).collect::<String>()
-            ),
-        ));
-    }
-    Ok(id.to_string())
 }
 
 /// `GET /api/v1/codebook?format=md|csv` (admin): every column of every export table.
@@ -576,7 +552,7 @@ pub async fn codebook(
     Query(query): Query<BTreeMap<String, String>>,
 ) -> Result<Response, ApiError> {
     require_admin(&headers, &state.admin_token)?;
-    only_params(&query, &["format"])?;
+    admin::params(&query, &["format"])?;
     let (body, content_type, name) = match query.get("format").map(String::as_str) {
         None | Some("md") => (
             columns::codebook_markdown(),

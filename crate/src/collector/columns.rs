@@ -211,6 +211,18 @@ pub fn session_columns() -> Vec<Column> {
             "",
             "Whether a simulated participant played it (`?simulate=1` or the in-silico pilot); empty when the page sent no `session_meta`.",
         )),
+        col(
+            "session_excluded",
+            Type::Boolean,
+            "",
+            "Whether the researcher excluded the session (the console, or `POST /api/v1/admin/sessions/{id}/exclusion`); `trustaware analyze` leaves it out.",
+        ),
+        opt(col(
+            "session_exclusion_reason",
+            Type::Text,
+            "",
+            "The reason the researcher gave.",
+        )),
     ]
 }
 

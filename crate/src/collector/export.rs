@@ -146,13 +146,15 @@ pub fn write(
 ) -> Result<(), ApiError> {
     let Some(table) = kind.columns() else {
         let mut json = JsonExport::start(out)?;
-        db::for_each_session(conn, study, |s| json.session(&s))?;
+        db::for_each_session(conn, study, |s, excluded| {
+            json.session(&s, excluded.as_deref())
+        })?;
         return json.finish();
     };
     let mut w = csv::Writer::from_writer(out);
     w.write_record(table.header()).map_err(ApiError::internal)?;
-    db::for_each_session(conn, study, |s| {
-        let cells = session_cells(&s, raw)?;
+    db::for_each_session(conn, study, |s, excluded| {
+        let cells = session_cells(&s, excluded.as_deref(), raw)?;
         let rows = match kind {
             Kind::Trials => trial_rows(&s, &cells)?,
             Kind::Questionnaires => questionnaire_rows(&s, &cells, raw)?,
@@ -182,12 +184,13 @@ impl<'a, W: Write> JsonExport<'a, W> {
         Ok(JsonExport { out, first: true })
     }
 
-    fn session(&mut self, s: &SessionRow) -> Result<(), ApiError> {
+    fn session(&mut self, s: &SessionRow, excluded: Option<&str>) -> Result<(), ApiError> {
         if !self.first {
             self.out.write_all(b",").map_err(ApiError::internal)?;
         }
         self.first = false;
-        serde_json::to_writer(&mut *self.out, &session_json(s)?).map_err(ApiError::internal)
+        serde_json::to_writer(&mut *self.out, &session_json(s, excluded)?)
+            .map_err(ApiError::internal)
     }
 
     fn finish(self) -> Result<(), ApiError> {
@@ -201,7 +204,7 @@ impl<'a, W: Write> JsonExport<'a, W> {
 pub fn write_json_sessions(sessions: &[SessionRow], out: &mut impl Write) -> Result<(), String> {
     let mut json = JsonExport::start(out).map_err(export_failed)?;
     for s in sessions {
-        json.session(s).map_err(export_failed)?;
+        json.session(s, None).map_err(export_failed)?;
     }
     json.finish().map_err(export_failed)
 }
@@ -286,7 +289,8 @@ fn parse(text: &str) -> Result<Value, ApiError> {
     serde_json::from_str(text).map_err(ApiError::internal)
 }
 
-fn session_json(s: &SessionRow) -> Result<Value, ApiError> {
+/// A session's object in the JSON export, with the researcher's exclusion reason if any.
+pub fn session_json(s: &SessionRow, excluded: Option<&str>) -> Result<Value, ApiError> {
     let mut records = Vec::with_capacity(s.records.len());
     for r in &s.records {
         let mut rec = json!({
@@ -317,12 +321,18 @@ fn session_json(s: &SessionRow) -> Result<Value, ApiError> {
         "completed": s.completed_ms.is_some(),
         "completed_at_ms": s.completed_ms,
         "acked_through": s.acked_through,
+        "excluded": excluded.is_some(),
+        "exclusion_reason": excluded,
         "records": records,
     }))
 }
 
 /// The cells of [`columns::session_columns`].
-fn session_cells(s: &SessionRow, raw: bool) -> Result<Vec<String>, ApiError> {
+fn session_cells(
+    s: &SessionRow,
+    excluded: Option<&str>,
+    raw: bool,
+) -> Result<Vec<String>, ApiError> {
     // The last session_meta decides `simulated` (empty when the page sent none) and the
     // condition order the page actually ran, which differs from the collector's assignment
     // when the study counterbalances itself (`fixed`) or fell back to its own order.
@@ -341,6 +351,8 @@ fn session_cells(s: &SessionRow, raw: bool) -> Result<Vec<String>, ApiError> {
         condition_order(s.order_row).join("|"),
         s.completed_ms.is_some().to_string(),
         simulated,
+        excluded.is_some().to_string(),
+        excluded.map(|r| text_cell(r, raw)).unwrap_or_default(),
     ])
 }
 
