@@ -69,6 +69,10 @@ fn full_records() -> Value {
         "event",
         json!({"name": "clock_paused", "phase": "searching", "mission": 2, "site": 0, "paused_ms": 1800}),
     ));
+    // Problems: a storage failure and two seq conflicts.
+    for name in ["storage_unavailable", "seq_conflict", "seq_conflict"] {
+        records.push(env_rec(records.len() as i64, "event", event(name)));
+    }
     json!({ "records": records })
 }
 
@@ -180,7 +184,11 @@ fn the_wide_sessions_and_events_tables_hold_what_the_records_say() {
     let s = &named(&h, &rows)[0];
     assert_eq!(s["tab_hidden_count"], "2");
     assert_eq!(s["tab_hidden_ms"], "3000");
-    assert_eq!(s["records"], "18");
+    assert_eq!(
+        (s["problem_events"].as_str(), s["problem_kinds"].as_str()),
+        ("3", "seq_conflict|storage_unavailable")
+    );
+    assert_eq!(s["records"], "21");
     assert_eq!(
         (s["window_width"].as_str(), s["window_height"].as_str()),
         ("1280", "800")
@@ -191,7 +199,7 @@ fn the_wide_sessions_and_events_tables_hold_what_the_records_say() {
     // Events: both pauses, the first with the page's timestamp and mission.
     let (h, rows) = table(&server, "table=events");
     let events = named(&h, &rows);
-    assert_eq!(events.len(), 2);
+    assert_eq!(events.len(), 5);
     assert_eq!(events[0]["name"], "clock_paused");
     assert_eq!(events[0]["client_ts"], "1700000000123");
     assert_eq!(events[0]["mission"], "0");

@@ -727,6 +727,18 @@ pub fn sessions() -> Table {
             "ms",
             "Their total duration.",
         ),
+        col(
+            "problem_events",
+            Type::Integer,
+            "",
+            "The session's events the console reports as problems (`seq_conflict`, `storage_unavailable`, `restarted_without_local_state`, `speed_ignored`); the console (`GET /api/v1/admin/events`) also flags a config hash unlike the study file's and a completion with data missing.",
+        ),
+        opt(col(
+            "problem_kinds",
+            Type::List(&super::admin::PROBLEM_EVENTS),
+            "",
+            "Which of them, each once.",
+        )),
     ];
     Table {
         name: "sessions",

@@ -31,9 +31,9 @@ use rusqlite::Connection;
 use serde_json::{Value, json};
 use tokio::sync::mpsc;
 
-use super::columns;
 use super::db::{self, SessionRow, condition_order};
 use super::error::ApiError;
+use super::{admin, columns};
 
 /// Which export.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -644,12 +644,20 @@ fn session_row(s: &SessionRow, mut cells: Vec<String>, raw: bool) -> Result<Vec<
         .pop()
         .map(|(_, m)| m);
     let (mut hidden, mut hidden_ms) = (0u32, 0.0);
+    let mut problems: Vec<&str> = Vec::new();
     for (_, e) in typed::<Value>(s, "event")? {
-        if e.get("name").and_then(Value::as_str) == Some("clock_paused") {
+        let name = e.get("name").and_then(Value::as_str);
+        if name == Some("clock_paused") {
             hidden += 1;
             hidden_ms += e.get("paused_ms").and_then(Value::as_f64).unwrap_or(0.0);
         }
+        if let Some(p) = admin::PROBLEM_EVENTS.iter().find(|p| Some(**p) == name) {
+            problems.push(p);
+        }
     }
+    let problem_events = problems.len();
+    problems.sort_unstable();
+    problems.dedup();
     let end = s.completed_ms.unwrap_or(s.last_seen_ms);
     let text = |t: Option<&str>| t.map(|t| text_cell(t, raw)).unwrap_or_default();
     let window = meta.as_ref().and_then(|m| m.window);
@@ -667,6 +675,8 @@ fn session_row(s: &SessionRow, mut cells: Vec<String>, raw: bool) -> Result<Vec<
         window.map(|w| w.height.to_string()).unwrap_or_default(),
         hidden.to_string(),
         hidden_ms.to_string(),
+        problem_events.to_string(),
+        problems.join("|"),
     ]);
     Ok(cells)
 }
