@@ -11,7 +11,7 @@ use serde_json::Value;
 use trustaware::error::FieldError;
 use trustaware::report::{self, Options};
 use trustaware::sim::pilot::{self, PilotStudy, WeightDistribution};
-use trustaware::sim::power::{self, PersonValues, PowerSpec};
+use trustaware::sim::power::{self, PersonValues, PowerSpec, Tally};
 
 use crate::support::run;
 
@@ -268,6 +268,69 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
     );
     let other = power_cli(&[&args[..], &["--seed", "2", "--quiet"]].concat());
     assert_ne!(one.1, other.1, "another seed, other pilots");
+}
+
+/// The browser's way (the analysis module's `PowerPlan`, web/sim/): the replications run in
+/// uneven ranges, as workers take them, and tallied; the library's writers then give the CLI's
+/// CSV and SVG byte for byte for the same seed, and the estimate is the native run's.
+#[test]
+fn ranges_of_replications_tallied_give_the_clis_bytes() {
+    let study = PilotStudy::parse(&std::fs::read_to_string(STUDY).unwrap()).unwrap();
+    let mut spec = spec(vec![6, 9], 7);
+    spec.seed = 3;
+    let mut tally = Tally::new(&spec);
+    for range in [4..7, 0..1, 1..4] {
+        let counts = power::replications(&study, &spec, range.clone()).unwrap();
+        tally.add(range, &counts).unwrap();
+        assert!(tally.estimate(&spec).is_none() || tally.done() == 7);
+    }
+    assert_eq!(tally.done(), 7);
+    let estimate = tally.estimate(&spec).unwrap();
+    assert_eq!(estimate, power::run(&study, &spec, &|_| {}).unwrap());
+    let rejections: usize = estimate
+        .measures
+        .iter()
+        .flat_map(|m| &m.tests)
+        .flat_map(|t| &t.power)
+        .map(|p| p.rejections)
+        .sum();
+    assert!(rejections > 0, "a grid where some test rejects");
+    let args = [
+        "--participants",
+        "6,9",
+        "--replications",
+        "7",
+        "--seed",
+        "3",
+        "--quiet",
+    ];
+    let (code, csv, err) = power_cli(&[&args[..], &["--format", "csv"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(power::write::csv(&estimate), csv);
+    let (code, svg, err) = power_cli(&[&args[..], &["--format", "svg"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(power::write::svg(&study.study_id, &spec, &estimate), svg);
+}
+
+/// A tally counts each replication once and only the analysis' own.
+#[test]
+fn a_tally_refuses_a_range_twice_or_outside() {
+    let spec = spec(vec![3], 4);
+    let mut tally = Tally::new(&spec);
+    let one = vec![[[1; 4]; 4]];
+    tally.add(0..2, &one).unwrap();
+    let twice = tally.add(1..3, &one).unwrap_err();
+    assert!(twice.contains("1..3 were counted already"), "{twice}");
+    let outside = tally.add(3..5, &one).unwrap_err();
+    assert!(outside.contains("not within 0..4"), "{outside}");
+    let designs = tally.add(2..4, &vec![[[0; 4]; 4]; 2]).unwrap_err();
+    assert!(designs.contains("2 designs, not 1"), "{designs}");
+    assert_eq!(tally.done(), 2);
+    assert!(tally.estimate(&spec).is_none());
+    tally.add(2..4, &one).unwrap();
+    let estimate = tally.estimate(&spec).unwrap();
+    assert_eq!(estimate.measures[0].tests[0].power[0].rejections, 2);
+    assert_eq!(estimate.measures[0].tests[0].power[0].power, 0.5);
 }
 
 #[test]

@@ -6,10 +6,12 @@
 //! a rating sampled from `Beta(alpha_i, beta_i)`. Every draw comes from the caller's RNG.
 
 pub mod participants;
-#[cfg(not(target_arch = "wasm32"))]
+// Natively, and in the browser's analysis module (the `analysis` feature: the report's
+// statistics they need are there); never in the study module.
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 pub mod pilot;
 pub mod population;
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 pub mod power;
 pub mod sweep;
 

@@ -24,6 +24,7 @@ use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt};
 use rand_distr::{Beta, Distribution};
+#[cfg(not(target_arch = "wasm32"))]
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -33,6 +34,7 @@ use super::{
     ParticipantGroup, RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, draw_from, mix_seed,
     on_slider, play_mission, reported_preference,
 };
+#[cfg(not(target_arch = "wasm32"))]
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
 use crate::mission::{Mission, MissionStart};
@@ -463,13 +465,17 @@ fn engine(e: crate::mission::MissionError) -> FieldError {
     FieldError::new("mission", e.to_string())
 }
 
-/// Plays `options.participants` people through `study`, in parallel (rayon's current pool);
-/// the sessions in arrival order, the same whatever the number of threads.
+/// Plays `options.participants` people through `study`, natively in parallel (rayon's current
+/// pool), in wasm one after another; the sessions in arrival order, the same whatever the
+/// number of threads.
 pub fn run(study: &PilotStudy, options: &PilotOptions) -> Result<Vec<PilotSession>, FieldError> {
     options.validate()?;
-    study
-        .orders(options.participants)
-        .into_par_iter()
+    let orders = study.orders(options.participants);
+    #[cfg(not(target_arch = "wasm32"))]
+    let orders = orders.into_par_iter();
+    #[cfg(target_arch = "wasm32")]
+    let orders = orders.into_iter();
+    orders
         .enumerate()
         .map(|(i, order)| play_participant(study, options, i, order))
         .collect()
@@ -478,7 +484,8 @@ pub fn run(study: &PilotStudy, options: &PilotOptions) -> Result<Vec<PilotSessio
 /// The sessions as the collector stores them, for its JSON export
 /// ([`crate::collector::write_json_sessions`]): participant `pilot-<i>` on platform `pilot`,
 /// `simulated: true`, marked a pilot session and completed; every time stamp 0 (nothing was
-/// received), so the file depends on the seed only.
+/// received), so the file depends on the seed only. Native only, as the collector.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn session_rows(
     study: &PilotStudy,
     options: &PilotOptions,

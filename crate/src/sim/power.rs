@@ -21,11 +21,22 @@
 //!
 //! Seeds: replication `r` is the pilot of seed [`replication_seed`]`(seed, r)`, so its first
 //! `N` people are exactly `trustaware pilot --participants N --seed <that>`; the result is the
-//! same whatever the number of threads (counts are integers, summed in any order).
+//! same whatever the number of threads or browser workers and however the replications are
+//! split between them (counts are integers, summed in any order).
+//!
+//! Natively [`run`] spreads the replications over rayon's pool; the browser's simulation page
+//! (web/sim/, through the analysis module's `PowerPlan`) runs ranges of them with
+//! [`replications`] in its workers and merges the counts with [`add_counts`]; both end in
+//! [`PowerEstimate::from_counts`] and the same writers ([`write`]).
 
+pub mod write;
+
+use std::ops::Range;
 use std::sync::Arc;
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+#[cfg(not(target_arch = "wasm32"))]
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -183,8 +194,25 @@ pub fn rejections(
     Ok(out)
 }
 
-/// Rejection counts per design, measure and test.
-type Counts = Vec<[[usize; 4]; 4]>;
+/// Rejection counts per design (in `participants` order), measure ([`Measure::ALL`] order)
+/// and test ([`test_names`] order).
+pub type Counts = Vec<[[usize; 4]; 4]>;
+
+/// No rejections yet, for every design of `spec`.
+pub fn zero_counts(spec: &PowerSpec) -> Counts {
+    vec![[[0; 4]; 4]; spec.participants.len()]
+}
+
+/// Adds the counts `b` to `a` (the same designs).
+pub fn add_counts(a: &mut Counts, b: &Counts) {
+    for (x, y) in a.iter_mut().zip(b) {
+        for (xm, ym) in x.iter_mut().zip(y) {
+            for (xt, yt) in xm.iter_mut().zip(ym) {
+                *xt += yt;
+            }
+        }
+    }
+}
 
 /// Why a power analysis stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -235,6 +263,7 @@ fn count_replication(
 /// The estimate over `spec.replications` replications, each `sample(r, largest N)` giving the
 /// people of replication `r` (in parallel on rayon's current pool); `progress` is told the
 /// number of replications done after each one.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn estimate<F>(
     spec: &PowerSpec,
     sample: F,
@@ -244,31 +273,107 @@ where
     F: Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError> + Sync,
 {
     spec.validate().map_err(PowerError::Spec)?;
-    let largest = spec.participants[spec.participants.len() - 1];
     let done = AtomicUsize::new(0);
-    let zero = || vec![[[0; 4]; 4]; spec.participants.len()];
     let counts = (0..spec.replications)
         .into_par_iter()
         .map(|r| {
-            let people = sample(r, largest).map_err(|error| PowerError::Pilot {
-                replication: r,
-                error,
-            })?;
-            let c = count_replication(spec, r, &people);
+            let c = sampled_replication(spec, &sample, r);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             c
         })
-        .try_reduce(zero, |mut a, b| {
-            for (x, y) in a.iter_mut().zip(b) {
-                for (xm, ym) in x.iter_mut().zip(y) {
-                    for (xt, yt) in xm.iter_mut().zip(ym) {
-                        *xt += yt;
-                    }
-                }
-            }
-            Ok(a)
-        })?;
-    Ok(PowerEstimate::new(spec, &counts))
+        .try_reduce(
+            || zero_counts(spec),
+            |mut a, b| {
+                add_counts(&mut a, &b);
+                Ok(a)
+            },
+        )?;
+    Ok(PowerEstimate::from_counts(spec, &counts))
+}
+
+/// The counts of replication `r`, its people `sample(r, largest N)`.
+fn sampled_replication<F>(spec: &PowerSpec, sample: &F, r: usize) -> Result<Counts, PowerError>
+where
+    F: Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError>,
+{
+    let largest = spec.participants[spec.participants.len() - 1];
+    let people = sample(r, largest).map_err(|error| PowerError::Pilot {
+        replication: r,
+        error,
+    })?;
+    count_replication(spec, r, &people)
+}
+
+/// The counts of the replications `range` of `study`'s pilot under `spec`, summed, one
+/// replication after another: a share of [`run`]'s work (a browser worker's), whose counts
+/// [`add_counts`] merges. The spec must be valid ([`PowerSpec::validate`]).
+pub fn replications(
+    study: &PilotStudy,
+    spec: &PowerSpec,
+    range: Range<usize>,
+) -> Result<Counts, PowerError> {
+    let sample = |r, n| pilot_people(study, spec, r, n);
+    let mut counts = zero_counts(spec);
+    for r in range {
+        add_counts(&mut counts, &sampled_replication(spec, &sample, r)?);
+    }
+    Ok(counts)
+}
+
+/// The counts of a power analysis' replications gathered from shares run apart (the browser's
+/// workers' ranges, [`replications`]), each replication counted once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tally {
+    counts: Counts,
+    counted: Vec<bool>,
+}
+
+impl Tally {
+    /// No replication of `spec` counted yet.
+    pub fn new(spec: &PowerSpec) -> Self {
+        Tally {
+            counts: zero_counts(spec),
+            counted: vec![false; spec.replications],
+        }
+    }
+
+    /// Adds the counts of the replications `range`; an error names a range outside the
+    /// analysis' replications or one already counted, or counts of other designs.
+    pub fn add(&mut self, range: Range<usize>, counts: &Counts) -> Result<(), String> {
+        let total = self.counted.len();
+        let Some(share) = self.counted.get_mut(range.clone()) else {
+            return Err(format!(
+                "replications {}..{} are not within 0..{total}",
+                range.start, range.end
+            ));
+        };
+        if share.iter().any(|&c| c) {
+            return Err(format!(
+                "replications {}..{} were counted already",
+                range.start, range.end
+            ));
+        }
+        if counts.len() != self.counts.len() {
+            return Err(format!(
+                "counts of {} designs, not {}",
+                counts.len(),
+                self.counts.len()
+            ));
+        }
+        share.iter_mut().for_each(|c| *c = true);
+        add_counts(&mut self.counts, counts);
+        Ok(())
+    }
+
+    /// Replications counted.
+    pub fn done(&self) -> usize {
+        self.counted.iter().filter(|&&c| c).count()
+    }
+
+    /// The estimate, once every replication is counted (`spec`: the one the tally was made for).
+    pub fn estimate(&self, spec: &PowerSpec) -> Option<PowerEstimate> {
+        (self.done() == self.counted.len()).then(|| PowerEstimate::from_counts(spec, &self.counts))
+    }
 }
 
 /// The people of replication `r` of the pilot of `study`: its first `n` simulated
@@ -301,6 +406,7 @@ pub fn pilot_people(
 }
 
 /// The power of `study`'s tests under `spec` ([`estimate`] of [`pilot_people`]).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(
     study: &PilotStudy,
     spec: &PowerSpec,
@@ -370,7 +476,8 @@ pub struct PowerEstimate {
 }
 
 impl PowerEstimate {
-    fn new(spec: &PowerSpec, counts: &Counts) -> Self {
+    /// The estimate of the rejection `counts` of all `spec.replications` replications.
+    pub fn from_counts(spec: &PowerSpec, counts: &Counts) -> Self {
         let reps = spec.replications as f64;
         let measures = Measure::ALL
             .iter()
