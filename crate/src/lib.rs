@@ -79,6 +79,8 @@ pub mod study;
 pub mod threat;
 pub mod trust;
 
+#[cfg(target_arch = "wasm32")]
+mod js;
 #[cfg(all(target_arch = "wasm32", not(feature = "analysis")))]
 pub mod wasm;
 #[cfg(all(target_arch = "wasm32", feature = "analysis"))]

@@ -4,12 +4,13 @@
 //! pinned by `stability::seeded_mission_trace_is_pinned`), that a study's mission played through
 //! the `Study`, `Mission` and `SimulatedHuman` handles gives the native records bit for bit and
 //! survives snapshot/restore through JSON (`tests/fixtures/seeded-study-mission.json`), and that
-//! bad input reaches JS as an `Error` naming the problem (its `field` property the path).
-#![cfg(target_arch = "wasm32")]
+//! bad input reaches JS as an `Error` naming the problem (its `field` property the path). The
+//! analysis module's handles (the sweeps, the power analysis) have their suite in analysis.rs.
+#![cfg(all(target_arch = "wasm32", not(feature = "analysis")))]
 
 use js_sys::{JSON, Reflect};
 use serde_json::{Value, json};
-use trustaware::wasm::{Agent, SimulatedHuman, Simulation, Study, random_seed};
+use trustaware::wasm::{Agent, SimulatedHuman, Study, random_seed};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -17,29 +18,16 @@ wasm_bindgen_test_configure!(run_in_browser);
 
 const FIXTURE: &str = include_str!("../fixtures/seeded-mission.json");
 
-/// A serde_json value as the JS object a page would pass.
-fn js(v: &Value) -> JsValue {
-    JSON::parse(&v.to_string()).unwrap()
-}
-
 /// Wasm and native agree bit for bit: every number in the core goes through `libm` (see
 /// `crate::special`; rand_distr too, since nothing in the workspace turns on num-traits' `std`),
 /// which is the same code on both platforms. So the comparison is exact.
+#[path = "../support/js_values.rs"]
+mod js_values;
+use js_values::{js, message, rs};
+
 #[path = "../support/json_compare.rs"]
 mod json_compare;
 use json_compare::assert_same as close;
-
-/// A JS value back as serde_json, through `JSON.stringify` as a page would store it.
-fn rs(v: &JsValue) -> Value {
-    serde_json::from_str(&String::from(JSON::stringify(v).unwrap())).unwrap()
-}
-
-fn message(e: JsValue) -> String {
-    Reflect::get(&e, &"message".into())
-        .unwrap()
-        .as_string()
-        .unwrap()
-}
 
 fn pinned_spec() -> Value {
     // The same scenario as tests/native/stability.rs::pinned_spec.
@@ -229,33 +217,6 @@ fn sites_and_humans_are_seeded() {
     let mut bad = rs(&h1.snapshot().unwrap());
     bad[12] = json!(0.5);
     assert!(message(SimulatedHuman::restore(js(&bad)).err().unwrap()).contains("32-bit word"));
-}
-
-#[wasm_bindgen_test]
-fn simulation_runs_in_chunks_with_the_native_numbers() {
-    let spec = json!({
-        "strategies": ["non-adaptive", "adaptive"], "threat_levels": [0.7],
-        "robot_health_weights": [0.5], "human_health_weights": [0.2, 0.9],
-        "sims": 3, "num_sites": 12, "seed": 11,
-        "agent": {"strategy": "adaptive", "num_sites": 12, "robot_health_weight": 0.5, "threat_prior": 0.5}
-    });
-    let sim = Simulation::new(js(&spec)).unwrap();
-    assert_eq!(sim.num_cells(), 4);
-    assert_eq!(sim.total_missions(), 12);
-    let first = rs(&sim.run_cells(0, 1).unwrap());
-    let rest = rs(&sim.run_cells(1, 4).unwrap());
-    let all = rs(&sim.run_cells(0, 4).unwrap());
-    // The native numbers: tests/native/stability.rs::seeded_sweep_is_pinned runs this spec.
-    let native: Value =
-        serde_json::from_str(include_str!("../fixtures/seeded-sweep.json")).unwrap();
-    close("sweep", &all, &native);
-    assert_eq!(all[0], first[0]);
-    assert_eq!(all[3], rest[2]);
-    assert_eq!(all[0]["sims"], json!(3));
-    assert!(message(sim.run_cells(3, 9).err().unwrap()).contains("range"));
-    let mut bad = spec.clone();
-    bad["human_health_weights"] = json!([]);
-    assert!(message(Simulation::new(js(&bad)).err().unwrap()).contains("human_health_weights"));
 }
 
 const STUDY_FIXTURE: &str = include_str!("../fixtures/seeded-study-mission.json");

@@ -1,11 +1,13 @@
 //! The browser's analysis module (the `analysis` feature, built into `web/pkg-analysis` by
 //! `scripts/build`; docs/analysis.md, "In the browser"): `trustaware analyze`'s report of an
 //! export and its HTML page, by the same library calls as the CLI ([`crate::report::analyze`],
-//! [`crate::report::html::html`]), so the page shows the CLI's numbers. A module of its own:
-//! the report's parser and statistics do not fit the study module's size budget.
+//! [`crate::report::html::html`]), so the page shows the CLI's numbers; and the simulation
+//! page's work (`web/sim/`): the sweeps of `trustaware simulate` ([`sim`]) and the power
+//! analysis of `trustaware power` ([`power`]). A module of its own: the report's parser and
+//! statistics do not fit the study module's size budget, and the study page needs none of it.
 //!
 //! ```js
-//! import init, { analyzeExport } from './pkg-analysis/trustaware.js';
+//! import init, { analyzeExport } from './pkg-analysis/analysis.js';
 //! await init();
 //! const html = analyzeExport(await file.text(), { include_simulated: false });
 //! ```
@@ -13,8 +15,24 @@
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
+use crate::js::plain_error as error;
 use crate::report::{self, Options};
 use crate::scoring::{DEFAULT_MIN_ANSWERED, MissingRule};
+
+pub mod power;
+pub mod sim;
+pub use power::PowerPlan;
+pub use sim::Simulation;
+
+// The configs and views are declared in `types.d.ts`, generated from the Rust types
+// (`trustaware schema`; scripts/build writes it beside each module's own declarations).
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &str = r#"
+export type * from "./types.js";
+import type { Strategy } from "./types.js";
+/** The strategy names (`Strategy` in types.d.ts). */
+export type StrategyName = Strategy;
+"#;
 
 /// The CLI's flags, as a JS object (every key optional).
 #[derive(Deserialize)]
@@ -37,10 +55,6 @@ impl Default for AnalyzeOptions {
             min_answered: DEFAULT_MIN_ANSWERED,
         }
     }
-}
-
-fn error(message: &str) -> JsValue {
-    js_sys::Error::new(message).into()
 }
 
 /// The HTML report (`trustaware analyze --format html`) of the collector's JSON export

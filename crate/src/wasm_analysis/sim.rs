@@ -1,8 +1,9 @@
-//! The simulation study's side of the wasm boundary: the sweeps the
-//! simulation explorer (`web/sim/`) runs in Web Workers, and what the page would otherwise
-//! restate from the core: the axis syntax, the summary columns, the strategies.
+//! The simulation study's side of the analysis module: the sweeps the simulation explorer
+//! (`web/sim/`) runs in Web Workers, and what the page would otherwise restate from the core:
+//! the axis syntax, the summary columns, the strategies (docs/reproduction.md). Here, not in
+//! the study module, whose size budget the study page alone should carry.
 
-use super::{from_js, into_error, plain_error, to_js};
+use crate::js::{from_js, into_error, plain_error, to_js};
 use crate::sim::sweep::{CellSummary, HumanRow, SweepSpec, parse_axis, summarize};
 use crate::strategy::Strategy;
 use serde::Serialize;
