@@ -13,7 +13,7 @@ import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { createRequire } from 'node:module';
-import init from '../web/pkg/trustaware.js';
+import init from '../web/pkg-analysis/analysis.js';
 import { presetSettings, cliCommand } from '../web/sim/settings.js';
 import { figuresFor, fmt, forRaster, SIZES } from '../web/sim/plots.js';
 
@@ -21,7 +21,7 @@ const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const BIN = join(ROOT, 'target', 'release', 'trustaware');
 const OUT = join(ROOT, 'docs', 'figures');
 mkdirSync(OUT, { recursive: true });
-await init({ module_or_path: readFileSync(join(ROOT, 'web', 'pkg', 'trustaware_bg.wasm')) });
+await init({ module_or_path: readFileSync(join(ROOT, 'web', 'pkg-analysis', 'analysis_bg.wasm')) });
 const pngAt = process.argv.indexOf('--png');
 const PNG_DIR = pngAt >= 0 ? resolve(process.argv[pngAt + 1] ?? '') : null;
 const browser = PNG_DIR ? await launchChromium() : null;

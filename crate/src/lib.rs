@@ -2,8 +2,9 @@
 //!
 //! The trust-aware agent of Bhat, Lyons, Shi and Yang, "Value Alignment and Trust in
 //! Human-Robot Interaction", as a pure library: no I/O, no clock, no global randomness. The same
-//! code runs natively (simulations, the CLI, the collector) and in the browser (the wasm module
-//! `wasm` in src/wasm/, compiled only for `wasm32`). The one module with I/O is [`collector`]
+//! code runs natively (simulations, the CLI, the collector) and in the browser (the wasm
+//! modules `wasm` in src/wasm/, the study page's, and `wasm_analysis` in src/wasm_analysis/, the
+//! analysis and simulation pages', both compiled only for `wasm32`). The one module with I/O is [`collector`]
 //! (native only), the study's data server; it sits beside the model, uses it only for the record
 //! schema, the Latin square and the export's measures, and reads time from a clock its caller
 //! supplies.
@@ -25,9 +26,9 @@
 //! | [`scoring`] | questionnaire scores from the answers' own keys (reverse, subscale, min/max): per instrument or subscale, NASA-TLX's dimensions, the missing-item rule |
 //! | [`session`] | one session's records to its missions: the attempt that counts, each mission kept with its measures or excluded with its reason (the export and `analyze` alike) |
 //! | [`participant_fit`] | a study's participants' own `theta` from their sessions' ratings (`trustaware fit`, docs/analysis.md) |
-//! | [`sim`] | the simulated human, simulated missions and sweeps; a population from a file |
+//! | [`sim`] | the simulated human, simulated missions and sweeps; a population from a file; the in-silico pilot and the power analysis (native and the analysis module) |
 //! | [`collector`] | `trustaware serve`: the study's HTTP API and SQLite store, on a caller-supplied clock (native only) |
-//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests, its HTML page (native, and the browser's analysis module: the `analysis` feature, `wasm_analysis.rs`) |
+//! | [`report`] | `trustaware analyze`'s report: the export parsed, sessions filtered, every measure's descriptives and tests, its HTML page (native, and the browser's analysis module: the `analysis` feature, `wasm_analysis/`) |
 //! | [`stats`] | repeated-measures ANOVA, Mauchly's test, Greenhouse-Geisser, Huynh-Feldt and lower-bound corrections, eta squared, paired t with Bonferroni p and intervals, `d_z` (native, and the analysis module) |
 //! | [`schema`] | the TypeScript declarations of the records, configs and views, generated from these types (native only) |
 //! | [`special`] | `ln Gamma`, digamma, trigamma on `libm`: the same bits natively and in wasm |

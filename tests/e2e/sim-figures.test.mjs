@@ -6,19 +6,19 @@
 // the CSV starts with the CLI's own provenance lines. The page itself (PNG download, size
 // choice) is in sim.test.mjs.
 //
-// Needs `bash scripts/build` first (web/pkg and target/release/trustaware).
+// Needs `bash scripts/build` first (web/pkg-analysis and target/release/trustaware).
 import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { BIN, WEB } from './harness.mjs';
-import init, { strategies } from '../../web/pkg/trustaware.js';
+import init, { strategies } from '../../web/pkg-analysis/analysis.js';
 import { cliCommand, presetSettings, toCsv, toSpec } from '../../web/sim/settings.js';
 import { figuresFor, SIZES } from '../../web/sim/plots.js';
 
 before(async () => {
-  await init({ module_or_path: readFileSync(join(WEB, 'pkg', 'trustaware_bg.wasm')) });
+  await init({ module_or_path: readFileSync(join(WEB, 'pkg-analysis', 'analysis_bg.wasm')) });
 });
 
 /** The CLI's rows (JSON lines) for `args`. */

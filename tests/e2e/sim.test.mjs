@@ -7,7 +7,7 @@
 // screenshot of each figure is written
 // to tests/e2e/artifacts/ (looked at by hand when the plots change).
 //
-// Needs `bash scripts/build` first (web/pkg and target/release/trustaware).
+// Needs `bash scripts/build` first (web/pkg-analysis and target/release/trustaware).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -19,7 +19,7 @@ let server;
 let browser;
 
 before(async () => {
-  assert.ok(existsSync(join(WEB, 'pkg', 'trustaware_bg.wasm')), 'run `bash scripts/build` first');
+  assert.ok(existsSync(join(WEB, 'pkg-analysis', 'analysis_bg.wasm')), 'run `bash scripts/build` first');
   server = await startStaticServer(WEB);
   browser = await launchBrowser();
 });

@@ -1,7 +1,7 @@
 // The analysis page (web/analyze.html, docs/analysis.md "In the browser"): reads the chosen or
 // dropped export, or fetches it from a collector with the admin token (held in this tab's memory
 // only: never in the URL or in storage), and the form's options, asks the analysis module for the report's HTML (the
-// CLI's, by the same Rust: crate/src/wasm_analysis.rs) and shows it in a frame that runs no
+// CLI's, by the same Rust: crate/src/wasm_analysis/) and shows it in a frame that runs no
 // script. Nothing is computed here.
 import init, { analyzeExport } from '../pkg-analysis/analysis.js';
 

@@ -1,11 +1,13 @@
-// Composes the simulation page: the wasm module, settings <-> form <-> URL, the worker pool,
-// the figures. No DOM access here (view.js owns it); `location` and `history` only for the
-// shareable URL.
-import init, { strategies } from '../pkg/trustaware.js';
+// Composes the simulation page: the wasm module (the analysis module, web/pkg-analysis),
+// settings <-> form <-> URL, the worker pool, the figures; with `?view=plan` the "Plan a study"
+// view (plan.js, its own DOM and controller) instead of the sweep. No DOM access here (view.js
+// owns the sweep's); `location` and `history` only for the shareable URL.
+import init, { strategies } from '../pkg-analysis/analysis.js';
 import * as view from './view.js';
 import { cliCommand, fromQuery, presetSettings, toCsv, toQuery, toSpec, PRESETS, SettingsError } from './settings.js';
 import { runSweep, wasmModule, Cancelled } from './runner.js';
 import { figuresFor } from './plots.js';
+import { startPlan } from './plan.js';
 
 let running = null;
 let result = null; // { rows, settings, spec, humans (null unless kept) }
@@ -81,36 +83,44 @@ try {
   view.setStatus('error', `Could not load the simulation module: ${e.message}`);
   throw e;
 }
-view.init(strategies());
-const initial = fromQuery(location.search);
-view.fill(initial);
-sync();
-view.setRunning(false);
-view.setStatus('idle', 'Ready.');
+if (new URLSearchParams(location.search).get('view') === 'plan') startPlan();
+else startSweep();
 
-view.bindPreset((name) => {
-  if (name === 'custom') { sync(); return; }
-  const s = presetSettings(name);
-  // Keep the settings a preset does not choose (agent, seed, mission length, plot).
-  const current = view.read();
-  view.fill({ ...current, ...Object.fromEntries(PRESET_KEYS.map((k) => [k, s[k]])), preset: name });
+/** The sweep view: the form from the URL, its handlers; runs at once with `run=1`. */
+function startSweep() {
+  view.markView('sweep');
+  view.init(strategies());
+  const initial = fromQuery(location.search);
+  view.fill(initial);
   sync();
-});
-view.bindEdit(() => {
-  const s = view.read();
-  if (s.preset !== 'custom' && PRESETS[s.preset]) {
-    const p = presetSettings(s.preset);
-    if (PRESET_KEYS.some((k) => String(p[k]) !== String(s[k]))) view.setPreset('custom');
-  }
-  sync();
-});
-view.bindPlot(() => { sync(); render(); });
-view.bindRun(run);
-view.bindCancel(() => running?.cancel());
-view.bindCsv((perHuman) => {
-  if (!result) return;
-  if (perHuman && result.humans) view.download('trustaware-sweep-humans.csv', 'text/csv', toCsv(result.humans, result.spec, true));
-  else if (!perHuman) view.download('trustaware-sweep.csv', 'text/csv', toCsv(result.rows, result.spec));
-});
+  view.setRunning(false);
+  view.setStatus('idle', 'Ready.');
 
-if (autoRun) run();
+  view.bindPreset((name) => {
+    if (name === 'custom') { sync(); return; }
+    const s = presetSettings(name);
+    // Keep the settings a preset does not choose (agent, seed, mission length, plot).
+    const current = view.read();
+    view.fill({ ...current, ...Object.fromEntries(PRESET_KEYS.map((k) => [k, s[k]])), preset: name });
+    sync();
+  });
+  view.bindEdit(() => {
+    const s = view.read();
+    if (s.preset !== 'custom' && PRESETS[s.preset]) {
+      const p = presetSettings(s.preset);
+      if (PRESET_KEYS.some((k) => String(p[k]) !== String(s[k]))) view.setPreset('custom');
+    }
+    sync();
+  });
+  view.bindPlot(() => { sync(); render(); });
+  view.bindRun(run);
+  view.bindCancel(() => running?.cancel());
+  view.bindCsv((perHuman) => {
+    if (!result) return;
+    if (perHuman && result.humans) view.download('trustaware-sweep-humans.csv', 'text/csv', toCsv(result.humans, result.spec, true));
+    else if (!perHuman) view.download('trustaware-sweep.csv', 'text/csv', toCsv(result.rows, result.spec));
+  });
+
+  if (autoRun) run();
+}
+

@@ -19,7 +19,7 @@
 // values: an uneven grid (0, 0.1, 0.5, 1) is drawn uneven, and ticks sit at real values. Strategy
 // order and labels are the core's (`strategies` from the wasm module, which the caller
 // initializes: main.js in the page, scripts/figures.mjs under node).
-import { strategies } from '../pkg/trustaware.js';
+import { strategies } from '../pkg-analysis/analysis.js';
 
 export const METRICS = {
   end_trust: { mean: 'end_trust_mean', sd: 'end_trust_sd', label: 'End-of-mission trust' },

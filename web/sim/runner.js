@@ -1,11 +1,13 @@
-// Runs a SweepSpec across Web Workers (one per core): the wasm module is compiled once here and
-// handed to each worker; cells are dealt out in chunks from one queue, so a fast worker takes
-// more; progress and a time-left estimate are reported after every chunk; cancel terminates
-// every worker at once. Rows come back in cell order whatever the worker count, and every cell
-// is seeded by its own coordinates, so the numbers do not depend on it either.
-import { Simulation } from '../pkg/trustaware.js';
+// Runs the simulation page's work across Web Workers (one per core): a SweepSpec's cells
+// (runSweep) or a power analysis' replications (runPower). The wasm module (the analysis module,
+// web/pkg-analysis) is compiled once here and handed to each worker; the units are dealt out in
+// chunks from one queue, so a fast worker takes more; progress and a time-left estimate are
+// reported after every chunk; cancel terminates every worker at once. Every cell is seeded by
+// its own coordinates and every replication by its index (in Rust), so the numbers do not
+// depend on the worker count, and sweep rows come back in cell order whatever it is.
+import { PowerPlan, Simulation } from '../pkg-analysis/analysis.js';
 
-const WASM_URL = new URL('../pkg/trustaware_bg.wasm', import.meta.url);
+const WASM_URL = new URL('../pkg-analysis/analysis_bg.wasm', import.meta.url);
 let compiled = null;
 
 /** The compiled wasm module (compiled once per page). */
@@ -34,32 +36,18 @@ export class Cancelled extends Error {
 const defaultWorker = () => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
 
 /**
- * Starts a sweep (the wasm module must be initialized on this thread: the spec is checked and
- * its cells counted by the core's `Simulation` here, so a bad spec throws, naming the field,
- * before any worker starts). Returns {done: Promise<CellSummary[]>, cancel(), size, workers}.
- * `onProgress({missionsDone, totalMissions, cellsDone, numCells, elapsedMs, remainingMs, workers})`
- * `now()` is injected for the estimate (performance.now in the page). With `humans`, the
- * handle's `humans` holds, once done, one row per simulated human (`HumanRow[]`, cell order).
+ * Deals the units 0..total of a job out to `workers` workers in chunks (about 16 a worker:
+ * progress moves smoothly and the queue balances the load, while each message still carries
+ * enough work to make its cost negligible). `job` is the worker's init message (worker.js);
+ * `take(answer)` gets each chunk's answer ({start, end, ...}). Returns {done: Promise<void>,
+ * cancel(), size, workers}; `onProgress({done, total, elapsedMs, remainingMs, workers})`.
  */
-export function runSweep(spec, {
-  humans = false,
-  workers = navigator.hardwareConcurrency || 2,
-  onProgress = () => {},
-  now = () => performance.now(),
-  makeWorker = defaultWorker,
-} = {}) {
-  const sweep = new Simulation(spec);
-  const { numCells, totalMissions } = sweep;
-  sweep.free();
-  const count = Math.max(1, Math.min(workers, numCells));
-  // About 16 chunks per worker: progress moves smoothly and the queue balances the load, while
-  // each message still carries enough work (tens of missions) to make its cost negligible.
-  const chunk = Math.max(1, Math.ceil(numCells / (count * 16)));
-  const rows = new Array(numCells);
-  const humanRows = humans ? new Array(numCells) : null;
+function runPool(total, job, take, { workers, onProgress, now, makeWorker }) {
+  const count = Math.max(1, Math.min(workers, total));
+  const chunk = Math.max(1, Math.ceil(total / (count * 16)));
   const pool = [];
   let next = 0;
-  let cellsDone = 0;
+  let unitsDone = 0;
   let finished = false;
   const started = now();
   let rejectRun;
@@ -78,15 +66,14 @@ export function runSweep(spec, {
   };
   const report = () => {
     const elapsedMs = now() - started;
-    const missionsDone = cellsDone * spec.sims;
-    const remainingMs = missionsDone > 0 ? (elapsedMs * (totalMissions - missionsDone)) / missionsDone : NaN;
-    onProgress({ missionsDone, totalMissions, cellsDone, numCells, elapsedMs, remainingMs, workers: pool.length });
+    const remainingMs = unitsDone > 0 ? (elapsedMs * (total - unitsDone)) / unitsDone : NaN;
+    onProgress({ done: unitsDone, total, elapsedMs, remainingMs, workers: pool.length });
   };
   const feed = (w) => {
-    if (next >= numCells) return;
+    if (next >= total) return;
     const start = next;
-    next = Math.min(numCells, next + chunk);
-    w.postMessage({ type: 'run', start, end: next, humans });
+    next = Math.min(total, next + chunk);
+    w.postMessage({ type: 'run', start, end: next });
   };
 
   wasmModule().then((module) => {
@@ -101,21 +88,25 @@ export function runSweep(spec, {
           fail(new Error(data.message));
         } else if (data.type === 'ready') {
           feed(w);
-        } else if (data.type === 'rows') {
-          data.rows.forEach((r, k) => { rows[data.start + k] = r; });
-          if (humanRows) data.rows.forEach((r, k) => { humanRows[data.start + k] = data.humans.slice(k * spec.sims, (k + 1) * spec.sims); });
-          cellsDone += data.rows.length;
+        } else if (data.type === 'result') {
+          try {
+            take(data);
+          } catch (e) {
+            fail(e);
+            return;
+          }
+          unitsDone += data.end - data.start;
           report();
-          if (cellsDone === numCells) {
+          if (unitsDone === total) {
             finished = true;
             stopAll();
-            resolveRun(rows);
+            resolveRun();
           } else {
             feed(w);
           }
         }
       };
-      w.postMessage({ type: 'init', module, spec });
+      w.postMessage({ type: 'init', module, job });
     }
     report();
   }, fail);
@@ -123,11 +114,67 @@ export function runSweep(spec, {
   return {
     done,
     cancel: () => fail(new Cancelled()),
-    /** Workers this sweep uses. */
+    /** Workers this run uses. */
     size: count,
     /** Live workers (0 once finished or cancelled). */
     get workers() { return pool.length; },
-    /** With `humans`, once done: every simulated human's row, in cell order; else null. */
-    get humans() { return humanRows && cellsDone === numCells ? humanRows.flat() : null; },
   };
+}
+
+const poolDefaults = (o) => ({
+  workers: navigator.hardwareConcurrency || 2,
+  onProgress: () => {},
+  now: () => performance.now(),
+  makeWorker: defaultWorker,
+  ...o,
+});
+
+/**
+ * Starts a sweep (the wasm module must be initialized on this thread: the spec is checked and
+ * its cells counted by the core's `Simulation` here, so a bad spec throws, naming the field,
+ * before any worker starts). Returns {done: Promise<CellSummary[]>, cancel(), size, workers}.
+ * `onProgress({missionsDone, totalMissions, cellsDone, numCells, elapsedMs, remainingMs, workers})`
+ * `now()` is injected for the estimate (performance.now in the page). With `humans`, the
+ * handle's `humans` holds, once done, one row per simulated human (`HumanRow[]`, cell order).
+ */
+export function runSweep(spec, { humans = false, ...options } = {}) {
+  const sweep = new Simulation(spec);
+  const { numCells, totalMissions } = sweep;
+  sweep.free();
+  const rows = new Array(numCells);
+  const humanRows = humans ? new Array(numCells) : null;
+  const o = poolDefaults(options);
+  const take = (data) => {
+    data.rows.forEach((r, k) => { rows[data.start + k] = r; });
+    if (humanRows) data.rows.forEach((r, k) => { humanRows[data.start + k] = data.humans.slice(k * spec.sims, (k + 1) * spec.sims); });
+  };
+  const onProgress = (p) => o.onProgress({
+    missionsDone: p.done * spec.sims, totalMissions, cellsDone: p.done, numCells,
+    elapsedMs: p.elapsedMs, remainingMs: p.remainingMs, workers: p.workers,
+  });
+  const run = runPool(numCells, { kind: 'sweep', spec, humans }, take, { ...o, onProgress });
+  let complete = false;
+  return {
+    done: run.done.then(() => { complete = true; return rows; }),
+    cancel: run.cancel,
+    size: run.size,
+    get workers() { return run.workers; },
+    /** With `humans`, once done: every simulated human's row, in cell order; else null. */
+    get humans() { return humanRows && complete ? humanRows.flat() : null; },
+  };
+}
+
+/**
+ * Starts a power analysis of the study config `study` (its JSON text) with `options` (the
+ * `PowerPlan`'s: the CLI's flags), checked here first, so a bad setting throws naming the
+ * field before any worker starts. Each worker runs ranges of replications; their counts are
+ * merged into this thread's plan. Returns {done: Promise<PowerPlan>, cancel(), size, workers};
+ * `onProgress({done, total, elapsedMs, remainingMs, workers})` in replications.
+ */
+export function runPower(study, options, poolOptions = {}) {
+  const plan = new PowerPlan(study, options);
+  const take = (data) => plan.add(data.start, data.end, data.counts);
+  const run = runPool(plan.replications, { kind: 'power', study, options }, take, poolDefaults(poolOptions));
+  run.done.catch(() => plan.free());
+  return { ...run, done: run.done.then(() => plan), get workers() { return run.workers; } };
 }

@@ -1,7 +1,7 @@
 // The settings of a sweep: defaults and the paper's presets, parsing, the URL form and the
 // `SweepSpec` the wasm `Simulation` takes. Plain logic, no DOM. The axis syntax, the strategies
 // and the CSV columns are the core's, from the wasm module (initialized by main.js).
-import { humanColumns, parseAxis, strategies, summaryColumns, sweepCsvPreamble } from '../pkg/trustaware.js';
+import { humanColumns, parseAxis, strategies, summaryColumns, sweepCsvPreamble } from '../pkg-analysis/analysis.js';
 import { SIZES } from './plots.js';
 
 /** Every setting, as the form and the URL hold it (strings for axes, numbers otherwise). */

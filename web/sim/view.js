@@ -57,6 +57,11 @@ export function read() {
   return s;
 }
 
+/** Marks the page's current view (`sweep` or `plan`) in the view links. */
+export function markView(name) {
+  $(`view-${name}`).setAttribute('aria-current', 'page');
+}
+
 export function setPreset(name) {
   $('preset').value = name;
 }
@@ -117,7 +122,9 @@ export function setRunning(running) {
   $('sim-form').setAttribute('aria-busy', String(running));
 }
 
-const seconds = (ms) => (ms < 10000 ? `${(ms / 1000).toFixed(1)} s` : `${Math.round(ms / 1000)} s`);
+/** A duration for the status line: `3.2 s`, `42 s`. */
+export const formatSeconds = (ms) => (ms < 10000 ? `${(ms / 1000).toFixed(1)} s` : `${Math.round(ms / 1000)} s`);
+const seconds = formatSeconds;
 const int = (n) => n.toLocaleString('en-US');
 
 /** Progress of a running sweep. */

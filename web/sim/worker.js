@@ -1,28 +1,43 @@
-// One simulation worker: receives the compiled wasm module and a SweepSpec, then runs ranges
-// of cells on request and answers with their summaries.
+// One simulation worker: receives the compiled wasm module (the analysis module) and a job, then
+// runs ranges of it on request and answers with their results.
 //
-//   in:  {type: 'init', module: WebAssembly.Module, spec}   out: {type: 'ready', numCells}
-//   in:  {type: 'run', start, end, humans}                   out: {type: 'rows', start, rows, humans}
-//        (`humans`: also one row per simulated human, in cell order; else null)
+//   in:  {type: 'init', module: WebAssembly.Module, job}    out: {type: 'ready'}
+//        job: {kind: 'sweep', spec, humans} (a SweepSpec's cells; `humans`: also one row per
+//             simulated human, in cell order) or {kind: 'power', study, options} (a PowerPlan's
+//             replications)
+//   in:  {type: 'run', start, end}
+//   out: {type: 'result', start, end, rows, humans}  (sweep: CellSummary[], HumanRow[] or null)
+//        {type: 'result', start, end, counts}        (power: the replications' rejection counts)
 //   out on any failure: {type: 'error', message}
-import init, { Simulation } from '../pkg/trustaware.js';
+import init, { PowerPlan, Simulation } from '../pkg-analysis/analysis.js';
 
-let simulation = null;
+/** Per job kind: from the init message, a function running units start..end. */
+const JOBS = {
+  sweep: ({ spec, humans }) => {
+    const simulation = new Simulation(spec);
+    return (start, end) => {
+      if (!humans) return { rows: simulation.runCells(start, end), humans: null };
+      const { cells, humans: rows } = simulation.runCellsWithHumans(start, end);
+      return { rows: cells, humans: rows };
+    };
+  },
+  power: ({ study, options }) => {
+    const plan = new PowerPlan(study, options);
+    return (start, end) => ({ counts: plan.runReplications(start, end) });
+  },
+};
+
+let run = null;
 
 self.onmessage = async (event) => {
   const msg = event.data;
   try {
     if (msg.type === 'init') {
       await init({ module_or_path: msg.module });
-      simulation = new Simulation(msg.spec);
-      self.postMessage({ type: 'ready', numCells: simulation.numCells });
+      run = JOBS[msg.job.kind](msg.job);
+      self.postMessage({ type: 'ready' });
     } else if (msg.type === 'run') {
-      if (msg.humans) {
-        const { cells, humans } = simulation.runCellsWithHumans(msg.start, msg.end);
-        self.postMessage({ type: 'rows', start: msg.start, rows: cells, humans });
-      } else {
-        self.postMessage({ type: 'rows', start: msg.start, rows: simulation.runCells(msg.start, msg.end), humans: null });
-      }
+      self.postMessage({ type: 'result', start: msg.start, end: msg.end, ...run(msg.start, msg.end) });
     }
   } catch (e) {
     self.postMessage({ type: 'error', message: e instanceof Error ? e.message : String(e) });

@@ -631,7 +631,7 @@ fn pre_study_scores(included: &[&Scores]) -> Vec<PreStudyScore> {
 }
 
 /// Parses the export `text` and builds its report: what the CLI and the browser's analysis
-/// module (`crate/src/wasm_analysis.rs`) both run.
+/// module (`crate/src/wasm_analysis/`) both run.
 pub fn analyze(text: &str, options: &Options) -> Result<Report, ReportError> {
     let sessions = parse(text).map_err(|e| ReportError::Input(e.message()))?;
     build(&sessions, options)

@@ -1,0 +1,123 @@
+// End-to-end: the simulation page's "Plan a study" view (web/sim.html?view=plan, web/sim/plan.js)
+// in real headless Chromium, served as a static site. A small power analysis runs in the page's
+// workers and its CSV and SVG are `trustaware power`'s byte for byte for the same settings and
+// seed (the page's PowerPlan merges the workers' counts and writes both with the CLI's own
+// library writers); the tables show the same powers; the URL restores every setting; cancel
+// stops every worker; a bad grid names the field; axe finds nothing serious; a screenshot goes
+// to tests/e2e/artifacts/sim-plan.png (looked at by hand when the view changes).
+//
+// Needs `bash scripts/build` first (web/pkg-analysis and target/release/trustaware).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { ARTIFACTS, BIN, WEB, launchBrowser, seriousA11yViolations, startStaticServer } from './harness.mjs';
+
+let server;
+let browser;
+
+before(async () => {
+  assert.ok(existsSync(join(WEB, 'pkg-analysis', 'analysis_bg.wasm')), 'run `bash scripts/build` first');
+  server = await startStaticServer(WEB);
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+async function open(query) {
+  const context = await browser.newContext({ acceptDownloads: true, viewport: { width: 1300, height: 900 } });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`${server.url}/sim.html${query}`);
+  return { page, context, errors };
+}
+
+async function waitState(page, states, timeout = 120000) {
+  await page.waitForFunction((s) => s.includes(document.getElementById('plan-status').dataset.state), states, { timeout });
+  return page.locator('#plan-status').getAttribute('data-state');
+}
+
+async function downloadText(page, selector) {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
+  return { name: download.suggestedFilename(), text: readFileSync(await download.path(), 'utf8') };
+}
+
+const SMALL = { participants: '6:6:12', replications: '20', seed: '5' };
+const cli = (format) => execFileSync(BIN, ['power', '--study', join(WEB, 'studies', 'default.json'),
+  '--participants', SMALL.participants, '--replications', SMALL.replications, '--seed', SMALL.seed,
+  '--quiet', '--format', format], { encoding: 'utf8' });
+
+test('a small grid gives the CLI\'s CSV and SVG byte for byte, and the tables its numbers', async () => {
+  const { page, context, errors } = await open(`?view=plan&${new URLSearchParams(SMALL)}&run=1`);
+  assert.equal(await waitState(page, ['done', 'error', 'cancelled']), 'done', await page.locator('#plan-status').textContent());
+  const csv = await downloadText(page, '#plan-csv');
+  assert.equal(csv.name, 'trustaware-power.csv');
+  const native = cli('csv');
+  assert.equal(native.split('\n').length, 1 + 2 * 4 * 4 + 1, 'a row per N x measure x test');
+  assert.equal(csv.text, native);
+  const svg = await downloadText(page, '#plan-svg');
+  assert.equal(svg.text, cli('svg'));
+  assert.equal(await page.locator('#plan-curves svg polyline').count(), 4 * 4);
+  // The table's cells are the CSV's powers to three decimals.
+  const row = native.split('\n')[1].split(',');
+  assert.deepEqual(row.slice(0, 3), ['6', 'average_trust', 'omnibus']);
+  const cell = await page.locator('table[data-measure="average_trust"] tbody tr').first().locator('td').first().textContent();
+  assert.equal(cell, `${Number(row[3]).toFixed(3)} ± ${Number(row[4]).toFixed(3)}`);
+  assert.equal(await page.locator('table.power').count(), 4);
+  assert.deepEqual(await seriousA11yViolations(page), []);
+  await page.screenshot({ path: join(ARTIFACTS, 'sim-plan.png'), fullPage: true });
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('the URL restores the settings, and the share link carries them', async () => {
+  const q = { participants: '9,18', replications: '40', alpha: '0.01', targets: '0.7,0.95', seed: '11',
+    health_weight: 'beta:2,3', preference_noise: '0.1', null: 'adaptive', study: 'paper' };
+  const { page, context, errors } = await open(`?view=plan&${new URLSearchParams(q)}`);
+  await waitState(page, ['idle']);
+  for (const [k, v] of Object.entries(q)) assert.equal(await page.inputValue(`#plan-${k}`), v, k);
+  assert.equal(await page.isHidden('#sweep-view'), true);
+  const share = new URL(await page.getAttribute('#plan-share', 'href'));
+  for (const [k, v] of Object.entries(q)) assert.equal(share.searchParams.get(k), v, k);
+  assert.equal(share.searchParams.get('run'), '1');
+  const command = await page.locator('#plan-cli').textContent();
+  assert.match(command, /--participants 9,18 --replications 40 --alpha 0.01 --target 0.7,0.95 --seed 11/);
+  assert.match(command, /--null adaptive/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a bad grid names the field and starts no worker', async () => {
+  const { page, context, errors } = await open('?view=plan&participants=2:1:4');
+  await waitState(page, ['idle']);
+  await page.click('#plan-run');
+  await page.waitForFunction(() => document.getElementById('plan-error').textContent !== '');
+  assert.match(await page.locator('#plan-error').textContent(), /participants/);
+  assert.equal(await page.getAttribute('#plan-participants', 'aria-invalid'), 'true');
+  assert.equal(page.workers().length, 0);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('cancel stops every worker', async () => {
+  const { page, context, errors } = await open('?view=plan&participants=6:6:30&replications=400');
+  await waitState(page, ['idle']);
+  await page.click('#plan-run');
+  await page.waitForFunction(() => document.getElementById('plan-progress').value > 0, null, { timeout: 60000 });
+  assert.ok(page.workers().length >= 1, 'workers should be running');
+  await page.click('#plan-cancel');
+  assert.equal(await waitState(page, ['cancelled']), 'cancelled');
+  const deadline = Date.now() + 5000;
+  while (page.workers().length > 0 && Date.now() < deadline) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(page.workers().length, 0, 'every worker terminated');
+  assert.equal(await page.locator('#plan-run').isDisabled(), false);
+  assert.equal(await page.locator('#plan-results').isHidden(), true);
+  assert.deepEqual(errors, []);
+  await context.close();
+});

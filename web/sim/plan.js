@@ -1,0 +1,209 @@
+// The simulation page's "Plan a study" view: a power analysis of a study config (`trustaware
+// power`, docs/planning.md) run in the page's workers (runner.js's runPower). The core decides
+// everything: the grid syntax, the checks, the seeds, the tests, the merged counts, the CSV
+// and SVG (the analysis module's PowerPlan); this module reads the form and the URL, and renders
+// the core's estimate as tables.
+import { strategies } from '../pkg-analysis/analysis.js';
+import { runPower, Cancelled } from './runner.js';
+import { download, formatSeconds, markView } from './view.js';
+
+const $ = (id) => document.getElementById(id);
+
+/** The CLI's defaults (`trustaware power --help`), the form's starting values. */
+export const PLAN_DEFAULTS = Object.freeze({
+  study: 'default', participants: '6:6:60', replications: 1000, alpha: 0.05, targets: '0.8,0.9',
+  seed: 0, health_weight: 'uniform', preference_noise: 0.05, null: '',
+});
+const TEXT = ['participants', 'targets', 'health_weight'];
+const NUMBER = ['replications', 'alpha', 'seed', 'preference_noise'];
+const KEYS = ['study', ...TEXT, ...NUMBER, 'null'];
+
+let running = null;
+let finished = null; // { plan, settings }
+
+/** Settings from a query string (`?view=plan&participants=...`), the defaults for the rest. */
+export function planFromQuery(search) {
+  const q = new URLSearchParams(search);
+  const s = { ...PLAN_DEFAULTS };
+  for (const k of KEYS) if (q.has(k)) s[k] = NUMBER.includes(k) ? Number(q.get(k)) : q.get(k);
+  return s;
+}
+
+/** The query string of `s` (a file's config cannot travel in a link: `study=file` says so). */
+export function planQuery(s) {
+  const q = new URLSearchParams({ view: 'plan' });
+  for (const k of KEYS) q.set(k, String(s[k]));
+  return q.toString();
+}
+
+/** The PowerPlan options of settings `s`. */
+function options(s) {
+  return {
+    participants: s.participants, replications: s.replications, alpha: s.alpha,
+    targets: s.targets.split(',').map((t) => Number(t.trim())), seed: s.seed,
+    health_weight: s.health_weight, preference_noise: s.preference_noise, null: s.null || null,
+  };
+}
+
+/** The same analysis as a command line. */
+function cliCommand(s) {
+  const study = s.study === 'file' ? 'YOUR-STUDY.json' : `web/studies/${s.study}.json`;
+  const flags = [`--study ${study}`, `--participants ${s.participants}`, `--replications ${s.replications}`,
+    `--alpha ${s.alpha}`, `--target ${s.targets}`, `--seed ${s.seed}`, `--health-weight ${s.health_weight}`,
+    `--preference-noise ${s.preference_noise}`];
+  if (s.null) flags.push(`--null ${s.null}`);
+  return `trustaware power ${flags.join(' ')} --format csv`;
+}
+
+function fill(s) {
+  $('plan-study').value = s.study;
+  $('plan-file').disabled = s.study !== 'file';
+  for (const k of [...TEXT, ...NUMBER, 'null']) $(`plan-${k}`).value = String(s[k]);
+}
+
+function read() {
+  const s = { study: $('plan-study').value, null: $('plan-null').value };
+  for (const k of TEXT) s[k] = $(`plan-${k}`).value.trim();
+  for (const k of NUMBER) s[k] = $(`plan-${k}`).value.trim() === '' ? NaN : Number($(`plan-${k}`).value);
+  return s;
+}
+
+function sync() {
+  const s = read();
+  $('plan-file').disabled = s.study !== 'file';
+  history.replaceState(null, '', `?${planQuery(s)}`);
+  $('plan-cli').textContent = cliCommand(s);
+  const share = new URL(location.href);
+  share.search = `${planQuery(s)}&run=1`;
+  $('plan-share').href = share.toString();
+  return s;
+}
+
+function setStatus(state, message) {
+  $('plan-status').dataset.state = state;
+  $('plan-status').textContent = message;
+}
+
+function setRunning(on) {
+  $('plan-run').disabled = on;
+  $('plan-cancel').disabled = !on;
+  $('plan-form').setAttribute('aria-busy', String(on));
+}
+
+function showError(field, message) {
+  for (const el of $('plan-form').querySelectorAll('[aria-invalid="true"]')) el.removeAttribute('aria-invalid');
+  $('plan-error').textContent = message ?? '';
+  const input = field && $(`plan-${field.split('.')[0] === 'study' ? 'study' : field}`);
+  if (input && message) {
+    input.setAttribute('aria-invalid', 'true');
+    input.focus();
+  }
+}
+
+function showProgress(p) {
+  $('plan-progress').max = p.total;
+  $('plan-progress').value = p.done;
+  const left = Number.isFinite(p.remainingMs) ? `, about ${formatSeconds(p.remainingMs)} left` : '';
+  setStatus('running', `Running ${p.total} replications on ${p.workers} worker${p.workers === 1 ? '' : 's'}: ${Math.floor((100 * p.done) / p.total)}%${left}.`);
+}
+
+async function studyText(s) {
+  if (s.study !== 'file') {
+    const r = await fetch(`studies/${s.study}.json`);
+    if (!r.ok) throw new Error(`could not load studies/${s.study}.json: HTTP ${r.status}`);
+    return r.text();
+  }
+  const file = $('plan-file').files?.[0];
+  if (!file) throw Object.assign(new Error('choose a study config file'), { field: 'file' });
+  return file.text();
+}
+
+/** One table per measure: power +- its Monte Carlo SE per N and test, then the smallest N. */
+function showTables(estimate) {
+  const box = $('plan-tables');
+  box.replaceChildren();
+  for (const m of estimate.measures) {
+    const table = document.createElement('table');
+    table.className = 'power';
+    table.dataset.measure = m.measure;
+    table.createCaption().textContent = m.label;
+    const head = table.createTHead().insertRow();
+    for (const t of ['N', ...m.tests.map((x) => x.test)]) {
+      const th = document.createElement('th');
+      th.scope = 'col';
+      th.textContent = t;
+      head.append(th);
+    }
+    const body = table.createTBody();
+    estimate.participants.forEach((n, i) => {
+      const row = body.insertRow();
+      const th = document.createElement('th');
+      th.scope = 'row';
+      th.textContent = String(n);
+      row.append(th);
+      for (const t of m.tests) row.insertCell().textContent = `${t.power[i].power.toFixed(3)} ± ${t.power[i].mc_se.toFixed(3)}`;
+    });
+    for (const [k, target] of m.tests[0].smallest_n.map((x) => x.target).entries()) {
+      const row = body.insertRow();
+      const th = document.createElement('th');
+      th.scope = 'row';
+      th.textContent = `N for ${Math.round(100 * target)}%`;
+      row.append(th);
+      for (const t of m.tests) row.insertCell().textContent = t.smallest_n[k].participants == null ? 'not reached' : String(t.smallest_n[k].participants);
+    }
+    box.append(table);
+  }
+}
+
+async function run() {
+  if (running) return;
+  const s = sync();
+  showError(null, null);
+  $('plan-results').hidden = true;
+  finished?.plan.free();
+  finished = null;
+  setRunning(true);
+  setStatus('running', 'Starting the workers…');
+  const started = performance.now();
+  try {
+    running = runPower(await studyText(s), options(s), { onProgress: showProgress });
+    const workers = running.size;
+    const plan = await running.done;
+    finished = { plan, settings: s };
+    $('plan-progress').value = $('plan-progress').max;
+    const elapsed = performance.now() - started;
+    $('plan-status').dataset.elapsedMs = String(Math.round(elapsed));
+    setStatus('done', `Done: ${plan.replications} replications of ${plan.participants.length} designs in ${formatSeconds(elapsed)} on ${workers} worker${workers === 1 ? '' : 's'}.`);
+    $('plan-curves').innerHTML = plan.svg();
+    showTables(plan.estimate());
+    $('plan-results').hidden = false;
+  } catch (e) {
+    if (e instanceof Cancelled) setStatus('cancelled', 'Cancelled; the workers were stopped.');
+    else if (e.field !== undefined && running === null) { showError(e.field, e.message); setStatus('idle', 'Ready.'); }
+    else setStatus('error', `The power analysis failed: ${e.message}`);
+  } finally {
+    running = null;
+    setRunning(false);
+  }
+}
+
+/** Shows the view, its settings from the URL; runs at once with `run=1`. */
+export function startPlan() {
+  $('sweep-view').hidden = true;
+  $('plan-view').hidden = false;
+  markView('plan');
+  const nul = $('plan-null');
+  nul.append(new Option('the study as designed (each condition its strategy)', ''));
+  for (const { name, label } of strategies()) nul.append(new Option(`null: ${label} in all three conditions`, name));
+  const autoRun = new URLSearchParams(location.search).get('run') === '1';
+  fill(planFromQuery(location.search));
+  sync();
+  setRunning(false);
+  setStatus('idle', 'Ready.');
+  $('plan-form').addEventListener('input', () => sync());
+  $('plan-form').addEventListener('submit', (e) => { e.preventDefault(); run(); });
+  $('plan-cancel').addEventListener('click', () => running?.cancel());
+  $('plan-csv').addEventListener('click', () => finished && download('trustaware-power.csv', 'text/csv', finished.plan.csv()));
+  $('plan-svg').addEventListener('click', () => finished && download('trustaware-power.svg', 'image/svg+xml', finished.plan.svg()));
+  if (autoRun) run();
+}
