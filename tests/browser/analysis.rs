@@ -66,7 +66,10 @@ fn power_plan_in_ranges_writes_the_clis_csv() {
     assert!(message(plan.add(3, 4, &early).err().unwrap()).contains("counted already"));
     plan.add(0, 1, &early).unwrap();
     assert_eq!(plan.done(), 4);
-    assert_eq!(plan.csv().unwrap(), include_str!("../fixtures/power-small.csv"));
+    assert_eq!(
+        plan.csv().unwrap(),
+        include_str!("../fixtures/power-small.csv")
+    );
     let mut bad = options.clone();
     bad["participants"] = json!("2:1:4");
     let e = PowerPlan::new(STUDY, js(&bad)).err().unwrap();

@@ -3,11 +3,13 @@
 // through playwright-core. Screenshots go to tests/e2e/artifacts/ (not committed).
 import { spawn } from 'node:child_process';
 import { createServer } from 'node:http';
-import { mkdtempSync, mkdirSync, readFileSync, statSync } from 'node:fs';
+import { existsSync, mkdtempSync, mkdirSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, extname, join, normalize, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { createRequire } from 'node:module';
+import { before, after } from 'node:test';
+import assert from 'node:assert/strict';
 
 const here = dirname(fileURLToPath(import.meta.url));
 export const ROOT = resolve(here, '..', '..');
@@ -111,6 +113,52 @@ export function startStaticServer(root = WEB, headers = {}) {
       done({ url: `http://127.0.0.1:${server.address().port}`, close: () => new Promise((r) => server.close(r)) });
     });
   });
+}
+
+/**
+ * Registers (node:test's before and after) a static server of web/ and a browser for the
+ * suite, checking first that `built` (a path under web/) exists. Returns `open(path,
+ * viewport)`: `openPage` of the site's `path` (e.g. `/sim.html?view=plan`).
+ */
+export function staticSiteSuite(built) {
+  let server;
+  let browser;
+  before(async () => {
+    assert.ok(existsSync(join(WEB, built)), 'run `bash scripts/build` first');
+    server = await startStaticServer(WEB);
+    browser = await launchBrowser();
+  });
+  after(async () => {
+    await browser?.close();
+    await server?.close();
+  });
+  return (path, viewport) => openPage(browser, `${server.url}${path}`, viewport);
+}
+
+/**
+ * A fresh context and page of `browser` at `url` (downloads accepted, `viewport` in pixels),
+ * with `errors` collecting the page's uncaught errors and console errors.
+ */
+export async function openPage(browser, url, viewport) {
+  const context = await browser.newContext({ acceptDownloads: true, viewport });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(url);
+  return { page, context, errors };
+}
+
+/**
+ * After a Cancel: every worker of `page` gone (within 5 s), the run button `run` enabled again
+ * and the results section `results` still hidden.
+ */
+export async function assertCancelled(page, run, results) {
+  const deadline = Date.now() + 5000;
+  while (page.workers().length > 0 && Date.now() < deadline) await new Promise((r) => setTimeout(r, 50));
+  assert.equal(page.workers().length, 0, 'every worker terminated');
+  assert.equal(await page.locator(run).isDisabled(), false);
+  assert.equal(await page.locator(results).isHidden(), true);
 }
 
 /** Runs axe-core in `page` and returns violations of impact serious or critical. */

@@ -7,36 +7,15 @@
 // to tests/e2e/artifacts/sim-plan.png (looked at by hand when the view changes).
 //
 // Needs `bash scripts/build` first (web/pkg-analysis and target/release/trustaware).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { ARTIFACTS, BIN, WEB, launchBrowser, seriousA11yViolations, startStaticServer } from './harness.mjs';
+import { ARTIFACTS, BIN, WEB, assertCancelled, seriousA11yViolations, staticSiteSuite } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  assert.ok(existsSync(join(WEB, 'pkg-analysis', 'analysis_bg.wasm')), 'run `bash scripts/build` first');
-  server = await startStaticServer(WEB);
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
-
-async function open(query) {
-  const context = await browser.newContext({ acceptDownloads: true, viewport: { width: 1300, height: 900 } });
-  const page = await context.newPage();
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(e.message));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`${server.url}/sim.html${query}`);
-  return { page, context, errors };
-}
+const openSite = staticSiteSuite(join('pkg-analysis', 'analysis_bg.wasm'));
+const open = (query) => openSite(`/sim.html${query}`, { width: 1300, height: 900 });
 
 async function waitState(page, states, timeout = 120000) {
   await page.waitForFunction((s) => s.includes(document.getElementById('plan-status').dataset.state), states, { timeout });
@@ -113,11 +92,7 @@ test('cancel stops every worker', async () => {
   assert.ok(page.workers().length >= 1, 'workers should be running');
   await page.click('#plan-cancel');
   assert.equal(await waitState(page, ['cancelled']), 'cancelled');
-  const deadline = Date.now() + 5000;
-  while (page.workers().length > 0 && Date.now() < deadline) await new Promise((r) => setTimeout(r, 50));
-  assert.equal(page.workers().length, 0, 'every worker terminated');
-  assert.equal(await page.locator('#plan-run').isDisabled(), false);
-  assert.equal(await page.locator('#plan-results').isHidden(), true);
+  await assertCancelled(page, '#plan-run', '#plan-results');
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -8,36 +8,15 @@
 // to tests/e2e/artifacts/ (looked at by hand when the plots change).
 //
 // Needs `bash scripts/build` first (web/pkg-analysis and target/release/trustaware).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { ARTIFACTS, BIN, WEB, launchBrowser, seriousA11yViolations, startStaticServer } from './harness.mjs';
+import { ARTIFACTS, BIN, WEB, assertCancelled, seriousA11yViolations, staticSiteSuite } from './harness.mjs';
 
-let server;
-let browser;
-
-before(async () => {
-  assert.ok(existsSync(join(WEB, 'pkg-analysis', 'analysis_bg.wasm')), 'run `bash scripts/build` first');
-  server = await startStaticServer(WEB);
-  browser = await launchBrowser();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
-
-async function open(query) {
-  const context = await browser.newContext({ acceptDownloads: true, viewport: { width: 1200, height: 900 } });
-  const page = await context.newPage();
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(e.message));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(`${server.url}/sim.html${query}`);
-  return { page, context, errors };
-}
+const openSite = staticSiteSuite(join('pkg-analysis', 'analysis_bg.wasm'));
+const open = (query) => openSite(`/sim.html${query}`, { width: 1200, height: 900 });
 
 async function waitDone(page, timeout = 60000) {
   await page.waitForFunction(() => ['done', 'error', 'cancelled'].includes(document.getElementById('status').dataset.state), null, { timeout });
@@ -251,11 +230,7 @@ test('cancel stops every worker and the page stays responsive while running', as
   assert.match(await page.locator('#status').textContent(), /left/);
   await page.click('#cancel');
   await page.waitForFunction(() => document.getElementById('status').dataset.state === 'cancelled');
-  const deadline = Date.now() + 5000;
-  while (page.workers().length > 0 && Date.now() < deadline) await new Promise((r) => setTimeout(r, 50));
-  assert.equal(page.workers().length, 0, 'every worker terminated');
-  assert.equal(await page.locator('#run').isDisabled(), false);
-  assert.equal(await page.locator('#results').isHidden(), true);
+  await assertCancelled(page, '#run', '#results');
   assert.deepEqual(errors, []);
   await context.close();
 });

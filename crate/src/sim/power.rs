@@ -27,7 +27,7 @@
 //! Natively [`run`] spreads the replications over rayon's pool; the browser's simulation page
 //! (web/sim/, through the analysis module's `PowerPlan`) runs ranges of them with
 //! [`replications`] in its workers and merges the counts with [`add_counts`]; both end in
-//! [`PowerEstimate::from_counts`] and the same writers ([`write`]).
+//! [`PowerEstimate::from_counts`] and the same writers ([`mod@write`]).
 
 pub mod write;
 
