@@ -18,6 +18,7 @@
 //! Questionnaires, comprehension answers, breaks and paradata are not simulated.
 
 use rand::rngs::ChaCha8Rng;
+#[cfg(not(target_arch = "wasm32"))]
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -26,6 +27,7 @@ use std::sync::Arc;
 pub use super::person::WeightDistribution;
 use super::person::{PersonModel, SimulatedPerson};
 use super::{RatingNoise, SimulatedHuman, TRUST_SLIDER_STEP, on_slider, play_mission};
+#[cfg(not(target_arch = "wasm32"))]
 use crate::collector::{RecordRow, SessionRow};
 use crate::error::{FieldError, check_range, deserialize_at};
 use crate::mission::{Mission, MissionStart};
@@ -374,13 +376,17 @@ fn engine(e: crate::mission::MissionError) -> FieldError {
     FieldError::new("mission", e.to_string())
 }
 
-/// Plays `options.participants` people through `study`, in parallel (rayon's current pool);
-/// the sessions in arrival order, the same whatever the number of threads.
+/// Plays `options.participants` people through `study`, natively in parallel (rayon's current
+/// pool), in wasm one after another; the sessions in arrival order, the same whatever the
+/// number of threads.
 pub fn run(study: &PilotStudy, options: &PilotOptions) -> Result<Vec<PilotSession>, FieldError> {
     options.validate()?;
-    study
-        .orders(options.participants)
-        .into_par_iter()
+    let orders = study.orders(options.participants);
+    #[cfg(not(target_arch = "wasm32"))]
+    let orders = orders.into_par_iter();
+    #[cfg(target_arch = "wasm32")]
+    let orders = orders.into_iter();
+    orders
         .enumerate()
         .map(|(i, order)| play_participant(study, options, i, order))
         .collect()
@@ -389,7 +395,8 @@ pub fn run(study: &PilotStudy, options: &PilotOptions) -> Result<Vec<PilotSessio
 /// The sessions as the collector stores them, for its JSON export
 /// ([`crate::collector::write_json_sessions`]): participant `pilot-<i>` on platform `pilot`,
 /// `simulated: true`, marked a pilot session and completed; every time stamp 0 (nothing was
-/// received), so the file depends on the seed only.
+/// received), so the file depends on the seed only. Native only, as the collector.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn session_rows(
     study: &PilotStudy,
     options: &PilotOptions,
