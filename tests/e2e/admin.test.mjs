@@ -178,6 +178,15 @@ test('the console follows participants live; an exclusion changes the analysis a
   assert.match(csv[1], new RegExp(`^real-0,prolific,${STUDY},${real[0].session_id},SHORT-CODE,\\d+,true,answered at random$`));
   assert.equal(csv.length, 2, 'simulated sessions are not paid');
 
+  // The wide table of the chosen study, and the codebook that describes its columns.
+  const [wide] = await Promise.all([page.waitForEvent('download'), page.click('button[data-file="wide.csv"]')]);
+  const wideRows = readFileSync(await wide.path(), 'utf8').trim().split('\n');
+  const wideHeader = wideRows[0].split(',');
+  for (const c of ['participant_id', 'session_excluded', 'average_trust_adaptive', 'performance_non_learner']) assert.ok(wideHeader.includes(c), c);
+  assert.ok(wideRows.slice(1).some((r) => r.includes('real-0')), 'the study filter keeps its participants');
+  const [book] = await Promise.all([page.waitForEvent('download'), page.click('button[data-file="codebook.md"]')]);
+  assert.match(readFileSync(await book.path(), 'utf8'), /\| `average_trust_adaptive` \|/);
+
   // Lifted again from the page.
   await page.getByRole('button', { name: 'Lift exclusion of real-3', exact: true }).click();
   await page.locator('#sessions tbody tr:not(.excluded)', { hasText: 'real-3' }).waitFor();

@@ -149,7 +149,8 @@ const lift = (s) => setExclusion('DELETE', s);
 
 /** The export of every table, downloaded as a file (the token cannot go in a link). @param {HTMLButtonElement} b */
 async function download(b) {
-  const path = b.dataset.path + (b.dataset.study !== undefined ? studyQuery() : '');
+  const q = b.dataset.study !== undefined ? studyQuery() : '';
+  const path = b.dataset.path + (b.dataset.path.includes('?') ? q.replace('?', '&') : q);
   try {
     const blob = await (await adminFetch(base, path, token)).blob();
     const a = document.createElement('a');
