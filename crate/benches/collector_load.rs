@@ -16,10 +16,12 @@
 //!   server's peak resident memory (`VmHWM`) before and after streaming the JSON and the trials
 //!   CSV export.
 //!
-//! - `console`: a database of 2,000 sessions and 300,000 records written directly (147 trials,
-//!   3 mission summaries, some problem events each), then each of the console's requests
+//! - `console`: a database of 2,000 sessions and 300,000 records written directly (16 events,
+//!   every tenth session's first a problem, 131 trials, 3 mission summaries), then each of the
+//!   console's requests
 //!   (`/api/v1/admin/*`) timed 20 times: p50 and max.
 //!
+//! `TRUSTAWARE_BIN=path` serves with another build (an older commit's) to compare in one run.
 //! Numbers go to `docs/benchmarks.md`; nothing here asserts a time.
 
 #[cfg(target_arch = "wasm32")]
@@ -69,7 +71,10 @@ mod bench {
 
     /// `trustaware serve` on a free loopback port with `args`; the child and its base URL.
     fn start(dir: &Path, args: &[&str]) -> (Child, String) {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_trustaware"))
+        // TRUSTAWARE_BIN: another build (an older commit's) measured in the same run.
+        let bin = std::env::var_os("TRUSTAWARE_BIN")
+            .unwrap_or_else(|| env!("CARGO_BIN_EXE_trustaware").into());
+        let mut child = Command::new(bin)
             .args(["serve", "--addr", "127.0.0.1:0", "--web"])
             .arg(dir.join("web"))
             .arg("--db")
@@ -459,6 +464,8 @@ mod bench {
     /// Sessions and records per session of the `console` scenario.
     const CONSOLE_SESSIONS: usize = 2000;
     const CONSOLE_RECORDS: usize = 150;
+    /// Of those, the events (the first ones; every tenth session's first is a problem).
+    const CONSOLE_EVENTS: usize = 16;
 
     fn console() {
         let dir = fresh_dir("console");
@@ -508,6 +515,13 @@ mod bench {
                             0 if s % 10 == 0 => (
                                 "event",
                                 json!({"name": "storage_unavailable", "reason": "x"}).to_string(),
+                            ),
+                            // A session's ordinary events, as many as the study page writes
+                            // (the practice's trials, the missions' starts, the interface).
+                            n if n < CONSOLE_EVENTS => (
+                                "event",
+                                json!({"name": "practice_trial", "site": n, "mission": null})
+                                    .to_string(),
                             ),
                             n if n >= CONSOLE_RECORDS - 3 => {
                                 ("mission_summary", summary(n + 3 - CONSOLE_RECORDS))

@@ -163,12 +163,7 @@ pub fn summaries(
     let mut stmt = conn.prepare(
         "SELECT s.id, s.platform, s.participant_id, s.attempt, s.order_row, s.created_ms,
                 s.last_seen_ms, s.completed_ms, s.pilot, s.excluded_reason, s.config_hash,
-                s.rule_met,
-                (SELECT COUNT(*) FROM records r WHERE r.session_id = s.id),
-                (SELECT json_extract(r.data, '$.mission') FROM records r
-                 WHERE r.session_id = s.id AND r.kind = 'trial' ORDER BY r.seq DESC LIMIT 1),
-                (SELECT json_extract(r.data, '$.site') FROM records r
-                 WHERE r.session_id = s.id AND r.kind = 'trial' ORDER BY r.seq DESC LIMIT 1)
+                s.rule_met, s.record_count, s.last_mission, s.last_site
          FROM sessions s WHERE s.study_id = ?1 ORDER BY s.created_ms, s.id",
     )?;
     let rows = stmt.query_map(params![study_id], |r| {
@@ -230,8 +225,10 @@ pub fn problems(
         .collect();
     let mut out = Vec::new();
     let mut stmt = conn.prepare(
+        // The index of the events by name (migration 5): only the problem events are read,
+        // not every event record of the study (SQLite refuses the query if it cannot use it).
         "SELECT r.session_id, r.seq, r.received_ms, r.data FROM records r
-         JOIN sessions s ON s.id = r.session_id
+         INDEXED BY records_event_name JOIN sessions s ON s.id = r.session_id
          WHERE r.kind = 'event' AND s.study_id = ?1
            AND json_extract(r.data, '$.name') IN (?2, ?3, ?4, ?5)",
     )?;

@@ -75,6 +75,38 @@ CREATE TABLE audit (
     records   INTEGER NOT NULL    -- records deleted
 );
 "#,
+    r#"
+-- What the console lists of every session, kept as records are stored instead of read from
+-- them at every request (docs/benchmarks.md "the console's requests"): how many records the
+-- session has and where its last trial (the highest seq) was. Records are deleted only with
+-- their session (a withdrawal), so inserts are all these follow.
+ALTER TABLE sessions ADD COLUMN record_count INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE sessions ADD COLUMN last_trial_seq INTEGER;  -- NULL: no trial yet
+ALTER TABLE sessions ADD COLUMN last_mission INTEGER;
+ALTER TABLE sessions ADD COLUMN last_site INTEGER;
+UPDATE sessions SET
+    record_count = (SELECT COUNT(*) FROM records r WHERE r.session_id = sessions.id),
+    last_trial_seq = (SELECT MAX(r.seq) FROM records r
+                      WHERE r.session_id = sessions.id AND r.kind = 'trial');
+UPDATE sessions SET
+    last_mission = (SELECT json_extract(r.data, '$.mission') FROM records r
+                    WHERE r.session_id = sessions.id AND r.seq = sessions.last_trial_seq),
+    last_site = (SELECT json_extract(r.data, '$.site') FROM records r
+                 WHERE r.session_id = sessions.id AND r.seq = sessions.last_trial_seq)
+WHERE last_trial_seq IS NOT NULL;
+CREATE TRIGGER records_counted AFTER INSERT ON records BEGIN
+    UPDATE sessions SET record_count = record_count + 1 WHERE id = NEW.session_id;
+END;
+CREATE TRIGGER records_last_trial AFTER INSERT ON records WHEN NEW.kind = 'trial' BEGIN
+    UPDATE sessions SET last_trial_seq = NEW.seq,
+                        last_mission = json_extract(NEW.data, '$.mission'),
+                        last_site = json_extract(NEW.data, '$.site')
+    WHERE id = NEW.session_id AND (last_trial_seq IS NULL OR last_trial_seq < NEW.seq);
+END;
+-- The problem events by name, without reading every event record (admin::problems).
+CREATE INDEX records_event_name ON records (json_extract(data, '$.name'), session_id)
+    WHERE kind = 'event';
+"#,
 ];
 
 /// Opens (creating if needed) the database and runs the migrations it lacks.
@@ -1114,6 +1146,106 @@ mod tests {
         // Made before tokens: nobody can write to it.
         let e = add_records(&mut conn, "old", "", &[rec(0, "x")], 1).unwrap_err();
         assert_eq!(e.status, StatusCode::FORBIDDEN);
+    }
+
+    fn trial(seq: i64, mission: u32, site: u32) -> NewRecord {
+        NewRecord {
+            seq,
+            kind: "trial",
+            data: format!(r#"{{"mission":{mission},"site":{site}}}"#),
+            extra: None,
+            simulated: false,
+        }
+    }
+
+    /// What migration 5 keeps in `sessions`, and the same read from the records themselves
+    /// (the queries the console ran at every request before).
+    fn kept_and_recounted(conn: &Connection) -> Vec<[(i64, Option<i64>, Option<i64>); 2]> {
+        let mut stmt = conn
+            .prepare(
+                "SELECT record_count, last_mission, last_site,
+                    (SELECT COUNT(*) FROM records r WHERE r.session_id = s.id),
+                    (SELECT json_extract(r.data, '$.mission') FROM records r
+                     WHERE r.session_id = s.id AND r.kind = 'trial' ORDER BY r.seq DESC LIMIT 1),
+                    (SELECT json_extract(r.data, '$.site') FROM records r
+                     WHERE r.session_id = s.id AND r.kind = 'trial' ORDER BY r.seq DESC LIMIT 1)
+                 FROM sessions s ORDER BY s.id",
+            )
+            .unwrap();
+        stmt.query_map([], |r| {
+            Ok([
+                (r.get(0)?, r.get(1)?, r.get(2)?),
+                (r.get(3)?, r.get(4)?, r.get(5)?),
+            ])
+        })
+        .unwrap()
+        .collect::<rusqlite::Result<_>>()
+        .unwrap()
+    }
+
+    #[test]
+    fn each_sessions_count_and_last_trial_follow_its_records() {
+        let mut conn = conn();
+        open(&mut conn, new_session("s", "p", false), "S", 0);
+        open(&mut conn, new_session("s", "q", false), "T", 0);
+        let before = kept_and_recounted(&conn);
+        assert_eq!(before[0][0], (0, None, None), "nothing stored yet");
+        // Out of order, with a repeat and a gap: the last trial is the highest seq, not the
+        // last to arrive, and a repeat is not counted twice.
+        let batches: [(&str, Vec<NewRecord>); 5] = [
+            ("S", vec![rec(0, "a"), trial(1, 0, 1), trial(4, 1, 7)]),
+            ("S", vec![trial(2, 0, 2), trial(3, 0, 3)]),
+            ("S", vec![trial(1, 0, 1), trial(2, 0, 2)]),
+            ("T", vec![rec(0, "b")]),
+            ("S", vec![summary(5, 1), rec(6, "c")]),
+        ];
+        for (i, (id, batch)) in batches.iter().enumerate() {
+            add_records(&mut conn, id, &tok(id), batch, i as i64).unwrap();
+            for [kept, recounted] in kept_and_recounted(&conn) {
+                assert_eq!(kept, recounted, "after batch {i}");
+            }
+        }
+        let after = kept_and_recounted(&conn);
+        assert_eq!(after[0][0], (7, Some(1), Some(7)));
+        assert_eq!(after[1][0], (1, None, None), "no trial");
+        // A refused batch (a conflict) stores nothing and counts nothing.
+        add_records(
+            &mut conn,
+            "S",
+            &tok("S"),
+            &[trial(7, 2, 1), rec(0, "other")],
+            9,
+        )
+        .unwrap_err();
+        assert_eq!(kept_and_recounted(&conn), after);
+    }
+
+    #[test]
+    fn migration_5_counts_the_records_stored_before_it() {
+        let mut conn = Connection::open_in_memory().unwrap();
+        for sql in &MIGRATIONS[..4] {
+            conn.execute_batch(sql).unwrap();
+        }
+        conn.execute_batch("PRAGMA user_version = 4").unwrap();
+        conn.execute_batch(
+            "INSERT INTO sessions (id, study_id, platform, participant_id, participant,
+                                   order_row, created_ms, last_seen_ms)
+             VALUES ('a', 's', 'lab', 'p', '{}', 0, 0, 0), ('b', 's', 'lab', 'q', '{}', 1, 0, 0);
+             INSERT INTO records (session_id, seq, kind, data, received_ms) VALUES
+                ('a', 0, 'event', '{\"name\":\"x\"}', 0),
+                ('a', 1, 'trial', '{\"mission\":0,\"site\":1}', 0),
+                ('a', 3, 'trial', '{\"mission\":2,\"site\":40}', 0),
+                ('a', 2, 'trial', '{\"mission\":1,\"site\":9}', 0),
+                ('b', 0, 'event', '{\"name\":\"y\"}', 0);",
+        )
+        .unwrap();
+        migrate(&mut conn).unwrap();
+        let got = kept_and_recounted(&conn);
+        assert_eq!(got[0][0], (4, Some(2), Some(40)));
+        assert_eq!(got[1][0], (1, None, None));
+        for [kept, recounted] in got {
+            assert_eq!(kept, recounted);
+        }
     }
 
     #[test]
