@@ -31,6 +31,8 @@ const OPTION_KEYS = ['value', 'label', 'other'];
 /** Item types that may be attention checks: those whose answer is one of a declared few. */
 const ATTENTION_TYPES = ['likert', 'choice'];
 const QUESTIONNAIRE_KEYS = ['instrument', 'title', 'intro', 'source', 'adapted', 'scale', 'items', 'page_size'];
+/** The smallest `completion.parent_field_chars`: room for the summary of a short study. */
+export const MIN_PARENT_FIELD_CHARS = 500;
 const ORIGIN = /^https?:\/\/[A-Za-z0-9.-]+(?::\d{1,5})?$/;
 
 /**
@@ -186,10 +188,11 @@ export function validateConfig(c, { Study, design }) {
   }
   if (obj(c.completion, 'completion')) {
     str(c.completion.code, 'completion.code', { optional: true, empty: true });
-    url(c.completion.redirect_url, 'completion.redirect_url');
+    redirect(c.completion, url, origin, bad);
     num(c.completion.redirect_delay_s, 'completion.redirect_delay_s', 0, 600, { optional: true });
     if (c.completion.parent_origin !== undefined && c.completion.parent_origin !== null && c.completion.parent_origin !== '') origin(c.completion.parent_origin, 'completion.parent_origin');
-    known(c.completion, 'completion', ['code', 'redirect_url', 'redirect_delay_s', 'parent_origin']);
+    num(c.completion.parent_field_chars, 'completion.parent_field_chars', MIN_PARENT_FIELD_CHARS, 1e6, { integer: true, optional: true });
+    known(c.completion, 'completion', ['code', 'redirect_url', 'redirect_origin', 'redirect_delay_s', 'parent_origin', 'parent_field_chars']);
   }
   if (obj(c.consent, 'consent')) {
     known(c.consent, 'consent', ['title', 'paragraphs', 'agree_label', 'decline_label', 'declined_title', 'declined_message', 'decline_redirect_url', 'declined_on_platform']);
@@ -382,6 +385,24 @@ export function validateConfig(c, { Study, design }) {
   }
   if (obj(c.debrief, 'debrief')) { str(c.debrief.title, 'debrief.title'); texts(c.debrief.paragraphs, 'debrief.paragraphs'); known(c.debrief, 'debrief', ['title', 'paragraphs']); }
   return problems;
+}
+
+/**
+ * `completion.redirect_url`: an http(s) URL with `{name}` placeholders, or one that starts with
+ * a placeholder (the platform's own link back, handed over in the page's address: REDCap's
+ * survey link), which needs `redirect_origin`, the only origin that link may point to
+ * (params.js buildRedirect checks the link against it).
+ */
+function redirect(completion, url, origin, bad) {
+  const { redirect_url: template, redirect_origin: at } = completion;
+  const leads = typeof template === 'string' && /^\{(?!code\})\w+\}/.test(template);
+  if (!leads) url(template, 'completion.redirect_url');
+  if (leads && (at === undefined || at === null || at === '')) {
+    bad('completion.redirect_origin', `is required when completion.redirect_url starts with a placeholder (${template.split('}')[0]}}): the origin the platform's link back must be at, like https://redcap.example.edu`);
+  } else if (at !== undefined && at !== null && at !== '') {
+    if (!leads) bad('completion.redirect_origin', 'applies only to a completion.redirect_url that starts with a placeholder (the platform\'s link back); leave it out');
+    else origin(at, 'completion.redirect_origin');
+  }
 }
 
 /** Platforms that pay per completion: their participants need a code or a redirect back. */

@@ -4,7 +4,8 @@
 import init, { Study, SimulatedHuman, appVersion, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
 import { PAID_PLATFORMS, hashConfig, loadConfig, minScreen, missingStrings, readinessProblems, validateConfig } from './config.js';
 import { choiceKeys, t, useStudyStrings } from './strings.js';
-import { parseParams, identify, buildRedirect, resolveSimulate, resolveSpeed } from './params.js';
+import { parseParams, identify, buildRedirect, redirectProblem, resolveSimulate, resolveSpeed } from './params.js';
+import { parentFields } from './parent-fields.js';
 import { SafeStorage } from './storage.js';
 import { Timers, Stopwatch } from './timers.js';
 import { RecordQueue } from './queue.js';
@@ -32,6 +33,7 @@ async function main() {
   const screens = new ScreensView(root);
   const params = parseParams(location.search);
   if (params.studyProblem) { screens.configErrors([params.studyProblem], 'the page address'); return; }
+  if (params.platformProblems.length > 0) { screens.configErrors(params.platformProblems, 'the page address'); return; }
   const notices = [];
   let flowRef = null; let queueRef = null;
   // Storage: localStorage, or memory when the browser refuses it (the participant is told).
@@ -113,6 +115,9 @@ async function main() {
   const missing = config.allow_simulation ? missingStrings(config) : [];
   if (unready.length + missing.length > 0) status.pilotWarnings([...unready, ...missing]);
   if (unready.length > 0) notices.push({ name: 'not_ready_to_go_live', problems: unready.map((p) => p.field) });
+  // A link back the platform handed over that the page will not follow: recorded at the start.
+  const refused = redirectProblem(config.completion.redirect_url, params.all, config.completion.redirect_origin);
+  if (refused) notices.push({ name: 'redirect_refused', reason: refused.reason });
   const store = {
     load: () => JSON.parse(storage.getItem(`${key}:state`) ?? 'null'),
     save: (state) => storage.setItem(`${key}:state`, JSON.stringify(state)),
@@ -145,17 +150,22 @@ async function main() {
       },
     },
     mission,
-    buildRedirect: (template, code) => buildRedirect(template, params.all, code),
+    buildRedirect: (template, code) => buildRedirect(template, params.all, code, config.completion.redirect_origin),
     redirect: (url, delaySeconds) => timers.after(delaySeconds * 1000, () => location.assign(url)),
-    studyCompleted: ({ code }) => {
+    studyCompleted: ({ code, records }) => {
       root.dataset.completed = 'true';
-      // Embedded (not via the postmessage endpoint, which has its own 'complete' exchange): the
-      // parent is told only at the origin the config names, never '*', so no other page that
-      // frames the study can read the code.
-      const parentOrigin = config.completion.parent_origin;
-      if (window.parent !== window && config.endpoint.type !== 'postmessage' && parentOrigin) {
-        window.parent.postMessage({ source: 'trustaware', type: 'finished', completion_code: code }, parentOrigin);
-      }
+      // Embedded: the parent is told only at the origin the config names (the postmessage
+      // endpoint's, else completion.parent_origin), never '*', so no other page that frames the
+      // study can read the code. It gets embedded-data fields within its size limit.
+      const postmessage = config.endpoint.type === 'postmessage';
+      const parentOrigin = postmessage ? config.endpoint.target_origin : config.completion.parent_origin;
+      if (window.parent === window || !parentOrigin) return;
+      const sessionId = flow.state.session.sessionId;
+      const fields = parentFields({
+        records, sessionId, code, withRecords: postmessage, limit: config.completion.parent_field_chars,
+        fullData: postmessage ? 'the parent page (the trustaware_<kind> fields)' : `the ${config.endpoint.type} endpoint, session ${sessionId}`,
+      });
+      window.parent.postMessage({ source: 'trustaware', type: 'finished', completion_code: code, session_id: sessionId, fields }, parentOrigin);
     },
   };
   // Under simulation the mission clock advances by the simulated person's own response times
