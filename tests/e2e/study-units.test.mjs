@@ -183,7 +183,8 @@ test('a collector that refuses every batch with 409 is given up on after a few r
 });
 
 // ---- URL switches ----------------------------------------------------------------------------
-import { parseParams, resolveSimulate, resolveSpeed, studyPath } from '../../web/app/params.js';
+import { buildRedirect, identify, parseParams, redirectProblem, resolveSimulate, resolveSpeed, studyPath } from '../../web/app/params.js';
+import { parentFields } from '../../web/app/parent-fields.js';
 
 test('?speed= applies only with simulate=1 or allow_speed; otherwise ignored and reported', () => {
   assert.deepEqual(resolveSpeed(parseParams('?speed=50&simulate=1'), {}), { speed: 50, ignored: null });
@@ -232,6 +233,71 @@ test('?study= accepts only a relative path under studies/', () => {
     assert.equal(r.problem.field, 'study', bad);
   }
   assert.equal(parseParams('?study=https%3A%2F%2Fevil.example%2Fc.json').studyProblem.field, 'study');
+});
+
+test('the survey platforms\' ids name the participant; the recruitment platform\'s id comes first', () => {
+  const who = (search) => identify(parseParams(search).platformIds, null, () => 'anon-x');
+  assert.deepEqual(who('?ls_token=tok1&ls_savedid=55'), { platform: 'limesurvey', id: 'tok1' });
+  assert.deepEqual(who('?ls_savedid=55&ls_sid=111111'), { platform: 'limesurvey', id: '55' }, 'a survey without a participant list: the response id');
+  assert.deepEqual(who('?sosci_case=c4se&sosci_ref=panel-7'), { platform: 'sosci', id: 'c4se' });
+  assert.deepEqual(who('?redcap_record=17'), { platform: 'redcap', id: '17' });
+  assert.deepEqual(who('?PROLIFIC_PID=p9&sosci_case=c4se'), { platform: 'prolific', id: 'p9' }, 'Prolific through SoSci: Prolific pays');
+  assert.deepEqual(who('?participant=L1&redcap_record=17'), { platform: 'redcap', id: '17' }, 'the platform\'s own id before the generic one');
+  assert.deepEqual(who('?lang=en'), { platform: 'anonymous', id: 'anon-x' });
+  assert.deepEqual(parseParams('?sosci_case=c4se&sosci_ref=panel-7').platformIds, { sosci_case: 'c4se', sosci_ref: 'panel-7' }, 'both recorded');
+});
+
+test('a hostile platform id (too long, control characters) is refused by name, never cut to fit', () => {
+  const long = parseParams(`?ls_token=${'x'.repeat(257)}`);
+  assert.deepEqual(long.platformIds, {}, 'not used at all');
+  assert.equal(long.platformProblems[0].field, 'ls_token');
+  assert.match(long.platformProblems[0].reason, /257 characters long; a platform id may have at most 256/);
+  assert.deepEqual(parseParams(`?ls_token=${'x'.repeat(256)}`).platformIds.ls_token.length, 256, '256 is allowed');
+  assert.deepEqual(parseParams(`?PROLIFIC_PID=${'é'.repeat(256)}`).platformProblems, [], 'characters, not bytes, are counted');
+  for (const bad of ['a%0Ab', 'a%09b', 'a%00b', 'a%7Fb', 'a%C2%85b']) {
+    const p = parseParams(`?redcap_record=${bad}`);
+    assert.equal(p.platformProblems[0]?.field, 'redcap_record', bad);
+    assert.match(p.platformProblems[0].reason, /control character/, bad);
+  }
+  assert.deepEqual(parseParams('?PROLIFIC_PID=a%0Ab&sosci_case=ok').platformIds, { sosci_case: 'ok' });
+});
+
+test('the completion redirect: placeholders URL-encoded; a handed-over link back only at completion.redirect_origin', () => {
+  const all = (search) => parseParams(search).all;
+  assert.equal(buildRedirect('https://ls.example/index.php/222222?token={ls_token}&lang={lang}&trustaware_code={code}', all('?ls_token=a b&lang=de'), 'C&1'),
+    'https://ls.example/index.php/222222?token=a%20b&lang=de&trustaware_code=C%261');
+  const redcap = 'https://redcap.example.edu';
+  const template = '{redcap_return}&trustaware_code={code}';
+  for (const [link, ok] of [[`${redcap}/surveys/?s=RET17`, true], [`${redcap}/surveys/?sq=Q17`, true],
+    ['https://evil.example/surveys/?s=RET17', false], [`${redcap}.evil.example/surveys/?s=1`, false], ['javascript:alert(1)', false],
+    ['/surveys/?s=RET17', false], [null, false]]) {
+    const params = link === null ? {} : { redcap_return: link };
+    assert.equal(buildRedirect(template, params, 'C1', redcap), ok ? `${link}&trustaware_code=C1` : '', String(link));
+    assert.equal(redirectProblem(template, params, redcap)?.field, ok ? undefined : 'completion.redirect_url', String(link));
+  }
+  // REDCap pipes the link as it is, not URL-encoded: the page's address still yields it whole.
+  assert.equal(buildRedirect(template, all(`?redcap_record=17&redcap_return=${redcap}/surveys/?s=RET17`), 'C1', redcap), `${redcap}/surveys/?s=RET17&trustaware_code=C1`);
+  assert.match(redirectProblem(template, { redcap_return: 'https://evil.example/x' }, redcap).reason, /must be a link at https:\/\/redcap\.example\.edu .*got one at https:\/\/evil\.example/);
+  assert.equal(buildRedirect('{code}', {}, 'C1'), 'C1', '{code} first is not a handed-over link');
+});
+
+test('parent fields: each within the limit, a field over it left out and named, never cut; the summary holds the missions', () => {
+  const records = [
+    { seq: 0, kind: 'session_meta', data: { a: 1 } },
+    ...Array.from({ length: 40 }, (_, i) => ({ seq: i + 1, kind: 'trial', data: { site: i, pad: 'x'.repeat(50) } })),
+    { seq: 41, kind: 'mission_summary', data: { mission: 0, performance: 61.5 } },
+  ];
+  const f = parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: true, limit: 1000 });
+  assert.equal(f.trustaware_over_limit, 'trustaware_trial');
+  assert.equal('trustaware_trial' in f, false);
+  assert.deepEqual(JSON.parse(f.trustaware_mission_summary), [records[41]]);
+  assert.deepEqual(JSON.parse(f.trustaware_summary), { session_id: 's1', completion_code: 'C1', records: 42, full_data: 'here', missions: [{ mission: 0, performance: 61.5 }] });
+  const exact = JSON.stringify(records.filter((r) => r.kind === 'trial')).length;
+  assert.equal(parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: true, limit: exact }).trustaware_over_limit, '', 'a field exactly at the limit is sent');
+  const collector = parentFields({ records, sessionId: 's1', code: null, fullData: 'the collector endpoint, session s1', withRecords: false });
+  assert.deepEqual(Object.keys(collector).sort(), ['trustaware_code', 'trustaware_over_limit', 'trustaware_session', 'trustaware_summary']);
+  assert.equal(collector.trustaware_code, '');
+  assert.equal(parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: false, limit: 20 }).trustaware_over_limit, 'trustaware_summary', 'even the summary is flagged, not cut');
 });
 
 // ---- config validation -----------------------------------------------------------------------
@@ -348,6 +414,18 @@ test('endpoint.url must be http(s); postMessage origins must be named, never "*"
   const parent = structuredClone(DEFAULT);
   parent.completion.parent_origin = '*';
   assert.deepEqual(fieldsOf(parent), ['completion.parent_origin']);
+});
+
+test('completion: a redirect that starts with a handed-over link needs redirect_origin; parent_field_chars is a whole number', () => {
+  const with_ = (completion) => { const c = structuredClone(DEFAULT); Object.assign(c.completion, completion); return fieldsOf(c); };
+  assert.deepEqual(with_({ redirect_url: '{redcap_return}&trustaware_code={code}', redirect_origin: 'https://redcap.example.edu' }), []);
+  assert.deepEqual(with_({ redirect_url: '{redcap_return}&trustaware_code={code}' }), ['completion.redirect_origin']);
+  assert.deepEqual(with_({ redirect_url: '{redcap_return}', redirect_origin: 'https://redcap.example.edu/surveys' }), ['completion.redirect_origin']);
+  assert.deepEqual(with_({ redirect_url: '{redcap_return}', redirect_origin: '*' }), ['completion.redirect_origin']);
+  assert.deepEqual(with_({ redirect_url: 'https://ls.example/index.php/2?token={ls_token}', redirect_origin: 'https://ls.example' }), ['completion.redirect_origin'], 'only for a handed-over link');
+  assert.deepEqual(with_({ redirect_url: '{code}' }), ['completion.redirect_url'], '{code} is not a link');
+  assert.deepEqual(with_({ parent_field_chars: 15000 }), []);
+  for (const bad of [499, 600.5, '15000', 2e6]) assert.deepEqual(with_({ parent_field_chars: bad }), ['completion.parent_field_chars'], String(bad));
 });
 
 test('every AgentConfig field is passed to the agent, and its errors name agent.<field>', () => {
