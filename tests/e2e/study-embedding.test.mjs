@@ -14,7 +14,7 @@ import { createServer } from 'node:http';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launchBrowser, tempDir, startStaticServer, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, shot, watchErrors, shortStudy } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, shot, watchErrors, shortStudy, waitScreen } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 /** What the test adds to the study link: the simulated participant, fast (a pilot config allows it). */
@@ -152,6 +152,36 @@ test('REDCap: "Redirect to a URL" pipes [record-name] and the record\'s survey l
     assert.ok(session, 'the collector holds the session under the REDCap record');
     assert.equal(session.completed, true);
   } finally { await redcap.close(); }
+});
+
+test('REDCap: a link back at another origin is not followed; the code is shown and the refusal recorded', async () => {
+  const config = studyWithRedirect('{redcap_return}&trustaware_code={code}', { redirect_origin: 'https://redcap.example.edu' });
+  const context = await contextWith(config);
+  const page = await context.newPage();
+  const errors = watchErrors(page);
+  await page.goto(`${collector.url}/?redcap_record=18&redcap_return=${encodeURIComponent('https://evil.example/surveys/?s=X')}&${PILOT}&sim_seed=37`);
+  await waitScreen(page, 'completion', 90000);
+  assert.equal(await page.textContent('#completion-code'), 'SHORT-CODE', 'the participant still gets the code');
+  await page.waitForTimeout(500); // redirect_delay_s is 0: a redirect would have happened
+  assert.ok(page.url().startsWith(collector.url), 'still on the study page');
+  const session = (await exportJson(collector)).sessions.find((s) => s.participant.platform === 'redcap' && s.participant.id === '18');
+  const refused = session.records.find((r) => r.kind === 'event' && r.data.name === 'redirect_refused');
+  assert.match(refused?.data.reason ?? '', /must be a link at https:\/\/redcap\.example\.edu .*https:\/\/evil\.example/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a hostile platform id in the link (a control character, too long) stops the page, naming the parameter', async () => {
+  const context = await contextWith(shortStudy(DEFAULT));
+  const page = await context.newPage();
+  for (const [query, reason] of [['ls_token=tok%0Aevil', /control character/], [`redcap_record=${'7'.repeat(300)}`, /300 characters long; a platform id may have at most 256/]]) {
+    await page.goto(`${collector.url}/?${query}`);
+    await waitScreen(page, 'config-errors');
+    const row = await page.textContent('table.problems tbody');
+    assert.match(row, new RegExp(query.split('=')[0]), query);
+    assert.match(row, reason, query);
+  }
+  await context.close();
 });
 
 /** The Qualtrics-style parent page framing the study at `studyUrl`; resolves to the fields it got. */
