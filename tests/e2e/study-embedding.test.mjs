@@ -181,6 +181,7 @@ test('a hostile platform id in the link (a control character, too long) stops th
     assert.match(row, new RegExp(query.split('=')[0]), query);
     assert.match(row, reason, query);
   }
+  await shot(page, 'embedding-hostile-id');
   await context.close();
 });
 

@@ -5,7 +5,9 @@
 //   page {type:'records', id, records}               parent {type:'ack', id, acked_through}
 //   page {type:'complete', id}                       parent {type:'completed', id, completion_code?}
 // The parent answers each request by its `id`; no answer within the timeout counts as a failure
-// and is retried like a network error.
+// and is retried like a network error. After 'completed' the page posts (main.js, unanswered)
+//   page {type:'finished', completion_code, session_id, fields}
+// with the embedded-data fields of parent-fields.js (docs/embedding.md, Qualtrics).
 
 /**
  * @param {{target_origin?: string, timeout_ms?: number}} [config]
