@@ -362,10 +362,8 @@ fn durations(
     study_id: &str,
 ) -> Result<(Option<f64>, Option<f64>, usize), ApiError> {
     let mut stmt = conn.prepare(
-        "SELECT json_extract(r.data, '$.elapsed_s'), json_extract(r.data, '$.sites')
-         FROM records r JOIN sessions s ON s.id = r.session_id
-         WHERE r.kind = 'mission_summary' AND s.study_id = ?1 AND s.pilot = 0
-           AND s.excluded_reason IS NULL",
+        "SELECT m.elapsed_s, m.sites FROM mission_times m JOIN sessions s ON s.id = m.session_id
+         WHERE s.study_id = ?1 AND s.pilot = 0 AND s.excluded_reason IS NULL",
     )?;
     let rows: Vec<(Option<f64>, Option<f64>)> = stmt
         .query_map(params![study_id], |r| Ok((r.get(0)?, r.get(1)?)))?
@@ -454,17 +452,18 @@ pub async fn overview(
     })))
 }
 
-/// `{key: [...]}`: what `f` lists for each study the query names, concatenated.
+/// `{key: [...]}`: what `f` lists for each study the query names, concatenated (serialized as
+/// it is, without a `Value` tree in between: the sessions list is large).
 async fn listed<T: Serialize + Send + 'static>(
     state: Shared,
     headers: HeaderMap,
     query: BTreeMap<String, String>,
-    key: &str,
+    key: &'static str,
     f: impl Fn(&Connection, &Studies, &str, i64) -> Result<Vec<T>, ApiError> + Send + 'static,
-) -> Result<Json<Value>, ApiError> {
+) -> Result<Json<BTreeMap<&'static str, Vec<T>>>, ApiError> {
     let lists = per_study(&state, &headers, &query, f).await?;
     let all: Vec<T> = lists.into_iter().flatten().collect();
-    Ok(Json(json!({ key: all })))
+    Ok(Json(BTreeMap::from([(key, all)])))
 }
 
 /// One study's sessions, each with its count of problems.
@@ -497,15 +496,19 @@ fn listed_problems(
 /// The query string, as the list endpoints take it.
 type Params = Query<BTreeMap<String, String>>;
 /// A list endpoint's answer.
-type Listed = Result<Json<Value>, ApiError>;
+type Listed<T> = Result<Json<BTreeMap<&'static str, Vec<T>>>, ApiError>;
 
 /// `GET /api/v1/admin/sessions[?study=]`.
-pub async fn sessions(State(s): State<Shared>, h: HeaderMap, Query(q): Params) -> Listed {
+pub async fn sessions(
+    State(s): State<Shared>,
+    h: HeaderMap,
+    Query(q): Params,
+) -> Listed<SessionSummary> {
     listed(s, h, q, "sessions", listed_sessions).await
 }
 
 /// `GET /api/v1/admin/events[?study=]`: the problems across sessions.
-pub async fn events(State(s): State<Shared>, h: HeaderMap, Query(q): Params) -> Listed {
+pub async fn events(State(s): State<Shared>, h: HeaderMap, Query(q): Params) -> Listed<Problem> {
     listed(s, h, q, "events", listed_problems).await
 }
 

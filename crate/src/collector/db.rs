@@ -78,8 +78,8 @@ CREATE TABLE audit (
     r#"
 -- What the console lists of every session, kept as records are stored instead of read from
 -- them at every request (docs/benchmarks.md "the console's requests"): how many records the
--- session has and where its last trial (the highest seq) was. Records are deleted only with
--- their session (a withdrawal), so inserts are all these follow.
+-- session has, where its last trial (the highest seq) was, and its missions' durations.
+-- Records are deleted only with their session (a withdrawal), so inserts are all these follow.
 ALTER TABLE sessions ADD COLUMN record_count INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE sessions ADD COLUMN last_trial_seq INTEGER;  -- NULL: no trial yet
 ALTER TABLE sessions ADD COLUMN last_mission INTEGER;
@@ -102,6 +102,22 @@ CREATE TRIGGER records_last_trial AFTER INSERT ON records WHEN NEW.kind = 'trial
                         last_mission = json_extract(NEW.data, '$.mission'),
                         last_site = json_extract(NEW.data, '$.site')
     WHERE id = NEW.session_id AND (last_trial_seq IS NULL OR last_trial_seq < NEW.seq);
+END;
+-- The missions' durations (admin::durations), kept as summaries are stored.
+CREATE TABLE mission_times (
+    session_id  TEXT NOT NULL REFERENCES sessions (id) ON DELETE CASCADE,
+    seq         INTEGER NOT NULL,
+    elapsed_s   REAL,
+    sites       REAL,
+    PRIMARY KEY (session_id, seq)
+) WITHOUT ROWID;
+INSERT INTO mission_times
+    SELECT session_id, seq, json_extract(data, '$.elapsed_s'), json_extract(data, '$.sites')
+    FROM records WHERE kind = 'mission_summary';
+CREATE TRIGGER records_mission_time AFTER INSERT ON records
+WHEN NEW.kind = 'mission_summary' BEGIN
+    INSERT INTO mission_times VALUES (NEW.session_id, NEW.seq,
+        json_extract(NEW.data, '$.elapsed_s'), json_extract(NEW.data, '$.sites'));
 END;
 -- The problem events by name, without reading every event record (admin::problems).
 CREATE INDEX records_event_name ON records (json_extract(data, '$.name'), session_id)
@@ -1158,9 +1174,12 @@ mod tests {
         }
     }
 
+    /// A session's record count and last trial's mission and site.
+    type Kept = (i64, Option<i64>, Option<i64>);
+
     /// What migration 5 keeps in `sessions`, and the same read from the records themselves
     /// (the queries the console ran at every request before).
-    fn kept_and_recounted(conn: &Connection) -> Vec<[(i64, Option<i64>, Option<i64>); 2]> {
+    fn kept_and_recounted(conn: &Connection) -> Vec<[Kept; 2]> {
         let mut stmt = conn
             .prepare(
                 "SELECT record_count, last_mission, last_site,
@@ -1218,6 +1237,29 @@ mod tests {
         )
         .unwrap_err();
         assert_eq!(kept_and_recounted(&conn), after);
+        // The missions' durations, kept as the summaries arrive; gone with a withdrawal.
+        let timed = NewRecord {
+            data: r#"{"elapsed_s":612.5,"mission":2,"sites":40}"#.into(),
+            ..summary(7, 2)
+        };
+        add_records(&mut conn, "S", &tok("S"), &[timed], 10).unwrap();
+        let times = |conn: &Connection| -> Vec<(String, i64, Option<f64>, Option<f64>)> {
+            conn.prepare("SELECT * FROM mission_times ORDER BY session_id, seq")
+                .unwrap()
+                .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+                .unwrap()
+                .collect::<rusqlite::Result<_>>()
+                .unwrap()
+        };
+        assert_eq!(
+            times(&conn),
+            [
+                ("S".into(), 5, None, None),
+                ("S".into(), 7, Some(612.5), Some(40.0))
+            ]
+        );
+        withdraw(&mut conn, Withdrawing::Session("S"), 11).unwrap();
+        assert_eq!(times(&conn), []);
     }
 
     #[test]
@@ -1236,12 +1278,19 @@ mod tests {
                 ('a', 1, 'trial', '{\"mission\":0,\"site\":1}', 0),
                 ('a', 3, 'trial', '{\"mission\":2,\"site\":40}', 0),
                 ('a', 2, 'trial', '{\"mission\":1,\"site\":9}', 0),
+                ('a', 4, 'mission_summary', '{\"elapsed_s\":300,\"sites\":40}', 0),
                 ('b', 0, 'event', '{\"name\":\"y\"}', 0);",
         )
         .unwrap();
         migrate(&mut conn).unwrap();
         let got = kept_and_recounted(&conn);
-        assert_eq!(got[0][0], (4, Some(2), Some(40)));
+        let timed: (i64, f64) = conn
+            .query_row("SELECT seq, elapsed_s FROM mission_times", [], |r| {
+                Ok((r.get(0)?, r.get(1)?))
+            })
+            .unwrap();
+        assert_eq!(timed, (4, 300.0), "the summary stored before");
+        assert_eq!(got[0][0], (5, Some(2), Some(40)));
         assert_eq!(got[1][0], (1, None, None));
         for [kept, recounted] in got {
             assert_eq!(kept, recounted);
