@@ -193,3 +193,40 @@ test('the console follows participants live; an exclusion changes the analysis a
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('a withdrawal from the console deletes the participant\'s data, after the id is typed, and the audit keeps no id', async () => {
+  const gone = await participant('gone-0');
+  await records(gone, [['event', { name: 'interface', choice_keys: ['y', 'n'] }], ['event', { name: 'practice_done', sites: 3, time_spent_s: 40 }]]);
+  const stays = await participant('stays-0');
+  const { context, page, errors } = await openConsole();
+  await login(page, collector.token);
+  await page.locator('#sessions tbody tr', { hasText: 'gone-0' }).waitFor();
+  assert.equal(await page.locator('#audit-none').isVisible(), true, 'no withdrawal yet');
+
+  await page.getByRole('button', { name: 'Withdraw gone-0: delete their data', exact: true }).click();
+  assert.match(await page.locator('#withdraw-who').innerText(), /Participant gone-0 \(prolific\) withdraws from study value-alignment-trust/);
+  assert.deepEqual(await a11y(page), []);
+  // A wrong id deletes nothing: the dialog stays, says what to type.
+  await page.fill('#withdraw-confirm-id', 'gone-1');
+  await page.click('#withdraw-confirm');
+  assert.equal(await page.locator('#withdraw-dialog').isVisible(), true);
+  assert.equal(await page.locator('#withdraw-confirm-id').evaluate((i) => i.validationMessage), 'Type gone-0 exactly to delete this participant\'s data.');
+  await shot(page, 'admin-withdraw-dialog');
+  await page.fill('#withdraw-confirm-id', 'gone-0');
+  await page.click('#withdraw-confirm');
+  await until(() => page.locator('#withdraw-result').innerText().then((t) => t !== ''), { what: 'the withdrawal done' });
+  assert.equal(await page.locator('#withdraw-result').innerText(), 'Participant gone-0\'s data are deleted: 1 session(s) and 2 record(s) of study value-alignment-trust.');
+  await until(async () => (await page.locator('#sessions tbody tr', { hasText: 'gone-0' }).count()) === 0, { what: 'the row gone' });
+  assert.equal(await page.locator('#sessions tbody tr', { hasText: 'stays-0' }).count(), 1, 'another participant stays');
+  const audit = await page.locator('#audit tbody tr').last().innerText();
+  assert.match(audit, /withdrawal\tvalue-alignment-trust\t1\t2$/);
+  assert.equal(audit.includes('gone-0') || audit.includes(gone.session_id), false, 'the audit names nobody');
+
+  // The collector agrees: the session is gone from the export, the other one is there.
+  const exported = await (await fetch(`${collector.url}/api/v1/export?format=json&study=${STUDY}`, { headers: { authorization: `Bearer ${collector.token}` } })).text();
+  assert.equal(exported.includes(gone.session_id), false);
+  assert.equal(exported.includes(stays.session_id), true);
+  await shot(page, 'admin-withdrawn');
+  assert.deepEqual(errors, []);
+  await context.close();
+});

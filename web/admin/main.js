@@ -2,11 +2,11 @@
 // `trustaware serve` at /admin. Asks for the admin token once and keeps it in this module's
 // memory only (never in the URL or in storage), sends it as a Bearer header, and polls the
 // collector's admin API (docs/api.md): the overview, the sessions and the problem events of the
-// chosen study. Excluding a session, the record stream, the downloads and the results report
-// are requests too; the report is the analysis module's (through ../analyze/report.js, as
+// chosen study, and the withdrawals' audit. Excluding a session, deleting a withdrawn
+// participant's data, the record stream, the downloads and the results report are requests too; the report is the analysis module's (through ../analyze/report.js, as
 // web/analyze.html shows it). Without a valid token nothing of the data is shown.
-import { adminFetch, showReport } from '../analyze/report.js';
-import { renderEvents, renderOverview, renderSessions, when } from './views.js';
+import { adminFetch, readExport, showReport } from '../analyze/report.js';
+import { renderAudit, renderEvents, renderOverview, renderSessions, when } from './views.js';
 
 /** How often the console asks again. */
 const POLL_MS = 3000;
@@ -18,12 +18,14 @@ const status = $('status');
 
 /** The admin token: this tab's memory only. @type {string | null} */
 let token = null;
-/** @type {{overview: any, sessions: any[], events: any[], at: number} | null} */
+/** @type {{overview: any, sessions: any[], events: any[], audit: any[], at: number} | null} */
 let data = null;
 /** @type {ReturnType<typeof setInterval> | null} */
 let timer = null;
 /** The session the exclusion dialog is about. @type {any} */
 let excluding = null;
+/** The session whose participant the withdrawal dialog is about. @type {any} */
+let withdrawing = null;
 
 /** @param {string} message @param {boolean} [error] */
 function say(message, error = false) {
@@ -49,7 +51,8 @@ function close(why) {
   token = null;
   data = null;
   $('console').hidden = true;
-  for (const id of ['counts', 'rows', 'problem-counts', 'events', 'sessions']) $(id).tBodies[0].replaceChildren();
+  for (const id of ['counts', 'rows', 'problem-counts', 'events', 'sessions', 'audit']) $(id).tBodies[0].replaceChildren();
+  $('withdraw-result').textContent = '';
   $('records').textContent = '';
   $('report').hidden = true;
   $('report').srcdoc = '';
@@ -76,7 +79,8 @@ function renderAll() {
   }
   renderOverview(study, data.overview.abandon_after_s);
   renderEvents(data.events, showRecords);
-  const n = renderSessions(data.sessions, $('filter').value, { records: (s) => showRecords(s.session_id), exclude: askExclusion, lift, sort: renderAll });
+  renderAudit(data.audit.filter((a) => a.study_id === study.study_id));
+  const n = renderSessions(data.sessions, $('filter').value, { records: (s) => showRecords(s.session_id), exclude: askExclusion, lift, withdraw: askWithdrawal, sort: renderAll });
   say(`Study ${study.study_id}: ${n} of ${data.sessions.length} sessions shown.`);
   tick();
 }
@@ -94,10 +98,10 @@ async function update() {
     fillStudies(overview.studies);
     const q = studyQuery();
     if (q === '') {
-      data = { overview, sessions: [], events: [], at: Date.now() };
+      data = { overview, sessions: [], events: [], audit: [], at: Date.now() };
     } else {
-      const [sessions, events] = await Promise.all([get(`/api/v1/admin/sessions${q}`), get(`/api/v1/admin/events${q}`)]);
-      data = { overview, sessions: sessions.sessions, events: events.events, at: Date.now() };
+      const [sessions, events, audit] = await Promise.all([get(`/api/v1/admin/sessions${q}`), get(`/api/v1/admin/events${q}`), get('/api/v1/admin/audit')]);
+      data = { overview, sessions: sessions.sessions, events: events.events, audit: audit.audit, at: Date.now() };
     }
   } catch (e) {
     if (e.refused) close(`${e.message}. Nothing is shown without a valid token.`);
@@ -147,6 +151,29 @@ async function setExclusion(method, s, reason) {
 /** @param {any} s */
 const lift = (s) => setExclusion('DELETE', s);
 
+/** @param {any} s */
+function askWithdrawal(s) {
+  withdrawing = s;
+  $('withdraw-who').textContent = `Participant ${s.participant_id} (${s.platform}) withdraws from study ${s.study_id}: every session of theirs in it (all attempts) and every record of those sessions will be deleted.`;
+  $('withdraw-confirm-id').value = '';
+  $('withdraw-dialog').showModal();
+}
+
+/** Deletes the participant's data (DELETE the session: all their sessions go), then updates. @param {any} s */
+async function withdraw(s) {
+  let deleted;
+  try {
+    deleted = await (await adminFetch(base, `/api/v1/admin/sessions/${encodeURIComponent(s.session_id)}`, token, { method: 'DELETE' })).json();
+  } catch (e) {
+    say(e.message, true);
+    return;
+  }
+  $('withdraw-result').textContent = `Participant ${s.participant_id}'s data are deleted: ${deleted.sessions} session(s) and ${deleted.records} record(s) of study ${deleted.study_id}.`;
+  $('record-view').hidden = true;
+  await update();
+  if (!$('report').hidden) await analyze();
+}
+
 /** The export of every table, downloaded as a file (the token cannot go in a link). @param {HTMLButtonElement} b */
 async function download(b) {
   const q = b.dataset.study !== undefined ? studyQuery() : '';
@@ -168,8 +195,13 @@ async function analyze() {
   const note = $('analysis-status');
   note.textContent = 'Analyzing...';
   try {
-    const text = await (await adminFetch(base, '/api/v1/export?format=json', token)).text();
-    await showReport($('report'), text, { include_simulated: $('include-simulated').checked, include_incomplete: false, strict: false, study: $('study').value || null, min_answered: 0.5 });
+    const res = await adminFetch(base, '/api/v1/export?format=json', token);
+    const exported = await readExport(res.body, Number(res.headers.get('content-length')) || 0);
+    try {
+      await showReport($('report'), exported, { include_simulated: $('include-simulated').checked, include_incomplete: false, strict: false, study: $('study').value || null, min_answered: 0.5 });
+    } finally {
+      exported.free();
+    }
     note.textContent = `Report of ${when(Date.now())} (below).`;
   } catch (e) {
     note.textContent = e.message;
@@ -202,4 +234,17 @@ $('exclude-form').addEventListener('submit', (/** @type {SubmitEvent} */ e) => {
   if (reason === '') { e.preventDefault(); $('exclude-reason').focus(); return; }
   setExclusion('POST', excluding, reason);
 });
+$('withdraw-form').addEventListener('submit', (/** @type {SubmitEvent} */ e) => {
+  const submitter = /** @type {HTMLButtonElement | null} */ (e.submitter);
+  if (submitter?.value !== 'withdraw' || !withdrawing) return;
+  const typed = $('withdraw-confirm-id');
+  if (typed.value.trim() !== withdrawing.participant_id.trim()) {
+    e.preventDefault();
+    typed.setCustomValidity(`Type ${withdrawing.participant_id} exactly to delete this participant's data.`);
+    typed.reportValidity();
+    return;
+  }
+  withdraw(withdrawing);
+});
+$('withdraw-confirm-id').addEventListener('input', () => $('withdraw-confirm-id').setCustomValidity(''));
 setInterval(tick, 1000);

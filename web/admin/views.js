@@ -112,9 +112,9 @@ export const sorting = { column: 3, descending: false };
 
 /**
  * The sessions (`GET /api/v1/admin/sessions`) matching `filter`, sorted by `sorting`, each with
- * its record stream and exclusion buttons.
+ * its record stream, exclusion and withdrawal buttons.
  * @param {object[]} sessions @param {string} filter
- * @param {{records: (s: object) => void, exclude: (s: object) => void, lift: (s: object) => void, sort: () => void}} on
+ * @param {{records: (s: object) => void, exclude: (s: object) => void, lift: (s: object) => void, withdraw: (s: object) => void, sort: () => void}} on
  */
 export function renderSessions(sessions, filter, on) {
   const table = /** @type {HTMLTableElement} */ (document.getElementById('sessions'));
@@ -162,9 +162,29 @@ export function renderSessions(sessions, filter, on) {
     toggle.type = 'button';
     toggle.setAttribute('aria-label', `${s.excluded ? 'Lift exclusion of' : 'Exclude'} ${s.participant_id}`);
     toggle.addEventListener('click', () => (s.excluded ? on.lift(s) : on.exclude(s)));
-    td.append(records, toggle);
+    const withdraw = el('button', 'Withdraw');
+    withdraw.type = 'button';
+    withdraw.setAttribute('aria-label', `Withdraw ${s.participant_id}: delete their data`);
+    withdraw.addEventListener('click', () => on.withdraw(s));
+    td.append(records, toggle, withdraw);
     tr.append(td);
     body.append(tr);
   }
   return shown.length;
+}
+
+/**
+ * The withdrawals (`GET /api/v1/admin/audit`), newest first: when, the study and how much was
+ * deleted (the audit keeps no id).
+ * @param {{at_ms: number, action: string, study_id: string, sessions: number, records: number}[]} audit
+ */
+export function renderAudit(audit) {
+  const table = /** @type {HTMLTableElement} */ (document.getElementById('audit'));
+  table.tBodies[0].replaceChildren(...[...audit].reverse().map((a) => {
+    const tr = el('tr');
+    cells(tr, [when(a.at_ms), a.action, a.study_id, a.sessions, a.records]);
+    return tr;
+  }));
+  table.hidden = audit.length === 0;
+  document.getElementById('audit-none').hidden = audit.length > 0;
 }
