@@ -2,11 +2,13 @@
 //! headless Chromium (`wasm-pack test --headless --chrome crate --test browser_analysis
 //! --features analysis`): a sweep run in chunks gives the native numbers
 //! (`tests/fixtures/seeded-sweep.json`), and a power analysis run in ranges of replications and
-//! merged writes `trustaware power`'s CSV byte for byte (`tests/fixtures/power-small.csv`).
+//! merged writes `trustaware power`'s CSV byte for byte (`tests/fixtures/power-small.csv`);
+//! an export read in chunks (`ExportFile`) is the same report as its whole text.
 #![cfg(all(target_arch = "wasm32", feature = "analysis"))]
 
 use serde_json::{Value, json};
-use trustaware::wasm_analysis::{PowerPlan, Simulation};
+use trustaware::wasm_analysis::{ExportFile, PowerPlan, Simulation, analyze_export};
+use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
 wasm_bindgen_test_configure!(run_in_browser);
@@ -74,4 +76,66 @@ fn power_plan_in_ranges_writes_the_clis_csv() {
     bad["participants"] = json!("2:1:4");
     let e = PowerPlan::new(STUDY, js(&bad)).err().unwrap();
     assert!(message(e).contains("participants"));
+}
+
+/// A one-session export whose participant id has multi-byte UTF-8 characters.
+fn small_export() -> String {
+    json!({"sessions": [{
+        "session_id": "s-1", "study_id": "value-alignment-trust", "attempt": 0, "attempt_of": null,
+        "completed": true, "completed_at_ms": 5, "created_at_ms": 0, "last_seen_at_ms": 5,
+        "order_row": 0, "condition_order": ["non-learner", "non-adaptive", "adaptive"],
+        "participant": {"id": "pü-łø-☃", "platform": "lab"}, "pilot": false,
+        "excluded": false, "exclusion_reason": null, "records": []
+    }]})
+    .to_string()
+}
+
+#[wasm_bindgen_test]
+fn an_export_read_in_chunks_is_the_report_of_its_text() {
+    let text = small_export();
+    let whole = analyze_export(&text, JsValue::UNDEFINED).map_err(message);
+    assert!(
+        whole
+            .as_ref()
+            .is_ok_and(|h| h.starts_with("<!doctype html>")),
+        "{whole:?}"
+    );
+    let bytes = text.as_bytes();
+    // Every chunk size, so some chunks end inside a multi-byte character.
+    for chunk in 1..=7 {
+        let mut file = ExportFile::new(0.0).unwrap();
+        for piece in bytes.chunks(chunk) {
+            file.push(piece).unwrap();
+        }
+        assert_eq!(file.size(), bytes.len() as f64);
+        let got = file.analyze(JsValue::UNDEFINED).map_err(message);
+        assert_eq!(got, whole, "chunks of {chunk} bytes");
+    }
+    // With the size known up front, and the CLI's options.
+    let mut file = ExportFile::new(bytes.len() as f64).unwrap();
+    file.push(bytes).unwrap();
+    let options = js(&json!({"include_incomplete": true}));
+    assert_eq!(
+        file.analyze(options.clone()).map_err(message),
+        analyze_export(&text, options).map_err(message)
+    );
+}
+
+#[wasm_bindgen_test]
+fn an_export_that_is_not_text_or_too_large_is_refused_by_name() {
+    let mut file = ExportFile::new(0.0).unwrap();
+    file.push(b"{\"sessions\": [\xff]}").unwrap();
+    assert_eq!(
+        message(file.analyze(JsValue::UNDEFINED).unwrap_err()),
+        "the export is not UTF-8 text: byte 14 is not"
+    );
+    let too_big = message(ExportFile::new(2e9).err().unwrap());
+    assert!(
+        too_big.starts_with("the export is 2000000000 bytes, more than the browser can analyze"),
+        "{too_big}"
+    );
+    assert!(
+        too_big.ends_with("use `trustaware analyze` on it"),
+        "{too_big}"
+    );
 }

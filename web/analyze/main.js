@@ -1,9 +1,9 @@
 // The analysis page (web/analyze.html, docs/analysis.md "In the browser"): reads the chosen or
-// dropped export, or fetches it from a collector with the admin token (held in this tab's memory
+// dropped export (read chunk by chunk into the analysis module, never whole in JS), or fetches it from a collector with the admin token (held in this tab's memory
 // only: never in the URL or in storage), and the form's options, asks the analysis module for the report's HTML (the
 // CLI's, by the same Rust: crate/src/wasm_analysis/) and shows it in a frame that runs no
 // script (both through ./report.js, which the console shares). Nothing is computed here.
-import { adminFetch, showReport } from './report.js';
+import { adminFetch, readExport, showReport } from './report.js';
 
 /** @param {string} id */
 const input = (id) => /** @type {HTMLInputElement} */ (document.getElementById(id));
@@ -11,8 +11,8 @@ const status = /** @type {HTMLElement} */ (document.getElementById('status'));
 const frame = /** @type {HTMLIFrameElement} */ (document.getElementById('report'));
 const download = /** @type {HTMLAnchorElement} */ (document.getElementById('download'));
 const drop = /** @type {HTMLElement} */ (document.getElementById('drop'));
-/** @type {string | null} */
-let text = null;
+/** The export read (in the analysis module's memory), analyzed again when an option changes. @type {import('../pkg-analysis/analysis.js').ExportFile | null} */
+let exported = null;
 /** @type {string | null} */
 let url = null;
 
@@ -42,10 +42,10 @@ function fail(message) {
 }
 
 async function analyze() {
-  if (text === null) return;
+  if (exported === null) return;
   let html;
   try {
-    html = await showReport(frame, text, options());
+    html = await showReport(frame, exported, options());
   } catch (e) {
     fail(e.message);
     return;
@@ -57,11 +57,27 @@ async function analyze() {
   say('Report ready (below). Download it to print it or keep it.');
 }
 
+/**
+ * Reads an export with `read` in place of the one kept (freed), then analyzes it; says why
+ * when it cannot be read.
+ * @param {() => Promise<import('../pkg-analysis/analysis.js').ExportFile>} read
+ */
+async function keep(read) {
+  exported?.free();
+  exported = null;
+  try {
+    exported = await read();
+  } catch (e) {
+    fail(e.message);
+    return;
+  }
+  await analyze();
+}
+
 /** @param {File} file */
 async function read(file) {
   say(`Reading ${file.name}...`);
-  text = await file.text();
-  await analyze();
+  await keep(() => readExport(file.stream(), file.size));
 }
 
 /**
@@ -80,8 +96,7 @@ async function fetchExport() {
     fail(e.message);
     return;
   }
-  text = await res.text();
-  await analyze();
+  await keep(() => readExport(res.body, Number(res.headers.get('content-length')) || 0));
 }
 
 document.getElementById('collector-load').addEventListener('click', fetchExport);

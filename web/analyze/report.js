@@ -4,20 +4,40 @@
 // requests to a collector's admin endpoints with the admin token as a Bearer header, their
 // refusals told in the collector's own words (docs/analysis.md "In the browser",
 // docs/collector.md "The console"). Nothing is computed here.
-import init, { analyzeExport } from '../pkg-analysis/analysis.js';
+import init, { ExportFile } from '../pkg-analysis/analysis.js';
 
 /** @type {Promise<unknown> | null} */
 let ready = null;
 
 /**
- * The report of the export `text` under `options` (the CLI's flags), shown in `frame`; resolves
- * to its HTML. Rejects with the module's message when the export or an option is wrong.
- * @param {HTMLIFrameElement} frame @param {string} text @param {object} options
+ * An export read from `stream` (a file's or a response's body) into the analysis module's
+ * memory chunk by chunk, never whole in JS (docs/analysis.md "In the browser"); `size` its
+ * length when known. The caller frees it (`free()`) when done. Rejects with the module's
+ * message when it is too large for the browser.
+ * @param {ReadableStream<Uint8Array>} stream @param {number} [size]
  */
-export async function showReport(frame, text, options) {
+export async function readExport(stream, size = 0) {
   ready ??= init();
   await ready;
-  const html = analyzeExport(text, options);
+  const exported = new ExportFile(size);
+  try {
+    const reader = stream.getReader();
+    for (let r = await reader.read(); !r.done; r = await reader.read()) exported.push(r.value);
+  } catch (e) {
+    exported.free();
+    throw e;
+  }
+  return exported;
+}
+
+/**
+ * The report of the export `exported` (readExport's) under `options` (the CLI's flags), shown
+ * in `frame`; resolves to its HTML. Rejects with the module's message when the export or an
+ * option is wrong.
+ * @param {HTMLIFrameElement} frame @param {ExportFile} exported @param {object} options
+ */
+export async function showReport(frame, exported, options) {
+  const html = exported.analyze(options);
   frame.onload = () => { frame.style.height = `${frame.contentDocument.documentElement.scrollHeight + 24}px`; };
   frame.srcdoc = html;
   frame.hidden = false;

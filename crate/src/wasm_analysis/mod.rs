@@ -7,10 +7,17 @@
 //! statistics do not fit the study module's size budget, and the study page needs none of it.
 //!
 //! ```js
-//! import init, { analyzeExport } from './pkg-analysis/analysis.js';
+//! import init, { ExportFile } from './pkg-analysis/analysis.js';
 //! await init();
-//! const html = analyzeExport(await file.text(), { include_simulated: false });
+//! const exported = new ExportFile(file.size);
+//! for await (const chunk of file.stream()) exported.push(chunk);
+//! const html = exported.analyze({ include_simulated: false });
 //! ```
+//!
+//! An [`ExportFile`] holds the export in this module's memory, read chunk by chunk, so the page
+//! never holds it as a JS string beside it (a 28 MB export cost the renderer that much and its
+//! decoding again; docs/benchmarks.md "analysis of a study's export"). [`analyze_export`] takes
+//! a string already in JS.
 
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
@@ -80,4 +87,69 @@ pub fn analyze_export(text: &str, options: JsValue) -> Result<String, JsValue> {
     };
     let r = report::analyze(text, &options).map_err(|e| error(&e.to_string()))?;
     Ok(report::html::html(&r))
+}
+
+/// The most an [`ExportFile`] takes: wasm32's memory is 4 GiB, and the report needs room
+/// beside the file. Larger exports are for `trustaware analyze`.
+const MAX_EXPORT_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// A collector export read into the module's memory (see the module's doc), analyzed as often
+/// as the page's options change.
+#[wasm_bindgen]
+pub struct ExportFile {
+    bytes: Vec<u8>,
+}
+
+#[wasm_bindgen]
+impl ExportFile {
+    /// An empty export with room for `size` bytes (the file's size; 0 when not known). Throws
+    /// when that is more than the browser can analyze.
+    #[wasm_bindgen(constructor)]
+    pub fn new(size: f64) -> Result<ExportFile, JsValue> {
+        let size = if size.is_finite() && size > 0.0 {
+            size
+        } else {
+            0.0
+        };
+        too_large(size)?;
+        Ok(ExportFile {
+            bytes: Vec::with_capacity(size as usize),
+        })
+    }
+
+    /// Appends the next `chunk` of the export. Throws when the export grows past what the
+    /// browser can analyze (nothing is appended then).
+    pub fn push(&mut self, chunk: &[u8]) -> Result<(), JsValue> {
+        too_large((self.bytes.len() + chunk.len()) as f64)?;
+        self.bytes.extend_from_slice(chunk);
+        Ok(())
+    }
+
+    /// The bytes read so far.
+    #[wasm_bindgen(getter)]
+    pub fn size(&self) -> f64 {
+        self.bytes.len() as f64
+    }
+
+    /// The HTML report of the export, as [`analyze_export`] makes it. Throws when the export is
+    /// not UTF-8 text (naming the first bad byte's offset) or as [`analyze_export`] does.
+    pub fn analyze(&self, options: JsValue) -> Result<String, JsValue> {
+        let text = std::str::from_utf8(&self.bytes).map_err(|e| {
+            error(&format!(
+                "the export is not UTF-8 text: byte {} is not",
+                e.valid_up_to()
+            ))
+        })?;
+        analyze_export(text, options)
+    }
+}
+
+/// The error for an export of `bytes` bytes past [`MAX_EXPORT_BYTES`].
+fn too_large(bytes: f64) -> Result<(), JsValue> {
+    if bytes > MAX_EXPORT_BYTES {
+        return Err(error(&format!(
+            "the export is {bytes} bytes, more than the browser can analyze ({MAX_EXPORT_BYTES}): use `trustaware analyze` on it"
+        )));
+    }
+    Ok(())
 }
