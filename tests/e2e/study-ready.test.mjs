@@ -109,7 +109,7 @@ test('declining on Prolific says to return the submission; the study\'s own text
   assert.match(text, /return your submission/);
   await shot(a.page, 'ready-declined-prolific');
   await a.context.close();
-  c.consent.declined_on_platform = { prolific: 'Bitte geben Sie die Studie auf Prolific zurück.' };
+  c.consent.declined_on_platform = { prolific: 'Bitte geben Sie die Studie auf Prolific zurück.', redcap: 'Close this tab to go back to the REDCap survey.' };
   const b = await pageWithConfig(c);
   await b.page.goto(`${collector.url}/?PROLIFIC_PID=ready-decline2-${Date.now()}`);
   await waitScreen(b.page, 'consent');
@@ -117,6 +117,13 @@ test('declining on Prolific says to return the submission; the study\'s own text
   await waitScreen(b.page, 'declined');
   assert.match(await b.page.textContent('main'), /Bitte geben Sie/);
   assert.doesNotMatch(await b.page.textContent('main'), /return your submission/);
+  // A survey platform's participant gets that platform's sentence.
+  await b.page.goto(`${collector.url}/?redcap_record=ready-decline4-${Date.now()}`);
+  await waitScreen(b.page, 'consent');
+  await b.page.click('#consent-decline');
+  await waitScreen(b.page, 'declined');
+  assert.match(await b.page.textContent('main'), /back to the REDCap survey/);
+  assert.doesNotMatch(await b.page.textContent('main'), /Bitte geben Sie/);
   await b.context.close();
   // A wrong type is a config error naming the field.
   c.consent.declined_on_platform = { prolific: 7, steam: 'x' };

@@ -3,6 +3,7 @@
 // (web/studies/default.json; docs/study.md documents each field); the page's own words are in
 // the catalogue of strings.js, which a config's `strings` override.
 import { DEFAULT_CHOICE_KEYS, NAMED_KEYS, STRINGS, t } from './strings.js';
+import { PLATFORMS } from './params.js';
 
 export { fill, formatClock } from './strings.js';
 
@@ -197,9 +198,9 @@ export function validateConfig(c, { Study, design }) {
   if (obj(c.consent, 'consent')) {
     known(c.consent, 'consent', ['title', 'paragraphs', 'agree_label', 'decline_label', 'declined_title', 'declined_message', 'decline_redirect_url', 'declined_on_platform']);
     if (c.consent.declined_on_platform !== undefined) {
-      if (!isObj(c.consent.declined_on_platform)) bad('consent.declined_on_platform', 'must be an object of platform: text (prolific, mturk, sona, lab, anonymous)');
+      if (!isObj(c.consent.declined_on_platform)) bad('consent.declined_on_platform', `must be an object of platform: text (${PLATFORMS.join(', ')})`);
       else {
-        known(c.consent.declined_on_platform, 'consent.declined_on_platform', ['prolific', 'mturk', 'sona', 'lab', 'anonymous']);
+        known(c.consent.declined_on_platform, 'consent.declined_on_platform', PLATFORMS);
         for (const [k, v] of Object.entries(c.consent.declined_on_platform)) str(v, `consent.declined_on_platform.${k}`, { empty: true });
       }
     }

@@ -23,6 +23,9 @@ const IDENTITY = [['PROLIFIC_PID', 'prolific'], ['workerId', 'mturk'], ['sona_id
   ['ls_token', 'limesurvey'], ['ls_savedid', 'limesurvey'], ['sosci_case', 'sosci'], ['redcap_record', 'redcap'],
   ['participant', 'lab'], ['pid', 'lab']];
 
+/** Every platform a participant can come from (`participant.platform`), `anonymous` last. */
+export const PLATFORMS = [...new Set([...IDENTITY.map(([, platform]) => platform), 'anonymous'])];
+
 /** Everything the page reads from its URL. */
 export function parseParams(search) {
   const q = new URLSearchParams(search);
