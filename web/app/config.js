@@ -100,15 +100,11 @@ export async function hashConfig(text) {
 }
 
 /**
- * Checks a parsed config; returns a list of problems `{field, reason}` (empty when valid).
- * Fields are dotted paths into the config (`mission.num_sites`, `pre_questionnaires[1].items[3].id`).
- * `wasm` is the loaded module's `{Study, design}`: the missions, the practice and the agent are
- * checked by the Rust study itself (trustaware::study::StudyMissions, which plays them), and
- * the strategy names come from it.
+ * The checks the config's validation is made of, each adding `{field, reason}` to `problems`
+ * (shared by validateConfig and the section checks the jsPsych plugin uses).
+ * @param {Array<{field: string, reason: string}>} problems
  */
-export function validateConfig(c, { Study, design }) {
-  const STRATEGIES = design.strategies;
-  const problems = [];
+function checkers(problems) {
   const bad = (field, reason) => problems.push({ field, reason });
   const isObj = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
   const str = (v, field, { optional = false, empty = false } = {}) => {
@@ -143,6 +139,62 @@ export function validateConfig(c, { Study, design }) {
     if (v === '*') bad(field, 'must be the parent page\'s origin (like https://yourschool.qualtrics.com), not "*": with "*" any page embedding the study would receive the data and the completion code');
     else if (typeof v !== 'string' || !ORIGIN.test(v)) bad(field, 'must be an origin: http(s)://host[:port], no path');
   };
+  return { bad, isObj, str, num, texts, obj, url, known, origin };
+}
+
+/** The config's `trust_rating` section (the trust slider's texts and whether a rating opens each mission). */
+function trustRating(t, { bad, str, obj, known }) {
+  if (!obj(t, 'trust_rating')) return;
+  if (t.pre_mission !== undefined && typeof t.pre_mission !== 'boolean') bad('trust_rating.pre_mission', 'must be true or false (true, the default: a trust rating before each mission, given to the agent; false: none, as in the paper)');
+  for (const k of ['prompt', 'left_label', 'right_label']) str(t[k], `trust_rating.${k}`);
+  str(t.initial_prompt, 'trust_rating.initial_prompt', { optional: t.pre_mission === false });
+  known(t, 'trust_rating', ['pre_mission', 'initial_prompt', 'prompt', 'left_label', 'right_label']);
+}
+
+/**
+ * The missions, practice and agent (`c.mission`, `c.practice`, `c.agent`): one check, the
+ * engine's own, the wasm `Study` (its error names the field). Returns the study's briefing, or
+ * null when they are not valid.
+ */
+function missions(c, Study, { bad, isObj, obj }) {
+  if (!(isObj(c.mission) && isObj(c.practice) && isObj(c.agent))) {
+    for (const k of ['mission', 'practice', 'agent']) obj(c[k], k);
+    return null;
+  }
+  try {
+    const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
+    const briefing = study.briefing();
+    study.free();
+    return briefing;
+  } catch (e) {
+    bad(e.field || '(missions)', e.reason ?? e.message);
+    return null;
+  }
+}
+
+/**
+ * The problems of the jsPsych plugin's study parameters (`{mission, practice, agent,
+ * trust_rating}`, the study config's own sections), as validateConfig reports them.
+ */
+export function sectionProblems(c, Study) {
+  const problems = [];
+  const check = checkers(problems);
+  missions(c, Study, check);
+  trustRating(c.trust_rating, check);
+  return problems;
+}
+
+/**
+ * Checks a parsed config; returns a list of problems `{field, reason}` (empty when valid).
+ * Fields are dotted paths into the config (`mission.num_sites`, `pre_questionnaires[1].items[3].id`).
+ * `wasm` is the loaded module's `{Study, design}`: the missions, the practice and the agent are
+ * checked by the Rust study itself (trustaware::study::StudyMissions, which plays them), and
+ * the strategy names come from it.
+ */
+export function validateConfig(c, { Study, design }) {
+  const STRATEGIES = design.strategies;
+  const problems = [];
+  const { bad, isObj, str, num, texts, obj, url, known, origin } = checkers(problems);
 
   if (!isObj(c)) { bad('(file)', 'must be a JSON object'); return problems; }
   known(c, '', TOP_KEYS);
@@ -280,18 +332,7 @@ export function validateConfig(c, { Study, design }) {
   else c.post_mission_questionnaires.forEach((q, i) => questionnaire(q, `post_mission_questionnaires[${i}]`, { perMission: true }));
   if (obj(c.instructions, 'instructions')) { str(c.instructions.title, 'instructions.title'); texts(c.instructions.paragraphs, 'instructions.paragraphs'); known(c.instructions, 'instructions', ['title', 'paragraphs']); }
   // The missions, practice and agent: one check, the engine's own (its error names the field).
-  let briefing = null;
-  if (isObj(c.mission) && isObj(c.practice) && isObj(c.agent)) {
-    try {
-      const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
-      briefing = study.briefing();
-      study.free();
-    } catch (e) {
-      bad(e.field || '(missions)', e.reason ?? e.message);
-    }
-  } else {
-    for (const k of ['mission', 'practice', 'agent']) obj(c[k], k);
-  }
+  const briefing = missions(c, Study, { bad, isObj, obj });
   if (obj(c.conditions, 'conditions')) {
     const s = c.conditions.strategies;
     known(c.conditions, 'conditions', ['strategies', 'counterbalance']);
@@ -302,13 +343,7 @@ export function validateConfig(c, { Study, design }) {
     for (const k of ['title', 'prompt', 'left_label', 'right_label']) str(c.preference[k], `preference.${k}`);
     known(c.preference, 'preference', ['title', 'prompt', 'left_label', 'right_label']);
   }
-  if (obj(c.trust_rating, 'trust_rating')) {
-    const t = c.trust_rating;
-    if (t.pre_mission !== undefined && typeof t.pre_mission !== 'boolean') bad('trust_rating.pre_mission', 'must be true or false (true, the default: a trust rating before each mission, given to the agent; false: none, as in the paper)');
-    for (const k of ['prompt', 'left_label', 'right_label']) str(t[k], `trust_rating.${k}`);
-    str(t.initial_prompt, 'trust_rating.initial_prompt', { optional: t.pre_mission === false });
-    known(t, 'trust_rating', ['pre_mission', 'initial_prompt', 'prompt', 'left_label', 'right_label']);
-  }
+  trustRating(c.trust_rating, { bad, str, obj, known });
   if (c.comprehension !== undefined && c.comprehension !== null && obj(c.comprehension, 'comprehension')) {
     const k = c.comprehension;
     known(k, 'comprehension', ['required', 'title', 'intro', 'questions']);

@@ -8,6 +8,7 @@
 // the same clock.
 // @ts-check
 import { fill, formatClock, resolveItem } from './config.js';
+import { MissionPlayer, initialTrust } from './mission-player.js';
 import { PLATFORM_PARAMS } from './params.js';
 // `tr` is the interface strings' t(): a local `t` here is a config section (summary, trust_rating).
 import { choiceKeys, keyLabel, t as tr } from './strings.js';
@@ -326,11 +327,7 @@ export class StudyFlow {
       this.save();
     }
     if (st.phase === 'initial_trust') {
-      const t = c.trust_rating;
-      // Without a pre-mission rating (`trust_rating.pre_mission: false`) the agent starts from
-      // its prior alone, as in the paper.
-      const v = t.pre_mission === false ? undefined
-        : await this.ui.slider({ title: tr('mission.title', values), prompt: t.initial_prompt, left: t.left_label, right: t.right_label, step: 2, name: 'initial-trust', note: tr('initial_trust.note') });
+      const v = await initialTrust((o) => this.ui.slider(o), c.trust_rating, m);
       const engine = this.wasm.study.mission(m, st.strategy, st.seed);
       const start = engine.begin(st.preference, v === undefined ? undefined : v / 100);
       st.engine = engine.snapshot();
@@ -376,161 +373,21 @@ export class StudyFlow {
   }
 
   /**
-   * Plays the sites of a mission (or the practice) from where its engine's snapshot left off:
-   * the engine (trustaware::mission::Mission) decides, charges, scores and makes the records;
-   * this asks the participant and renders. Returns the mission's summary.
+   * Plays the sites of a mission (or the practice) from where its engine's snapshot left off,
+   * through the MissionPlayer (mission-player.js, shared with the jsPsych plugin): each site's
+   * record is queued (a practice site's as an `event` `practice_trial`), the state saved as it
+   * changes. Returns the mission's summary.
    */
-  async playMission(st, { practice, title }) {
-    const engine = this.wasm.study.restore(st.engine);
-    const persist = () => { st.engine = engine.snapshot(); this.save(); };
-    const view = this.ui.mission;
-    let v = engine.view();
-    view.open({
-      title, numSites: v.num_sites, seed: st.seed, initialHealth: v.initial_health, timeLimit: v.time_limit_s,
-      searchTimes: { without: v.search_times_s[0], with: v.search_times_s[1] },
+  playMission(st, { practice, title }) {
+    const player = new MissionPlayer({
+      study: this.wasm.study, view: this.ui.mission, page: (o) => this.ui.page(o), visibility: this.ui.visibility,
+      timers: this.timers, Stopwatch: this.Stopwatch, mission: this.config.mission, trustRating: this.config.trust_rating,
+      hiddenTab: this.briefing().hidden_tab, responseTimes: this.env.responseTimes,
+      onTrial: (trial) => (practice ? this.queue.push('event', { name: 'practice_trial', ...trial }) : this.queue.push('trial', trial)),
+      onEvent: (event) => this.queue.push('event', event),
+      persist: () => this.save(),
     });
-    view.history(engine.history());
-    view.hud({ site: v.site, health: v.health, timeLeft: v.time_left_s });
-    let resumedPastChoice = v.phase === 'rating';
-    while (v.phase !== 'ended') {
-      if (v.phase !== 'rating') {
-        v = engine.decide();
-        persist();
-        if (v.phase === 'ended') break;
-        v = await this.decide(engine, v, st);
-        persist();
-        if (v.phase === 'ended') break;
-        await this.search(v, st.leftAtChoice, st);
-      } else if (resumedPastChoice) {
-        // After a reload past the choice: show the site again, then the feedback.
-        view.showSite({ site: v.site, reading: v.reading, recommendation: v.recommendation, health: v.outcome.health_before, timeLeft: v.time_left_s });
-        view.setChoiceEnabled(false);
-        view.searching({ site: v.site, action: v.outcome.action });
-      }
-      resumedPastChoice = false;
-      view.hud({ health: v.health, timeLeft: v.time_left_s });
-      const o = v.outcome;
-      const c = this.config.trust_rating;
-      const rating = await view.feedback({
-        site: v.site, reading: v.reading, recommendation: v.recommendation, action: o.action,
-        threat: o.threat, seconds: o.search_s, healthLost: o.health_lost,
-        prompt: c.prompt, left: c.left_label, right: c.right_label,
-      });
-      const trial = engine.rate(rating / 100);
-      if (practice) this.queue.push('event', { name: 'practice_trial', ...trial, mission: null });
-      else this.queue.push('trial', trial);
-      v = engine.view();
-      persist();
-    }
-    const summary = engine.summary();
-    if (v.ended_by === 'clock' && !st.toldTimeout) {
-      view.ended(tr('timeout.status'));
-      await this.ui.page({ title: tr('timeout.title'), paragraphs: [tr('timeout.message', { sites_searched: summary.sites, sites_total: v.num_sites })], button: tr('button.continue'), name: 'timeout' });
-      st.toldTimeout = true;
-    }
-    engine.free?.();
-    this.save();
-    return summary;
-  }
-
-  /**
-   * Shows the recommendation and waits for the choice, the mission clock running while the
-   * participant decides (from where a reload left it). A real participant's deciding time is
-   * the page's clock; a simulated one's is the simulated person's drawn response time, so its
-   * records do not depend on `?speed=`. Returns the engine's view after the choice (or after
-   * the clock ran out).
-   */
-  async decide(engine, v, st) {
-    const view = this.ui.mission;
-    view.showSite({ site: v.site, reading: v.reading, recommendation: v.recommendation, health: v.health, timeLeft: engine.timeLeft(st.decidingMs ?? 0) });
-    const shownAt = this.timers.realNow();
-    const clock = new this.Stopwatch(this.timers, (st.decidingMs ?? 0) / 1000);
-    clock.start();
-    const decidingMs = () => Math.round(clock.elapsed() * 1000);
-    const tick = this.timers.every(250, () => {
-      view.hud({ timeLeft: engine.timeLeft(decidingMs()) });
-      st.decidingMs = decidingMs();
-      this.saveThrottled();
-    });
-    const simulated = this.env.responseTimes;
-    let cancelLimit = () => {};
-    /** @type {(v: 'clock') => void} */
-    let timeUp = () => {};
-    const limit = new Promise((resolve) => { timeUp = resolve; });
-    const armLimit = () => {
-      cancelLimit();
-      const left = engine.timeLeft(decidingMs());
-      // A simulated person's clock is its own response time: the engine ends the mission if
-      // that runs past the limit; the page's clock cannot.
-      if (left !== undefined && !simulated) cancelLimit = this.timers.after(left * 1000, () => timeUp('clock'));
-    };
-    armLimit();
-    const unwatch = this.pauseWhileHidden(clock, { phase: 'deciding', st, site: v.site, onPause: () => cancelLimit(), onResume: armLimit });
-    const action = await Promise.race([view.waitChoice(), limit]);
-    unwatch(); tick(); cancelLimit();
-    clock.pause();
-    st.decidingMs = 0;
-    if (action === 'clock') {
-      view.cancelChoice();
-      return engine.timeOut();
-    }
-    const ms = simulated ? simulated.take() : decidingMs();
-    st.leftAtChoice = engine.timeLeft(ms);
-    return engine.choose(action, ms, simulated ? ms : Math.round(this.timers.realNow() - shownAt));
-  }
-
-  /**
-   * The search plays out (fast-forwarded by mission.search_playback), the clock running down;
-   * with `mission.hidden_tab` `pause` the playback waits while the page is hidden.
-   */
-  async search(v, leftAtChoice, st) {
-    const view = this.ui.mission;
-    view.searching({ site: v.site, action: v.outcome.action });
-    const playMs = v.outcome.search_s * 1000 * this.config.mission.search_playback;
-    const played = new this.Stopwatch(this.timers);
-    played.start();
-    const unwatch = this.pauseWhileHidden(played, { phase: 'searching', st, site: v.site });
-    const from = leftAtChoice ?? v.time_left_s; const to = v.time_left_s;
-    const anim = this.timers.every(100, () => {
-      const f = Math.min(1, (played.elapsed() * 1000) / Math.max(1, playMs));
-      view.hud({ timeLeft: from + f * (to - from) });
-    });
-    for (let rest = playMs; rest > 0; rest = playMs - played.elapsed() * 1000) {
-      await this.timers.sleep(played.running ? rest : 100);
-    }
-    unwatch(); anim();
-  }
-
-  /**
-   * With `mission.hidden_tab` `pause` (trustaware::study::HiddenTab): while the page is hidden
-   * `clock` (a Stopwatch) stops, and starts again when it is shown; each pause is an `event`
-   * `clock_paused` (`phase` deciding or searching, the mission and site, `paused_ms` real ms).
-   * With `run`, or without a visibility source, nothing. Returns the function that stops
-   * watching.
-   */
-  pauseWhileHidden(clock, { phase, st, site, onPause = () => {}, onResume = () => {} }) {
-    const visibility = this.ui.visibility;
-    if (this.briefing().hidden_tab !== 'pause' || !visibility) return () => {};
-    let hiddenAt = null;
-    const change = (hidden) => {
-      if (hidden && hiddenAt === null) {
-        hiddenAt = this.timers.realNow();
-        clock.pause(); onPause();
-      } else if (!hidden && hiddenAt !== null) {
-        const pausedMs = Math.round(this.timers.realNow() - hiddenAt);
-        hiddenAt = null;
-        clock.start(); onResume();
-        this.queue.push('event', { name: 'clock_paused', phase, mission: st.slot === 'practice' ? null : st.slot, site, paused_ms: pausedMs });
-      }
-    };
-    const stop = visibility.onChange(change);
-    if (visibility.hidden()) change(true);
-    return stop;
-  }
-
-  saveThrottled() {
-    const now = this.timers.now();
-    if (!this.lastSave || now - this.lastSave > 1000) { this.lastSave = now; this.save(); }
+    return player.play(st, { title });
   }
 
   step_summary(m) {

@@ -42,6 +42,74 @@ function press(key) {
 }
 
 /**
+ * What the simulated person answers in a mission, in the order trustaware::sim::play_mission
+ * draws (the one order both the page's simulated participant and the jsPsych plugin's headless
+ * `data-only` run follow): `rating()` a trust slider's position (0-100, step 2; the pre-mission
+ * rating), `choose(reading, recommendation)` the time it takes to decide (drawn first; what the
+ * mission clock is charged, whatever the page's speed) and the action, `feedback(recommendation,
+ * threat, reading)` the rating after seeing a site's outcome.
+ * @param {import('../pkg/trustaware.js').SimulatedHuman} human
+ */
+export function personAnswers(human) {
+  const rating = () => Math.round(human.rate() * 50) * 2;
+  return {
+    rating,
+    choose: (reading, recommendation) => {
+      const ms = human.responseTimeMs();
+      return { ms, action: human.choose(reading, recommendation) };
+    },
+    feedback: (recommendation, threat, reading) => {
+      human.experience(recommendation, threat, reading);
+      return rating();
+    },
+  };
+}
+
+/**
+ * Who the simulated person of `seed` is in mission `slot` (the `simulated_participant` event,
+ * for the analysis): its true health weight, its trust parameters, the preference it reports.
+ * @param {typeof import('../pkg/trustaware.js').SimulatedHuman} SimulatedHuman
+ * @param {import('../pkg/trustaware.js').SimulatedHuman} human
+ * @param {number} seed
+ * @param {'practice'|number} slot
+ */
+export function whoIsSimulated(SimulatedHuman, human, seed, slot) {
+  const reported = typeof slot === 'number' ? SimulatedHuman.reportedPreference(seed, slot) / 100 : null;
+  return { health_weight: human.healthWeight, trust_params: human.params(), reported_preference: reported };
+}
+
+/**
+ * A mission screen with no screen: the MissionView's methods, answered by the simulated person
+ * (`personAnswers`) at once, for a run that only wants the data (the jsPsych plugin's
+ * `data-only` simulation). Each choice's drawn response time goes to `onResponseTime`, as the
+ * page's simulated participant hands it over.
+ */
+export class HeadlessMissionView {
+  /** @param {ReturnType<typeof personAnswers>} person @param {(ms: number) => void} onResponseTime */
+  constructor(person, onResponseTime) {
+    this.person = person;
+    this.onResponseTime = onResponseTime;
+    this.shown = null;
+  }
+  open() {}
+  history() {}
+  hud() {}
+  setChoiceEnabled() {}
+  searching() {}
+  cancelChoice() {}
+  ended() {}
+  showSite({ reading, recommendation }) { this.shown = { reading, recommendation }; }
+  waitChoice() {
+    const { ms, action } = this.person.choose(this.shown.reading, this.shown.recommendation);
+    this.onResponseTime(ms);
+    return Promise.resolve(action);
+  }
+  feedback({ recommendation, threat, reading }) {
+    return Promise.resolve(this.person.feedback(recommendation, threat, reading));
+  }
+}
+
+/**
  * The seed of the simulated person of the participant stored under `key`: the one stored, or
  * `fresh` (stored), so a reload continues with the same person.
  * @param {{getItem(key: string): string|null, setItem(key: string, value: string): void}} storage
@@ -86,8 +154,7 @@ export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, t
     human = new SimulatedHuman(study, seed, here);
     saved.slot = here;
     persist();
-    const reported = typeof here === 'number' ? SimulatedHuman.reportedPreference(seed, here) / 100 : null;
-    record('simulated_participant', { health_weight: human.healthWeight, trust_params: human.params(), reported_preference: reported });
+    record('simulated_participant', whoIsSimulated(SimulatedHuman, human, seed, here));
     return human;
   };
   persist();
@@ -144,20 +211,16 @@ export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, t
         break;
       }
       case 'initial-trust': {
-        setRange(root.querySelector('input[type=range]'), Math.round(humanHere().rate() * 50) * 2);
+        setRange(root.querySelector('input[type=range]'), personAnswers(humanHere()).rating());
         persist();
         click('#slider-continue');
         break;
       }
       case 'mission': {
-        const human = humanHere();
+        const person = personAnswers(humanHere());
         if (phase === 'decide') {
-          const reading = Number(root.dataset.reading);
-          const rec = Number(root.dataset.recommendation);
-          // The time it takes to decide, drawn first (the order trustaware::sim::play_mission
-          // draws in), is what the mission clock is charged, whatever the page's speed.
-          onResponseTime(human.responseTimeMs());
-          const action = human.choose(reading, rec);
+          const { ms, action } = person.choose(Number(root.dataset.reading), Number(root.dataset.recommendation));
+          onResponseTime(ms);
           persist();
           clicks += 1;
           // Alternate keyboard and buttons, so both paths are exercised.
@@ -169,8 +232,7 @@ export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, t
           const dialog = root.querySelector('dialog[open]');
           if (!dialog) break;
           const threat = /** @type {HTMLElement} */ (dialog.querySelector('#fb-truth')).dataset.threat === 'true';
-          human.experience(Number(root.dataset.recommendation), threat, Number(root.dataset.reading));
-          setRange(dialog.querySelector('input[type=range]'), Math.round(human.rate() * 50) * 2);
+          setRange(dialog.querySelector('input[type=range]'), person.feedback(Number(root.dataset.recommendation), threat, Number(root.dataset.reading)));
           persist();
           click('#feedback-continue');
         }
