@@ -45,7 +45,8 @@ test('dist/ holds the zip and the native binary with checksums that match, and t
 
 test('the zip holds the site with the built module and a README, without the test-only files', () => {
   for (const f of ['index.html', 'sim.html', 'studies/default.json', 'studies/paper.json', 'pkg/trustaware.js', 'pkg/trustaware_bg.wasm', 'app/main.js', 'sim/worker.js',
-    'analyze.html', 'analyze/main.js', 'pkg-analysis/analysis.js', 'pkg-analysis/analysis_bg.wasm']) {
+    'analyze.html', 'analyze/main.js', 'pkg-analysis/analysis.js', 'pkg-analysis/analysis_bg.wasm',
+    'jspsych/plugin-trustaware-mission.js', 'jspsych/jspsych-global.js', 'examples/jspsych/index.html', 'examples/jspsych/experiment.js']) {
     assert.ok(existsSync(join(root, f)), `${f} in the zip`);
   }
   for (const f of ['bench.html', 'bench', 'pkg/types.d.ts', 'pkg/trustaware.d.ts', 'pkg/package.json', 'pkg-analysis/analysis.d.ts']) {

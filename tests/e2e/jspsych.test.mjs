@@ -122,22 +122,30 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
   const page = await context.newPage();
   const errors = watchErrors(page);
   const download = page.waitForEvent('download', { timeout: 120000 });
-  await page.goto(`${server.url}/examples/jspsych/?study=../../studies/jspsych-test.json&simulate=${mode}&person=${PERSON}&row=${row}&speed=${speed}`);
+  await page.goto(`${server.url}/examples/jspsych/?study=../../studies/jspsych-test.json&simulate=${mode}&person=${PERSON}&row=${row}&speed=${speed}`, { waitUntil: 'commit' });
   let shot = false;
+  // jsPsych's own screens after a mission: not marked as ours (they would take our styles).
+  const marksOnJsPsychScreens = [];
   await until(async () => {
+    const mark = mode === 'visual' && await page.evaluate(() => (document.querySelector('#jspsych-survey-likert-form') ? document.querySelector('.jspsych-content').dataset.screen ?? 'unmarked' : null));
+    if (mark) marksOnJsPsychScreens.push(mark);
     if (mode === 'visual' && !shot && await page.evaluate(() => document.querySelector('.jspsych-content[data-screen="mission"]')?.dataset.phase === 'decide')) {
       await page.screenshot({ path: join(ARTIFACTS, 'jspsych-mission.png') });
       shot = true;
     }
     return (await page.evaluate(() => document.documentElement.dataset.experiment)) !== undefined;
   }, { ms: 180000, every: 50, what: `the end of the ${mode} experiment` });
-  assert.equal(await page.evaluate(() => document.documentElement.dataset.experiment), 'finished', await page.locator('#experiment-error').textContent().catch(() => ''));
+  assert.equal(await page.evaluate(() => document.documentElement.dataset.experiment), 'finished', await page.evaluate(() => document.querySelector('#experiment-error')?.textContent ?? ''));
   const rows = await page.evaluate(() => /** @type {any} */ (window).experiment.jsPsych.data.get().values());
   const saved = JSON.parse(readFileSync(await (await download).path(), 'utf8'));
   await context.close();
   assert.deepEqual(errors, [], 'no page errors');
   assert.deepEqual(refused, [], 'nothing loaded from the network');
-  if (mode === 'visual') assert.ok(shot, 'a screenshot of the mission screen inside jsPsych');
+  if (mode === 'visual') {
+    assert.ok(shot, 'a screenshot of the mission screen inside jsPsych');
+    assert.ok(marksOnJsPsychScreens.length > 0, 'a survey page seen');
+    assert.deepEqual([...new Set(marksOnJsPsychScreens)], ['unmarked'], 'the survey pages carry no screen mark of the mission');
+  }
   return { rows, saved };
 }
 
@@ -266,6 +274,7 @@ test('(d) bad parameters: the Study\'s error naming the field (the study page\'s
       slot: { slot: 3, strategy: 'adaptive', preference: 50 },
       'trust_rating.prompt': { slot: 0, strategy: 'adaptive', preference: 50, trust_rating: { ...config.trust_rating, prompt: '' } },
       'agent.kappa': { slot: 0, strategy: 'adaptive', preference: 50, agent: { ...config.agent, kappa: -1 } },
+      'choice_keys.use': { slot: 0, strategy: 'adaptive', preference: 50, choice_keys: { use: 'Enter', without: 'N' } },
     };
     const out = {};
     for (const [name, p] of Object.entries(cases)) {

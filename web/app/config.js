@@ -174,13 +174,15 @@ function missions(c, Study, { bad, isObj, obj }) {
 
 /**
  * The problems of the jsPsych plugin's study parameters (`{mission, practice, agent,
- * trust_rating}`, the study config's own sections), as validateConfig reports them.
+ * trust_rating, choice_keys}`, the study config's own sections; `choice_keys` null for the
+ * default), as validateConfig reports them.
  */
 export function sectionProblems(c, Study) {
   const problems = [];
   const check = checkers(problems);
   missions(c, Study, check);
   trustRating(c.trust_rating, check);
+  language({ choice_keys: c.choice_keys ?? undefined }, check.bad);
   return problems;
 }
 

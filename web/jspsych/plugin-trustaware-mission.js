@@ -130,6 +130,10 @@ class TrustawareMissionPlugin {
    */
   async play(trial, { root, onLoad, person = null, speed = 1 }) {
     await init(trial.wasm_url ? { module_or_path: trial.wasm_url } : undefined);
+    // The screens mark jsPsych's display element (data-screen, data-phase, ...); the marks go
+    // with the trial, so the next plugin's screen is jsPsych's own again.
+    const marks = new Set(Object.keys(root.dataset));
+    const unmark = () => { for (const k of Object.keys(root.dataset)) if (!marks.has(k)) delete root.dataset[k]; };
     const screens = new ScreensView(root);
     const problems = parameterProblems(trial, studyDesign().strategies);
     if (problems.length > 0) {
@@ -166,6 +170,7 @@ class TrustawareMissionPlugin {
       ui.stop();
       timers.cancelAll();
       study.free();
+      unmark();
     }
   }
 

@@ -30,6 +30,7 @@ const AFTER_MISSION = ['muir_trust', 'reliance_intentions', 'nasa_tlx'];
 function questionnaire(q, mission) {
   const items = q.items.map((raw) => resolveItem(q, raw));
   const likert = items.filter((it) => it.type === 'likert');
+  /** @type {object[]} */
   const trials = [];
   if (likert.length > 0) {
     trials.push({
@@ -70,6 +71,7 @@ async function main() {
 
   const c = config.consent;
   const mission = { mission: config.mission, practice: config.practice, agent: config.agent, trust_rating: config.trust_rating, choice_keys: config.choice_keys ?? null };
+  /** @type {object[]} jsPsych's timeline: one object per trial */
   const timeline = [{
     type: g.jsPsychHtmlButtonResponse, stimulus: html(c.title, c.paragraphs), choices: [c.decline_label, c.agree_label],
     data: { trustaware: 'consent' },
