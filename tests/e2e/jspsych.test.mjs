@@ -137,6 +137,11 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
   }, { ms: 180000, every: 50, what: `the end of the ${mode} experiment` });
   assert.equal(await page.evaluate(() => document.documentElement.dataset.experiment), 'finished', await page.evaluate(() => document.querySelector('#experiment-error')?.textContent ?? ''));
   const rows = await page.evaluate(() => /** @type {any} */ (window).experiment.jsPsych.data.get().values());
+  // What the plugin declares (its info.data), to check the rows against.
+  const declared = await page.evaluate(async () => {
+    const { data } = (await import('/jspsych/plugin-trustaware-mission.js')).default.info;
+    return { fields: Object.keys(data), trial: Object.keys(data.trials.nested) };
+  });
   const saved = JSON.parse(readFileSync(await (await download).path(), 'utf8'));
   await context.close();
   assert.deepEqual(errors, [], 'no page errors');
@@ -146,7 +151,7 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
     assert.ok(marksOnJsPsychScreens.length > 0, 'a survey page seen');
     assert.deepEqual([...new Set(marksOnJsPsychScreens)], ['unmarked'], 'the survey pages carry no screen mark of the mission');
   }
-  return { rows, saved };
+  return { rows, saved, declared };
 }
 
 const missionRows = (rows) => rows.filter((r) => r.trial_type === 'trustaware-mission');
@@ -207,6 +212,14 @@ test('(a) the example experiment under jsPsych simulate("visual") runs to the en
   visual = await runExample('visual');
   checkExperiment(visual.rows, STUDY, 0);
   assert.deepEqual(visual.saved, visual.rows, 'jsPsych\'s localSave wrote the rows');
+  // The plugin's info.data declares exactly what its rows hold (besides jsPsych's own columns
+  // and the example's addProperties), and its nested trial fields are TrialRecord's.
+  const own = ['trial_type', 'trial_index', 'plugin_version', 'time_elapsed', 'study_id', 'latin_square_row'];
+  for (const r of missionRows(visual.rows)) assert.deepEqual(Object.keys(r).filter((k) => !own.includes(k)).sort(), [...visual.declared.fields].sort());
+  // jsPsych's plugin_version column is the build's version (crate/Cargo.toml), as the page records it.
+  const version = readFileSync(join(ROOT, 'crate', 'Cargo.toml'), 'utf8').match(/^version = "([^"]+)"/m)[1];
+  for (const r of missionRows(visual.rows)) assert.equal(r.plugin_version, `trustaware-web ${version}`);
+  assert.deepEqual([...visual.declared.trial].sort(), fields(declaration('TrialRecord')).map(([k]) => k).sort());
 });
 
 test('(b) data-only: the same rows with no screen, and the same person gives the same records as the visual run', { timeout: 240000 }, async () => {

@@ -8,7 +8,7 @@
 // page's `?simulate=1` does, `data-only` answers the same questions without a screen.
 // @ts-check
 import { ParameterType } from 'jspsych';
-import init, { SimulatedHuman, Study, randomSeed, studyDesign } from '../pkg/trustaware.js';
+import init, { SimulatedHuman, Study, appVersion, randomSeed, studyDesign } from '../pkg/trustaware.js';
 import { sectionProblems } from '../app/config.js';
 import { MissionPlayer, initialTrust } from '../app/mission-player.js';
 import { HeadlessMissionView, personAnswers, startSimulatedParticipant, whoIsSimulated } from '../app/simulate.js';
@@ -36,9 +36,13 @@ const MISSION_SUMMARY = {
   elapsed_s: { type: FLOAT }, ended_by: { type: STRING },
 };
 
+/** The build's version (crate/Cargo.toml, from the wasm module), once the module is loaded. */
+let buildVersion = null;
+
 const info = /** @type {const} */ ({
   name: 'trustaware-mission',
-  version: '1.0.0',
+  /** jsPsych's `plugin_version` column: the build's version, as the study page's `session_meta.app_version`. */
+  get version() { return buildVersion; },
   parameters: {
     /** The study config's `mission` section (docs/study.md), checked by the wasm Study. */
     mission: { type: OBJECT, default: undefined },
@@ -130,6 +134,7 @@ class TrustawareMissionPlugin {
    */
   async play(trial, { root, onLoad, person = null, speed = 1 }) {
     await init(trial.wasm_url ? { module_or_path: trial.wasm_url } : undefined);
+    buildVersion = appVersion();
     // The screens mark jsPsych's display element (data-screen, data-phase, ...); the marks go
     // with the trial, so the next plugin's screen is jsPsych's own again.
     const marks = new Set(Object.keys(root.dataset));
