@@ -9,9 +9,11 @@
 //     are checked field by field against the record types generated from the Rust records
 //     (web/pkg/types.d.ts: TrialRecord, MissionStart, MissionSummary), and the records chain
 //     (sites in order, health carried from one site to the next, the clock before a site the
-//     previous one's end plus the response time);
+//     previous one's end plus the response time); the mission screen inside jsPsych is
+//     screenshotted (artifacts/jspsych-mission.png) and has no serious axe violation;
 // (b) 'data-only' runs it too, with no screen, and the same person gives the same records as
-//     the visual run (its response times, not the page's clock, are charged);
+//     the visual run (its response times, not the page's clock, are charged); and the paper's
+//     study, which asks no rating before a mission;
 // (c) the same simulated person plays the study page (?simulate=1&sim_seed=, through the real
 //     collector, which assigns the first Latin-square row to the first session) and the
 //     example (person=, row=0): the same trials, practice trials, mission starts, summaries and
@@ -24,7 +26,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import init, { Study, studyDesign } from '../../web/pkg/trustaware.js';
 import { validateConfig } from '../../web/app/config.js';
-import { ARTIFACTS, ROOT, WEB, launchBrowser, startStaticServer, tempDir } from './harness.mjs';
+import { ARTIFACTS, AXE_PATH, ROOT, WEB, launchBrowser, startStaticServer, tempDir } from './harness.mjs';
 import { freePort, serverStudy, shortStudy, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
 
 await init({ module_or_path: readFileSync(join(WEB, 'pkg', 'trustaware_bg.wasm')) });
@@ -124,6 +126,7 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
   const download = page.waitForEvent('download', { timeout: 120000 });
   await page.goto(`${server.url}/examples/jspsych/?study=../../studies/jspsych-test.json&simulate=${mode}&person=${PERSON}&row=${row}&speed=${speed}`, { waitUntil: 'commit' });
   let shot = false;
+  let a11y = null;
   // jsPsych's own screens after a mission: not marked as ours (they would take our styles).
   const marksOnJsPsychScreens = [];
   await until(async () => {
@@ -133,6 +136,9 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
       await page.screenshot({ path: join(ARTIFACTS, 'jspsych-mission.png') });
       shot = true;
     }
+    // axe on the mission screen (ours, not jsPsych's screens), kept only if the screen was still
+    // the same when it finished (the simulated person plays on meanwhile).
+    if (mode === 'visual' && a11y === null) a11y = await missionA11y(page);
     return (await page.evaluate(() => document.documentElement.dataset.experiment)) !== undefined;
   }, { ms: 180000, every: 50, what: `the end of the ${mode} experiment` });
   assert.equal(await page.evaluate(() => document.documentElement.dataset.experiment), 'finished', await page.evaluate(() => document.querySelector('#experiment-error')?.textContent ?? ''));
@@ -148,10 +154,26 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
   assert.deepEqual(refused, [], 'nothing loaded from the network');
   if (mode === 'visual') {
     assert.ok(shot, 'a screenshot of the mission screen inside jsPsych');
+    assert.ok(a11y, 'axe ran on a mission screen');
+    assert.deepEqual(a11y, [], 'the mission screen inside jsPsych: no serious accessibility violation (axe)');
     assert.ok(marksOnJsPsychScreens.length > 0, 'a survey page seen');
     assert.deepEqual([...new Set(marksOnJsPsychScreens)], ['unmarked'], 'the survey pages carry no screen mark of the mission');
   }
   return { rows, saved, declared };
+}
+
+/**
+ * The serious axe violations of the mission screen on `page` (`id: targets`), or null when no
+ * mission screen is shown or it changed while axe ran.
+ */
+async function missionA11y(page) {
+  const screen = () => page.evaluate(() => { const el = document.querySelector('.jspsych-content[data-screen="mission"]'); return el ? `${el.dataset.screenId}` : null; });
+  const before = await screen();
+  if (before === null) return null;
+  if (!(await page.evaluate(() => 'axe' in window))) await page.addScriptTag({ path: AXE_PATH });
+  const violations = await page.evaluate(async () => (await /** @type {any} */ (window).axe.run('.jspsych-content[data-screen="mission"]', { resultTypes: ['violations'] })).violations
+    .filter((v) => v.impact === 'serious' || v.impact === 'critical').map((v) => `${v.id}: ${v.nodes.map((n) => n.target).join(' ')}`)).catch(() => null);
+  return violations !== null && (await screen()) === before ? violations : null;
 }
 
 const missionRows = (rows) => rows.filter((r) => r.trial_type === 'trustaware-mission');
@@ -228,6 +250,14 @@ test('(b) data-only: the same rows with no screen, and the same person gives the
   assert.ok(visual, 'runs after (a)');
   const records = (rs) => missionRows(rs).map(({ slot, seed, mission_start, trials, events }) => ({ slot, seed, mission_start, trials, events }));
   assert.deepEqual(records(rows), records(visual.rows));
+});
+
+test('(b) the paper\'s study (no rating before a mission), data-only: the agent starts from its prior, the rows still our records', { timeout: 120000 }, async () => {
+  const paper = shortStudy(JSON.parse(readFileSync(join(WEB, 'studies', 'paper.json'), 'utf8')));
+  assert.equal(paper.trust_rating.pre_mission, false);
+  const { rows } = await runExample('data-only', { config: paper, row: 2 });
+  checkExperiment(rows, paper, 2);
+  for (const r of missionRows(rows)) assert.equal(r.mission_start.initial_trust_rating, null, `slot ${r.slot}: no initial rating`);
 });
 
 test('(c) the same seed gives the same records as the study page\'s ?simulate=1&sim_seed=', { timeout: 300000 }, async () => {
