@@ -103,6 +103,19 @@ function parameterProblems(trial, strategies) {
   return problems;
 }
 
+/**
+ * The wasm Study of the trial's parameters; when they cannot be played, the page's list of
+ * problems on the screen and an Error whose `problems` lists them.
+ */
+function checkedStudy(trial, screens) {
+  const problems = parameterProblems(trial, studyDesign().strategies);
+  if (problems.length > 0) {
+    screens.configErrors(problems, 'the trustaware-mission trial\'s parameters');
+    throw Object.assign(new Error(`trustaware-mission: ${problems.map((p) => `${p.field}: ${p.reason}`).join('; ')}`), { problems });
+  }
+  return new Study({ mission: trial.mission, practice: trial.practice, agent: trial.agent });
+}
+
 class TrustawareMissionPlugin {
   static info = info;
 
@@ -140,17 +153,13 @@ class TrustawareMissionPlugin {
     const marks = new Set(Object.keys(root.dataset));
     const unmark = () => { for (const k of Object.keys(root.dataset)) if (!marks.has(k)) delete root.dataset[k]; };
     const screens = new ScreensView(root);
-    const problems = parameterProblems(trial, studyDesign().strategies);
-    if (problems.length > 0) {
-      screens.configErrors(problems, 'the trustaware-mission trial\'s parameters');
-      throw Object.assign(new Error(`trustaware-mission: ${problems.map((p) => `${p.field}: ${p.reason}`).join('; ')}`), { problems });
-    }
-    const study = new Study({ mission: trial.mission, practice: trial.practice, agent: trial.agent });
+    const study = checkedStudy(trial, screens);
     const slot = trial.slot;
     const practice = slot === 'practice';
     const timers = new Timers(speed);
     const events = [];
     const responseTimes = person ? { drawn: [], take() { return this.drawn.shift() ?? 0; } } : undefined;
+    // A simulated person's fresh seeds are its own (the study page's for the same person).
     const fresh = person && !practice ? SimulatedHuman.missionSeed(person.seed, slot) : randomSeed();
     const seed = trial.seed ?? study.seed(slot, fresh);
     const ui = this.screensFor({ root, screens, trial, study, slot, person, timers, events, responseTimes });
@@ -168,7 +177,7 @@ class TrustawareMissionPlugin {
         hiddenTab: study.briefing().hidden_tab, responseTimes,
         onTrial: (record) => trials.push(record), onEvent: (event) => events.push(event), persist: () => {},
       });
-      const title = trial.title ?? t(practice ? 'practice.title' : 'mission.title', { mission_number: practice ? 0 : slot + 1 });
+      const title = trial.title ?? (practice ? t('practice.title') : t('mission.title', { mission_number: slot + 1 }));
       const summary = await player.play(st, { title });
       return { slot, seed, mission_start: start, trials, events, ...summary, ...(practice ? { mission: null } : {}) };
     } finally {
