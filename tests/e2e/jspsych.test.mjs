@@ -19,7 +19,9 @@
 //     example (person=, row=0): the same trials, practice trials, mission starts, summaries and
 //     who the person is;
 // (d) bad parameters: the wasm Study's error naming the field, the same the study page's config
-//     check gives, shown on the screen and rejecting jsPsych's run; and the plugin's own fields.
+//     check gives, shown on the screen and rejecting jsPsych's run; and the plugin's own fields;
+// (e) a participant (no simulation) plays a mission trial by keys and buttons: its data are the
+//     choices and ratings given, the deciding time the page's clock.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -340,3 +342,58 @@ test('(d) bad parameters: the Study\'s error naming the field (the study page\'s
   await context.close();
   assert.deepEqual(refused, []);
 });
+
+test('(e) a participant plays a mission trial (jsPsych.run, no simulation) by keys and buttons: the data are what they did', { timeout: 120000 }, async () => {
+  const { context, refused } = await newContext(STUDY);
+  // A page with jsPsych and the plugin only, as docs/jspsych.md loads them.
+  await context.route('**/jspsych/test-page.html', (route) => route.fulfill({ status: 200, contentType: 'text/html', body: `<!doctype html><html lang="en"><head><meta charset="utf-8"><title>test</title>
+    <script src="https://unpkg.com/jspsych@8.3.0/dist/index.browser.min.js"></script>
+    <link rel="stylesheet" href="https://unpkg.com/jspsych@8.3.0/css/jspsych.css"><link rel="stylesheet" href="/styles/study.css">
+    <script type="importmap">{ "imports": { "jspsych": "/jspsych/jspsych-global.js" } }</script></head><body></body></html>` }));
+  const page = await context.newPage();
+  const errors = watchErrors(page);
+  await page.goto(`${server.url}/jspsych/test-page.html`);
+  await page.evaluate(async (c) => {
+    const { default: Mission } = await import('/jspsych/plugin-trustaware-mission.js');
+    const w = /** @type {any} */ (window);
+    const jsPsych = w.initJsPsych();
+    w.done = jsPsych.run([{ type: Mission, mission: c.mission, practice: c.practice, agent: c.agent, trust_rating: c.trust_rating, slot: 1, strategy: 'adaptive', preference: () => 70, seed: 11 }])
+      .then(() => jsPsych.data.get().values());
+  }, STUDY);
+  const content = '.jspsych-content';
+  await page.waitForSelector(`${content}[data-screen="initial-trust"]`);
+  await page.locator(`${content} input[type=range]`).focus();
+  await page.keyboard.press('End'); // answers 100
+  await page.click('#slider-continue');
+  const chosen = []; const ratings = [];
+  for (let i = 0; i < STUDY.mission.num_sites; i++) {
+    await page.waitForSelector(`${content}[data-screen="mission"][data-phase="decide"][data-site="${i}"]`);
+    if (i % 2 === 0) { await page.keyboard.press('u'); chosen.push(1); } else { await page.click('#choose-no'); chosen.push(0); }
+    await page.waitForSelector('dialog#feedback[open]');
+    for (let k = 0; k <= i; k++) await page.keyboard.press('ArrowRight'); // the slider has focus: 50 + 2 per press
+    ratings.push(Number(await page.locator('dialog#feedback input[type=range]').inputValue()));
+    await page.click('#feedback-continue');
+  }
+  const rows = await page.evaluate(() => /** @type {any} */ (window).done);
+  await context.close();
+  assert.deepEqual(errors, []);
+  assert.deepEqual(refused, []);
+  assert.equal(rows.length, 1);
+  const [r] = rows;
+  assert.equal(r.trial_type, 'trustaware-mission');
+  assert.deepEqual([r.slot, r.seed, r.strategy, r.mission], [1, 11, 'adaptive', 1]);
+  assert.equal(r.mission_start.reported_health_weight, 0.7);
+  assert.equal(r.mission_start.initial_trust_rating, 1, 'End on the initial slider: 100');
+  assert.deepEqual(ratings, [52, 54, 56]);
+  assert.deepEqual(r.trials.map((t) => t.action), chosen, 'the choices made, by key and by button');
+  assert.deepEqual(r.trials.map((t) => t.trust_rating), ratings.map((v) => v / 100), 'the ratings given');
+  r.trials.forEach((t, i) => {
+    check(t, 'TrialRecord', `trials[${i}]`);
+    assert.ok(t.response_time_ms > 0, 'a response time from the page\'s clock');
+    // The deciding time charged is the page's clock, the response time the same wait (to 0.25 s).
+    const before = i > 0 ? r.trials[i - 1].time_after_s : 0;
+    assert.ok(Math.abs(t.time_before_s - (before + t.response_time_ms / 1000)) < 0.25, `site ${i}: the deciding time charged`);
+  });
+  assert.equal(r.sites, STUDY.mission.num_sites);
+});
+
