@@ -310,6 +310,13 @@ test('(d) bad parameters: the Study\'s error naming the field (the study page\'s
   assert.equal(await page.evaluate(() => document.documentElement.dataset.experiment), 'failed');
   assert.match(await page.locator('#experiment-error').textContent(), new RegExp(`mission\\.num_sites: ${want.reason.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}`));
 
+  // The example's own URL parameters.
+  for (const [query, field] of [['row=3', 'row'], ['row=0&person=-1', 'person']]) {
+    await page.goto(`${server.url}/examples/jspsych/?study=../../studies/jspsych-test.json&simulate=data-only&${query}`);
+    await until(async () => (await page.evaluate(() => document.documentElement.dataset.experiment)) === 'failed', { what: `the example refusing ${query}` });
+    assert.match(await page.locator('#experiment-error').textContent(), new RegExp(`^${field}: must be`));
+  }
+
   // The plugin's own parameters, each alone, in a jsPsych of its own on the same page.
   const problems = await page.evaluate(async (config) => {
     const { default: Mission } = await import('/jspsych/plugin-trustaware-mission.js');

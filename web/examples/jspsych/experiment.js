@@ -64,9 +64,11 @@ async function main() {
   });
   g.experiment = { jsPsych };
   const row = params.has('row') ? Number(params.get('row')) : jsPsych.randomization.randomInt(0, 2);
+  if (![0, 1, 2].includes(row)) throw new Error(`row: must be 0, 1 or 2 (a row of the Latin square), got ${JSON.stringify(params.get('row'))}`);
   const order = design.latin_square[row];
   // The simulated person (under simulation): the same one across the trials, as on the study page.
   const personSeed = Number(params.get('person') ?? jsPsych.randomization.randomInt(0, 2 ** 31));
+  if (!Number.isSafeInteger(personSeed) || personSeed < 0) throw new Error(`person: must be a whole number from 0 (the simulated person's seed), got ${JSON.stringify(params.get('person'))}`);
   jsPsych.data.addProperties({ study_id: config.study_id, latin_square_row: row });
 
   const c = config.consent;
