@@ -327,6 +327,8 @@ test('(d) bad parameters: the Study\'s error naming the field (the study page\'s
       'trust_rating.prompt': { slot: 0, strategy: 'adaptive', preference: 50, trust_rating: { ...config.trust_rating, prompt: '' } },
       'agent.kappa': { slot: 0, strategy: 'adaptive', preference: 50, agent: { ...config.agent, kappa: -1 } },
       'choice_keys.use': { slot: 0, strategy: 'adaptive', preference: 50, choice_keys: { use: 'Enter', without: 'N' } },
+      locale: { slot: 0, strategy: 'adaptive', preference: 50, locale: 'not a locale!' },
+      'strings.no.such.key': { slot: 0, strategy: 'adaptive', preference: 50, strings: { 'no.such.key': 'x' } },
     };
     const out = {};
     for (const [name, p] of Object.entries(cases)) {
@@ -404,3 +406,43 @@ test('(e) a participant plays a mission trial (jsPsych.run, no simulation) by ke
   assert.equal(r.sites, STUDY.mission.num_sites);
 });
 
+test('(f) the study\'s language: the German study\'s practice inside jsPsych speaks German, and jsPsych\'s next screen is its own again', { timeout: 120000 }, async () => {
+  const de = shortStudy(JSON.parse(readFileSync(join(WEB, 'studies', 'default.de.json'), 'utf8')));
+  const { context, refused } = await newContext(de);
+  const page = await context.newPage();
+  const errors = watchErrors(page);
+  // The example's page for its jsPsych and plugins, its own experiment stopped at once (a bad row).
+  await page.goto(`${server.url}/examples/jspsych/?study=../../studies/jspsych-test.json&row=9`);
+  await until(async () => (await page.evaluate(() => document.documentElement.dataset.experiment)) === 'failed', { what: 'the example to stop' });
+  const run = page.evaluate(async (config) => {
+    const { default: Mission } = await import('/jspsych/plugin-trustaware-mission.js');
+    const el = document.body.appendChild(document.createElement('div'));
+    el.id = 'de-target';
+    const w = /** @type {any} */ (window);
+    const jsPsych = w.initJsPsych({ display_element: el });
+    await jsPsych.simulate([
+      { type: Mission, mission: config.mission, practice: config.practice, agent: config.agent, trust_rating: config.trust_rating, choice_keys: config.choice_keys, locale: config.locale, strings: config.strings, slot: 'practice' },
+      { type: w.jsPsychHtmlButtonResponse, stimulus: '<p>next</p>', choices: ['OK'], on_load: () => { w.langOnNext = el.querySelector('.jspsych-content').getAttribute('lang'); } },
+    ], 'visual', { default: { person_seed: 3, speed: 4 } });
+    return jsPsych.data.get().values();
+  }, de);
+  // The mission screen, seen while it plays: German words, the study's keys, lang and dir.
+  const seen = await page.waitForFunction(() => {
+    const el = /** @type {HTMLElement | null} */ (document.querySelector('#de-target .jspsych-content[data-screen="mission"]'));
+    return el && { lang: el.getAttribute('lang'), dir: el.getAttribute('dir'), text: el.innerText };
+  }, undefined, { timeout: 60000, polling: 'raf' });
+  await page.screenshot({ path: join(ARTIFACTS, 'jspsych-mission-de.png') });
+  const { lang, dir, text } = await seen.jsonValue();
+  assert.equal(lang, 'de-DE');
+  assert.equal(dir, 'ltr');
+  assert.match(text, new RegExp(de.strings['practice.title']));
+  assert.match(text, new RegExp(de.strings['action.use']));
+  assert.match(text, new RegExp(de.strings['action.without']));
+  const rows = await run;
+  assert.deepEqual(rows.map((r) => r.trial_type), ['trustaware-mission', 'html-button-response']);
+  assert.equal(rows[0].sites, de.practice.num_sites);
+  assert.equal(await page.evaluate(() => /** @type {any} */ (window).langOnNext), null, 'jsPsych\'s next screen: no lang of ours');
+  assert.deepEqual(errors.filter((e) => !e.includes('row: must be 0, 1 or 2')), [], 'no error but the example\'s own stop');
+  await context.close();
+  assert.deepEqual(refused, []);
+});

@@ -177,15 +177,15 @@ function missions(c, Study, { bad, isObj, obj }) {
 
 /**
  * The problems of the jsPsych plugin's study parameters (`{mission, practice, agent,
- * trust_rating, choice_keys}`, the study config's own sections; `choice_keys` null for the
- * default), as validateConfig reports them.
+ * trust_rating, choice_keys, locale, strings}`, the study config's own sections; the last three
+ * null for the defaults), as validateConfig reports them.
  */
 export function sectionProblems(c, Study) {
   const problems = [];
   const check = checkers(problems);
   missions(c, Study, check);
   trustRating(c.trust_rating, check);
-  language({ choice_keys: c.choice_keys ?? undefined }, check.bad);
+  language({ choice_keys: c.choice_keys ?? undefined, locale: c.locale ?? undefined, strings: c.strings ?? undefined }, check.bad);
   return problems;
 }
 

@@ -12,7 +12,7 @@ import init, { SimulatedHuman, Study, appVersion, randomSeed, studyDesign } from
 import { sectionProblems } from '../app/config.js';
 import { MissionPlayer, initialTrust } from '../app/mission-player.js';
 import { HeadlessMissionView, personAnswers, startSimulatedParticipant, whoIsSimulated } from '../app/simulate.js';
-import { choiceKeys, t } from '../app/strings.js';
+import { choiceKeys, t, useStudyStrings } from '../app/strings.js';
 import { Stopwatch, Timers } from '../app/timers.js';
 import { MissionView } from '../app/views/mission-view.js';
 import { ScreensView } from '../app/views/screens.js';
@@ -60,6 +60,10 @@ const info = /** @type {const} */ ({
     seed: { type: INT, default: null },
     /** The participant's preference before the mission, 0 (saving time) to 100 (saving health), as a slider gives it; not for the practice. */
     preference: { type: FLOAT, default: null },
+    /** The study config's `locale` (BCP 47): the language of the mission's words, its number formats and text direction; null: English. */
+    locale: { type: STRING, default: null },
+    /** The study config's `strings`: its texts for the interface strings' keys (docs/study.md); null: none. */
+    strings: { type: OBJECT, default: null },
     /** The choice keys (`{use, without}`, the study config's `choice_keys`); null: U and N. */
     choice_keys: { type: OBJECT, default: null },
     /** Whether the recommended choice button is outlined (`mission_display.highlight_recommendation`). */
@@ -148,12 +152,19 @@ class TrustawareMissionPlugin {
   async play(trial, { root, onLoad, person = null, speed = 1 }) {
     await init(trial.wasm_url ? { module_or_path: trial.wasm_url } : undefined);
     buildVersion = appVersion();
-    // The screens mark jsPsych's display element (data-screen, data-phase, ...); the marks go
-    // with the trial, so the next plugin's screen is jsPsych's own again.
+    // The screens mark jsPsych's display element (data-screen, data-phase, ...; lang and dir);
+    // the marks go with the trial, so the next plugin's screen is jsPsych's own again.
     const marks = new Set(Object.keys(root.dataset));
-    const unmark = () => { for (const k of Object.keys(root.dataset)) if (!marks.has(k)) delete root.dataset[k]; };
+    const before = { lang: root.getAttribute('lang'), dir: root.getAttribute('dir') };
+    const unmark = () => {
+      for (const k of Object.keys(root.dataset)) if (!marks.has(k)) delete root.dataset[k];
+      for (const [name, value] of Object.entries(before)) if (value === null) root.removeAttribute(name); else root.setAttribute(name, value);
+    };
     const screens = new ScreensView(root);
     const study = checkedStudy(trial, screens);
+    // The study's language on the trial's screens only (jsPsych's next screens keep their own).
+    const { lang, dir } = useStudyStrings({ locale: trial.locale ?? undefined, strings: trial.strings ?? undefined });
+    Object.assign(root, { lang, dir });
     const slot = trial.slot;
     const practice = slot === 'practice';
     const timers = new Timers(speed);

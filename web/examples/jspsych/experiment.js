@@ -72,7 +72,10 @@ async function main() {
   jsPsych.data.addProperties({ study_id: config.study_id, latin_square_row: row });
 
   const c = config.consent;
-  const mission = { mission: config.mission, practice: config.practice, agent: config.agent, trust_rating: config.trust_rating, choice_keys: config.choice_keys ?? null };
+  const mission = {
+    mission: config.mission, practice: config.practice, agent: config.agent, trust_rating: config.trust_rating,
+    choice_keys: config.choice_keys ?? null, locale: config.locale ?? null, strings: config.strings ?? null,
+  };
   /** @type {object[]} jsPsych's timeline: one object per trial */
   const timeline = [{
     type: g.jsPsychHtmlButtonResponse, stimulus: html(c.title, c.paragraphs), choices: [c.decline_label, c.agree_label],
