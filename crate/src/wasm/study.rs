@@ -1,5 +1,6 @@
 //! The user study's side of the wasm boundary: the study's design, its missions and the
-//! mission engine the page drives (`web/app/flow.js`). Nothing here computes: it converts.
+//! mission engine that `web/app/mission-player.js` drives for the study page and the jsPsych
+//! plugin. Nothing here computes: it converts.
 //!
 //! ```js
 //! const study = new Study({ mission: c.mission, practice: c.practice, agent: c.agent });
