@@ -123,6 +123,12 @@ END;
 CREATE INDEX records_event_name ON records (json_extract(data, '$.name'), session_id)
     WHERE kind = 'event';
 "#,
+    r#"
+-- sessions.token holds the write secret's digest, `sha256:<hex>` (token_digest), never the
+-- secret: a copy of the database (a backup, a file shared with a colleague) lets nobody write
+-- to a session. The data step (hash_tokens) digests the tokens stored before.
+SELECT 1;
+"#,
 ];
 
 /// Opens (creating if needed) the database and runs the migrations it lacks.
@@ -157,8 +163,30 @@ fn migrate(conn: &mut Connection) -> rusqlite::Result<()> {
         if i == 1 {
             normalize_keys(&tx)?;
         }
+        if i == 5 {
+            hash_tokens(&tx)?;
+        }
         tx.execute_batch(&format!("PRAGMA user_version = {}", i + 1))?;
         tx.commit()?;
+    }
+    Ok(())
+}
+
+/// How the database keeps a session token: its digest (migration 6), compared with the digest
+/// of the token a request gives.
+fn token_digest(token: &str) -> String {
+    super::study::sha256(token)
+}
+
+/// Migration 6's data step: the digest in place of every token stored before it.
+fn hash_tokens(tx: &rusqlite::Transaction<'_>) -> rusqlite::Result<()> {
+    let rows: Vec<(String, String)> = tx
+        .prepare("SELECT id, token FROM sessions WHERE token IS NOT NULL")?
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?
+        .collect::<rusqlite::Result<_>>()?;
+    let mut update = tx.prepare("UPDATE sessions SET token = ?2 WHERE id = ?1")?;
+    for (id, token) in rows {
+        update.execute(params![id, token_digest(&token)])?;
     }
     Ok(())
 }
@@ -383,7 +411,7 @@ pub fn create_session(
             )
             .optional()?;
         if let Some((sid, row, completed, acked, Some(stored), attempt, pilot)) = found
-            && super::api::same_secret(rtoken, &stored)
+            && super::api::same_secret(&token_digest(rtoken), &stored)
         {
             if completed {
                 return Ok(Opened::Completed);
@@ -462,7 +490,7 @@ pub fn create_session(
             row as i64,
             now_ms,
             req.participant_key,
-            token,
+            token_digest(&token),
             attempt,
             attempt_of,
             req.pilot,
@@ -627,7 +655,7 @@ fn authorize(
         .optional()?
         .ok_or_else(|| ApiError::not_found("session"))?;
     match stored {
-        Some(stored) if super::api::same_secret(token, &stored) => Ok(acked),
+        Some(stored) if super::api::same_secret(&token_digest(token), &stored) => Ok(acked),
         _ => Err(ApiError::new(
             StatusCode::FORBIDDEN,
             "wrong session token: only the browser that opened this session may write to it",
@@ -1295,6 +1323,63 @@ mod tests {
         for [kept, recounted] in got {
             assert_eq!(kept, recounted);
         }
+    }
+
+    /// sha256("tok-A"), computed independently (`printf %s tok-A | sha256sum`).
+    const SHA_TOK_A: &str =
+        "sha256:717876b49cd1155c2f9dc247c7438b0ba82066a6ea71ae5a069f506bb52c7f8e";
+
+    /// The token column of session `id`.
+    fn stored_token(conn: &Connection, id: &str) -> Option<String> {
+        conn.query_row("SELECT token FROM sessions WHERE id = ?1", [id], |r| {
+            r.get(0)
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn the_database_keeps_a_tokens_digest_never_the_token() {
+        let mut conn = conn();
+        let a = open(&mut conn, new_session("s", "p", false), "A", 0);
+        assert_eq!(
+            a.session_token.as_deref(),
+            Some("tok-A"),
+            "the browser gets the token"
+        );
+        let kept = stored_token(&conn, "A").unwrap();
+        assert_eq!(kept, SHA_TOK_A);
+        // The token writes; the digest itself, as a leaked copy would give it, does not.
+        add_records(&mut conn, "A", "tok-A", &[rec(0, "a")], 1).unwrap();
+        let e = add_records(&mut conn, "A", &kept, &[rec(1, "b")], 2).unwrap_err();
+        assert_eq!(e.status, StatusCode::FORBIDDEN);
+    }
+
+    #[test]
+    fn migration_6_digests_the_tokens_stored_before_it() {
+        let mut conn = Connection::open_in_memory().unwrap();
+        for sql in &MIGRATIONS[..5] {
+            conn.execute_batch(sql).unwrap();
+        }
+        conn.execute_batch(
+            "PRAGMA user_version = 5;
+             INSERT INTO sessions (id, study_id, platform, participant_id, participant, order_row,
+                                   created_ms, last_seen_ms, participant_key, token)
+             VALUES ('A', 's', 'lab', 'p', '{}', 0, 0, 0, 'p', 'tok-A'),
+                    ('old', 's', 'lab', 'q', '{}', 1, 0, 0, 'q', NULL);",
+        )
+        .unwrap();
+        migrate(&mut conn).unwrap();
+        assert_eq!(stored_token(&conn, "A").as_deref(), Some(SHA_TOK_A));
+        assert_eq!(
+            stored_token(&conn, "old"),
+            None,
+            "made before tokens: still nobody's"
+        );
+        // The browser that kept the token still writes.
+        assert_eq!(
+            add_records(&mut conn, "A", "tok-A", &[rec(0, "a")], 1).unwrap(),
+            0
+        );
     }
 
     #[test]

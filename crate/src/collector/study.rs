@@ -259,8 +259,9 @@ pub struct Studies {
     by_id: BTreeMap<String, Study>,
 }
 
-/// `sha256:<hex>` of `text`, as the study page writes its config's hash.
-fn sha256(text: &str) -> String {
+/// `sha256:<hex>` of `text`, as the study page writes its config's hash (and as the database
+/// keeps a session token, `db`).
+pub(super) fn sha256(text: &str) -> String {
     use sha2::Digest;
     let digest = sha2::Sha256::digest(text.as_bytes());
     let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
