@@ -12,7 +12,7 @@
 // Dense 4x4 linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use crate::special::{digamma, ln, ln_gamma, trigamma};
+use crate::special::{digamma_trigamma_given_ln, ln, ln_gamma, ln_gamma_and_ln};
 use crate::trust::TrustParams;
 use serde::{Deserialize, Serialize};
 
@@ -169,11 +169,6 @@ fn clamp4(x: [f64; 4], lo: &[f64; 4], hi: &[f64; 4]) -> [f64; 4] {
     [0, 1, 2, 3].map(|i| x[i].clamp(lo[i], hi[i]))
 }
 
-/// `ln B(a, b)`.
-fn ln_beta(a: f64, b: f64) -> f64 {
-    ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b)
-}
-
 /// `sum_k ln BetaPdf(f_k; alpha_0 + s_k v^s, beta_0 + n_k v^f)`.
 ///
 /// ```
@@ -185,52 +180,82 @@ fn ln_beta(a: f64, b: f64) -> f64 {
 /// assert!((ll - 1.5f64.ln()).abs() < 1e-12);
 /// ```
 pub fn ln_likelihood(theta: &TrustParams, ratings: &[RatingObservation]) -> f64 {
-    let prepared: Vec<Prepared> = ratings.iter().map(Prepared::new).collect();
-    sum_ln_likelihood(&to_array(theta), &prepared)
+    Fitter::new(ratings).ln_likelihood(&to_array(theta))
 }
 
 /// A rating with what the fit needs of it that does not depend on `theta`: its counts as
-/// `f64` and the logarithms of the rating and its complement, computed once per rating instead
-/// of at every evaluation (the same values, so the same sums bit for bit).
+/// `f64`, the logarithms of the rating and its complement (computed once per rating instead of
+/// at every evaluation: the same values, so the same sums bit for bit), and where its counts
+/// sit in its fitter's [`Counts`].
 #[derive(Clone, Copy, Debug)]
 struct Prepared {
     s: f64,
     n: f64,
     ln_f: f64,
     ln_1f: f64,
+    /// Index of `Count::Successes(s)` in [`Counts`].
+    s_slot: usize,
+    /// Index of `Count::Failures(n)` in [`Counts`].
+    n_slot: usize,
+}
+
+/// The shapes of one rating at `x`: `a = alpha_0 + s v^s`, `b = beta_0 + n v^f`.
+fn shapes(x: &[f64; 4], s: f64, n: f64) -> (f64, f64) {
+    (shape_a(x, s), shape_b(x, n))
+}
+
+/// `a = alpha_0 + s v^s`.
+fn shape_a(x: &[f64; 4], s: f64) -> f64 {
+    x[0] + s * x[2]
+}
+
+/// `b = beta_0 + n v^f`.
+fn shape_b(x: &[f64; 4], n: f64) -> f64 {
+    x[1] + n * x[3]
+}
+
+/// A special function at a rating's three shapes `a`, `b` and `a + b`.
+#[derive(Clone, Copy, Debug)]
+struct AtShapes<T> {
+    a: T,
+    b: T,
+    ab: T,
 }
 
 impl Prepared {
-    fn new(r: &RatingObservation) -> Self {
-        Prepared {
-            s: f64::from(r.successes),
-            n: f64::from(r.failures),
-            ln_f: ln(r.rating),
-            ln_1f: ln(1.0 - r.rating),
-        }
+    /// `ln BetaPdf(f; a, b)` given `ln Gamma` at the shapes.
+    fn ln_pdf(&self, x: &[f64; 4], ln_gammas: AtShapes<f64>) -> f64 {
+        let (a, b) = shapes(x, self.s, self.n);
+        let ln_beta = ln_gammas.a + ln_gammas.b - ln_gammas.ab;
+        (a - 1.0) * self.ln_f + (b - 1.0) * self.ln_1f - ln_beta
     }
 
-    /// `ln BetaPdf(f; a, b)` with `a = alpha_0 + s v^s`, `b = beta_0 + n v^f`.
-    fn ln_pdf(&self, x: &[f64; 4]) -> f64 {
-        let a = x[0] + self.s * x[2];
-        let b = x[1] + self.n * x[3];
-        (a - 1.0) * self.ln_f + (b - 1.0) * self.ln_1f - ln_beta(a, b)
+    /// `ln BetaPdf(f; a, b)`, every special function computed here.
+    fn ln_pdf_alone(&self, x: &[f64; 4]) -> f64 {
+        let (a, b) = shapes(x, self.s, self.n);
+        let ln_gammas = AtShapes {
+            a: ln_gamma(a),
+            b: ln_gamma(b),
+            ab: ln_gamma(a + b),
+        };
+        self.ln_pdf(x, ln_gammas)
     }
 
-    /// Adds this rating's gradient and Hessian of `F = -ll` to `g` and `h`.
+    /// Adds this rating's gradient and Hessian of `F = -ll` to `g` and `h`, given
+    /// `[digamma, trigamma]` at the shapes.
     ///
     /// The shapes are `a = (1, 0, s, 0) . x` and `b = (0, 1, 0, n) . x`, so the Hessian is
     /// `haa ja ja^T + hbb jb jb^T + hab (ja jb^T + jb ja^T)`; only its nonzero entries are
     /// added, each as the product the dense sum would give (the dense sum's other terms are
     /// exact zeros, because the trigamma terms are finite for positive shapes).
-    fn add_derivatives(&self, x: &[f64; 4], g: &mut [f64; 4], h: &mut [[f64; 4]; 4]) {
+    fn add_derivatives(&self, psi: AtShapes<[f64; 2]>, g: &mut [f64; 4], h: &mut [[f64; 4]; 4]) {
         let (s, n) = (self.s, self.n);
-        let a = x[0] + s * x[2];
-        let b = x[1] + n * x[3];
-        let psi_ab = digamma(a + b);
+        let [psi_a, t_a] = psi.a;
+        let [psi_b, t_b] = psi.b;
+        let [psi_ab, t_ab] = psi.ab;
         // dF/da, dF/db (negated d ll)
-        let ga = -(self.ln_f - digamma(a) + psi_ab);
-        let gb = -(self.ln_1f - digamma(b) + psi_ab);
+        let ga = -(self.ln_f - psi_a + psi_ab);
+        let gb = -(self.ln_1f - psi_b + psi_ab);
         // The gradient as a dense sum: an infinite `gb` (a rating of exactly 1) makes NaNs
         // through its zero Jacobian entries, as it always has.
         let ja = [1.0, 0.0, s, 0.0];
@@ -238,9 +263,8 @@ impl Prepared {
         for i in 0..4 {
             g[i] += ga * ja[i] + gb * jb[i];
         }
-        let t_ab = trigamma(a + b);
-        let haa = trigamma(a) - t_ab;
-        let hbb = trigamma(b) - t_ab;
+        let haa = t_a - t_ab;
+        let hbb = t_b - t_ab;
         let hab = -t_ab;
         let upper = [
             (0, 0, haa),
@@ -261,21 +285,92 @@ impl Prepared {
             }
         }
     }
-}
 
-/// `sum_k ln BetaPdf(...)` over `ratings`, in order.
-fn sum_ln_likelihood(x: &[f64; 4], ratings: &[Prepared]) -> f64 {
-    ratings.iter().map(|r| r.ln_pdf(x)).sum()
-}
-
-/// Gradient and Hessian of the negative log-likelihood `F = -ll` in `(alpha0, beta0, ws, wf)`.
-fn derivatives(x: &[f64; 4], ratings: &[Prepared]) -> ([f64; 4], [[f64; 4]; 4]) {
-    let mut g = [0.0; 4];
-    let mut h = [[0.0; 4]; 4];
-    for r in ratings {
-        r.add_derivatives(x, &mut g, &mut h);
+    /// [`Prepared::add_derivatives`], every special function computed here.
+    fn add_derivatives_alone(&self, x: &[f64; 4], g: &mut [f64; 4], h: &mut [[f64; 4]; 4]) {
+        let (a, b) = shapes(x, self.s, self.n);
+        let psi = AtShapes {
+            a: digamma_trigamma_given_ln(a, None),
+            b: digamma_trigamma_given_ln(b, None),
+            ab: digamma_trigamma_given_ln(a + b, None),
+        };
+        self.add_derivatives(psi, g, h);
     }
-    (g, h)
+}
+
+/// A success count `s` (whose shape is `a`) or a failure count `n` (shape `b`), as `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Count {
+    Successes(f64),
+    Failures(f64),
+}
+
+impl Count {
+    /// Its shape at `x`.
+    fn shape(self, x: &[f64; 4]) -> f64 {
+        match self {
+            Count::Successes(s) => shape_a(x, s),
+            Count::Failures(n) => shape_b(x, n),
+        }
+    }
+}
+
+/// The distinct success and failure counts of a fitter's ratings, in the order first seen.
+///
+/// The counts only grow by one per rating, so a mission's 40 ratings have some 40 distinct
+/// counts between them, not 80: a special function of `a` (or `b`) is computed once per
+/// distinct count and evaluation, and every rating with that count reads it. A function at the
+/// same argument gives the same value, so the sums are unchanged bit for bit; only the
+/// function at `a + b`, different for every rating, is computed per rating.
+#[derive(Clone, Debug, Default)]
+struct Counts(Vec<Count>);
+
+impl Counts {
+    /// The index of `count`, added at the end if new. A count mostly repeats one of the last
+    /// two, so the search runs from the end.
+    fn slot(&mut self, count: Count) -> usize {
+        self.0.iter().rposition(|&c| c == count).unwrap_or_else(|| {
+            self.0.push(count);
+            self.0.len() - 1
+        })
+    }
+
+    /// `f` at each count's shape at `x`, into `out` (a buffer reused from one evaluation to
+    /// the next).
+    fn evaluate<T>(&self, x: &[f64; 4], out: &mut Vec<T>, mut f: impl FnMut(usize, f64) -> T) {
+        out.clear();
+        out.extend(self.0.iter().enumerate().map(|(i, c)| f(i, c.shape(x))));
+    }
+}
+
+/// The logarithms of the shapes that `lgamma` computed on the way ([`ln_gamma_and_ln`]) at the
+/// last evaluation of the likelihood, which digamma at the same point reuses: a fit computes
+/// the derivatives where it has just evaluated the likelihood (the start, or the accepted
+/// step), so each shape's `ln` is computed once there, not twice.
+#[derive(Clone, Debug, Default)]
+struct Logs {
+    /// Where they were computed; `None` once a rating has been pushed since.
+    at: Option<[f64; 4]>,
+    /// `ln` of each count's shape, by slot.
+    counts: Vec<Option<f64>>,
+    /// `ln (a + b)` of each rating.
+    sums: Vec<Option<f64>>,
+}
+
+impl Logs {
+    /// `ln` of the shape of slot `i` (of `Counts`) at `x`, if known.
+    fn count(&self, x: &[f64; 4], i: usize) -> Option<f64> {
+        self.known(x).and_then(|l| l.counts[i])
+    }
+
+    /// `ln (a + b)` of rating `k` at `x`, if known.
+    fn sum(&self, x: &[f64; 4], k: usize) -> Option<f64> {
+        self.known(x).and_then(|l| l.sums[k])
+    }
+
+    fn known(&self, x: &[f64; 4]) -> Option<&Self> {
+        (self.at == Some(*x)).then_some(self)
+    }
 }
 
 /// Solves `(H + lambda I) d = -g` on the free coordinates by Cholesky, increasing `lambda` until
@@ -361,13 +456,21 @@ pub fn fit(
 /// (it refits after every rating, starting from the previous optimum).
 ///
 /// [`Fitter::fit`] gives exactly what [`fit`] gives for the same ratings and start. It is
-/// faster for two reasons that change no number: each rating's logarithms are computed once,
-/// when it is pushed; and the likelihood, gradient and Hessian at the previous optimum are
-/// kept, so a pushed rating adds its own terms to them (the sums run over the ratings in
-/// order either way) instead of the next fit summing every rating again at its start.
+/// faster for reasons that change no number: each rating's logarithms are computed once, when
+/// it is pushed; the special functions of `a` and `b` are computed once per distinct count,
+/// not per rating ([`Counts`]); and the likelihood, gradient and Hessian at the previous
+/// optimum are kept, so a pushed rating adds its own terms to them (the sums run over the
+/// ratings in order either way) instead of the next fit summing every rating again at its
+/// start.
 #[derive(Clone, Debug, Default)]
 pub struct Fitter {
     ratings: Vec<Prepared>,
+    counts: Counts,
+    /// `ln Gamma` at the counts' shapes, for the likelihood.
+    ln_gammas: Vec<f64>,
+    /// `[digamma, trigamma]` at the counts' shapes, for the derivatives.
+    psis: Vec<[f64; 2]>,
+    logs: Logs,
     last: Option<Point>,
 }
 
@@ -403,12 +506,71 @@ impl Fitter {
 
     /// Adds a rating after the others.
     pub fn push(&mut self, rating: &RatingObservation) {
-        let r = Prepared::new(rating);
+        let (s, n) = (f64::from(rating.successes), f64::from(rating.failures));
+        let r = Prepared {
+            s,
+            n,
+            ln_f: ln(rating.rating),
+            ln_1f: ln(1.0 - rating.rating),
+            s_slot: self.counts.slot(Count::Successes(s)),
+            n_slot: self.counts.slot(Count::Failures(n)),
+        };
+        self.logs.at = None;
         if let Some(p) = &mut self.last {
-            p.ln_likelihood += r.ln_pdf(&p.x);
-            r.add_derivatives(&p.x, &mut p.g, &mut p.h);
+            p.ln_likelihood += r.ln_pdf_alone(&p.x);
+            r.add_derivatives_alone(&p.x, &mut p.g, &mut p.h);
         }
         self.ratings.push(r);
+    }
+
+    /// `sum_k ln BetaPdf(...)` over the ratings, in order, keeping the logarithms `lgamma`
+    /// computed on the way ([`Logs`]).
+    fn ln_likelihood(&mut self, x: &[f64; 4]) -> f64 {
+        let logs = &mut self.logs;
+        logs.counts.clear();
+        self.counts.evaluate(x, &mut self.ln_gammas, |_, shape| {
+            let (value, ln_shape) = ln_gamma_and_ln(shape);
+            logs.counts.push(ln_shape);
+            value
+        });
+        logs.sums.clear();
+        logs.at = Some(*x);
+        let at_counts = &self.ln_gammas;
+        self.ratings
+            .iter()
+            .map(|r| {
+                let (a, b) = shapes(x, r.s, r.n);
+                let (ab, ln_ab) = ln_gamma_and_ln(a + b);
+                logs.sums.push(ln_ab);
+                let ln_gammas = AtShapes {
+                    a: at_counts[r.s_slot],
+                    b: at_counts[r.n_slot],
+                    ab,
+                };
+                r.ln_pdf(x, ln_gammas)
+            })
+            .sum()
+    }
+
+    /// Gradient and Hessian of the negative log-likelihood `F = -ll` in
+    /// `(alpha0, beta0, ws, wf)`.
+    fn derivatives(&mut self, x: &[f64; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
+        let logs = &self.logs;
+        self.counts.evaluate(x, &mut self.psis, |i, shape| {
+            digamma_trigamma_given_ln(shape, logs.count(x, i))
+        });
+        let mut g = [0.0; 4];
+        let mut h = [[0.0; 4]; 4];
+        for (k, r) in self.ratings.iter().enumerate() {
+            let (a, b) = shapes(x, r.s, r.n);
+            let psi = AtShapes {
+                a: self.psis[r.s_slot],
+                b: self.psis[r.n_slot],
+                ab: digamma_trigamma_given_ln(a + b, logs.sum(x, k)),
+            };
+            r.add_derivatives(psi, &mut g, &mut h);
+        }
+        (g, h)
     }
 
     /// Fits `theta` to the ratings by maximum likelihood within `bounds`, starting from
@@ -419,20 +581,18 @@ impl Fitter {
         bounds: &FitBounds,
         options: &FitOptions,
     ) -> FitReport {
-        let ratings = &self.ratings;
         let (lo, hi) = bounds.as_arrays();
         let mut x = clamp4(to_array(&start), &lo, &hi);
-        let objective = |x: &[f64; 4]| -sum_ln_likelihood(x, ratings);
         let cached = self.last.filter(|p| p.x == x);
-        let mut f = cached.map_or_else(|| objective(&x), |p| -p.ln_likelihood);
+        let mut f = cached.map_or_else(|| -self.ln_likelihood(&x), |p| -p.ln_likelihood);
         let mut at_x = cached.map(|p| (p.g, p.h));
         let mut iterations = 0;
-        let mut converged = ratings.is_empty();
+        let mut converged = self.ratings.is_empty();
         let mut gradient_norm = 0.0;
         let (mut g, mut h) = ([0.0; 4], [[0.0; 4]; 4]);
         if !converged {
             loop {
-                (g, h) = at_x.take().unwrap_or_else(|| derivatives(&x, ratings));
+                (g, h) = at_x.take().unwrap_or_else(|| self.derivatives(&x));
                 gradient_norm = projected_norm(&x, &g, &lo, &hi);
                 if gradient_norm <= options.gradient_tolerance {
                     converged = true;
@@ -460,7 +620,7 @@ impl Fitter {
                 let mut accepted = false;
                 for _ in 0..50 {
                     let trial = clamp4([0, 1, 2, 3].map(|i| x[i] + step * d[i]), &lo, &hi);
-                    let ft = objective(&trial);
+                    let ft = -self.ln_likelihood(&trial);
                     let predicted: f64 = (0..4).map(|i| g[i] * (trial[i] - x[i])).sum();
                     if ft.is_finite() && ft <= f + 1e-4 * predicted.min(0.0) && ft <= f {
                         let moved = (0..4).any(|i| trial[i] != x[i]);
@@ -523,8 +683,7 @@ pub fn standard_errors(
     let (lo, hi) = bounds.as_arrays();
     let x = to_array(theta);
     let free = [0, 1, 2, 3].map(|i| x[i] > lo[i] && x[i] < hi[i]);
-    let prepared: Vec<Prepared> = ratings.iter().map(Prepared::new).collect();
-    let (_, h) = derivatives(&x, &prepared);
+    let (_, h) = Fitter::new(ratings).derivatives(&x);
     let idx: Vec<usize> = (0..4).filter(|&i| free[i]).collect();
     let reduced: Vec<Vec<f64>> = idx
         .iter()
@@ -580,6 +739,7 @@ fn invert_positive_definite(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::special::trigamma;
 
     fn numeric_gradient(x: &[f64; 4], ratings: &[RatingObservation]) -> [f64; 4] {
         [0, 1, 2, 3].map(|i| {
@@ -606,8 +766,7 @@ mod tests {
     fn gradient_matches_finite_differences() {
         let r = sample_ratings();
         let x = [12.0, 7.0, 3.0, 9.0];
-        let prepared: Vec<Prepared> = r.iter().map(Prepared::new).collect();
-        let (g, _) = derivatives(&x, &prepared);
+        let (g, _) = Fitter::new(&r).derivatives(&x);
         let n = numeric_gradient(&x, &r);
         for i in 0..4 {
             assert!(
@@ -651,10 +810,54 @@ mod tests {
             [1e-3, 200.0, 0.1, 57.5],
             [60.0, 37.0, 13.0, 18.0],
         ] {
-            let prepared: Vec<Prepared> = r.iter().map(Prepared::new).collect();
-            let (_, h) = derivatives(&x, &prepared);
+            let (_, h) = Fitter::new(&r).derivatives(&x);
             assert_eq!(h, dense_hessian(&x, &r), "at {x:?}");
         }
+    }
+
+    #[test]
+    fn values_shared_by_counts_are_each_ratings_own_bit_for_bit() {
+        // Reference: every rating's special functions computed for it alone, summed in order.
+        // Counts that repeat, come back and skip (a fit of arbitrary ratings), not only a
+        // mission's counts that grow by one.
+        let mut r = sample_ratings();
+        r.extend([(0.4, 0, 3), (0.8, 7, 1), (0.3, 3, 1), (0.5, 0, 0), (0.9, 7, 2)]
+            .map(|(f, s, n)| RatingObservation::new(f, s, n)));
+        let mut fitter = Fitter::new(&r);
+        for x in [
+            [12.0, 7.0, 3.0, 9.0],
+            [1e-3, 200.0, 0.1, 57.5],
+            [60.0, 37.0, 13.0, 18.0],
+        ] {
+            let alone: f64 = fitter.ratings.iter().map(|p| p.ln_pdf_alone(&x)).sum();
+            assert_eq!(fitter.ln_likelihood(&x), alone, "at {x:?}");
+            let (mut g, mut h) = ([0.0; 4], [[0.0; 4]; 4]);
+            for p in &fitter.ratings {
+                p.add_derivatives_alone(&x, &mut g, &mut h);
+            }
+            // Right after the likelihood at `x`, with the logarithms it kept ...
+            assert_eq!(fitter.logs.at, Some(x));
+            assert_eq!(fitter.derivatives(&x), (g, h), "at {x:?}");
+            // ... and without them.
+            let mut fresh = Fitter::new(&r);
+            assert_eq!(fresh.logs.at, None);
+            assert_eq!(fresh.derivatives(&x), (g, h), "at {x:?}");
+        }
+        // Ten ratings, but only the distinct counts have a slot each.
+        let counts = |kind: fn(f64) -> Count| {
+            let of_kind = fitter.counts.0.iter().filter(|&&c| {
+                std::mem::discriminant(&c) == std::mem::discriminant(&kind(0.0))
+            });
+            of_kind.copied().collect::<Vec<_>>()
+        };
+        assert_eq!(
+            counts(Count::Successes),
+            [0.0, 1.0, 2.0, 3.0, 7.0].map(Count::Successes)
+        );
+        assert_eq!(
+            counts(Count::Failures),
+            [0.0, 1.0, 3.0, 2.0].map(Count::Failures)
+        );
     }
 
     #[test]

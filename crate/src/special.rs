@@ -26,21 +26,93 @@ pub fn ln_gamma(x: f64) -> f64 {
     libm::lgamma(x)
 }
 
+/// From here on (up to [`LN_GAMMA_STIRLING_BELOW`]) libm's `lgamma` is Stirling's series,
+/// which starts from `ln x`.
+const LN_GAMMA_STIRLING_FROM: f64 = 8.0;
+/// `2^58`: see [`LN_GAMMA_STIRLING_FROM`].
+const LN_GAMMA_STIRLING_BELOW: f64 = 288_230_376_151_711_744.0;
+
+/// `ln Gamma(x)` for `x > 0`, the same bits as [`ln_gamma`], and `ln x` too where `lgamma`
+/// computes it on the way (`8 <= x < 2^58`), so that the fit's digamma at the same `x` need
+/// not compute it again ([`digamma_trigamma_given_ln`]).
+///
+/// In that range this is libm's `lgamma` (musl's `lgamma_r`, branch `8.0 <= x < 2**58`)
+/// operation for operation with the same constants, which makes it the same value bit for bit
+/// (Rust does not reassociate or fuse floating-point operations); checked against
+/// `libm::lgamma` in the tests. Elsewhere it calls `libm::lgamma`.
+pub fn ln_gamma_and_ln(x: f64) -> (f64, Option<f64>) {
+    if !(LN_GAMMA_STIRLING_FROM..LN_GAMMA_STIRLING_BELOW).contains(&x) {
+        return (ln_gamma(x), None);
+    }
+    // musl's w0..w6, as their bit patterns.
+    let w = [
+        0x3FDA_CFE3_90C9_7D69,
+        0x3FB5_5555_5555_553B,
+        0xBF66_C16C_16B0_2E5C,
+        0x3F4A_019F_98CF_38B6,
+        0xBF43_80CB_8C0F_E741,
+        0x3F4B_67BA_4CDA_D5D1,
+        0xBF5A_B89D_0B9E_43E4,
+    ]
+    .map(f64::from_bits);
+    let t = ln(x);
+    let z = 1.0 / x;
+    let y = z * z;
+    let series = w[0] + z * (w[1] + y * (w[2] + y * (w[3] + y * (w[4] + y * (w[5] + y * w[6])))));
+    ((x - 0.5) * (t - 1.0) + series, Some(t))
+}
+
 /// Below this the series is shifted up by the recurrence.
 const ASYMPTOTIC_FROM: f64 = 10.0;
 
-/// `psi(x) = d/dx ln Gamma(x)` for `x > 0`.
+/// `psi(x) = d/dx ln Gamma(x)` for `x > 0`: see [`digamma_trigamma_given_ln`].
 ///
 /// ```
 /// // psi(1) = -Euler-Mascheroni
 /// assert!((trustaware::special::digamma(1.0) + 0.577_215_664_901_532_9).abs() < 1e-14);
 /// ```
-pub fn digamma(mut x: f64) -> f64 {
-    let mut shift = 0.0;
-    while x < ASYMPTOTIC_FROM {
-        shift -= 1.0 / x;
-        x += 1.0;
+pub fn digamma(x: f64) -> f64 {
+    digamma_trigamma_given_ln(x, None)[0]
+}
+
+/// `psi_1(x) = d^2/dx^2 ln Gamma(x)` for `x > 0`: see [`digamma_trigamma_given_ln`].
+///
+/// ```
+/// let pi2_6 = std::f64::consts::PI.powi(2) / 6.0;
+/// assert!((trustaware::special::trigamma(1.0) - pi2_6).abs() < 1e-14);
+/// ```
+pub fn trigamma(x: f64) -> f64 {
+    digamma_trigamma_given_ln(x, None)[1]
+}
+
+/// `[psi(x), psi_1(x)]` for `x > 0`, as the fit needs them, given `ln x` if it is known
+/// (from [`ln_gamma_and_ln`]).
+///
+/// Both at the same argument, so one loop shifts `x` up past [`ASYMPTOTIC_FROM`] for both
+/// (each sum takes the same steps it would take alone, so the values are the same bit for bit
+/// as two separate loops'). Digamma's series needs the logarithm of the shifted argument: when
+/// no shift was needed that is `ln_x`, if given, and `ln(x)` is not computed again (the same
+/// value, so the same bits).
+pub fn digamma_trigamma_given_ln(x: f64, ln_x: Option<f64>) -> [f64; 2] {
+    let (mut shift_psi, mut shift_psi1) = (0.0, 0.0);
+    let mut shifted = x;
+    while shifted < ASYMPTOTIC_FROM {
+        shift_psi -= 1.0 / shifted;
+        shift_psi1 += 1.0 / (shifted * shifted);
+        shifted += 1.0;
     }
+    let ln_shifted = match ln_x {
+        Some(known) if shifted == x => known,
+        _ => ln(shifted),
+    };
+    [
+        digamma_series(shift_psi, shifted, ln_shifted),
+        trigamma_series(shift_psi1, shifted),
+    ]
+}
+
+/// `shift + psi(x)` for `x >= ASYMPTOTIC_FROM`, `ln_x = ln x`.
+fn digamma_series(shift: f64, x: f64, ln_x: f64) -> f64 {
     let f = 1.0 / (x * x);
     // ln x - 1/(2x) - sum B_2k / (2k x^2k), k = 1..7
     let series = f
@@ -49,21 +121,11 @@ pub fn digamma(mut x: f64) -> f64 {
                 - f * (1.0 / 252.0
                     - f * (1.0 / 240.0
                         - f * (1.0 / 132.0 - f * (691.0 / 32760.0 - f * (1.0 / 12.0)))))));
-    shift + ln(x) - 0.5 / x - series
+    shift + ln_x - 0.5 / x - series
 }
 
-/// `psi_1(x) = d^2/dx^2 ln Gamma(x)` for `x > 0`.
-///
-/// ```
-/// let pi2_6 = std::f64::consts::PI.powi(2) / 6.0;
-/// assert!((trustaware::special::trigamma(1.0) - pi2_6).abs() < 1e-14);
-/// ```
-pub fn trigamma(mut x: f64) -> f64 {
-    let mut shift = 0.0;
-    while x < ASYMPTOTIC_FROM {
-        shift += 1.0 / (x * x);
-        x += 1.0;
-    }
+/// `shift + psi_1(x)` for `x >= ASYMPTOTIC_FROM`.
+fn trigamma_series(shift: f64, x: f64) -> f64 {
     let z = 1.0 / x;
     let f = z * z;
     // 1/x + 1/(2x^2) + sum B_2k / x^(2k+1), k = 1..7
@@ -108,6 +170,48 @@ mod tests {
             let d = statrs::function::gamma::digamma;
             let fd = (d(x + h) - d(x - h)) / (2.0 * h);
             assert!((trigamma(x) - fd).abs() <= 1e-8 * fd, "x = {x}");
+        }
+    }
+
+    #[test]
+    fn one_shared_loop_gives_the_two_separate_loops_bits() {
+        // Reference: each function's shift summed in a loop of its own, as digamma and
+        // trigamma were written before they shared one; the series are the same code.
+        fn separate(mut x: f64, term: fn(f64) -> f64) -> (f64, f64) {
+            let mut shift = 0.0;
+            while x < ASYMPTOTIC_FROM {
+                shift += term(x);
+                x += 1.0;
+            }
+            (shift, x)
+        }
+        for i in 0..5000 {
+            let x = 1e-3 * 1.003f64.powi(i);
+            let (s0, x0) = separate(x, |x| -(1.0 / x));
+            let (s1, x1) = separate(x, |x| 1.0 / (x * x));
+            let want = [digamma_series(s0, x0, ln(x0)), trigamma_series(s1, x1)];
+            assert_eq!(digamma_trigamma_given_ln(x, None), want, "x = {x}");
+            // With `ln x` from `ln_gamma_and_ln`, where it gives one: the same bits.
+            let known = ln_gamma_and_ln(x).1;
+            assert_eq!(known.is_some(), x >= 8.0, "x = {x}");
+            assert_eq!(digamma_trigamma_given_ln(x, known), want, "x = {x}");
+        }
+    }
+
+    #[test]
+    fn ln_gamma_and_ln_is_libms_lgamma_bit_for_bit() {
+        // Reference: libm's own lgamma, on a geometric grid across its branches (below 8, its
+        // Stirling branch from 8 to 2^58, above), the branch edges and their neighbours.
+        let edges = [8.0, 10.0, LN_GAMMA_STIRLING_BELOW].into_iter().flat_map(|e: f64| {
+            [e.next_down(), e, e.next_up()]
+        });
+        let grid = (0..20_000).map(|i| 1e-3 * 1.0025f64.powi(i));
+        for x in grid.chain(edges) {
+            let (value, known_ln) = ln_gamma_and_ln(x);
+            assert_eq!(value.to_bits(), libm::lgamma(x).to_bits(), "x = {x}");
+            if let Some(t) = known_ln {
+                assert_eq!(t.to_bits(), ln(x).to_bits(), "x = {x}");
+            }
         }
     }
 
