@@ -91,18 +91,21 @@ impl StageTerms {
     }
 }
 
-/// Trust at stage `t`, state `j`.
-fn stage_trust(input: &PlanInput, t: usize, j: usize) -> f64 {
-    let alpha = input.trust.alpha + j as f64 * input.v_s;
-    let beta = input.trust.beta + (t - j) as f64 * input.v_f;
-    alpha / (alpha + beta)
-}
-
-/// A planner with reusable value buffers (no allocation per step once warm).
+/// A planner with reusable buffers (no allocation per step once warm).
 #[derive(Clone, Debug, Default)]
 pub struct Planner {
     values: Vec<f64>,
     next: Vec<f64>,
+    /// `alpha_i + k v^s` for `k` in `0..=T`.
+    alphas: Vec<f64>,
+    /// `beta_i + k v^f` for `k` in `0..=T`.
+    betas: Vec<f64>,
+}
+
+/// `start + k step` for `k` in `0..=horizon`, into `out`.
+fn pseudo_counts(out: &mut Vec<f64>, start: f64, step: f64, horizon: usize) {
+    out.clear();
+    out.extend((0..=horizon).map(|k| start + k as f64 * step));
 }
 
 impl Planner {
@@ -122,13 +125,20 @@ impl Planner {
         self.values.resize(horizon + 1, 0.0); // V_T(j) = 0 for j in 0..=T
         self.next.clear();
         self.next.resize(horizon + 1, 0.0);
+        // Trust at stage `t`, state `j` is `alpha / (alpha + beta)` with `alpha = alphas[j]`
+        // (`j` successes) and `beta = betas[t - j]`: each pseudo-count computed once per step
+        // rather than once per cell (the same expression, so the same value).
+        pseudo_counts(&mut self.alphas, input.trust.alpha, input.v_s, horizon);
+        pseudo_counts(&mut self.betas, input.trust.beta, input.v_f, horizon);
+        let trust = |alpha: f64, beta: f64| alpha / (alpha + beta);
         // Stages T-1 down to 1: V_t(j) for j in 0..=t from V_{t+1}(j) and V_{t+1}(j + 1). Two
         // buffers rather than one updated in place, so the cells of a stage are independent
         // and the compiler can compute several at once (each cell's arithmetic is unchanged).
         for t in (1..horizon).rev() {
             let (v, out) = (&self.values[..=t + 1], &mut self.next[..=t]);
-            for (j, slot) in out.iter_mut().enumerate() {
-                let r = later.rewards(stage_trust(input, t, j), input);
+            let (alphas, betas) = (&self.alphas[..=t], &self.betas[..=t]);
+            for (j, (slot, &alpha)) in out.iter_mut().zip(alphas).enumerate() {
+                let r = later.rewards(trust(alpha, betas[t - j]), input);
                 let q0 =
                     r[0] + input.discount * (later.pi[0] * v[j + 1] + (1.0 - later.pi[0]) * v[j]);
                 let q1 =
@@ -138,7 +148,7 @@ impl Planner {
             std::mem::swap(&mut self.values, &mut self.next);
         }
         let v = &self.values;
-        let r = now.rewards(stage_trust(input, 0, 0), input);
+        let r = now.rewards(trust(self.alphas[0], self.betas[0]), input);
         let q =
             [0, 1].map(|a| r[a] + input.discount * (now.pi[a] * v[1] + (1.0 - now.pi[a]) * v[0]));
         let recommendation = if q[1] > q[0] {
