@@ -12,7 +12,7 @@
 // Dense 4x4 linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use crate::special::{digamma_trigamma_given_ln, ln, ln_gamma, ln_gamma_and_ln};
+use crate::special::{Shifted, digamma_trigamma_given_ln, ln, ln_gamma, ln_gamma_and_ln};
 use crate::trust::TrustParams;
 use serde::{Deserialize, Serialize};
 
@@ -468,7 +468,10 @@ pub struct Fitter {
     counts: Counts,
     /// `ln Gamma` at the counts' shapes, for the likelihood.
     ln_gammas: Vec<f64>,
-    /// `[digamma, trigamma]` at the counts' shapes, for the derivatives.
+    /// Every shape at one point for digamma and trigamma: the counts', then each rating's
+    /// `a + b`.
+    shifted: Vec<Shifted>,
+    /// `[digamma, trigamma]` at each of `shifted`, for the derivatives.
     psis: Vec<[f64; 2]>,
     logs: Logs,
     last: Option<Point>,
@@ -554,19 +557,30 @@ impl Fitter {
 
     /// Gradient and Hessian of the negative log-likelihood `F = -ll` in
     /// `(alpha0, beta0, ws, wf)`.
+    ///
+    /// Digamma and trigamma in two passes over all the shapes ([`Shifted`]): the shifts and
+    /// logarithms, then the series.
     fn derivatives(&mut self, x: &[f64; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
         let logs = &self.logs;
-        self.counts.evaluate(x, &mut self.psis, |i, shape| {
-            digamma_trigamma_given_ln(shape, logs.count(x, i))
+        self.counts.evaluate(x, &mut self.shifted, |i, shape| {
+            Shifted::new(shape, logs.count(x, i))
         });
+        self.shifted
+            .extend(self.ratings.iter().enumerate().map(|(k, r)| {
+                let (a, b) = shapes(x, r.s, r.n);
+                Shifted::new(a + b, logs.sum(x, k))
+            }));
+        self.psis.clear();
+        self.psis
+            .extend(self.shifted.iter().map(Shifted::digamma_trigamma));
+        let (at_counts, at_sums) = self.psis.split_at(self.counts.0.len());
         let mut g = [0.0; 4];
         let mut h = [[0.0; 4]; 4];
-        for (k, r) in self.ratings.iter().enumerate() {
-            let (a, b) = shapes(x, r.s, r.n);
+        for (r, &ab) in self.ratings.iter().zip(at_sums) {
             let psi = AtShapes {
-                a: self.psis[r.s_slot],
-                b: self.psis[r.n_slot],
-                ab: digamma_trigamma_given_ln(a + b, logs.sum(x, k)),
+                a: at_counts[r.s_slot],
+                b: at_counts[r.n_slot],
+                ab,
             };
             r.add_derivatives(psi, &mut g, &mut h);
         }
@@ -821,8 +835,16 @@ mod tests {
         // Counts that repeat, come back and skip (a fit of arbitrary ratings), not only a
         // mission's counts that grow by one.
         let mut r = sample_ratings();
-        r.extend([(0.4, 0, 3), (0.8, 7, 1), (0.3, 3, 1), (0.5, 0, 0), (0.9, 7, 2)]
-            .map(|(f, s, n)| RatingObservation::new(f, s, n)));
+        r.extend(
+            [
+                (0.4, 0, 3),
+                (0.8, 7, 1),
+                (0.3, 3, 1),
+                (0.5, 0, 0),
+                (0.9, 7, 2),
+            ]
+            .map(|(f, s, n)| RatingObservation::new(f, s, n)),
+        );
         let mut fitter = Fitter::new(&r);
         for x in [
             [12.0, 7.0, 3.0, 9.0],
@@ -845,9 +867,11 @@ mod tests {
         }
         // Ten ratings, but only the distinct counts have a slot each.
         let counts = |kind: fn(f64) -> Count| {
-            let of_kind = fitter.counts.0.iter().filter(|&&c| {
-                std::mem::discriminant(&c) == std::mem::discriminant(&kind(0.0))
-            });
+            let of_kind = fitter
+                .counts
+                .0
+                .iter()
+                .filter(|&&c| std::mem::discriminant(&c) == std::mem::discriminant(&kind(0.0)));
             of_kind.copied().collect::<Vec<_>>()
         };
         assert_eq!(

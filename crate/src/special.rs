@@ -94,24 +94,56 @@ pub fn trigamma(x: f64) -> f64 {
 /// no shift was needed that is `ln_x`, if given, and `ln(x)` is not computed again (the same
 /// value, so the same bits).
 pub fn digamma_trigamma_given_ln(x: f64, ln_x: Option<f64>) -> [f64; 2] {
-    let (mut shift_psi, mut shift_psi1) = (0.0, 0.0);
-    let mut shifted = x;
-    while shifted < ASYMPTOTIC_FROM {
-        shift_psi -= 1.0 / shifted;
-        shift_psi1 += 1.0 / (shifted * shifted);
-        shifted += 1.0;
+    Shifted::new(x, ln_x).digamma_trigamma()
+}
+
+/// [`digamma_trigamma_given_ln`] in two halves: the argument shifted up past
+/// [`ASYMPTOTIC_FROM`] with its logarithm (a loop, and a call to `ln` unless known), then the
+/// two series (arithmetic alone). A caller with many arguments can run each half over all of
+/// them, so that the second half's loop has no calls or branches and the compiler can compute
+/// several arguments at once (the operations of each are unchanged, so are its bits).
+#[derive(Clone, Copy, Debug)]
+pub struct Shifted {
+    x: f64,
+    ln_x: f64,
+    shift_psi: f64,
+    shift_psi1: f64,
+}
+
+impl Shifted {
+    /// `x` shifted, given its `ln x` if known.
+    pub fn new(x: f64, ln_x: Option<f64>) -> Self {
+        let (mut shift_psi, mut shift_psi1) = (0.0, 0.0);
+        let mut shifted = x;
+        while shifted < ASYMPTOTIC_FROM {
+            shift_psi -= 1.0 / shifted;
+            shift_psi1 += 1.0 / (shifted * shifted);
+            shifted += 1.0;
+        }
+        let ln_shifted = match ln_x {
+            Some(known) if shifted == x => known,
+            _ => ln(shifted),
+        };
+        Shifted {
+            x: shifted,
+            ln_x: ln_shifted,
+            shift_psi,
+            shift_psi1,
+        }
     }
-    let ln_shifted = match ln_x {
-        Some(known) if shifted == x => known,
-        _ => ln(shifted),
-    };
-    [
-        digamma_series(shift_psi, shifted, ln_shifted),
-        trigamma_series(shift_psi1, shifted),
-    ]
+
+    /// `[psi(x), psi_1(x)]` of the `x` given to [`Shifted::new`].
+    #[inline]
+    pub fn digamma_trigamma(&self) -> [f64; 2] {
+        [
+            digamma_series(self.shift_psi, self.x, self.ln_x),
+            trigamma_series(self.shift_psi1, self.x),
+        ]
+    }
 }
 
 /// `shift + psi(x)` for `x >= ASYMPTOTIC_FROM`, `ln_x = ln x`.
+#[inline]
 fn digamma_series(shift: f64, x: f64, ln_x: f64) -> f64 {
     let f = 1.0 / (x * x);
     // ln x - 1/(2x) - sum B_2k / (2k x^2k), k = 1..7
@@ -125,6 +157,7 @@ fn digamma_series(shift: f64, x: f64, ln_x: f64) -> f64 {
 }
 
 /// `shift + psi_1(x)` for `x >= ASYMPTOTIC_FROM`.
+#[inline]
 fn trigamma_series(shift: f64, x: f64) -> f64 {
     let z = 1.0 / x;
     let f = z * z;
@@ -202,9 +235,9 @@ mod tests {
     fn ln_gamma_and_ln_is_libms_lgamma_bit_for_bit() {
         // Reference: libm's own lgamma, on a geometric grid across its branches (below 8, its
         // Stirling branch from 8 to 2^58, above), the branch edges and their neighbours.
-        let edges = [8.0, 10.0, LN_GAMMA_STIRLING_BELOW].into_iter().flat_map(|e: f64| {
-            [e.next_down(), e, e.next_up()]
-        });
+        let edges = [8.0, 10.0, LN_GAMMA_STIRLING_BELOW]
+            .into_iter()
+            .flat_map(|e: f64| [e.next_down(), e, e.next_up()]);
         let grid = (0..20_000).map(|i| 1e-3 * 1.0025f64.powi(i));
         for x in grid.chain(edges) {
             let (value, known_ln) = ln_gamma_and_ln(x);
