@@ -456,12 +456,12 @@ pub fn fit(
 /// (it refits after every rating, starting from the previous optimum).
 ///
 /// [`Fitter::fit`] gives exactly what [`fit`] gives for the same ratings and start. It is
-/// faster for reasons that change no number: each rating's logarithms are computed once, when
-/// it is pushed; the special functions of `a` and `b` are computed once per distinct count,
-/// not per rating ([`Counts`]); and the likelihood, gradient and Hessian at the previous
-/// optimum are kept, so a pushed rating adds its own terms to them (the sums run over the
-/// ratings in order either way) instead of the next fit summing every rating again at its
-/// start.
+/// faster for reasons that change no number (docs/model.md): each rating's logarithms are
+/// computed once, when it is pushed; the special functions of `a` and `b` are computed once per
+/// distinct count, not per rating, and digamma reuses the logarithms `lgamma` computed at the
+/// same point; and the likelihood, gradient and Hessian at the previous optimum are kept, so a
+/// pushed rating adds its own terms to them (the sums run over the ratings in order either way)
+/// instead of the next fit summing every rating again at its start.
 #[derive(Clone, Debug, Default)]
 pub struct Fitter {
     ratings: Vec<Prepared>,

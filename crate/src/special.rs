@@ -88,7 +88,7 @@ pub fn trigamma(x: f64) -> f64 {
 /// `[psi(x), psi_1(x)]` for `x > 0`, as the fit needs them, given `ln x` if it is known
 /// (from [`ln_gamma_and_ln`]).
 ///
-/// Both at the same argument, so one loop shifts `x` up past [`ASYMPTOTIC_FROM`] for both
+/// Both at the same argument, so one loop shifts `x` up past 10 (`ASYMPTOTIC_FROM`) for both
 /// (each sum takes the same steps it would take alone, so the values are the same bit for bit
 /// as two separate loops'). Digamma's series needs the logarithm of the shifted argument: when
 /// no shift was needed that is `ln_x`, if given, and `ln(x)` is not computed again (the same
@@ -98,7 +98,7 @@ pub fn digamma_trigamma_given_ln(x: f64, ln_x: Option<f64>) -> [f64; 2] {
 }
 
 /// [`digamma_trigamma_given_ln`] in two halves: the argument shifted up past
-/// [`ASYMPTOTIC_FROM`] with its logarithm (a loop, and a call to `ln` unless known), then the
+/// 10 (`ASYMPTOTIC_FROM`) with its logarithm (a loop, and a call to `ln` unless known), then the
 /// two series (arithmetic alone). A caller with many arguments can run each half over all of
 /// them, so that the second half's loop has no calls or branches and the compiler can compute
 /// several arguments at once (the operations of each are unchanged, so are its bits).
