@@ -96,3 +96,21 @@ test('cancel stops every worker', async () => {
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('without settings in the URL the form starts from the CLI\'s own defaults (trustaware power --help)', async () => {
+  const help = execFileSync(BIN, ['power', '--help'], { encoding: 'utf8' });
+  /** The `[default: ...]` of `--flag` in the help text. */
+  const flagDefault = (flag) => {
+    const m = help.match(new RegExp(`--${flag} <[^>]+>[\\s\\S]*?\\[default: ([^\\]]+)\\]`));
+    assert.ok(m, `--${flag} has a default in --help`);
+    return m[1];
+  };
+  const { page, context, errors } = await open('?view=plan');
+  await waitState(page, ['idle']);
+  for (const [field, flag] of [['participants', 'participants'], ['replications', 'replications'], ['alpha', 'alpha'],
+    ['targets', 'target'], ['seed', 'seed'], ['health_weight', 'health-weight'], ['preference_noise', 'preference-noise']]) {
+    assert.equal(await page.inputValue(`#plan-${field}`), flagDefault(flag), field);
+  }
+  assert.deepEqual(errors, []);
+  await context.close();
+});

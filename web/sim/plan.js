@@ -3,17 +3,14 @@
 // everything: the grid syntax, the checks, the seeds, the tests, the merged counts, the CSV
 // and SVG (the analysis module's PowerPlan); this module reads the form and the URL, and renders
 // the core's estimate as tables.
-import { strategies } from '../pkg-analysis/analysis.js';
+import { powerDefaults, strategies } from '../pkg-analysis/analysis.js';
 import { runPower, Cancelled } from './runner.js';
 import { download, formatSeconds, markView } from './view.js';
 
 const $ = (id) => document.getElementById(id);
 
-/** The CLI's defaults (`trustaware power --help`), the form's starting values. */
-export const PLAN_DEFAULTS = Object.freeze({
-  study: 'default', participants: '6:6:60', replications: 1000, alpha: 0.05, targets: '0.8,0.9',
-  seed: 0, health_weight: 'uniform', preference_noise: 0.05, null: '',
-});
+/** The form's starting values: the default study, as designed, with the CLI's defaults (`trustaware power --help`, from the core). */
+export const planDefaults = () => ({ study: 'default', ...powerDefaults(), null: '' });
 const TEXT = ['participants', 'targets', 'health_weight'];
 const NUMBER = ['replications', 'alpha', 'seed', 'preference_noise'];
 const KEYS = ['study', ...TEXT, ...NUMBER, 'null'];
@@ -24,7 +21,7 @@ let finished = null; // { plan, settings }
 /** Settings from a query string (`?view=plan&participants=...`), the defaults for the rest. */
 export function planFromQuery(search) {
   const q = new URLSearchParams(search);
-  const s = { ...PLAN_DEFAULTS };
+  const s = planDefaults();
   for (const k of KEYS) if (q.has(k)) s[k] = NUMBER.includes(k) ? Number(q.get(k)) : q.get(k);
   return s;
 }

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use trustaware::sim::pilot::{Counterbalance, PilotStudy, WeightDistribution};
-use trustaware::sim::power::{self, PowerEstimate, PowerSpec, parse_grid};
+use trustaware::sim::power::{self, PowerEstimate, PowerSpec, defaults, parse_grid};
 use trustaware::strategy::Strategy;
 
 use super::CliError;
@@ -37,30 +37,30 @@ pub struct PowerArgs {
     study: String,
     /// The designs' participant counts: `A:S:B` (A to B in steps of S), `N`, or `N1,N2,...`;
     /// each at least 3.
-    #[arg(long, default_value = "6:6:60")]
+    #[arg(long, default_value = defaults::PARTICIPANTS)]
     participants: String,
     /// Simulated pilots per design.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = defaults::REPLICATIONS)]
     replications: usize,
     /// The tests' significance level.
-    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = defaults::ALPHA, allow_negative_numbers = true)]
     alpha: f64,
     /// Target powers, comma-separated: the smallest N reaching each is reported.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "0.8,0.9",
+        default_value = defaults::TARGETS,
         allow_negative_numbers = true
     )]
     target: Vec<f64>,
     /// Master seed.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = defaults::SEED)]
     seed: u64,
     /// The people's true health weights: `uniform` (on [0, 1]), `beta:A,B` or a number.
-    #[arg(long, value_parser = WeightDistribution::parse, default_value = "uniform")]
+    #[arg(long, value_parser = WeightDistribution::parse, default_value = defaults::HEALTH_WEIGHT)]
     health_weight: WeightDistribution,
     /// Half-width of the uniform noise on the reported preference (0-1 scale).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.05)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = defaults::PREFERENCE_NOISE)]
     preference_noise: f64,
     /// Draw the people's trust parameters from this population file (`trustaware fit`'s
     /// output) instead of the 45 fitted participants, uniformly over all its members.

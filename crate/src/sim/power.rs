@@ -31,6 +31,25 @@
 
 pub mod write;
 
+/// `trustaware power`'s defaults: the CLI's flags and the simulation page's "Plan a study" form
+/// start from these (the page through the analysis module's `powerDefaults()`).
+pub mod defaults {
+    /// `--participants`.
+    pub const PARTICIPANTS: &str = "6:6:60";
+    /// `--replications`.
+    pub const REPLICATIONS: usize = 1000;
+    /// `--alpha`.
+    pub const ALPHA: f64 = 0.05;
+    /// `--target`, comma-separated.
+    pub const TARGETS: &str = "0.8,0.9";
+    /// `--seed`.
+    pub const SEED: u64 = 0;
+    /// `--health-weight`.
+    pub const HEALTH_WEIGHT: &str = "uniform";
+    /// `--preference-noise`.
+    pub const PREFERENCE_NOISE: f64 = 0.05;
+}
+
 use std::ops::Range;
 use std::sync::Arc;
 #[cfg(not(target_arch = "wasm32"))]

@@ -37,6 +37,19 @@ struct PlanOptions {
     null: Option<Strategy>,
 }
 
+/// `trustaware power`'s defaults ([`power::defaults`]) as the page's form takes them: `{participants,
+/// replications, alpha, targets, seed, health_weight, preference_noise}` (`targets` as the
+/// flag's text).
+#[wasm_bindgen(js_name = powerDefaults)]
+pub fn power_defaults() -> Result<JsValue, JsValue> {
+    use power::defaults as d;
+    to_js(&serde_json::json!({
+        "participants": d::PARTICIPANTS, "replications": d::REPLICATIONS, "alpha": d::ALPHA,
+        "targets": d::TARGETS, "seed": d::SEED, "health_weight": d::HEALTH_WEIGHT,
+        "preference_noise": d::PREFERENCE_NOISE,
+    }))
+}
+
 /// A power analysis of one study the page runs in shares ([`Tally`]).
 #[wasm_bindgen]
 pub struct PowerPlan {
