@@ -242,6 +242,8 @@ export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, t
       default: break;
     }
   };
-  const stop = timers.every(300, () => { try { act(); } catch (e) { console.error('simulated participant:', e); } });
+  const ticking = timers.every(300, () => { try { act(); } catch (e) { console.error('simulated participant:', e); } });
+  // Stopping frees the wasm human too: its memory is the module's, which no garbage collector frees.
+  const stop = () => { ticking(); human?.free?.(); human = null; };
   return { stop };
 }
