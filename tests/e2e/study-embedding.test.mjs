@@ -176,7 +176,8 @@ test('a hostile platform id in the link (a control character, too long) stops th
   const page = await context.newPage();
   for (const [query, reason] of [['ls_token=tok%0Aevil', /control character/], [`redcap_record=${'7'.repeat(300)}`, /300 characters long; a platform id may have at most 256/]]) {
     await page.goto(`${collector.url}/?${query}`);
-    await waitScreen(page, 'config-errors');
+    await waitScreen(page, 'link-problems');
+    assert.match(await page.textContent('h1'), /This study link does not work/, 'told to the participant who came by it');
     const row = await page.textContent('table.problems tbody');
     assert.match(row, new RegExp(query.split('=')[0]), query);
     assert.match(row, reason, query);

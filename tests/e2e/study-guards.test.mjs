@@ -76,16 +76,16 @@ test('?simulate=1 on a deployed study is ignored and recorded; the collector wou
   await context.close();
 });
 
-test('?study= other than a relative path under studies/ shows the config-error list naming study', async () => {
+test('?study= other than a relative path under studies/ shows the link\'s problem naming study', async () => {
   const { page, context } = await pageWithConfig(null);
   for (const bad of ['https://evil.example/study.json', '//evil.example/study.json', 'studies/../index.html', 'studies/%2e%2e/x.json']) {
     await page.goto(`${collector.url}/?study=${encodeURIComponent(bad)}`);
-    await waitScreen(page, 'config-errors');
+    await waitScreen(page, 'link-problems');
     const rows = await problemRows(page);
     assert.deepEqual(rows.map((r) => r[0]), ['study'], `${bad}: ${JSON.stringify(rows)}`);
     assert.equal(await page.$('#consent-agree'), null);
   }
-  await shot(page, 'config-errors-study');
+  await shot(page, 'link-problems-study');
   // A path under studies/ is loaded (here one that does not exist: the file error, not `study`).
   await page.goto(`${collector.url}/?study=studies/missing.json`);
   await waitScreen(page, 'config-errors');

@@ -32,8 +32,8 @@ async function main() {
   const root = document.getElementById('app');
   const screens = new ScreensView(root);
   const params = parseParams(location.search);
-  if (params.studyProblem) { screens.configErrors([params.studyProblem], 'the page address'); return; }
-  if (params.platformProblems.length > 0) { screens.configErrors(params.platformProblems, 'the page address'); return; }
+  if (params.studyProblem) { screens.linkProblems([params.studyProblem]); return; }
+  if (params.platformProblems.length > 0) { screens.linkProblems(params.platformProblems); return; }
   const notices = [];
   let flowRef = null; let queueRef = null;
   // Storage: localStorage, or memory when the browser refuses it (the participant is told).

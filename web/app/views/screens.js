@@ -21,6 +21,14 @@ function onStep(x, min, step) {
   return Math.abs(k - Math.round(k)) < 1e-9;
 }
 
+/** A table of `{field, reason}` problems, its first column headed `what`. */
+function problemsTable(problems, caption, what) {
+  return h('table', { class: 'problems' },
+    h('caption', { class: 'sr-only' }, caption),
+    h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, what), h('th', { scope: 'col' }, 'Problem'))),
+    h('tbody', {}, problems.map((p) => h('tr', {}, h('td', {}, h('code', {}, p.field)), h('td', {}, p.reason)))));
+}
+
 export class ScreensView {
   constructor(root) {
     this.root = root; // <main id="app">
@@ -76,11 +84,21 @@ export class ScreensView {
     this.mount('config-errors', h('section', { class: 'card prose errors', 'aria-labelledby': 'err-title' },
       h('h1', { id: 'err-title' }, 'The study configuration has problems'),
       h('p', {}, `The study cannot start until these are fixed in ${url}:`),
-      h('table', { class: 'problems' },
-        h('caption', { class: 'sr-only' }, 'Configuration problems'),
-        h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'Field'), h('th', { scope: 'col' }, 'Problem'))),
-        h('tbody', {}, problems.map((p) => h('tr', {}, h('td', {}, h('code', {}, p.field)), h('td', {}, p.reason))))),
+      problemsTable(problems, 'Configuration problems', 'Field'),
       h('p', { class: 'muted' }, 'docs/study.md describes every field.')));
+  }
+
+  /**
+   * The page's own address cannot start the study (a platform id that is too long or holds a
+   * control character, a `study` parameter outside studies/): told to the participant, who
+   * came by that link, with what is wrong for the researcher they may tell. Shown before the
+   * study's config (and its language) is read.
+   */
+  linkProblems(problems) {
+    this.mount('link-problems', h('section', { class: 'card prose errors', 'aria-labelledby': 'err-title' },
+      h('h1', { id: 'err-title' }, 'This study link does not work'),
+      h('p', {}, 'The address that brought you here is damaged or incomplete, so the study cannot start. Please go back to the page that sent you here and open the study from it again. If it happens again, tell the researcher what is below.'),
+      problemsTable(problems, 'What is wrong with the link', 'Parameter')));
   }
 
   /**
