@@ -128,21 +128,24 @@ async function runExample(mode, { config = STUDY, row = 0, speed = 20 } = {}) {
   const download = page.waitForEvent('download', { timeout: 120000 });
   await page.goto(`${server.url}/examples/jspsych/?study=../../studies/jspsych-test.json&simulate=${mode}&person=${PERSON}&row=${row}&speed=${speed}`, { waitUntil: 'commit' });
   let shot = false;
+  // The screenshot at a site's decision, watched for in the page at every frame: the decision
+  // lasts the person's response time over `speed`, too short for this loop's polling under load.
+  const atDecision = mode !== 'visual' ? Promise.resolve() : page.waitForFunction(
+    () => document.querySelector('.jspsych-content[data-screen="mission"]')?.dataset.phase === 'decide',
+    undefined, { polling: 'raf', timeout: 180000 },
+  ).then(async () => { await page.screenshot({ path: join(ARTIFACTS, 'jspsych-mission.png') }); shot = true; }).catch(() => {});
   let a11y = null;
   // jsPsych's own screens after a mission: not marked as ours (they would take our styles).
   const marksOnJsPsychScreens = [];
   await until(async () => {
     const mark = mode === 'visual' && await page.evaluate(() => (document.querySelector('#jspsych-survey-likert-form') ? document.querySelector('.jspsych-content').dataset.screen ?? 'unmarked' : null));
     if (mark) marksOnJsPsychScreens.push(mark);
-    if (mode === 'visual' && !shot && await page.evaluate(() => document.querySelector('.jspsych-content[data-screen="mission"]')?.dataset.phase === 'decide')) {
-      await page.screenshot({ path: join(ARTIFACTS, 'jspsych-mission.png') });
-      shot = true;
-    }
     // axe on the mission screen (ours, not jsPsych's screens), kept only if the screen was still
     // the same when it finished (the simulated person plays on meanwhile).
     if (mode === 'visual' && a11y === null) a11y = await missionA11y(page);
     return (await page.evaluate(() => document.documentElement.dataset.experiment)) !== undefined;
   }, { ms: 180000, every: 50, what: `the end of the ${mode} experiment` });
+  await Promise.race([atDecision, new Promise((r) => { setTimeout(r, 2000); })]);
   assert.equal(await page.evaluate(() => document.documentElement.dataset.experiment), 'finished', await page.evaluate(() => document.querySelector('#experiment-error')?.textContent ?? ''));
   const rows = await page.evaluate(() => /** @type {any} */ (window).experiment.jsPsych.data.get().values());
   // What the plugin declares (its info.data), to check the rows against.
