@@ -12,7 +12,7 @@
 // Dense 4x4 linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use crate::special::{Shifted, digamma_trigamma_given_ln, ln, ln_gamma, ln_gamma_and_ln};
+use crate::special::{Batch, digamma_trigamma_given_ln, ln, ln_gamma};
 use crate::trust::TrustParams;
 use serde::{Deserialize, Serialize};
 
@@ -334,50 +334,19 @@ impl Counts {
             self.0.len() - 1
         })
     }
-
-    /// `f` at each count's shape at `x`, into `out` (a buffer reused from one evaluation to
-    /// the next).
-    fn evaluate<T>(&self, x: &[f64; 4], out: &mut Vec<T>, mut f: impl FnMut(usize, f64) -> T) {
-        out.clear();
-        out.extend(self.0.iter().enumerate().map(|(i, c)| f(i, c.shape(x))));
-    }
-}
-
-/// The logarithms of the shapes that `lgamma` computed on the way ([`ln_gamma_and_ln`]) at the
-/// last evaluation of the likelihood, which digamma at the same point reuses: a fit computes
-/// the derivatives where it has just evaluated the likelihood (the start, or the accepted
-/// step), so each shape's `ln` is computed once there, not twice.
-#[derive(Clone, Debug, Default)]
-struct Logs {
-    /// Where they were computed; `None` once a rating has been pushed since.
-    at: Option<[f64; 4]>,
-    /// `ln` of each count's shape, by slot.
-    counts: Vec<Option<f64>>,
-    /// `ln (a + b)` of each rating.
-    sums: Vec<Option<f64>>,
-}
-
-impl Logs {
-    /// `ln` of the shape of slot `i` (of `Counts`) at `x`, if known.
-    fn count(&self, x: &[f64; 4], i: usize) -> Option<f64> {
-        self.known(x).and_then(|l| l.counts[i])
-    }
-
-    /// `ln (a + b)` of rating `k` at `x`, if known.
-    fn sum(&self, x: &[f64; 4], k: usize) -> Option<f64> {
-        self.known(x).and_then(|l| l.sums[k])
-    }
-
-    fn known(&self, x: &[f64; 4]) -> Option<&Self> {
-        (self.at == Some(*x)).then_some(self)
-    }
 }
 
 /// Solves `(H + lambda I) d = -g` on the free coordinates by Cholesky, increasing `lambda` until
 /// the matrix is positive definite. Fixed coordinates get `d = 0`.
 fn newton_direction(g: &[f64; 4], h: &[[f64; 4]; 4], free: &[bool; 4]) -> [f64; 4] {
-    let idx: Vec<usize> = (0..4).filter(|&i| free[i]).collect();
-    let m = idx.len();
+    // The free coordinates, in order (a fixed array: this runs at every Newton iteration).
+    let mut idx = [0; 4];
+    let mut m = 0;
+    for i in (0..4).filter(|&i| free[i]) {
+        idx[m] = i;
+        m += 1;
+    }
+    let idx = &idx[..m];
     let mut d = [0.0; 4];
     if m == 0 {
         return d;
@@ -434,7 +403,7 @@ fn newton_direction(g: &[f64; 4], h: &[[f64; 4]; 4], free: &[bool; 4]) -> [f64; 
         lambda = (lambda * 10.0).max(1e-10 * scale);
     }
     // Fall back to steepest descent.
-    for &i in &idx {
+    for &i in idx {
         d[i] = -g[i];
     }
     d
@@ -458,22 +427,22 @@ pub fn fit(
 /// [`Fitter::fit`] gives exactly what [`fit`] gives for the same ratings and start. It is
 /// faster for reasons that change no number (docs/model.md): each rating's logarithms are
 /// computed once, when it is pushed; the special functions of `a` and `b` are computed once per
-/// distinct count, not per rating, and digamma reuses the logarithms `lgamma` computed at the
-/// same point; and the likelihood, gradient and Hessian at the previous optimum are kept, so a
+/// distinct count, not per rating, each in one pass over all the shapes that the compiler
+/// computes several at a time ([`Batch`]), and digamma reuses the logarithms `lgamma` computed
+/// at the same point; and the likelihood, gradient and Hessian at the previous optimum are kept, so a
 /// pushed rating adds its own terms to them (the sums run over the ratings in order either way)
 /// instead of the next fit summing every rating again at its start.
 #[derive(Clone, Debug, Default)]
 pub struct Fitter {
     ratings: Vec<Prepared>,
     counts: Counts,
-    /// `ln Gamma` at the counts' shapes, for the likelihood.
+    /// Every shape at one point: the counts', then each rating's `a + b`.
+    shapes: Vec<f64>,
+    /// `ln Gamma` at each of `shapes`, for the likelihood.
     ln_gammas: Vec<f64>,
-    /// Every shape at one point for digamma and trigamma: the counts', then each rating's
-    /// `a + b`.
-    shifted: Vec<Shifted>,
-    /// `[digamma, trigamma]` at each of `shifted`, for the derivatives.
+    /// `[digamma, trigamma]` at each of `shapes`, for the derivatives.
     psis: Vec<[f64; 2]>,
-    logs: Logs,
+    batch: Batch,
     last: Option<Point>,
 }
 
@@ -518,7 +487,6 @@ impl Fitter {
             s_slot: self.counts.slot(Count::Successes(s)),
             n_slot: self.counts.slot(Count::Failures(n)),
         };
-        self.logs.at = None;
         if let Some(p) = &mut self.last {
             p.ln_likelihood += r.ln_pdf_alone(&p.x);
             r.add_derivatives_alone(&p.x, &mut p.g, &mut p.h);
@@ -526,25 +494,27 @@ impl Fitter {
         self.ratings.push(r);
     }
 
-    /// `sum_k ln BetaPdf(...)` over the ratings, in order, keeping the logarithms `lgamma`
-    /// computed on the way ([`Logs`]).
+    /// Every shape at `x` into `self.shapes`: each distinct count's (by slot), then each
+    /// rating's `a + b`, so that a special function runs over all of them in one pass
+    /// ([`Batch`]).
+    fn shapes_at(&mut self, x: &[f64; 4]) {
+        self.shapes.clear();
+        self.shapes.extend(self.counts.0.iter().map(|c| c.shape(x)));
+        self.shapes.extend(self.ratings.iter().map(|r| {
+            let (a, b) = shapes(x, r.s, r.n);
+            a + b
+        }));
+    }
+
+    /// `sum_k ln BetaPdf(...)` over the ratings, in order.
     fn ln_likelihood(&mut self, x: &[f64; 4]) -> f64 {
-        let logs = &mut self.logs;
-        logs.counts.clear();
-        self.counts.evaluate(x, &mut self.ln_gammas, |_, shape| {
-            let (value, ln_shape) = ln_gamma_and_ln(shape);
-            logs.counts.push(ln_shape);
-            value
-        });
-        logs.sums.clear();
-        logs.at = Some(*x);
-        let at_counts = &self.ln_gammas;
+        self.shapes_at(x);
+        self.batch.ln_gamma(&self.shapes, &mut self.ln_gammas);
+        let (at_counts, at_sums) = self.ln_gammas.split_at(self.counts.0.len());
         self.ratings
             .iter()
-            .map(|r| {
-                let (a, b) = shapes(x, r.s, r.n);
-                let (ab, ln_ab) = ln_gamma_and_ln(a + b);
-                logs.sums.push(ln_ab);
+            .zip(at_sums)
+            .map(|(r, &ab)| {
                 let ln_gammas = AtShapes {
                     a: at_counts[r.s_slot],
                     b: at_counts[r.n_slot],
@@ -557,22 +527,9 @@ impl Fitter {
 
     /// Gradient and Hessian of the negative log-likelihood `F = -ll` in
     /// `(alpha0, beta0, ws, wf)`.
-    ///
-    /// Digamma and trigamma in two passes over all the shapes ([`Shifted`]): the shifts and
-    /// logarithms, then the series.
     fn derivatives(&mut self, x: &[f64; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
-        let logs = &self.logs;
-        self.counts.evaluate(x, &mut self.shifted, |i, shape| {
-            Shifted::new(shape, logs.count(x, i))
-        });
-        self.shifted
-            .extend(self.ratings.iter().enumerate().map(|(k, r)| {
-                let (a, b) = shapes(x, r.s, r.n);
-                Shifted::new(a + b, logs.sum(x, k))
-            }));
-        self.psis.clear();
-        self.psis
-            .extend(self.shifted.iter().map(Shifted::digamma_trigamma));
+        self.shapes_at(x);
+        self.batch.digamma_trigamma(&self.shapes, &mut self.psis);
         let (at_counts, at_sums) = self.psis.split_at(self.counts.0.len());
         let mut g = [0.0; 4];
         let mut h = [[0.0; 4]; 4];
@@ -858,12 +815,9 @@ mod tests {
                 p.add_derivatives_alone(&x, &mut g, &mut h);
             }
             // Right after the likelihood at `x`, with the logarithms it kept ...
-            assert_eq!(fitter.logs.at, Some(x));
             assert_eq!(fitter.derivatives(&x), (g, h), "at {x:?}");
             // ... and without them.
-            let mut fresh = Fitter::new(&r);
-            assert_eq!(fresh.logs.at, None);
-            assert_eq!(fresh.derivatives(&x), (g, h), "at {x:?}");
+            assert_eq!(Fitter::new(&r).derivatives(&x), (g, h), "at {x:?}");
         }
         // Ten ratings, but only the distinct counts have a slot each.
         let counts = |kind: fn(f64) -> Count| {

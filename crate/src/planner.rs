@@ -98,14 +98,21 @@ pub struct Planner {
     next: Vec<f64>,
     /// `alpha_i + k v^s` for `k` in `0..=T`.
     alphas: Vec<f64>,
-    /// `beta_i + k v^f` for `k` in `0..=T`.
-    betas: Vec<f64>,
+    /// `beta_i + (T - k) v^f` for `k` in `0..=T`: reversed, so that the `betas[t - j]` of a
+    /// stage's cells `j = 0..=t` is the forward run `betas_reversed[T - t..=T]`.
+    betas_reversed: Vec<f64>,
 }
 
 /// `start + k step` for `k` in `0..=horizon`, into `out`.
 fn pseudo_counts(out: &mut Vec<f64>, start: f64, step: f64, horizon: usize) {
     out.clear();
     out.extend((0..=horizon).map(|k| start + k as f64 * step));
+}
+
+/// [`pseudo_counts`] in reverse order: `start + (horizon - k) step` for `k` in `0..=horizon`.
+fn pseudo_counts_reversed(out: &mut Vec<f64>, start: f64, step: f64, horizon: usize) {
+    out.clear();
+    out.extend((0..=horizon).rev().map(|k| start + k as f64 * step));
 }
 
 impl Planner {
@@ -129,26 +136,35 @@ impl Planner {
         // (`j` successes) and `beta = betas[t - j]`: each pseudo-count computed once per step
         // rather than once per cell (the same expression, so the same value).
         pseudo_counts(&mut self.alphas, input.trust.alpha, input.v_s, horizon);
-        pseudo_counts(&mut self.betas, input.trust.beta, input.v_f, horizon);
+        pseudo_counts_reversed(
+            &mut self.betas_reversed,
+            input.trust.beta,
+            input.v_f,
+            horizon,
+        );
         let trust = |alpha: f64, beta: f64| alpha / (alpha + beta);
         // Stages T-1 down to 1: V_t(j) for j in 0..=t from V_{t+1}(j) and V_{t+1}(j + 1). Two
-        // buffers rather than one updated in place, so the cells of a stage are independent
-        // and the compiler can compute several at once (each cell's arithmetic is unchanged).
+        // buffers rather than one updated in place, and every operand a forward run of a slice
+        // (no index to check), so the cells of a stage are independent and the compiler
+        // computes several at once (each cell's arithmetic is unchanged, so are its bits).
+        let pi = later.pi;
+        let stay = pi.map(|p| 1.0 - p);
         for t in (1..horizon).rev() {
-            let (v, out) = (&self.values[..=t + 1], &mut self.next[..=t]);
-            let (alphas, betas) = (&self.alphas[..=t], &self.betas[..=t]);
-            for (j, (slot, &alpha)) in out.iter_mut().zip(alphas).enumerate() {
-                let r = later.rewards(trust(alpha, betas[t - j]), input);
-                let q0 =
-                    r[0] + input.discount * (later.pi[0] * v[j + 1] + (1.0 - later.pi[0]) * v[j]);
-                let q1 =
-                    r[1] + input.discount * (later.pi[1] * v[j + 1] + (1.0 - later.pi[1]) * v[j]);
+            let cells = self.next[..=t]
+                .iter_mut()
+                .zip(&self.alphas[..=t])
+                .zip(&self.betas_reversed[horizon - t..])
+                .zip(self.values[..=t].iter().zip(&self.values[1..=t + 1]));
+            for (((slot, &alpha), &beta), (&v_same, &v_up)) in cells {
+                let r = later.rewards(trust(alpha, beta), input);
+                let q0 = r[0] + input.discount * (pi[0] * v_up + stay[0] * v_same);
+                let q1 = r[1] + input.discount * (pi[1] * v_up + stay[1] * v_same);
                 *slot = q0.max(q1);
             }
             std::mem::swap(&mut self.values, &mut self.next);
         }
         let v = &self.values;
-        let r = now.rewards(trust(self.alphas[0], self.betas[0]), input);
+        let r = now.rewards(trust(self.alphas[0], self.betas_reversed[horizon]), input);
         let q =
             [0, 1].map(|a| r[a] + input.discount * (now.pi[a] * v[1] + (1.0 - now.pi[a]) * v[0]));
         let recommendation = if q[1] > q[0] {
@@ -215,6 +231,69 @@ mod tests {
         let plan = Planner::new().plan(&i);
         assert_eq!(plan.q[0], plan.q[1]);
         assert_eq!(plan.recommendation, Action::NotUse);
+    }
+
+    /// The module's recursion transcribed cell by cell from its documentation, one `V` per
+    /// stage as a fresh vector, every pseudo-count and trust computed in its cell: the
+    /// reference for the planner's buffers, reversed runs and vectorized cells.
+    fn direct(input: &PlanInput) -> Plan {
+        let big_t = input.horizon.max(1);
+        let stage = |d: f64| StageTerms::new(input, d);
+        let trust_at = |t: usize, j: usize| {
+            let alpha = input.trust.alpha + j as f64 * input.v_s;
+            let beta = input.trust.beta + (t - j) as f64 * input.v_f;
+            alpha / (alpha + beta)
+        };
+        let q_at = |terms: &StageTerms, trust: f64, next: &[f64], j: usize| {
+            let r = terms.rewards(trust, input);
+            [0, 1].map(|a| {
+                r[a] + input.discount * (terms.pi[a] * next[j + 1] + (1.0 - terms.pi[a]) * next[j])
+            })
+        };
+        let later = stage(input.threat_prior);
+        let mut next = vec![0.0; big_t + 1];
+        for t in (1..big_t).rev() {
+            next = (0..=t)
+                .map(|j| {
+                    let [q0, q1] = q_at(&later, trust_at(t, j), &next, j);
+                    q0.max(q1)
+                })
+                .collect();
+        }
+        let q = q_at(&stage(input.reading), trust_at(0, 0), &next, 0);
+        let recommendation = if q[1] > q[0] {
+            Action::Use
+        } else {
+            Action::NotUse
+        };
+        Plan { recommendation, q }
+    }
+
+    #[test]
+    fn matches_a_direct_transcription_bit_for_bit() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(13);
+        let mut planner = Planner::new();
+        for case in 0..400 {
+            let mut i = input(1 + case % 45);
+            i.trust = TrustState {
+                alpha: rng.random_range(0.001..150.0),
+                beta: rng.random_range(0.001..150.0),
+            };
+            i.v_s = rng.random_range(0.1..100.0);
+            i.v_f = rng.random_range(0.1..100.0);
+            i.reading = rng.random_range(0.0..1.0);
+            i.threat_prior = rng.random_range(0.0..1.0);
+            i.robot_health_weight = rng.random_range(0.0..1.0);
+            i.human_health_weight = rng.random_range(0.0..1.0);
+            let (got, want) = (planner.plan(&i), direct(&i));
+            assert_eq!(got.recommendation, want.recommendation, "case {case}");
+            assert_eq!(
+                got.q.map(f64::to_bits),
+                want.q.map(f64::to_bits),
+                "case {case}"
+            );
+        }
     }
 
     #[test]

@@ -33,17 +33,29 @@ const LN_GAMMA_STIRLING_FROM: f64 = 8.0;
 const LN_GAMMA_STIRLING_BELOW: f64 = 288_230_376_151_711_744.0;
 
 /// `ln Gamma(x)` for `x > 0`, the same bits as [`ln_gamma`], and `ln x` too where `lgamma`
-/// computes it on the way (`8 <= x < 2^58`), so that the fit's digamma at the same `x` need
-/// not compute it again ([`digamma_trigamma_given_ln`]).
+/// computes it on the way (`8 <= x < 2^58`).
 ///
 /// In that range this is libm's `lgamma` (musl's `lgamma_r`, branch `8.0 <= x < 2**58`)
 /// operation for operation with the same constants, which makes it the same value bit for bit
 /// (Rust does not reassociate or fuse floating-point operations); checked against
 /// `libm::lgamma` in the tests. Elsewhere it calls `libm::lgamma`.
 pub fn ln_gamma_and_ln(x: f64) -> (f64, Option<f64>) {
-    if !(LN_GAMMA_STIRLING_FROM..LN_GAMMA_STIRLING_BELOW).contains(&x) {
+    if !in_stirling_range(x) {
         return (ln_gamma(x), None);
     }
+    let t = ln(x);
+    (stirling(x, t), Some(t))
+}
+
+/// Whether libm's `lgamma` takes its Stirling branch at `x` ([`ln_gamma_and_ln`]).
+#[inline]
+fn in_stirling_range(x: f64) -> bool {
+    (LN_GAMMA_STIRLING_FROM..LN_GAMMA_STIRLING_BELOW).contains(&x)
+}
+
+/// libm's `lgamma` in its Stirling branch, given `t = ln x`: straight-line arithmetic.
+#[inline(always)]
+fn stirling(x: f64, t: f64) -> f64 {
     // musl's w0..w6, as their bit patterns.
     let w = [
         0x3FDA_CFE3_90C9_7D69,
@@ -55,11 +67,137 @@ pub fn ln_gamma_and_ln(x: f64) -> (f64, Option<f64>) {
         0xBF5A_B89D_0B9E_43E4,
     ]
     .map(f64::from_bits);
-    let t = ln(x);
     let z = 1.0 / x;
     let y = z * z;
     let series = w[0] + z * (w[1] + y * (w[2] + y * (w[3] + y * (w[4] + y * (w[5] + y * w[6])))));
-    ((x - 0.5) * (t - 1.0) + series, Some(t))
+    (x - 0.5) * (t - 1.0) + series
+}
+
+/// libm's `log` (FreeBSD's `e_log.c`) for a positive, normal, finite `x`, operation for
+/// operation with the same constants, and without its branches: where `x` is 1 its general
+/// formula gives the `+0` libm returns early, and every other case libm tests for (zero,
+/// subnormal, negative, infinite, NaN) is left to [`ln`] by the callers ([`is_positive_normal`]).
+/// So the compiler can compute several at once, each with libm's bits.
+#[inline(always)]
+fn ln_positive_normal(x: f64) -> f64 {
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    const LG: [u64; 7] = [
+        0x3FE5_5555_5555_5593,
+        0x3FD9_9999_9997_FA04,
+        0x3FD2_4924_9422_9359,
+        0x3FCC_71C5_1D8E_78AF,
+        0x3FC7_4664_96CB_03DE,
+        0x3FC3_9A09_D078_C69F,
+        0x3FC2_F112_DF3E_5244,
+    ];
+    let lg = LG.map(f64::from_bits);
+    let ui = x.to_bits();
+    // Reduce x into [sqrt(2)/2, sqrt(2)]: x = 2^k (1 + f).
+    let hx = ((ui >> 32) as u32) + (0x3ff0_0000 - 0x3fe6_a09e);
+    let k = (hx >> 20) as i32 - 0x3ff;
+    let hx = (hx & 0x000f_ffff) + 0x3fe6_a09e;
+    let reduced = f64::from_bits((u64::from(hx) << 32) | (ui & 0xffff_ffff));
+    let f = reduced - 1.0;
+    let hfsq = 0.5 * f * f;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (lg[1] + w * (lg[3] + w * lg[5]));
+    let t2 = z * (lg[0] + w * (lg[2] + w * (lg[4] + w * lg[6])));
+    let r = t2 + t1;
+    let dk = f64::from(k);
+    s * (hfsq + r) + dk * LN2_LO - hfsq + f + dk * LN2_HI
+}
+
+/// Whether [`ln_positive_normal`] is libm's `log` at `x`.
+#[inline]
+fn is_positive_normal(x: f64) -> bool {
+    x.is_normal() && x > 0.0
+}
+
+/// Reusable buffers for special functions of many arguments at once, for the trust fit: each
+/// function runs in passes over all the arguments whose arithmetic has no calls or branches, so
+/// that the compiler computes several arguments at once; the rare argument outside a pass's
+/// range is mended afterwards by the scalar function. Every value is that of the scalar
+/// function, bit for bit (tested).
+#[derive(Clone, Debug, Default)]
+pub struct Batch {
+    /// Each argument, shifted up past `ASYMPTOTIC_FROM` for digamma and trigamma.
+    shifted: Vec<Shifted>,
+    /// `ln` of each argument of the last [`Batch::ln_gamma`] (`lns_of`), or of each shifted
+    /// argument after a [`Batch::digamma_trigamma`] that could not reuse them (`lns_of` empty).
+    lns: Vec<f64>,
+    /// The arguments `lns` are the logarithms of.
+    lns_of: Vec<f64>,
+    /// The arguments that digamma shifted, and their logarithms.
+    moved: Vec<f64>,
+    moved_lns: Vec<f64>,
+}
+
+/// `ln x` of each of `xs`, into `out`: libm's `log` bit for bit, several at a time.
+fn ln_each(xs: impl Iterator<Item = f64> + Clone, out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(xs.clone().map(ln_positive_normal));
+    for (value, x) in out.iter_mut().zip(xs) {
+        if !is_positive_normal(x) {
+            *value = ln(x);
+        }
+    }
+}
+
+impl Batch {
+    /// `ln Gamma(x)` of each of `xs`, into `out`: [`ln_gamma`] bit for bit.
+    pub fn ln_gamma(&mut self, xs: &[f64], out: &mut Vec<f64>) {
+        ln_each(xs.iter().copied(), &mut self.lns);
+        self.lns_of.clear();
+        self.lns_of.extend_from_slice(xs);
+        out.clear();
+        out.extend(xs.iter().zip(&self.lns).map(|(&x, &t)| stirling(x, t)));
+        for (value, &x) in out.iter_mut().zip(xs) {
+            if !in_stirling_range(x) {
+                *value = ln_gamma(x);
+            }
+        }
+    }
+
+    /// `[psi(x), psi_1(x)]` of each of `xs`, into `out`: [`digamma_trigamma_given_ln`] bit for
+    /// bit.
+    ///
+    /// Digamma's series needs the logarithm of the shifted argument. Where the shift did not
+    /// move it (`x >= 10`) and the last [`Batch::ln_gamma`] was at the same arguments (the fit
+    /// takes its derivatives where it has just evaluated the likelihood), that is the logarithm
+    /// `ln_gamma` computed, and only the moved arguments' are computed here (the same value
+    /// either way, so the same bits).
+    pub fn digamma_trigamma(&mut self, xs: &[f64], out: &mut Vec<[f64; 2]>) {
+        self.shifted.clear();
+        self.shifted.extend(xs.iter().map(|&x| Shifted::shift(x)));
+        let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
+        let known =
+            self.lns_of.len() == xs.len() && self.lns_of.iter().zip(xs).all(|(a, b)| same(a, b));
+        if known {
+            self.moved.clear();
+            let moved = self.shifted.iter().zip(xs).filter(|(s, x)| !same(&s.x, x));
+            self.moved.extend(moved.map(|(s, _)| s.x));
+            ln_each(self.moved.iter().copied(), &mut self.moved_lns);
+            let mut moved_lns = self.moved_lns.iter().copied();
+            for ((s, x), &known) in self.shifted.iter_mut().zip(xs).zip(&self.lns) {
+                s.ln_x = if same(&s.x, x) {
+                    known
+                } else {
+                    moved_lns.next().unwrap_or(f64::NAN)
+                };
+            }
+        } else {
+            ln_each(self.shifted.iter().map(|s| s.x), &mut self.lns);
+            self.lns_of.clear();
+            for (s, &ln_x) in self.shifted.iter_mut().zip(&self.lns) {
+                s.ln_x = ln_x;
+            }
+        }
+        out.clear();
+        out.extend(self.shifted.iter().map(Shifted::digamma_trigamma));
+    }
 }
 
 /// Below this the series is shifted up by the recurrence.
@@ -113,6 +251,16 @@ pub struct Shifted {
 impl Shifted {
     /// `x` shifted, given its `ln x` if known.
     pub fn new(x: f64, ln_x: Option<f64>) -> Self {
+        let shifted = Self::shift(x);
+        let ln_x = match ln_x {
+            Some(known) if shifted.x == x => known,
+            _ => ln(shifted.x),
+        };
+        Shifted { ln_x, ..shifted }
+    }
+
+    /// `x` shifted, its logarithm not yet computed (NaN).
+    fn shift(x: f64) -> Self {
         let (mut shift_psi, mut shift_psi1) = (0.0, 0.0);
         let mut shifted = x;
         while shifted < ASYMPTOTIC_FROM {
@@ -120,13 +268,9 @@ impl Shifted {
             shift_psi1 += 1.0 / (shifted * shifted);
             shifted += 1.0;
         }
-        let ln_shifted = match ln_x {
-            Some(known) if shifted == x => known,
-            _ => ln(shifted),
-        };
         Shifted {
             x: shifted,
-            ln_x: ln_shifted,
+            ln_x: f64::NAN,
             shift_psi,
             shift_psi1,
         }
@@ -246,6 +390,85 @@ mod tests {
                 assert_eq!(t.to_bits(), ln(x).to_bits(), "x = {x}");
             }
         }
+    }
+
+    /// Arguments across every branch the batch passes take or leave: libm's `log` cases (zero,
+    /// subnormal, negative, infinite, NaN, exactly 1 and its neighbours), `lgamma`'s Stirling
+    /// range and its edges, and digamma's shift edge, then a geometric grid from 1e-300 to 1e300.
+    fn awkward_arguments() -> Vec<f64> {
+        let edges = [
+            1.0,
+            8.0,
+            ASYMPTOTIC_FROM,
+            LN_GAMMA_STIRLING_BELOW,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        ]
+        .into_iter()
+        .flat_map(|e: f64| [e.next_down(), e, e.next_up()]);
+        let special = [
+            0.0,
+            -0.0,
+            5e-324,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let grid = (0..12_000).map(|i| 1e-300 * 1.06f64.powi(i));
+        edges.chain(special).chain(grid).collect()
+    }
+
+    #[test]
+    fn batched_ln_is_libms_log_bit_for_bit() {
+        // Reference: libm's own `log`, one argument at a time.
+        let xs = awkward_arguments();
+        let mut out = Vec::new();
+        ln_each(xs.iter().copied(), &mut out);
+        for (&x, got) in xs.iter().zip(out) {
+            assert_eq!(got.to_bits(), libm::log(x).to_bits(), "x = {x:e}");
+        }
+    }
+
+    #[test]
+    fn batched_ln_gamma_is_libms_lgamma_bit_for_bit() {
+        let xs: Vec<f64> = awkward_arguments()
+            .into_iter()
+            .filter(|&x| x > 0.0)
+            .collect();
+        let (mut batch, mut out) = (Batch::default(), Vec::new());
+        batch.ln_gamma(&xs, &mut out);
+        for (&x, got) in xs.iter().zip(out) {
+            assert_eq!(got.to_bits(), libm::lgamma(x).to_bits(), "x = {x:e}");
+        }
+    }
+
+    #[test]
+    fn batched_digamma_trigamma_is_the_scalar_functions_bit_for_bit() {
+        // Reference: the scalar function, one argument at a time, computing its own `ln`.
+        // Three ways into the batch: cold, right after `ln_gamma` at the same arguments (the
+        // logarithms reused), and after `ln_gamma` at other arguments of the same length
+        // (which must not be reused).
+        let xs: Vec<f64> = awkward_arguments()
+            .into_iter()
+            .filter(|&x| x > 0.0 && x < 1e300)
+            .collect();
+        let want: Vec<[u64; 2]> = xs
+            .iter()
+            .map(|&x| digamma_trigamma_given_ln(x, None).map(f64::to_bits))
+            .collect();
+        let others: Vec<f64> = xs.iter().map(|x| x * 1.5 + 1.0).collect();
+        let bits =
+            |v: &[[f64; 2]]| -> Vec<[u64; 2]> { v.iter().map(|p| p.map(f64::to_bits)).collect() };
+        let (mut batch, mut out, mut scratch) = (Batch::default(), Vec::new(), Vec::new());
+        batch.digamma_trigamma(&xs, &mut out);
+        assert_eq!(bits(&out), want, "cold");
+        batch.ln_gamma(&xs, &mut scratch);
+        batch.digamma_trigamma(&xs, &mut out);
+        assert_eq!(bits(&out), want, "after ln_gamma at the same arguments");
+        batch.ln_gamma(&others, &mut scratch);
+        batch.digamma_trigamma(&xs, &mut out);
+        assert_eq!(bits(&out), want, "after ln_gamma at other arguments");
     }
 
     #[test]
