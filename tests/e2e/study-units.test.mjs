@@ -281,23 +281,26 @@ test('the completion redirect: placeholders URL-encoded; a handed-over link back
   assert.equal(buildRedirect('{code}', {}, 'C1'), 'C1', '{code} first is not a handed-over link');
 });
 
+// The kinds of this test's records (the page passes the engine's list, recordKinds()).
+const KINDS = ['session_meta', 'trial', 'mission_summary'];
+
 test('parent fields: each within the limit, a field over it left out and named, never cut; the summary holds the missions', () => {
   const records = [
     { seq: 0, kind: 'session_meta', data: { a: 1 } },
     ...Array.from({ length: 40 }, (_, i) => ({ seq: i + 1, kind: 'trial', data: { site: i, pad: 'x'.repeat(50) } })),
     { seq: 41, kind: 'mission_summary', data: { mission: 0, performance: 61.5 } },
   ];
-  const f = parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: true, limit: 1000 });
+  const f = parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: true, kinds: KINDS, limit: 1000 });
   assert.equal(f.trustaware_over_limit, 'trustaware_trial');
   assert.equal('trustaware_trial' in f, false);
   assert.deepEqual(JSON.parse(f.trustaware_mission_summary), [records[41]]);
   assert.deepEqual(JSON.parse(f.trustaware_summary), { session_id: 's1', completion_code: 'C1', records: 42, full_data: 'here', missions: [{ mission: 0, performance: 61.5 }] });
   const exact = JSON.stringify(records.filter((r) => r.kind === 'trial')).length;
-  assert.equal(parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: true, limit: exact }).trustaware_over_limit, '', 'a field exactly at the limit is sent');
-  const collector = parentFields({ records, sessionId: 's1', code: null, fullData: 'the collector endpoint, session s1', withRecords: false });
+  assert.equal(parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: true, kinds: KINDS, limit: exact }).trustaware_over_limit, '', 'a field exactly at the limit is sent');
+  const collector = parentFields({ records, sessionId: 's1', code: null, fullData: 'the collector endpoint, session s1', withRecords: false, kinds: KINDS });
   assert.deepEqual(Object.keys(collector).sort(), ['trustaware_code', 'trustaware_over_limit', 'trustaware_session', 'trustaware_summary']);
   assert.equal(collector.trustaware_code, '');
-  assert.equal(parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: false, limit: 20 }).trustaware_over_limit, 'trustaware_summary', 'even the summary is flagged, not cut');
+  assert.equal(parentFields({ records, sessionId: 's1', code: 'C1', fullData: 'here', withRecords: false, kinds: KINDS, limit: 20 }).trustaware_over_limit, 'trustaware_summary', 'even the summary is flagged, not cut');
 });
 
 // ---- config validation -----------------------------------------------------------------------

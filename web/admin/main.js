@@ -5,7 +5,7 @@
 // chosen study, and the withdrawals' audit. Excluding a session, deleting a withdrawn
 // participant's data, the record stream, the downloads and the results report are requests too; the report is the analysis module's (through ../analyze/report.js, as
 // web/analyze.html shows it). Without a valid token nothing of the data is shown.
-import { adminFetch, readExport, showReport } from '../analyze/report.js';
+import { adminFetch, fetchExport, showReport } from '../analyze/report.js';
 import { renderAudit, renderEvents, renderOverview, renderSessions, when } from './views.js';
 
 /** How often the console asks again. */
@@ -195,8 +195,7 @@ async function analyze() {
   const note = $('analysis-status');
   note.textContent = 'Analyzing...';
   try {
-    const res = await adminFetch(base, '/api/v1/export?format=json', token);
-    const exported = await readExport(res.body, Number(res.headers.get('content-length')) || 0);
+    const exported = await fetchExport(base, token);
     try {
       await showReport($('report'), exported, { include_simulated: $('include-simulated').checked, include_incomplete: false, strict: false, study: $('study').value || null, min_answered: 0.5 });
     } finally {

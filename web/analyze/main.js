@@ -3,7 +3,7 @@
 // only: never in the URL or in storage), and the form's options, asks the analysis module for the report's HTML (the
 // CLI's, by the same Rust: crate/src/wasm_analysis/) and shows it in a frame that runs no
 // script (both through ./report.js, which the console shares). Nothing is computed here.
-import { adminFetch, readExport, showReport } from './report.js';
+import { fetchExport, readExport, showReport } from './report.js';
 
 /** @param {string} id */
 const input = (id) => /** @type {HTMLInputElement} */ (document.getElementById(id));
@@ -84,22 +84,15 @@ async function read(file) {
  * The export from the collector at the form's address (this page's own origin when left empty),
  * with the admin token as a Bearer header; says what went wrong in the collector's own words.
  */
-async function fetchExport() {
+async function loadFromCollector() {
   const base = input('collector-url').value.trim().replace(/\/+$/, '') || window.location.origin;
   const token = input('collector-token').value.trim();
   if (token === '') { fail('Enter the admin token (the collector prints where it keeps it when it starts).'); return; }
   say(`Loading the export from ${base}...`);
-  let res;
-  try {
-    res = await adminFetch(base, '/api/v1/export?format=json', token);
-  } catch (e) {
-    fail(e.message);
-    return;
-  }
-  await keep(() => readExport(res.body, Number(res.headers.get('content-length')) || 0));
+  await keep(() => fetchExport(base, token));
 }
 
-document.getElementById('collector-load').addEventListener('click', fetchExport);
+document.getElementById('collector-load').addEventListener('click', loadFromCollector);
 input('file').addEventListener('change', () => { const f = input('file').files[0]; if (f) read(f); });
 document.getElementById('analyze-form').addEventListener('change', (e) => {
   const id = /** @type {HTMLElement} */ (e.target).id;

@@ -31,6 +31,16 @@ export async function readExport(stream, size = 0) {
 }
 
 /**
+ * The collector's whole export (`/api/v1/export?format=json` at `base`, with the admin `token`),
+ * read as readExport reads it; rejects as adminFetch does.
+ * @param {string} base @param {string} token
+ */
+export async function fetchExport(base, token) {
+  const res = await adminFetch(base, '/api/v1/export?format=json', token);
+  return readExport(/** @type {ReadableStream<Uint8Array>} */ (res.body), Number(res.headers.get('content-length')) || 0);
+}
+
+/**
  * The report of the export `exported` (readExport's) under `options` (the CLI's flags), shown
  * in `frame`; resolves to its HTML. Rejects with the module's message when the export or an
  * option is wrong.

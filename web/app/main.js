@@ -1,7 +1,7 @@
 // Composes the study page: reads the URL and the study config, loads the wasm module (the
 // study's mission engine), validates the config, builds the views, the record queue and the
 // endpoint, and runs the flow. Nothing else.
-import init, { Study, SimulatedHuman, appVersion, fallbackOrder, randomSeed, studyDesign } from '../pkg/trustaware.js';
+import init, { Study, SimulatedHuman, appVersion, fallbackOrder, randomSeed, recordKinds, studyDesign } from '../pkg/trustaware.js';
 import { PAID_PLATFORMS, hashConfig, loadConfig, minScreen, missingStrings, readinessProblems, validateConfig } from './config.js';
 import { choiceKeys, t, useStudyStrings } from './strings.js';
 import { parseParams, identify, buildRedirect, redirectProblem, resolveSimulate, resolveSpeed } from './params.js';
@@ -162,7 +162,7 @@ async function main() {
       if (window.parent === window || !parentOrigin) return;
       const sessionId = flow.state.session.sessionId;
       const fields = parentFields({
-        records, sessionId, code, withRecords: postmessage, limit: config.completion.parent_field_chars,
+        records, sessionId, code, withRecords: postmessage, kinds: recordKinds(), limit: config.completion.parent_field_chars,
         fullData: postmessage ? 'the parent page (the trustaware_<kind> fields)' : `the ${config.endpoint.type} endpoint, session ${sessionId}`,
       });
       window.parent.postMessage({ source: 'trustaware', type: 'finished', completion_code: code, session_id: sessionId, fields }, parentOrigin);

@@ -7,18 +7,16 @@
 /** Characters per embedded-data field, Qualtrics' documented limit (docs/embedding.md). */
 export const DEFAULT_PARENT_FIELD_CHARS = 15000;
 
-/** The record kinds, one field each (`trustaware_<kind>`) when the parent keeps the records. */
-export const RECORD_KINDS = ['session_meta', 'trial', 'questionnaire', 'mission_summary', 'event'];
-
 /**
  * The fields for the parent: `trustaware_session`, `trustaware_code`, `trustaware_summary`
  * (JSON: `session_id`, `completion_code`, `records`, `full_data`, `missions`: each mission's
  * summary record as the engine wrote it), with `withRecords` (the postmessage endpoint: the
- * parent is where the data go) one JSON field per record kind, and `trustaware_over_limit`:
- * the fields left out because they exceed `limit` characters ('' when none).
+ * parent is where the data go) one JSON field `trustaware_<kind>` per record kind of `kinds`
+ * (the engine's list, `recordKinds()`), and `trustaware_over_limit`: the fields left out
+ * because they exceed `limit` characters ('' when none).
  * `fullData` names where the complete records are (the collector, the parent's records).
  */
-export function parentFields({ records, sessionId, code, fullData, withRecords, limit = DEFAULT_PARENT_FIELD_CHARS }) {
+export function parentFields({ records, sessionId, code, fullData, withRecords, kinds, limit = DEFAULT_PARENT_FIELD_CHARS }) {
   const summary = {
     session_id: sessionId,
     completion_code: code ?? null,
@@ -28,7 +26,7 @@ export function parentFields({ records, sessionId, code, fullData, withRecords, 
   };
   const candidates = { trustaware_session: sessionId, trustaware_code: code ?? '', trustaware_summary: JSON.stringify(summary) };
   if (withRecords) {
-    for (const kind of RECORD_KINDS) candidates[`trustaware_${kind}`] = JSON.stringify(records.filter((r) => r.kind === kind));
+    for (const kind of kinds) candidates[`trustaware_${kind}`] = JSON.stringify(records.filter((r) => r.kind === kind));
   }
   const fields = {};
   const over = [];

@@ -43,7 +43,8 @@ const TS_TYPES: &str = r#"
 export type * from "./types.js";
 import type {
   Action, AgentBeliefsRecord, AgentConfig, Briefing, Costs, Beliefs, FitReport, MissionStart, MissionSummary,
-  MissionSnapshot, MissionView, Observed, SiteDone, Recommendation, RecommendationRecord, Site, Strategy, StudyDesign,
+  MissionSnapshot, MissionView, Observed, RecordKind, SiteDone, Recommendation, RecommendationRecord, Site, Strategy,
+  StudyDesign,
   StudyMissions, TrialRecord, TrustParams,
 } from "./types.js";
 /** The strategy names (`Strategy` in types.d.ts). */
@@ -134,6 +135,15 @@ pub fn random_seed() -> Result<f64, JsValue> {
 #[wasm_bindgen(js_name = appVersion)]
 pub fn app_version() -> String {
     crate::record::WEB_APP_VERSION.into()
+}
+
+/// The record kinds' names on the wire, in order (`session_meta`, `trial`, ...): the page's
+/// list of them, for the survey platform's one field per kind (web/app/parent-fields.js).
+#[wasm_bindgen(js_name = recordKinds, unchecked_return_type = "RecordKind[]")]
+pub fn record_kinds() -> Vec<String> {
+    crate::record::RecordKind::ALL
+        .map(|k| k.name().to_owned())
+        .to_vec()
 }
 
 /// The simulated participant of seed `person_seed`, with the page's population
