@@ -64,6 +64,8 @@ export const PLACEHOLDERS = {
   comprehension: ['use_key', 'without_key'],
   preference: ['mission_number'],
   summary: ['mission_number', ...SUMMARY_PLACEHOLDERS, 'performance', 'preference'],
+  // `summary.show_score: false`: the screen shows no score, so its texts may not either.
+  summary_no_score: ['mission_number', ...SUMMARY_PLACEHOLDERS, 'preference'],
   practice_summary: SUMMARY_PLACEHOLDERS,
   mission_break: ['mission_number', 'next_mission', 'break_min', 'break_s'],
 };
@@ -380,7 +382,8 @@ export function validateConfig(c, { Study, design }) {
     }
   }
   if (obj(c.summary, 'summary')) {
-    known(c.summary, 'summary', ['title', 'paragraphs', 'practice_title', 'practice_paragraphs']);
+    known(c.summary, 'summary', ['title', 'paragraphs', 'practice_title', 'practice_paragraphs', 'show_score']);
+    if (c.summary.show_score !== undefined && typeof c.summary.show_score !== 'boolean') bad('summary.show_score', `must be true or false (true, the default: a mission's results screen shows the team's score; false: no score, as in the paper, whose participants were told only their dual goal), got ${JSON.stringify(c.summary.show_score)}`);
     str(c.summary.title, 'summary.title'); texts(c.summary.paragraphs, 'summary.paragraphs');
     str(c.summary.practice_title, 'summary.practice_title'); texts(c.summary.practice_paragraphs, 'summary.practice_paragraphs');
   }
@@ -395,7 +398,8 @@ export function validateConfig(c, { Study, design }) {
       if (typeof v !== 'string') return;
       const allowed = new Set([...Object.keys(briefing), ...PLACEHOLDERS[kind]]);
       for (const [, name] of v.matchAll(/\{(\w+)\}/g)) {
-        if (!allowed.has(name)) bad(field, `unknown placeholder {${name}}; this text may use ${[...allowed].map((a) => `{${a}}`).join(' ')}`);
+        if (kind === 'summary_no_score' && name === 'performance') bad(field, 'uses {performance}, the team\'s score, which summary.show_score: false does not show; leave it out, or set summary.show_score to true');
+        else if (!allowed.has(name)) bad(field, `unknown placeholder {${name}}; this text may use ${[...allowed].map((a) => `{${a}}`).join(' ')}`);
       }
     };
     const each = (list, field, kind) => { if (Array.isArray(list)) list.forEach((p, i) => check(p, `${field}[${i}]`, kind)); };
@@ -414,8 +418,9 @@ export function validateConfig(c, { Study, design }) {
         if (Array.isArray(q?.options)) q.options.forEach((o, j) => check(o?.label, `${f}.options[${j}].label`, 'comprehension'));
       });
     }
-    check(c.summary?.title, 'summary.title', 'summary');
-    each(c.summary?.paragraphs, 'summary.paragraphs', 'summary');
+    const summaryKind = c.summary?.show_score === false ? 'summary_no_score' : 'summary';
+    check(c.summary?.title, 'summary.title', summaryKind);
+    each(c.summary?.paragraphs, 'summary.paragraphs', summaryKind);
     check(c.summary?.practice_title, 'summary.practice_title', 'practice_summary');
     each(c.summary?.practice_paragraphs, 'summary.practice_paragraphs', 'practice_summary');
     check(c.mission_break?.title, 'mission_break.title', 'mission_break');

@@ -266,7 +266,9 @@ export class StudyFlow {
 
   /**
    * What a mission's (or the practice's) summary screen shows, from the engine's summary and
-   * view only: `{values}` for the texts' placeholders and `{stats}` for the screen.
+   * view only: `{values}` for the texts' placeholders and `{stats}` for the screen. The team's
+   * score is shown after a mission unless `summary.show_score` is false (the paper's protocol:
+   * participants know only their dual goal); the `mission_summary` record keeps it either way.
    */
   results(engine, practice) {
     const s = engine.summary();
@@ -275,8 +277,10 @@ export class StudyFlow {
       sites_searched: s.sites, sites_total: v.num_sites, health_left: v.health, health_left_pct: s.health_left_pct,
       time_left: v.time_left_s === undefined || v.time_left_s === null ? '—' : formatClock(v.time_left_s), time_spent_pct: s.time_spent_pct,
     };
-    if (!practice) Object.assign(values, { performance: Math.round(s.performance), preference: Math.round(s.reported_health_weight * 100) });
-    const stats = { sitesSearched: s.sites, sitesTotal: v.num_sites, health: v.health, initialHealth: v.initial_health, timeLeft: values.time_left, endedBy: s.ended_by ?? null, performance: practice ? null : values.performance };
+    const score = !practice && this.config.summary.show_score !== false;
+    if (!practice) Object.assign(values, { preference: Math.round(s.reported_health_weight * 100) });
+    if (score) Object.assign(values, { performance: Math.round(s.performance) });
+    const stats = { sitesSearched: s.sites, sitesTotal: v.num_sites, health: v.health, initialHealth: v.initial_health, timeLeft: values.time_left, endedBy: s.ended_by ?? null, performance: score ? values.performance : null };
     return { values, stats };
   }
 

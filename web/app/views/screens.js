@@ -414,7 +414,8 @@ export class ScreensView {
 
   /**
    * A mission's (or the practice's) results: sites searched, health and time left, and the
-   * team's score (missions only), as the engine reported them; then the config's paragraphs.
+   * team's score (missions only, and not with `summary.show_score: false`: `stats.performance`
+   * null), as the engine reported them; then the config's paragraphs.
    */
   missionSummary({ title, paragraphs, stats, name = 'mission-summary' }) {
     return new Promise((resolve) => {
