@@ -1,7 +1,8 @@
 //! Per-mission measures from trial records (docs/study.md): average trust,
 //! end-of-mission trust, agreements, and
-//! `Performance = w^pref_h * (%health left) + (1 - w^pref_h) * (100 - %time spent)`
-//! with the participant's reported preference `w^pref_h` (the preference slider; not the agent's
+//! `Performance = w^pref_h * (%health scored) + (1 - w^pref_h) * (100 - %time spent)`, where the
+//! health scored is the health left less the health loss of a threat for each site the clock
+//! left unsearched ([`health_scored_pct`]), with the participant's reported preference `w^pref_h` (the preference slider; not the agent's
 //! IRL estimate `w^hat_h`). The collector's export uses these, so the numbers a
 //! researcher downloads are computed in one place.
 //!
@@ -30,6 +31,30 @@ pub fn health_left_pct(health: f64, initial_health: f64) -> f64 {
     100.0 * health / initial_health
 }
 
+/// The health the score counts, percent of the starting health: the health left less
+/// `health_loss` for each of the `unsearched` sites the clock left (each counts as a threat met
+/// without the robot), at least 0. So a mission the clock ends never scores above the same play
+/// carried on to the last site: those sites could have cost at most `health_loss` each, and its
+/// time term is already 0 (the clock is used up either way).
+///
+/// ```
+/// use trustaware::analysis::health_scored_pct;
+/// assert_eq!(health_scored_pct(100.0, 100.0, 20, 5.0), 0.0);
+/// assert_eq!(health_scored_pct(90.0, 100.0, 2, 5.0), 80.0);
+/// assert_eq!(health_scored_pct(90.0, 100.0, 0, 5.0), 90.0);
+/// ```
+pub fn health_scored_pct(
+    health: f64,
+    initial_health: f64,
+    unsearched: u32,
+    health_loss: f64,
+) -> f64 {
+    health_left_pct(
+        (health - f64::from(unsearched) * health_loss).max(0.0),
+        initial_health,
+    )
+}
+
 /// Mission time spent, percent of the limit. The clock stops at its limit (a search begun just
 /// before it may run past), so this is at most 100 and performance stays within `[0, 100]`.
 pub fn time_spent_pct(elapsed_s: f64, time_limit_s: f64) -> f64 {
@@ -45,6 +70,9 @@ pub struct MissionLimits {
     pub time_limit_s: f64,
     /// Mission seconds when it ended; `None` takes the last trial's `time_after_s`.
     pub elapsed_s: Option<f64>,
+    /// Sites in the mission and the health an unsearched one costs the score
+    /// ([`health_scored_pct`]); `None` (a summary recorded before the rule): no charge.
+    pub unsearched_charge: Option<(u32, f64)>,
 }
 
 impl MissionLimits {
@@ -56,6 +84,7 @@ impl MissionLimits {
                 .and_then(|m| m.time_limit_s)
                 .unwrap_or(DEFAULT_TIME_LIMIT_S),
             elapsed_s: summary.and_then(|m| m.elapsed_s),
+            unsearched_charge: summary.and_then(|m| m.num_sites.zip(m.health_loss)),
         }
     }
 }
@@ -66,6 +95,7 @@ impl Default for MissionLimits {
             initial_health: None,
             time_limit_s: DEFAULT_TIME_LIMIT_S,
             elapsed_s: None,
+            unsearched_charge: None,
         }
     }
 }
@@ -87,6 +117,10 @@ pub struct MissionMeasures {
     pub agreements: usize,
     /// Health left after the last site, percent of the starting health.
     pub health_left_pct: f64,
+    /// Sites in the mission the clock left unsearched (0 without the mission's size).
+    pub unsearched_sites: u32,
+    /// The health the score counts ([`health_scored_pct`]), percent of the starting health.
+    pub health_scored_pct: f64,
     /// Mission time spent (the clock's elapsed time when the summary gives it, else the last
     /// trial's `time_after_s`), percent of the time limit, at most 100.
     pub time_spent_pct: f64,
@@ -140,6 +174,14 @@ pub fn mission_measures(
         Some(ratings.iter().sum::<f64>() / ratings.len() as f64)
     };
     let health_left_pct = health_left_pct(end.health_after, initial_health);
+    let (unsearched_sites, health_scored_pct) = match limits.unsearched_charge {
+        Some((num_sites, loss)) => {
+            let unsearched = num_sites.saturating_sub(sorted.len() as u32);
+            let scored = health_scored_pct(end.health_after, initial_health, unsearched, loss);
+            (unsearched, scored)
+        }
+        None => (0, health_left_pct),
+    };
     let elapsed = limits.elapsed_s.unwrap_or(end.time_after_s);
     let time_spent_pct = time_spent_pct(elapsed, limits.time_limit_s);
     Ok(MissionMeasures {
@@ -150,9 +192,11 @@ pub fn mission_measures(
         end_trust: ratings.last().copied(),
         agreements: sorted.iter().filter(|t| t.followed).count(),
         health_left_pct,
+        unsearched_sites,
+        health_scored_pct,
         time_spent_pct,
         performance: reported_health_weight
-            .map(|w| mission_performance(w, health_left_pct, time_spent_pct)),
+            .map(|w| mission_performance(w, health_scored_pct, time_spent_pct)),
     })
 }
 
@@ -273,6 +317,7 @@ mod tests {
             initial_health: Some(100.0),
             time_limit_s: 600.0,
             elapsed_s: None,
+            unsearched_charge: None,
         };
         let m = mission_measures(&refs, limits, None).unwrap();
         assert!((m.health_left_pct - 75.0).abs() < 1e-12);
@@ -293,6 +338,7 @@ mod tests {
             initial_health: Some(100.0),
             time_limit_s: 600.0,
             elapsed_s,
+            unsearched_charge: None,
         };
         let m = mission_measures(&refs, at(Some(590.0)), Some(0.5)).unwrap();
         assert!((m.time_spent_pct - 100.0 * 590.0 / 600.0).abs() < 1e-12);

@@ -34,7 +34,7 @@
 //! assert_eq!(m.summary().unwrap().time_spent_pct, 58.5);
 //! ```
 
-use crate::analysis::{health_left_pct, mission_performance, time_spent_pct};
+use crate::analysis::{health_left_pct, health_scored_pct, mission_performance, time_spent_pct};
 use crate::error::{FieldError, check_range};
 use crate::record::{AgentBeliefsRecord, MissionEnd, MissionSummary, TrialRecord};
 use crate::reward::Action;
@@ -708,10 +708,20 @@ impl Mission {
 
     /// The mission's measures, once it has ended: the `mission_summary` record. A mission
     /// without a clock limit reports its time against the time it took (0% without sites).
+    /// The score counts each site the clock left unsearched as a threat met without the robot
+    /// ([`health_scored_pct`]), so running out of time never scores better than finishing.
     pub fn summary(&self) -> Result<MissionSummary, MissionError> {
         self.expect("summarize", MissionPhase::Ended)?;
         let elapsed_s = ms_to_seconds(self.clock_ms);
         let health_pct = health_left_pct(self.health, self.config.initial_health);
+        let unsearched = self.num_sites() - self.site;
+        let scored_pct = health_scored_pct(
+            self.health,
+            self.config.initial_health,
+            unsearched,
+            self.config.health_loss,
+        );
+        let agent = self.agent.config();
         let time_pct = self
             .config
             .time_limit_s
@@ -728,12 +738,18 @@ impl Mission {
             sites: self.site,
             health_left_pct: health_pct,
             time_spent_pct: time_pct,
-            performance: mission_performance(w, health_pct, time_pct),
+            performance: mission_performance(w, scored_pct, time_pct),
             initial_health: Some(self.config.initial_health),
             time_limit_s: self.config.time_limit_s,
             initial_trust_rating: self.initial_trust_rating,
             elapsed_s: Some(elapsed_s),
             ended_by: self.ended_by,
+            num_sites: Some(self.num_sites()),
+            health_loss: Some(self.config.health_loss),
+            health_scored_pct: Some(scored_pct),
+            decision_costs: Some(agent.costs),
+            drone_concentration: Some(agent.sensor.threat.0 + agent.sensor.threat.1),
+            threat_belief: Some(agent.threat_belief),
         })
     }
 }
@@ -830,6 +846,93 @@ mod tests {
         let s = m.summary().unwrap();
         assert_eq!((s.sites, s.ended_by), (2, Some(MissionEnd::Clock)));
         assert_eq!((s.elapsed_s, s.time_spent_pct), (Some(65.0), 100.0));
+    }
+
+    /// Running out of time never pays: over random plays (choices and deciding times), a
+    /// mission the clock ends scores at most what the same choices carried on to the last site
+    /// score against the same clock, and strictly less whenever a site it left unsearched would
+    /// have cost no health. Each unsearched site is charged a threat's health loss.
+    #[test]
+    fn the_clock_ending_a_mission_never_scores_better() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let n = 12;
+        let limit = 200.0;
+        let mut strict = 0;
+        for _ in 0..300 {
+            let sites: Vec<Site> = (0..n)
+                .map(|_| Site {
+                    threat: rng.random::<f64>() < 0.6,
+                    reading: 0.5,
+                })
+                .collect();
+            let plays: Vec<(Action, f64)> = (0..n)
+                .map(|_| {
+                    let a = if rng.random::<bool>() {
+                        Action::Use
+                    } else {
+                        Action::NotUse
+                    };
+                    (a, rng.random_range(0.0..8_000.0))
+                })
+                .collect();
+            let w = rng.random::<f64>();
+            let run = |time_limit_s: Option<f64>| {
+                let config = MissionConfig {
+                    time_limit_s,
+                    ..MissionConfig::default()
+                };
+                let agent = AgentConfig::new(Strategy::NonLearner, n, 0.5, 0.5);
+                let mut m = Mission::new(Some(0), 1, config, agent, sites.clone()).unwrap();
+                m.begin(Some(w), None).unwrap();
+                for &(action, deciding) in &plays {
+                    if m.decide().unwrap().phase == MissionPhase::Ended {
+                        break;
+                    }
+                    if m.choose(action, deciding, None).unwrap().phase == MissionPhase::Ended {
+                        break;
+                    }
+                    m.rate(0.5).unwrap();
+                    if m.view().phase == MissionPhase::Ended {
+                        break;
+                    }
+                }
+                m
+            };
+            let clocked = run(Some(limit));
+            let s = clocked.summary().unwrap();
+            if s.ended_by != Some(MissionEnd::Clock) || s.sites == n as u32 {
+                continue;
+            }
+            let full = run(None);
+            let f = full.summary().unwrap();
+            assert_eq!(f.sites, n as u32);
+            // The carried-on play scored against the same clock.
+            let carried = mission_performance(
+                w,
+                f.health_left_pct,
+                time_spent_pct(f.elapsed_s.unwrap(), limit),
+            );
+            assert!(
+                s.performance <= carried + 1e-9,
+                "{} > {carried}",
+                s.performance
+            );
+            let skipped = &sites[s.sites as usize..];
+            let skipped_plays = &plays[s.sites as usize..];
+            let any_free = skipped
+                .iter()
+                .zip(skipped_plays)
+                .any(|(site, (a, _))| !(site.threat && *a == Action::NotUse));
+            if any_free && w > 0.0 && s.health_scored_pct.unwrap() < f.health_left_pct {
+                assert!(s.performance < carried, "{} !< {carried}", s.performance);
+                strict += 1;
+            }
+        }
+        assert!(
+            strict > 50,
+            "only {strict} clock-ended plays compared strictly"
+        );
     }
 
     /// The summary's measures, by hand: w = 0.8, 2 threats met unprotected (-10 health), 90 s

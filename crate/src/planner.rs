@@ -28,7 +28,8 @@ pub struct PlanInput {
     pub v_f: f64,
     /// `T = M - i >= 1`: stages left, the current one included.
     pub horizon: usize,
-    /// The drone's reading at the current site.
+    /// The threat probability at the current site: the drone's reading, or what the agent's
+    /// [`crate::threat::ThreatBelief`] makes of it.
     pub reading: f64,
     /// `d`: the threat probability assumed at later sites.
     pub threat_prior: f64,

@@ -623,6 +623,29 @@ pub struct MissionSummary {
     /// Why the mission ended.
     #[serde(default)]
     pub ended_by: Option<MissionEnd>,
+    /// Sites in the mission (played or not); absent in summaries recorded before the score
+    /// counted unsearched sites.
+    #[serde(default)]
+    pub num_sites: Option<u32>,
+    /// Health lost to a threat met without the robot, which the score also charges for each
+    /// site the clock left unsearched ([`crate::analysis::health_scored_pct`]).
+    #[serde(default)]
+    pub health_loss: Option<f64>,
+    /// The health the score counts, percent of the starting health: `health_left_pct` less
+    /// `health_loss` for every unsearched site, at least 0 (absent: as `health_left_pct`).
+    #[serde(default)]
+    pub health_scored_pct: Option<f64>,
+    /// The decision costs the agent planned, learned and judged with (the study's one scale,
+    /// [`crate::study::StudyMissions::decision_costs`]).
+    #[serde(default)]
+    pub decision_costs: Option<crate::reward::Costs>,
+    /// The concentration `a + b` of the drone's reading distributions the mission's sites were
+    /// drawn from (`crate::threat::SensorParams::from_concentration`; 32: the paper's).
+    #[serde(default)]
+    pub drone_concentration: Option<f64>,
+    /// What the agent took a reading to mean.
+    #[serde(default)]
+    pub threat_belief: Option<crate::threat::ThreatBelief>,
 }
 
 /// Why a mission ended.
@@ -683,6 +706,27 @@ impl MissionSummary {
         }
         if let Some(t) = self.time_limit_s {
             check_range("time_limit_s", t, 1e-9, 1e9)?;
+        }
+        if let Some(n) = self.num_sites {
+            check_range("num_sites", f64::from(n), f64::from(self.sites), 10_000.0)?;
+        }
+        if let Some(h) = self.health_loss {
+            check_range("health_loss", h, 0.0, 1e9)?;
+        }
+        if let Some(h) = self.health_scored_pct {
+            check_range("health_scored_pct", h, 0.0, self.health_left_pct)?;
+        }
+        if let Some(c) = self.decision_costs {
+            check_range("decision_costs.health", c.health, 0.0, 1e9)?;
+            check_range("decision_costs.time", c.time, 0.0, 1e9)?;
+        }
+        if let Some(k) = self.drone_concentration {
+            check_range(
+                "drone_concentration",
+                k,
+                crate::threat::MIN_CONCENTRATION,
+                crate::threat::MAX_CONCENTRATION,
+            )?;
         }
         Ok(())
     }

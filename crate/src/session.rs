@@ -499,6 +499,12 @@ mod tests {
             initial_trust_rating: None,
             elapsed_s: None,
             ended_by: None,
+            num_sites: None,
+            health_loss: None,
+            health_scored_pct: None,
+            decision_costs: None,
+            drone_concentration: None,
+            threat_belief: None,
         })
     }
 

@@ -20,6 +20,7 @@ use crate::human::BehaviorModel;
 use crate::irl::HealthWeightBelief;
 use crate::planner::{PlanInput, Planner};
 use crate::reward::{Action, Costs, PerformanceRule, performance};
+use crate::threat::{SensorParams, ThreatBelief};
 use crate::trust::{TrustParams, TrustState};
 use serde::{Deserialize, Serialize};
 
@@ -138,6 +139,19 @@ pub struct AgentConfig {
     /// How performance is judged.
     #[serde(default)]
     pub performance_rule: PerformanceRule,
+    /// What the agent takes the drone's reading to mean (default: the reading is the threat
+    /// probability, the paper's model). Like `sensor`, not read or written in wasm: the study
+    /// module's agents get it from the study.
+    #[serde(default)]
+    #[cfg_attr(target_arch = "wasm32", serde(skip))]
+    pub threat_belief: ThreatBelief,
+    /// The drone's reading distributions, for [`ThreatBelief::Posterior`] (default the
+    /// paper's). Not read or written in wasm (the study module's agents get theirs from the
+    /// study, [`crate::study::StudyMissions::agent_config`]): its (de)serializer would cost the
+    /// module some kilobytes.
+    #[serde(default)]
+    #[cfg_attr(target_arch = "wasm32", serde(skip))]
+    pub sensor: SensorParams,
 }
 
 impl AgentConfig {
@@ -162,6 +176,8 @@ impl AgentConfig {
             fit_bounds: FitBounds::default(),
             fit_options: FitOptions::default(),
             performance_rule: PerformanceRule::default(),
+            threat_belief: ThreatBelief::default(),
+            sensor: SensorParams::default(),
         }
     }
 
@@ -179,6 +195,8 @@ impl AgentConfig {
         check_range("discount", self.discount, 0.0, 1.0)?;
         check_range("costs.health", self.costs.health, 0.0, 1e9)?;
         check_range("costs.time", self.costs.time, 0.0, 1e9)?;
+        crate::threat::DroneSensor::from_params(self.sensor)
+            .map_err(|e| FieldError::new("sensor", e.to_string()))?;
         self.initial_trust
             .validate()
             .map_err(|e| FieldError::new(format!("initial_trust.{}", e.field), e.to_string()))?;
@@ -207,6 +225,13 @@ impl AgentConfig {
             },
         )?;
         Ok(())
+    }
+
+    /// The threat probability the agent assumes at a site whose drone reads `reading`
+    /// ([`AgentConfig::threat_belief`] at the mission's `threat_prior`).
+    pub fn threat_probability(&self, reading: f64) -> f64 {
+        self.threat_belief
+            .threat_probability(reading, self.threat_prior, &self.sensor)
     }
 
     fn behavior(&self) -> BehaviorModel {
@@ -522,7 +547,7 @@ impl Agent {
             v_s: self.theta.v_s,
             v_f: self.theta.v_f,
             horizon: self.config.num_sites - self.site,
-            reading,
+            reading: self.config.threat_probability(reading),
             threat_prior: self.config.threat_prior,
             robot_health_weight: self.robot_health_weight,
             human_health_weight: health_weight_estimate,
@@ -559,12 +584,13 @@ impl Agent {
             check_rating(r)?;
         }
         let followed = outcome.action == pending.recommendation;
+        let threat_probability = self.config.threat_probability(pending.reading);
         if self.config.strategy.learns() {
             self.belief.update(
                 followed,
                 pending.recommendation,
                 pending.trust_estimate,
-                pending.reading,
+                threat_probability,
                 &self.config.behavior(),
             );
         }
@@ -572,7 +598,7 @@ impl Agent {
             self.config.performance_rule,
             pending.recommendation,
             outcome.threat,
-            pending.reading,
+            threat_probability,
             self.health_weight_estimate(),
             self.config.costs,
         );

@@ -14,8 +14,12 @@
 //! let m = study.mission(MissionSlot::Position(0), LATIN_SQUARE[1][0], 42).unwrap();
 //! assert_eq!(m.sites().len(), 40);
 //! assert_eq!(m.sites().iter().filter(|s| s.threat).count(), 23);
-//! // The agent's costs default to the mission's health loss and robot time (5 and 15).
-//! assert_eq!(m.agent().config().costs.time, 15.0);
+//! // The agent's costs default to the score's own scale: a threat costs 5 of 100 health (5
+//! // points), the robot 15 s of the 1,500 s clock (1 point), kept at the paper's magnitude
+//! // H + C = 20, so the agent's break-even health weight is the score's, 1/6.
+//! let costs = m.agent().config().costs;
+//! assert!((costs.health - 50.0 / 3.0).abs() < 1e-12 && (costs.time - 10.0 / 3.0).abs() < 1e-12);
+//! assert!((study.scale().score - 1.0 / 6.0).abs() < 1e-12);
 //! ```
 
 use crate::analysis::{health_left_pct, mission_performance};
@@ -24,7 +28,9 @@ use crate::estimate::{FitBounds, FitOptions};
 use crate::mission::{Mission, MissionConfig, MissionSnapshot};
 use crate::reward::{Costs, PerformanceRule};
 use crate::strategy::{AgentConfig, Strategy};
-use crate::threat::{DroneSensor, ThreatSchedule, generate_sites};
+use crate::threat::{
+    DroneSensor, PAPER_CONCENTRATION, SensorParams, ThreatBelief, ThreatSchedule, generate_sites,
+};
 use crate::trust::TrustParams;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -114,6 +120,115 @@ fn default_time_limit() -> f64 {
 fn default_playback() -> f64 {
     0.1
 }
+fn default_concentration() -> f64 {
+    PAPER_CONCENTRATION
+}
+
+/// The magnitude `H + C` the study's decision costs are kept at when they are derived from the
+/// score (the paper's simulation costs, `H = C = 10`): the rationality `kappa` of the agent's
+/// human model (0.2) and of the simulated person (1) were set for costs of this size, and costs
+/// enter a choice only through `kappa` times a cost, so the study keeps the magnitude and takes
+/// the score's ratio.
+pub const DECISION_COST_SUM: f64 = 20.0;
+
+/// Score costs kept at the magnitude [`DECISION_COST_SUM`] (their ratio unchanged; zero costs
+/// stay zero): the decision costs of a study that sets none.
+///
+/// ```
+/// use trustaware::reward::Costs;
+/// use trustaware::study::on_decision_scale;
+/// assert_eq!(on_decision_scale(Costs { health: 2.0, time: 2.0 }), Costs { health: 10.0, time: 10.0 });
+/// ```
+pub fn on_decision_scale(score: Costs) -> Costs {
+    let sum = score.health + score.time;
+    if sum > 0.0 {
+        Costs {
+            health: DECISION_COST_SUM * score.health / sum,
+            time: DECISION_COST_SUM * score.time / sum,
+        }
+    } else {
+        score
+    }
+}
+
+/// `C / (H + C)`: the health weight at which deploying the robot at a threat costs exactly what
+/// meeting it unprotected does; above it, protecting pays (0.5 when neither costs anything).
+///
+/// ```
+/// use trustaware::reward::Costs;
+/// use trustaware::study::break_even;
+/// assert_eq!(break_even(Costs { health: 10.0, time: 10.0 }), 0.5);
+/// assert!((break_even(Costs { health: 5.0, time: 1.0 }) - 1.0 / 6.0).abs() < 1e-15);
+/// ```
+pub fn break_even(costs: Costs) -> f64 {
+    let sum = costs.health + costs.time;
+    if sum > 0.0 { costs.time / sum } else { 0.5 }
+}
+
+/// The break-even health weights ([`break_even`]) of the score a participant is told and shown,
+/// and of the costs the agent plans and judges with and the simulated person decides and judges
+/// with (one number: both use [`StudyMissions::decision_costs`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+pub struct CostScale {
+    /// The score's: its cost of a threat met unprotected and of the robot, in score points.
+    pub score: f64,
+    /// The agent's and the simulated person's.
+    pub decisions: f64,
+    /// The score's costs in points (at a full health or time weight).
+    pub score_costs: Costs,
+    /// The decision costs.
+    pub decision_costs: Costs,
+    /// Whether the config sets `agent.costs` itself.
+    pub explicit: bool,
+}
+
+impl CostScale {
+    /// Whether the two break-even weights differ (by more than rounding).
+    pub fn disagrees(&self) -> bool {
+        (self.score - self.decisions).abs() > 1e-9
+    }
+}
+
+/// Something in a study config that is valid but works against the study: the field it
+/// concerns and what it does, in plain words.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
+pub struct StudyWarning {
+    /// The field, by its path in the config (`agent.costs`).
+    pub field: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+/// `x` with at most three decimals, trailing zeros dropped (`0.167`, `10`, `1500`), written
+/// with integer formatting only: `f64`'s own `Display` would add some 10 KB of float
+/// formatting to the study's wasm module, which reads warnings through [`StudyMissions::warnings`].
+///
+/// ```
+/// use trustaware::study::decimal;
+/// assert_eq!(decimal(1.0 / 6.0), "0.167");
+/// assert_eq!(decimal(1500.0), "1500");
+/// assert_eq!(decimal(-2.5), "-2.5");
+/// assert_eq!(decimal(f64::NAN), "NaN");
+/// ```
+pub fn decimal(x: f64) -> String {
+    if !x.is_finite() || x.abs() >= 1e15 {
+        return if x.is_nan() {
+            "NaN".into()
+        } else {
+            "a huge number".into()
+        };
+    }
+    let thousandths = (x * 1000.0).round() as i64;
+    let sign = if thousandths < 0 { "-" } else { "" };
+    let (whole, frac) = (thousandths.abs() / 1000, thousandths.abs() % 1000);
+    if frac == 0 {
+        return format!("{sign}{whole}");
+    }
+    let digits = format!("{frac:03}");
+    format!("{sign}{whole}.{}", digits.trim_end_matches('0'))
+}
 
 /// What the mission clock does while the study's tab is hidden (the participant switched tabs
 /// or windows, or minimised the browser). The engine's clock is charged only what the page
@@ -162,6 +277,12 @@ pub struct MissionSettings {
     /// What the clock does while the page is hidden (default `pause`).
     #[serde(default)]
     pub hidden_tab: HiddenTab,
+    /// The spread of the drone's readings: the concentration `a + b` of `Beta(a, b)` over a
+    /// threat (mode 0.9) and `Beta(b, a)` over a clear site (mode 0.1), in [2.5, 1000]; the
+    /// lower, the more often a reading falls on the wrong side of 0.5 (default 32, the paper's
+    /// `Beta(28, 4)`, practically never wrong).
+    #[serde(default = "default_concentration")]
+    pub drone_concentration: f64,
     /// One seed per mission position, or `None` for a fresh seed per participant.
     #[serde(default)]
     #[cfg_attr(
@@ -224,6 +345,9 @@ pub struct AgentSettings {
     /// See [`AgentConfig::performance_rule`].
     #[serde(default)]
     pub performance_rule: Option<PerformanceRule>,
+    /// See [`AgentConfig::threat_belief`]: `reading` (default) or `posterior`.
+    #[serde(default)]
+    pub threat_belief: Option<ThreatBelief>,
 }
 
 /// The numbers a study's instructions and comprehension check state, from its settings (the
@@ -342,6 +466,7 @@ impl StudyMissions {
         check_range("mission.search_time_s", m.search_time_s, 0.0, 3600.0)?;
         check_range("mission.rarv_deploy_s", m.rarv_deploy_s, 0.0, 3600.0)?;
         check_range("mission.search_playback", m.search_playback, 0.0, 1.0)?;
+        SensorParams::from_concentration(m.drone_concentration).map_err(|e| e.within("mission"))?;
         if let Some(seeds) = m.seeds {
             for (i, s) in seeds.iter().enumerate() {
                 check_range(
@@ -369,15 +494,79 @@ impl StudyMissions {
         Ok(())
     }
 
-    /// The study's decision costs: `agent.costs`, or the mission's health loss and robot
-    /// deployment time when the study gives none. The agent assumes the person weighs these,
-    /// and a simulated participant decides and judges with them, so a pilot's true and
-    /// estimated health weights are on one scale.
+    /// The score's costs in points of the 0-100 score at a full weight: a threat met
+    /// unprotected costs `100 health_loss / initial_health` points of health, deploying the
+    /// robot `100 rarv_deploy_s / time_limit_s` points of time (5 and 1 with 5 of 100 health and
+    /// 15 of 1,500 s).
+    pub fn score_costs(&self) -> Costs {
+        let m = &self.mission;
+        Costs {
+            health: 100.0 * m.health_loss / m.initial_health,
+            time: 100.0 * m.rarv_deploy_s / m.time_limit_s,
+        }
+    }
+
+    /// The study's decision costs, one scale for the agent and the simulated person: the
+    /// score's costs ([`StudyMissions::score_costs`]) kept at the magnitude
+    /// [`DECISION_COST_SUM`], so their break-even health weight is the score's; or `agent.costs`
+    /// when the config sets them (then [`StudyMissions::warnings`] says so if the scales
+    /// differ). The agent assumes the person weighs these, and a simulated participant decides
+    /// and judges with them, so a pilot's true and estimated health weights and the preference
+    /// slider are on the score's scale.
     pub fn decision_costs(&self) -> Costs {
-        self.agent.costs.unwrap_or(Costs {
-            health: self.mission.health_loss,
-            time: self.mission.rarv_deploy_s,
-        })
+        self.agent
+            .costs
+            .unwrap_or_else(|| on_decision_scale(self.score_costs()))
+    }
+
+    /// The break-even health weights of the score and of the decisions ([`CostScale`]).
+    pub fn scale(&self) -> CostScale {
+        let (score_costs, decision_costs) = (self.score_costs(), self.decision_costs());
+        CostScale {
+            score: break_even(score_costs),
+            decisions: break_even(decision_costs),
+            score_costs,
+            decision_costs,
+            explicit: self.agent.costs.is_some(),
+        }
+    }
+
+    /// The drone's reading distributions ([`MissionSettings::drone_concentration`]).
+    pub fn sensor(&self) -> SensorParams {
+        SensorParams::from_concentration(self.mission.drone_concentration).unwrap_or_default()
+    }
+
+    /// What in a valid config works against the study, in plain words: a decision scale set
+    /// apart from the score's (each break-even weight named).
+    pub fn warnings(&self) -> Vec<StudyWarning> {
+        let mut out = Vec::new();
+        let s = self.scale();
+        if s.disagrees() {
+            let m = &self.mission;
+            out.push(StudyWarning {
+                field: "agent.costs".into(),
+                message: format!(
+                    "agent.costs {{health: {}, time: {}}} put the break-even health weight of the \
+                     agent and of the simulated participants at {}, but the score participants are \
+                     told and shown breaks even at {} (a threat met without the RARV costs {} of \
+                     {} health, {} points; deploying it costs {} of {} s, {} points): the agent \
+                     would learn and judge by another scale than the one participants are scored \
+                     on. Remove agent.costs to use the score's scale, or keep it on purpose and \
+                     report it.",
+                    decimal(s.decision_costs.health),
+                    decimal(s.decision_costs.time),
+                    decimal(s.decisions),
+                    decimal(s.score),
+                    decimal(m.health_loss),
+                    decimal(m.initial_health),
+                    decimal(s.score_costs.health),
+                    decimal(m.rarv_deploy_s),
+                    decimal(m.time_limit_s),
+                    decimal(s.score_costs.time),
+                ),
+            });
+        }
+        out
     }
 
     /// The mission rules (health, clock, costs) every mission of the study plays by.
@@ -484,6 +673,10 @@ impl StudyMissions {
         if let Some(v) = a.performance_rule {
             c.performance_rule = v;
         }
+        if let Some(v) = a.threat_belief {
+            c.threat_belief = v;
+        }
+        c.sensor = self.sensor();
         c
     }
 
@@ -518,7 +711,8 @@ impl StudyMissions {
                 count: threats as usize,
             },
             num_sites as usize,
-            &DroneSensor::default(),
+            &DroneSensor::from_params(self.sensor())
+                .map_err(|e| FieldError::new("mission.drone_concentration", e.to_string()))?,
             &mut rng,
         )
         .map_err(|e| FieldError::new("mission.threats_per_mission", e.to_string()))?;
@@ -677,6 +871,93 @@ mod tests {
         assert!(e.to_string().contains("unknown variant `stop`"), "{e}");
     }
 
+    /// One scale, by hand: 5 of 100 health is 5 points, 15 of 1,500 s is 1 point, so the score
+    /// breaks even at 1/6; the decision costs keep that ratio at H + C = 20 (50/3 and 10/3).
+    /// With 2 of 100 health and 30 of 1,500 s both cost 2 points: 10 and 10, break-even 0.5.
+    /// A config's own `agent.costs` on another scale is kept, and warned about by name.
+    #[test]
+    fn one_cost_scale_by_hand() {
+        let mut s = study();
+        let c = s.score_costs();
+        assert!((c.health - 5.0).abs() < 1e-12 && (c.time - 1.0).abs() < 1e-12);
+        let d = s.decision_costs();
+        assert!((d.health - 50.0 / 3.0).abs() < 1e-12 && (d.time - 10.0 / 3.0).abs() < 1e-12);
+        let scale = s.scale();
+        assert!((scale.score - 1.0 / 6.0).abs() < 1e-12);
+        assert!(!scale.disagrees() && !scale.explicit);
+        assert!(s.warnings().is_empty());
+        s.mission.health_loss = 2.0;
+        s.mission.rarv_deploy_s = 30.0;
+        let d = s.decision_costs();
+        assert!((d.health - 10.0).abs() < 1e-12 && (d.time - 10.0).abs() < 1e-12);
+        assert!((s.scale().score - 0.5).abs() < 1e-12);
+        // Set apart on purpose: kept, and said in plain words with both break-even weights.
+        let mut s = study();
+        s.agent.costs = Some(Costs {
+            health: 10.0,
+            time: 10.0,
+        });
+        assert_eq!(s.decision_costs().health, 10.0);
+        let w = s.warnings();
+        assert_eq!(w.len(), 1);
+        assert_eq!(w[0].field, "agent.costs");
+        assert!(
+            w[0].message.contains("at 0.5") && w[0].message.contains("breaks even at 0.167"),
+            "{}",
+            w[0].message
+        );
+        // Set apart but on the same scale: no warning.
+        s.agent.costs = Some(Costs {
+            health: 25.0,
+            time: 5.0,
+        });
+        assert!(s.warnings().is_empty());
+        // Neither costs anything: break-even 0.5 and no division by zero.
+        let mut s = study();
+        s.mission.health_loss = 0.0;
+        s.mission.rarv_deploy_s = 0.0;
+        assert_eq!(
+            s.decision_costs(),
+            Costs {
+                health: 0.0,
+                time: 0.0
+            }
+        );
+        assert_eq!(s.scale().decisions, 0.5);
+    }
+
+    /// The drone's spread is a study setting: the sites' readings come from it, the agent is
+    /// told it, and a bad one is refused naming the field.
+    #[test]
+    fn the_drone_follows_the_settings() {
+        let mut s = study();
+        s.mission.drone_concentration = 6.0;
+        s.agent.threat_belief = Some(ThreatBelief::Posterior);
+        s.validate().unwrap();
+        let m = s
+            .mission(MissionSlot::Position(0), Strategy::NonLearner, 1)
+            .unwrap();
+        let c = m.agent().config();
+        assert_eq!(c.sensor, SensorParams::from_concentration(6.0).unwrap());
+        assert_eq!(c.threat_belief, ThreatBelief::Posterior);
+        // Wider readings than the paper's drone: over many sites some fall on the wrong side.
+        let wrong = (0..40u64)
+            .flat_map(|seed| {
+                s.mission(MissionSlot::Position(0), Strategy::NonLearner, seed)
+                    .unwrap()
+                    .sites()
+                    .to_vec()
+            })
+            .filter(|x| x.threat != (x.reading > 0.5))
+            .count();
+        assert!(wrong > 0);
+        s.mission.drone_concentration = 1.0;
+        assert_eq!(
+            s.validate().unwrap_err().field,
+            "mission.drone_concentration"
+        );
+    }
+
     #[test]
     fn missions_follow_the_settings() {
         let s = study();
@@ -692,7 +973,12 @@ mod tests {
             .unwrap();
         assert_eq!(m.sites().iter().filter(|x| x.threat).count(), 4);
         let c = m.agent().config();
-        assert_eq!((c.kappa, c.threat_prior, c.costs.health), (0.3, 0.4, 5.0));
+        assert_eq!((c.kappa, c.threat_prior), (0.3, 0.4));
+        assert_eq!(c.costs, s.decision_costs());
+        assert_eq!(
+            (c.threat_belief, c.sensor),
+            (ThreatBelief::Reading, SensorParams::default())
+        );
         // The same seed gives the same sites.
         let again = s
             .mission(MissionSlot::Position(1), Strategy::Adaptive, 2)

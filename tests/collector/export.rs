@@ -179,6 +179,8 @@ fn csv_tables_have_the_columns_and_values() {
             "average_trust",
             "end_trust",
             "health_left_pct",
+            "unsearched_sites",
+            "health_scored_pct",
             "time_spent_pct",
             "time_limit_s",
             "reported_health_weight",
@@ -186,7 +188,12 @@ fn csv_tables_have_the_columns_and_values() {
             "page_performance",
             "excluded",
             "exclusion",
-            "exclusion_reason"
+            "exclusion_reason",
+            "decision_cost_health",
+            "decision_cost_time",
+            "break_even_weight",
+            "drone_concentration",
+            "threat_belief"
         ]
     );
     assert_eq!(rows.len(), 2);
@@ -199,6 +206,11 @@ fn csv_tables_have_the_columns_and_values() {
     assert!((f("average_trust") - 0.7).abs() < 1e-12);
     assert!((f("end_trust") - 0.9).abs() < 1e-12);
     assert!((f("health_left_pct") - 90.0).abs() < 1e-12);
+    // A summary from before the score counted unsearched sites: nothing charged, and no scale.
+    assert_eq!(&m[col(&h, "unsearched_sites")], "0");
+    assert!((f("health_scored_pct") - 90.0).abs() < 1e-12);
+    assert_eq!(&m[col(&h, "decision_cost_health")], "");
+    assert_eq!(&m[col(&h, "threat_belief")], "");
     assert!((f("time_spent_pct") - 6.0).abs() < 1e-12);
     assert!((f("performance") - 91.2).abs() < 1e-9);
     assert_eq!(&m[col(&h, "page_performance")], "94.7");

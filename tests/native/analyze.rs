@@ -520,6 +520,12 @@ fn session(
             initial_trust_rating: None,
             elapsed_s: None,
             ended_by: None,
+            num_sites: None,
+            health_loss: None,
+            health_scored_pct: None,
+            decision_costs: None,
+            drone_concentration: None,
+            threat_belief: None,
         };
         let seq = records.len();
         records.push(json!({"seq": seq, "kind": "mission_summary", "data": summary}));

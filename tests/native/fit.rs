@@ -67,6 +67,12 @@ fn mission_records(theta: TrustParams, w: f64, mission: u32, rng: &mut ChaCha8Rn
         initial_trust_rating: trace.initial_rating,
         elapsed_s: None,
         ended_by: None,
+        num_sites: None,
+        health_loss: None,
+        health_scored_pct: None,
+        decision_costs: None,
+        drone_concentration: None,
+        threat_belief: None,
     };
     out.push(json!({"kind": "mission_summary", "data": summary}));
     out
@@ -309,11 +315,11 @@ fn fit_rejects_bad_input_naming_it() {
 
 #[test]
 fn fit_reads_the_study_config_for_the_costs() {
-    // The shipped page config's decision costs (10 and 10) judge s0's weight 0.85 as the
-    // default without a config (the mission's 5 and 15) does: deploying at a threat is the
-    // success either way. With a health cost of 1, deploying the robot (cost 10 of time) at a
-    // threat is worth it only for a weight of 10/11 or more, so for 0.85 every outcome at a
-    // threat flips: searching alone becomes the success, deploying the robot the failure.
+    // The shipped page config's decision costs (the score's, break-even 0.5) judge s0's weight
+    // 0.85 as the default without a config (the mission's raw 5 and 15, break-even 0.75) does: deploying at a threat is the success either way. With a health cost of 1, deploying
+    // the robot (cost 10 of time) at a threat is worth it only for a weight of 10/11 or more, so
+    // for 0.85 every outcome at a threat flips: searching alone becomes the success, deploying
+    // the robot the failure.
     let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
     let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1)]});
     let default = fit_json(&export, &[]);
@@ -323,7 +329,7 @@ fn fit_reads_the_study_config_for_the_costs() {
         default["fits"]
     );
     let mut config: Value = serde_json::from_str(&std::fs::read_to_string(page).unwrap()).unwrap();
-    config["agent"]["costs"]["health"] = json!(1);
+    config["agent"]["costs"] = json!({"health": 1, "time": 10});
     let dir = std::env::temp_dir().join(format!("trustaware-fit-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("cheap-health.json");

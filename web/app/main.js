@@ -113,8 +113,12 @@ async function main() {
   }
   // A translation that leaves interface strings out shows them in English: told to a pilot.
   const missing = config.allow_simulation ? missingStrings(config) : [];
-  if (unready.length + missing.length > 0) status.pilotWarnings([...unready, ...missing]);
-  if (unready.length > 0) notices.push({ name: 'not_ready_to_go_live', problems: unready.map((p) => p.field) });
+  // What the engine finds working against the design (a decision scale set apart from the
+  // score's): listed for the researcher, never refused to a participant (it may be on purpose).
+  const designWarnings = study.warnings().map((w) => ({ field: w.field, reason: w.message }));
+  const listed = [...unready, ...designWarnings, ...missing];
+  if (listed.length > 0) status.pilotWarnings(listed);
+  if (unready.length + designWarnings.length > 0) notices.push({ name: 'not_ready_to_go_live', problems: [...unready, ...designWarnings].map((p) => p.field) });
   // A link back the platform handed over that the page will not follow: recorded at the start.
   const refused = redirectProblem(config.completion.redirect_url, params.all, config.completion.redirect_origin);
   if (refused) notices.push({ name: 'redirect_refused', reason: refused.reason });

@@ -33,7 +33,9 @@ const MISSION_SUMMARY = {
   average_trust: { type: FLOAT }, end_trust: { type: FLOAT }, agreements: { type: INT }, sites: { type: INT },
   health_left_pct: { type: FLOAT }, time_spent_pct: { type: FLOAT }, performance: { type: FLOAT },
   initial_health: { type: FLOAT }, time_limit_s: { type: FLOAT }, initial_trust_rating: { type: FLOAT },
-  elapsed_s: { type: FLOAT }, ended_by: { type: STRING },
+  elapsed_s: { type: FLOAT }, ended_by: { type: STRING }, num_sites: { type: INT }, health_loss: { type: FLOAT },
+  health_scored_pct: { type: FLOAT }, decision_costs: { type: OBJECT }, drone_concentration: { type: FLOAT },
+  threat_belief: { type: STRING },
 };
 
 /** The build's version (crate/Cargo.toml, from the wasm module), once the module is loaded. */

@@ -2,6 +2,7 @@
 //! field or flag; a failure after input was accepted exits with 1.
 
 mod analyze;
+mod check;
 mod fit;
 mod pilot;
 mod plan;
@@ -39,6 +40,9 @@ enum Command {
     /// Estimate the power of the study's tests by replicating the in-silico pilot; print it
     /// per measure, test and number of participants.
     Power(power::PowerArgs),
+    /// Check a study's design by simulation before any money is spent: the break-even weights,
+    /// each agent's recommendations, each hypothesis's simulated direction and power.
+    Check(check::CheckArgs),
     /// Fit each participant's trust parameters from the export's ratings; print them as a
     /// population file for `simulate --participants`.
     Fit(fit::FitArgs),
@@ -72,6 +76,7 @@ pub fn main() -> ExitCode {
         Command::Fit(args) => fit::run(args),
         Command::Pilot(args) => pilot::run(args),
         Command::Power(args) => power::run(args),
+        Command::Check(args) => check::run(args),
         Command::Codebook { format } => {
             use trustaware::collector::columns;
             match format.as_str() {
@@ -113,6 +118,28 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Strin
     de.end()
         .map_err(|e| format!("invalid JSON input: expected one JSON value, then {e}"))?;
     Ok(value)
+}
+
+/// The page's study config at `path` (`--study`); an error names the file and the field.
+pub fn parse_study(path: &str) -> Result<trustaware::sim::pilot::PilotStudy, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read --study `{path}`: {e}")))?;
+    trustaware::sim::pilot::PilotStudy::parse(&text)
+        .map_err(|e| CliError::Input(format!("invalid --study `{path}`: {}", e.message())))
+}
+
+/// [`parse_study`], telling on stderr what in the study works against its design (a decision
+/// scale set apart from the score's, [`trustaware::study::StudyMissions::warnings`]): the run
+/// goes on, as the setting may be on purpose.
+pub fn read_study(path: &str) -> Result<trustaware::sim::pilot::PilotStudy, CliError> {
+    let study = parse_study(path)?;
+    for w in study.missions.warnings() {
+        eprintln!(
+            "trustaware: warning: --study `{path}`: {}: {}",
+            w.field, w.message
+        );
+    }
+    Ok(study)
 }
 
 /// The members of `--participants-file`, if given.

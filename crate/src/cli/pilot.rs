@@ -7,7 +7,7 @@
 
 use clap::Args;
 use std::io::Write;
-use trustaware::sim::pilot::{self, PilotOptions, PilotStudy, WeightDistribution};
+use trustaware::sim::pilot::{self, PilotOptions, WeightDistribution};
 
 use super::CliError;
 
@@ -39,11 +39,7 @@ pub struct PilotArgs {
 }
 
 pub fn run(args: PilotArgs) -> Result<(), CliError> {
-    let text = std::fs::read_to_string(&args.study)
-        .map_err(|e| CliError::Input(format!("cannot read --study `{}`: {e}", args.study)))?;
-    let study = PilotStudy::parse(&text).map_err(|e| {
-        CliError::Input(format!("invalid --study `{}`: {}", args.study, e.message()))
-    })?;
+    let study = super::read_study(&args.study)?;
     let options = PilotOptions {
         participants: args.participants,
         seed: args.seed,

@@ -125,11 +125,7 @@ fn progress(total: usize, quiet: bool) -> impl Fn(usize) + Sync {
 }
 
 pub fn run(args: PowerArgs) -> Result<(), CliError> {
-    let text = std::fs::read_to_string(&args.study)
-        .map_err(|e| CliError::Input(format!("cannot read --study `{}`: {e}", args.study)))?;
-    let study = PilotStudy::parse(&text).map_err(|e| {
-        CliError::Input(format!("invalid --study `{}`: {}", args.study, e.message()))
-    })?;
+    let study = super::read_study(&args.study)?;
     let spec = args.spec()?;
     let people = match &args.participants_file {
         Some(path) => format!("the members of {path}"),

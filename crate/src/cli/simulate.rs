@@ -13,7 +13,7 @@ use trustaware::sim::population::Population;
 use trustaware::sim::sweep::{CellSummary, HumanRow, SweepSpec, parse_axis, summarize};
 use trustaware::sim::{HumanModel, Modelling, ParticipantGroup, RatingNoise};
 use trustaware::strategy::{AgentConfig, Strategy};
-use trustaware::threat::SensorParams;
+use trustaware::threat::{SensorParams, ThreatBelief};
 use trustaware::trust::TrustParams;
 
 /// One axis of the grid, as typed on the command line.
@@ -113,6 +113,11 @@ pub struct SimulateArgs {
     /// How the agent models the person's judgement of its recommendations.
     #[arg(long, value_parser = performance_rule, default_value = "observed")]
     performance_rule: PerformanceRule,
+    /// What the agent takes the drone's reading to mean: `reading` (the reading is the threat
+    /// probability, the paper's model) or `posterior` (P(threat | reading, d) under the drone's
+    /// reading distributions, --reading-threat and --reading-clear).
+    #[arg(long, value_parser = threat_belief, default_value = "reading")]
+    threat_belief: ThreatBelief,
     /// The simulated humans' rationality kappa.
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     human_kappa: f64,
@@ -165,6 +170,7 @@ impl SimulateArgs {
             time: self.time_cost,
         };
         agent.performance_rule = self.performance_rule;
+        agent.threat_belief = self.threat_belief;
         Ok(SweepSpec {
             strategies: self.strategy.0.clone(),
             threat_levels: self.threat_level.0.clone(),
@@ -201,6 +207,11 @@ impl SimulateArgs {
                 .transpose()?,
         })
     }
+}
+
+/// Parses `--threat-belief`.
+fn threat_belief(text: &str) -> Result<ThreatBelief, String> {
+    ThreatBelief::from_name(text).ok_or_else(|| format!("`{text}` is not `reading` or `posterior`"))
 }
 
 /// The members of the population file at `path`, given by `flag`; an error names the flag,

@@ -555,6 +555,18 @@ fn mission_measures() -> Vec<Column> {
             "Health left at the end, percent of the starting health.",
         )),
         opt(col(
+            "unsearched_sites",
+            Type::Integer,
+            "",
+            "Sites the clock left unsearched (each counts in the score as a threat met without the RARV); 0 for a mission recorded before the score counted them.",
+        )),
+        opt(col(
+            "health_scored_pct",
+            Type::Number(PCT),
+            "%",
+            "The health the score counts: health_left_pct less the health loss of a threat for each unsearched site, at least 0.",
+        )),
+        opt(col(
             "time_spent_pct",
             Type::Number(NONNEG),
             "%",
@@ -576,7 +588,7 @@ fn mission_measures() -> Vec<Column> {
             "performance",
             Type::Number(Some((-1e4, 100.0))),
             "",
-            "reported_health_weight x health_left_pct + (1 - reported_health_weight) x (100 - time_spent_pct), from the trials.",
+            "reported_health_weight x health_scored_pct + (1 - reported_health_weight) x (100 - time_spent_pct), from the trials.",
         )),
         opt(col(
             "page_performance",
@@ -597,6 +609,36 @@ fn mission_measures() -> Vec<Column> {
             "Why, as a code.",
         )),
         opt(col("exclusion_reason", Type::Text, "", "Why, in words.")),
+        opt(col(
+            "decision_cost_health",
+            Type::Number(NONNEG),
+            "",
+            "The cost of a threat met without the RARV the agent planned and judged with (the study's decision scale; the mission summary's).",
+        )),
+        opt(col(
+            "decision_cost_time",
+            Type::Number(NONNEG),
+            "",
+            "The cost of deploying the RARV the agent planned and judged with.",
+        )),
+        opt(col(
+            "break_even_weight",
+            Type::Number(UNIT),
+            "",
+            "decision_cost_time / (decision_cost_health + decision_cost_time): the health weight above which the agent's scale favours protecting at a threat.",
+        )),
+        opt(col(
+            "drone_concentration",
+            Type::Number(NONNEG),
+            "",
+            "a + b of the drone's reading distributions Beta(a, b) over a threat and Beta(b, a) over a clear site (32: the paper's Beta(28, 4)).",
+        )),
+        opt(col(
+            "threat_belief",
+            Type::Category(&["reading", "posterior"]),
+            "",
+            "What the agent took a reading to mean: the threat probability itself, or P(threat | reading) under the drone's distributions.",
+        )),
     ]
 }
 
@@ -626,7 +668,18 @@ pub fn missions() -> Table {
 pub fn wide_measures() -> Vec<Column> {
     mission_measures()
         .into_iter()
-        .filter(|c| !matches!(c.name.as_str(), "page_performance" | "exclusion_reason"))
+        .filter(|c| {
+            !matches!(
+                c.name.as_str(),
+                "page_performance"
+                    | "exclusion_reason"
+                    | "decision_cost_health"
+                    | "decision_cost_time"
+                    | "break_even_weight"
+                    | "drone_concentration"
+                    | "threat_belief"
+            )
+        })
         .collect()
 }
 

@@ -578,6 +578,7 @@ fn mission_cells(m: &MissionOutcome, raw: bool) -> Vec<String> {
     let kept = m.measures.as_ref().ok();
     let measure = |f: fn(&MissionMeasures) -> String| kept.map(f).unwrap_or_default();
     let excluded = m.measures.as_ref().err();
+    let costs = summary.and_then(|m| m.decision_costs);
     vec![
         m.mission.to_string(),
         summary
@@ -592,6 +593,8 @@ fn mission_cells(m: &MissionOutcome, raw: bool) -> Vec<String> {
         measure(|x| opt(x.average_trust)),
         measure(|x| opt(x.end_trust)),
         measure(|x| x.health_left_pct.to_string()),
+        measure(|x| x.unsearched_sites.to_string()),
+        measure(|x| x.health_scored_pct.to_string()),
         measure(|x| x.time_spent_pct.to_string()),
         m.limits.time_limit_s.to_string(),
         opt(m.reported_health_weight()),
@@ -601,6 +604,14 @@ fn mission_cells(m: &MissionOutcome, raw: bool) -> Vec<String> {
         excluded.map(|e| e.code().to_string()).unwrap_or_default(),
         excluded
             .map(|e| text_cell(&e.to_string(), raw))
+            .unwrap_or_default(),
+        opt(costs.map(|c| c.health)),
+        opt(costs.map(|c| c.time)),
+        opt(costs.map(crate::study::break_even)),
+        opt(summary.and_then(|m| m.drone_concentration)),
+        summary
+            .and_then(|m| m.threat_belief)
+            .map(|b| b.name().to_string())
             .unwrap_or_default(),
     ]
 }

@@ -123,6 +123,33 @@ struct PageConfig {
     pre_questionnaires: Vec<PageQuestionnaire>,
     #[serde(default)]
     post_mission_questionnaires: Vec<PageQuestionnaire>,
+    #[serde(default)]
+    mission: Option<crate::study::MissionSettings>,
+    #[serde(default)]
+    practice: Option<crate::study::PracticeSettings>,
+    #[serde(default)]
+    agent: Option<crate::study::AgentSettings>,
+}
+
+impl PageConfig {
+    /// The missions the page would play, checked as the page checks them (`None` when the
+    /// page config has none of them, as a test's minimal one may not).
+    fn missions(&self) -> Result<Option<crate::study::StudyMissions>, String> {
+        match (&self.mission, &self.practice, &self.agent) {
+            (None, None, None) => Ok(None),
+            (Some(mission), Some(practice), Some(agent)) => {
+                let m = crate::study::StudyMissions {
+                    mission: mission.clone(),
+                    practice: practice.clone(),
+                    agent: agent.clone(),
+                };
+                m.validate()
+                    .map_err(|e| format!("invalid {}", e.message()))?;
+                Ok(Some(m))
+            }
+            _ => Err("needs all of mission, practice and agent, or none".into()),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -236,6 +263,9 @@ pub struct Study {
     /// `sha256:<hex>` of the page config file's text, the hash the study page sends as
     /// `config_hash` when it loaded that file; none without a `page_config`.
     pub page_config_hash: Option<String>,
+    /// What in the page config's missions works against the design
+    /// ([`crate::study::StudyMissions::warnings`]), told at start.
+    pub design_warnings: Vec<crate::study::StudyWarning>,
 }
 
 impl Study {
@@ -248,6 +278,7 @@ impl Study {
             pilot_completion_code: None,
             rule: CompletionRule::default(),
             page_config_hash: None,
+            design_warnings: Vec::new(),
         }
     }
 }
@@ -310,6 +341,14 @@ impl Studies {
                     Some((path, page, sha256(&text)))
                 }
             };
+            let design_warnings = match &page {
+                Some((path, page, _)) => page
+                    .missions()
+                    .map_err(|e| at(format!("page_config {}: {e}", path.display())))?
+                    .map(|m| m.warnings())
+                    .unwrap_or_default(),
+                None => Vec::new(),
+            };
             if let Some((path, page, _)) = &page {
                 let collector = page.endpoint.as_ref().is_none_or(|e| e.kind == "collector");
                 let code = page.completion.as_ref().and_then(|c| c.code.as_deref());
@@ -334,6 +373,7 @@ impl Studies {
                 pilot_completion_code: file.pilot_completion_code.filter(|c| !c.is_empty()),
                 rule,
                 page_config_hash: page.map(|(_, _, hash)| hash),
+                design_warnings,
             };
             if by_id.insert(file.study_id, study).is_some() {
                 return Err(at("duplicate study_id".into()));
@@ -360,8 +400,11 @@ impl Studies {
     /// What to tell the operator at start: each live study (simulation off) whose file gives
     /// no completion code, so a paid platform's participants would finish with nothing to
     /// enter.
+    /// Also each design warning of a study's page config (a decision scale set apart from the
+    /// score's), naming the field.
     pub fn warnings(&self) -> Vec<String> {
-        self.by_id
+        let codes = self
+            .by_id
             .iter()
             .filter(|(_, s)| s.completion_code.is_none() && !s.allow_simulation)
             .map(|(id, _)| {
@@ -370,8 +413,13 @@ impl Studies {
                      study file): participants who finish get none, so a platform that pays \
                      per code (Prolific, MTurk, SONA) needs a redirect in the page config"
                 )
-            })
-            .collect()
+            });
+        let design = self.by_id.iter().flat_map(|(id, s)| {
+            s.design_warnings
+                .iter()
+                .map(move |w| format!("study {id:?}: page_config {}: {}", w.field, w.message))
+        });
+        codes.chain(design).collect()
     }
 
     /// The study ids of the study files.
@@ -390,6 +438,49 @@ impl Studies {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_page_config_s_design_is_checked_at_start() {
+        let dir = std::env::temp_dir().join(format!("ta-study-design-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("web")).unwrap();
+        let shipped: serde_json::Value =
+            serde_json::from_str(include_str!("../../../web/studies/default.json")).unwrap();
+        let write = |name: &str, page: &serde_json::Value| {
+            std::fs::write(dir.join(format!("{name}.page.json")), page.to_string()).unwrap();
+            let p = dir.join(format!("{name}.json"));
+            std::fs::write(
+                &p,
+                format!(
+                    r#"{{"study_id": "{name}", "completion_code": "C", "page_config": "{name}.page.json"}}"#
+                ),
+            )
+            .unwrap();
+            p
+        };
+        // The shipped default: one scale, nothing to say.
+        let ok = write("shipped", &shipped);
+        let studies = super::Studies::load(&[&ok], &dir.join("web")).unwrap();
+        assert!(studies.warnings().is_empty(), "{:?}", studies.warnings());
+        // The agent on another scale than the score: said, with both break-even weights.
+        let mut apart = shipped.clone();
+        apart["agent"]["costs"] = serde_json::json!({"health": 15, "time": 5});
+        let file = write("apart", &apart);
+        let w = super::Studies::load(&[&file], &dir.join("web"))
+            .unwrap()
+            .warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("\"apart\"") && w[0].contains("agent.costs") && w[0].contains("at 0.25"),
+            "{w:?}"
+        );
+        // A mission the engine refuses: no start, the field named.
+        let mut bad = shipped;
+        bad["mission"]["health_loss"] = serde_json::json!(-5);
+        let file = write("bad", &bad);
+        let e = super::Studies::load(&[&file], &dir.join("web")).unwrap_err();
+        assert!(e.contains("mission.health_loss"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn a_live_study_without_a_code_is_warned_about_and_a_pilot_or_coded_one_is_not() {
         let dir = std::env::temp_dir().join(format!("ta-study-warn-{}", std::process::id()));

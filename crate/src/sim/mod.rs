@@ -5,6 +5,8 @@
 //! mean trust, judges performance with its true weights and the observed outcome, and reports
 //! a rating sampled from `Beta(alpha_i, beta_i)`. Every draw comes from the caller's RNG.
 
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
+pub mod check;
 pub mod participants;
 pub mod person;
 // Natively, and in the browser's analysis module (the `analysis` feature: the report's
@@ -581,8 +583,11 @@ pub fn simulate_mission<R: Rng + ?Sized>(
     let sensor = spec.modelling.drone().map_err(|e| e.within("modelling"))?;
     let sites = generate_sites(spec.schedule, spec.agent.num_sites, &sensor, rng)
         .map_err(|e| FieldError::new("schedule", e.to_string()))?;
+    // The agent's posterior belief, if it holds one, is about the drone it meets.
+    let mut agent = spec.agent.clone();
+    agent.sensor = spec.modelling.sensor;
     run_mission(
-        spec.agent.clone(),
+        agent,
         &mut human,
         &sites,
         &spec.mission,

@@ -600,6 +600,18 @@ impl SweepSpec {
                 ),
             ),
         ];
+        // Stated only when it is not the paper's model, so that the files of every sweep made
+        // before the choice existed keep their bytes.
+        let mut settings = settings.to_vec();
+        if a.threat_belief != crate::threat::ThreatBelief::Reading {
+            settings.push((
+                "threat_belief",
+                format!(
+                    "{} (the agent's threat probability is P(threat | reading, d) under the sensor)",
+                    a.threat_belief.name()
+                ),
+            ));
+        }
         let (rows, columns, units): (&str, &[&str], &[&str]) = if per_human {
             (
                 "one row per simulated human (mission)",

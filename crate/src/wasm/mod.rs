@@ -44,7 +44,7 @@ export type * from "./types.js";
 import type {
   Action, AgentBeliefsRecord, AgentConfig, Briefing, Costs, Beliefs, FitReport, MissionStart, MissionSummary,
   MissionSnapshot, MissionView, Observed, RecordKind, SiteDone, Recommendation, RecommendationRecord, Site, Strategy,
-  StudyDesign,
+  StudyDesign, StudyWarning,
   StudyMissions, TrialRecord, TrustParams,
 } from "./types.js";
 /** The strategy names (`Strategy` in types.d.ts). */

@@ -107,6 +107,14 @@ impl Study {
         to_js(&self.inner.briefing())
     }
 
+    /// What in the valid settings works against the study (`StudyWarning[]`: a field and a
+    /// sentence), for the researcher's "Not ready to go live" list: a decision scale set apart
+    /// from the score's, each break-even weight named.
+    #[wasm_bindgen(unchecked_return_type = "StudyWarning[]")]
+    pub fn warnings(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.inner.warnings())
+    }
+
     /// A new mission `slot` (`"practice"` or 0-2) with `strategy` over the sites of `seed`.
     pub fn mission(
         &self,
