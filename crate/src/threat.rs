@@ -426,6 +426,7 @@ mod tests {
     /// The wrong-side rate against a brute-force count of draws (4 standard errors), and the
     /// paper's sensor practically never wrong.
     #[test]
+    #[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
     fn wrong_side_rate_by_counting() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for k in [4.0, 8.0, 12.0] {
