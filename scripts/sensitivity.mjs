@@ -45,6 +45,9 @@ const VARIANTS = [
   ['costs-15-5', 'health dear: H = 15, C = 5', ['--health-cost', '15', '--time-cost', '5']],
   ['prior-x4-expected', 'firm initial trust and the expected-reward rule', ['--prior-scale', '4', '--human-rule', 'expected']],
   ['prior-x4-sharp', 'firm initial trust and the sharper drone', ['--prior-scale', '4', '--reading-threat', '30,2', '--reading-clear', '2,30']],
+  ['posterior-belief', 'the agent believes P(threat | reading, d) under the drone, not the reading itself', ['--threat-belief', 'posterior']],
+  ['posterior-blurry', 'the posterior belief with a drone that can be wrong (concentration 8: Beta(6.4,1.6) / Beta(1.6,6.4))', ['--threat-belief', 'posterior', '--reading-threat', '6.4,1.6', '--reading-clear', '1.6,6.4']],
+  ['reading-blurry', 'the reading belief with the same drone (concentration 8)', ['--reading-threat', '6.4,1.6', '--reading-clear', '1.6,6.4']],
 ];
 
 function simulate(args) {

@@ -59,7 +59,7 @@ test('the instructions state the config\'s numbers; a wrong comprehension answer
   for (const expected of ['Each mission has 6 sites', 'a mission clock of 10 minutes', 'starts each mission with 80 health points',
     'a search takes 30 mission seconds without the RARV and 50 seconds with it', 'loses 8 health points',
     '30 mission seconds pass in about 3 real seconds', 'the clock stops',
-    'would take 300 of the 600 seconds', 'only about 50 seconds per site', 'remaining sites are skipped',
+    'would take 300 of the 600 seconds', 'only about 50 seconds per site', 'each site left unsearched counts as a threat met without the RARV: your team loses 8 health points for it',
     'as a percent of 80', 'With the slider at 50 they count equally', '64 health left (80%)', '2 minutes left (20%) score 50',
     'a practice round of 1 sites']) {
     assert.ok(text.includes(expected), `the instructions say "${expected}":\n${text}`);

@@ -99,6 +99,8 @@ test('config mistakes in the error list: unknown fields, the agent\'s own checks
   const cases = [
     [(c) => { c.mission.time_limit = 60; }, 'mission.time_limit', /unknown field/],
     [(c) => { c.agent.grid_step = 0.07; }, 'agent.grid_step', /divide 1/],
+    [(c) => { c.mission.drone_concentration = 1; }, 'mission.drone_concentration', /\[2\.5, 1000\], got 1/],
+    [(c) => { c.agent.threat_belief = 'bayes'; }, 'agent.threat_belief', /unknown variant `bayes`/],
     [(c) => { c.agent.fit_options = { max_iterations: 5, gradient_tolerance: 1e-6, step: 1 }; }, 'agent.fit_options.step', /unknown field/],
     [(c) => { c.endpoint.url = 'javascript:alert(1)'; }, 'endpoint.url', /http\(s\)/],
     [(c) => { c.endpoint = { type: 'postmessage', target_origin: '*' }; }, 'endpoint.target_origin', /not "\*"/],

@@ -29,6 +29,9 @@ after(async () => { await browser?.close(); await collector?.stop(); });
 function layoutConfig(edit = () => {}) {
   const c = shortStudy(DEFAULT);
   c.practice = { ...c.practice, num_sites: 3, threats: 2, seed: 1, strategy: 'non-learner' };
+  // A robot that recommends by the drone's reading, so the practice shows both recommendations
+  // (the default's robot, at the break-even 0.5, rarely recommends the RARV).
+  c.agent = { ...c.agent, robot_health_weight: 0.7 };
   edit(c);
   return c;
 }

@@ -72,6 +72,24 @@ test('a Prolific participant meets the error list, not the template consent; a p
   await pilot.context.close();
 });
 
+test('a decision scale set apart from the score\'s is listed for the researcher with both break-even weights, and never refused to a participant', async () => {
+  const apart = liveStudy();
+  apart.agent.costs = { health: 10, time: 30 };
+  const { page, context, errors } = await pageWithConfig(apart);
+  await page.goto(`${collector.url}/?PROLIFIC_PID=ready-scale-${Date.now()}`);
+  // The participant meets the study (the setting may be on purpose)...
+  await waitScreen(page, 'consent');
+  // ...and the header's flag names the field and both weights.
+  const flag = page.locator('#pilot-warnings');
+  assert.match(await flag.locator('summary').textContent(), /Not ready to go live \(1\)/);
+  await flag.locator('summary').click();
+  const text = await flag.locator('ul').textContent();
+  assert.match(text, /agent\.costs/);
+  assert.match(text, /at 0\.75, but the score participants are told and shown breaks even at 0\.5/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
 test('a paid platform\'s participant with no code and no redirect from the endpoint is refused; the collector gives codes', async () => {
   const c = liveStudy();
   c.completion.redirect_url = '';

@@ -76,3 +76,25 @@ test('the same simulated participant gives the same trials and mission summaries
   const people = (rs) => dataOf(rs, 'event').filter((e) => e.name === 'simulated_participant').map(({ t_ms, ...e }) => e);
   assert.deepEqual(people(fast), people(slow));
 });
+
+test('through the page, a mission the clock ends charges its unsearched sites to the score, and says so', { timeout: 300000 }, async () => {
+  const config = speedStudy();
+  // 10 sites and a 60 s clock: with 35 s a search with the RARV, every mission runs out.
+  Object.assign(config.mission, { num_sites: 10, threats_per_mission: 5, time_limit_s: 60 });
+  const records = await run(config, 1000, `clock-${Date.now()}`);
+  const sums = dataOf(records, 'mission_summary');
+  assert.equal(sums.length, 3);
+  for (const s of sums) {
+    assert.equal(s.ended_by, 'clock', `mission ${s.mission} ended by the clock`);
+    assert.ok(s.sites < 10, `mission ${s.mission} left sites unsearched (${s.sites} of 10)`);
+    assert.equal(s.num_sites, 10);
+    assert.equal(s.health_loss, config.mission.health_loss);
+    // Each unsearched site takes health off the score's count, never below 0.
+    assert.ok(s.health_scored_pct >= 0 && s.health_scored_pct <= s.health_left_pct);
+    if (s.health_left_pct > 0) assert.ok(s.health_scored_pct < s.health_left_pct, `mission ${s.mission}: unsearched sites charged`);
+    // The mission ran on the study's one scale and drone, recorded with it.
+    assert.equal(s.drone_concentration, config.mission.drone_concentration);
+    assert.equal(s.threat_belief, 'reading');
+    assert.ok(s.decision_costs.health > 0 && s.decision_costs.time > 0, 'the decision costs recorded');
+  }
+});

@@ -14,6 +14,8 @@ before(async () => { browser = await launchBrowser(); });
 after(async () => { await browser?.close(); });
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
+/** The default study's search times (without, with the RARV) and health loss, from its config. */
+const { search_time_s: SEARCH_S, rarv_deploy_s: RARV_S, health_loss: LOSS } = DEFAULT.mission;
 
 async function newPage() {
   const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, acceptDownloads: true });
@@ -46,7 +48,7 @@ function checkSession(s, speed = SPEED) {
     for (let i = 1; i < t.length; i++) {
       assert.equal(t[i].health_before, t[i - 1].health_after, 'health carries over between sites');
       assert.ok(t[i].time_before_s >= t[i - 1].time_after_s, 'the clock carries over between sites (plus the decision time)');
-      assert.ok(Math.abs(t[i].time_after_s - t[i].time_before_s - (t[i].action === 1 ? 35 : 20)) < 1e-6, 'a search costs 20 s, 35 s with the RARV');
+      assert.ok(Math.abs(t[i].time_after_s - t[i].time_before_s - (t[i].action === 1 ? SEARCH_S + RARV_S : SEARCH_S)) < 1e-6, 'a search costs search_time_s, rarv_deploy_s more with the RARV');
     }
   }
   const meta = byKind.session_meta.at(-1).data;
@@ -198,7 +200,8 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     }));
     // What the reload must resume from, worked out from the log independently of the engine:
     // the site after the rated ones; the clock is every choice's deciding time plus its search
-    // (20 s, 35 s with the RARV), plus the time spent deciding at this site if not yet chosen.
+    // (search_time_s, rarv_deploy_s more with the RARV), plus the time spent deciding at this
+    // site if not yet chosen.
     const st = saved.missions[1];
     const log = st.engine.log;
     const site = sitesDone(st);
@@ -206,7 +209,7 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     // tagged without data): only an object can hold `choose`.
     const last = log.at(-1);
     const rating = typeof last === 'object' && last !== null && 'choose' in last;
-    const clockMs = log.filter((x) => x.choose).reduce((t, { choose: c }) => t + c.deciding_ms + (c.action === 1 ? 35000 : 20000), 0);
+    const clockMs = log.filter((x) => x.choose).reduce((t, { choose: c }) => t + c.deciding_ms + 1000 * (c.action === 1 ? SEARCH_S + RARV_S : SEARCH_S), 0);
     // Every value the clock shows after the reload, from the first (before the clock runs on).
     await page.addInitScript(() => {
       window.__hudTimes = [];
@@ -223,11 +226,11 @@ test('a reload mid-mission resumes at the same site with the same clock and the 
     assert.equal(await page.textContent('#hud-site'), `${site + 1} of 40`, 'the same site');
     // The same health; frozen during the search animation the screen still showed the health
     // before it, while the engine (and so the reload) has the health after it: a choice without
-    // the RARV at a threat costs 5.
+    // the RARV at a threat costs health_loss.
     const healthShown = await page.textContent('#hud-health');
     const chosen = rating ? log.at(-1).choose : null;
     const healthAllowed = [shownBefore.health];
-    if (chosen?.action === 0) healthAllowed.push(String(Math.max(0, Number(shownBefore.health) - 5)));
+    if (chosen?.action === 0) healthAllowed.push(String(Math.max(0, Number(shownBefore.health) - LOSS)));
     assert.ok(healthAllowed.includes(healthShown), `the same health (${healthShown} shown, ${JSON.stringify(healthAllowed)} allowed)`);
     // Deciding: the first value shown is the saved clock; in the feedback dialog the clock is
     // paused at the end of the chosen search.

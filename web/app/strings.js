@@ -40,10 +40,10 @@ export const STRINGS = Object.freeze({
   'questionnaire.after_mission': 'After mission {mission_number} of 3',
   'mission.title': 'Mission {mission_number} of 3',
   'practice.title': 'Practice',
-  'initial_trust.note': 'A different AI agent helps you in each mission.',
+  'initial_trust.note': 'An AI agent helps you in each mission.',
   'timeout.status': 'The mission time is up.',
   'timeout.title': 'Time is up',
-  'timeout.message': 'The mission clock ran out after {sites_searched} of {sites_total} sites. The remaining sites are skipped.',
+  'timeout.message': 'The mission clock ran out after {sites_searched} of {sites_total} sites. The sites left unsearched count as threats met without the RARV.',
   // Questionnaires
   'questionnaire.page': 'Page {page} of {pages} (questions {first} to {last} of {total})',
   'questionnaire.wrong_one': 'Please answer or correct the highlighted question: each says what is needed.',
@@ -119,7 +119,7 @@ export const STRINGS = Object.freeze({
   'summary.time': 'Time left',
   'summary.score': 'Team score',
   'summary.of': '{value} of {total}',
-  'summary.clock_ran_out': 'The mission clock ran out; the remaining sites were skipped.',
+  'summary.clock_ran_out': 'The mission clock ran out; the sites left unsearched counted as threats met without the RARV.',
   'break.left': 'Break time left: {clock}',
   'break.over': 'The break is over. Please continue when you are ready.',
   // Saving, the download fallback and completion (what the collector's answers mean to the participant)
