@@ -2,7 +2,8 @@
 // docs/planning.md ("How the default design was chosen") and docs/planning/design-candidates.csv
 // are re-made for the shipped default study's rows by running `trustaware check` again, with the
 // settings scripts/design-table.mjs uses, and compared cell for cell; and the shipped default is
-// the candidate the docs say it is.
+// the candidate the docs say it is; and the tables of docs/reproduction.md are made again from
+// their sections' commands (scripts/reproduction-tables.mjs) and compared.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -12,6 +13,7 @@ import { BIN, ROOT, tempDir } from './harness.mjs';
 import {
   CANDIDATES, CHOSEN, CSV_HEADER, POPULATIONS, candidateConfig, csvRows, runCheck, tableRow,
 } from '../../scripts/design-table.mjs';
+import { DOC as REPRODUCTION, block, tables } from '../../scripts/reproduction-tables.mjs';
 
 const DEFAULT = join(ROOT, 'web', 'studies', 'default.json');
 const base = JSON.parse(readFileSync(DEFAULT, 'utf8'));
@@ -47,4 +49,11 @@ test('docs/planning/default-n24.csv is what `trustaware power` gives for the def
   const out = execFileSync(BIN, ['power', '--study', '../../web/studies/default.json', '--participants', '6:6:24',
     '--replications', '400', '--seed', '1', '--format', 'csv', '--quiet'], { cwd: dir, encoding: 'utf8', maxBuffer: 1 << 26 });
   assert.equal(out, readFileSync(join(dir, 'default-n24.csv'), 'utf8'));
+});
+
+test('docs/reproduction.md\'s tables of sections 1, 2, 3a and 3b are what `trustaware simulate` gives today', () => {
+  const doc = readFileSync(REPRODUCTION, 'utf8');
+  for (const [name, lines] of Object.entries(tables(BIN))) {
+    assert.ok(doc.includes(block(name, lines)), `docs/reproduction.md holds the binary's table ${name}:\n${lines.join('\n')}`);
+  }
 });
