@@ -9,14 +9,25 @@
 //
 // Everything is seeded (--seed 0), so the same binary writes the same files.
 //
-//   bash scripts/build && node scripts/sensitivity.mjs
+//   bash scripts/build && node scripts/sensitivity.mjs    (--check: compare, write nothing)
 import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..');
-const BIN = join(ROOT, 'target', 'release', 'trustaware');
+const BIN = process.env.TRUSTAWARE_BIN ?? join(ROOT, 'target', 'release', 'trustaware');
+/** `--check`: write nothing, and exit 1 naming each file or block the binary would change
+ * (tests/e2e/docs-numbers.test.mjs runs it so). */
+const CHECK = process.argv.includes('--check');
+const stale = [];
+/** Writes `text` to `path`, or under --check notes that it differs from what is there. */
+function put(path, text) {
+  if (!CHECK) { writeFileSync(path, text); return; }
+  let old = null;
+  try { old = readFileSync(path, 'utf8'); } catch { /* missing: stale */ }
+  if (old !== text) stale.push(path);
+}
 const OUT = join(ROOT, 'docs', 'sensitivity');
 mkdirSync(OUT, { recursive: true });
 
@@ -129,7 +140,7 @@ for (const [name, what, flags] of VARIANTS) {
   }
   console.error(`sensitivity: ${name} (${((Date.now() - t0) / 1000).toFixed(1)} s)`);
 }
-writeFileSync(join(OUT, 'cells.csv'), `${header.join(',')}\n${csv.join('\n')}\n`);
+put(join(OUT, 'cells.csv'), `${header.join(',')}\n${csv.join('\n')}\n`);
 
 const CLAIMS = [['claim_1_3', '1.3'], ['claim_1_4', '1.4'], ['claim_2_1', '2.1'], ['claim_2_2', '2.2'], ['claim_2_3', '2.3'], ['adaptive_never_behind', 'adaptive']];
 const md = [
@@ -156,12 +167,21 @@ function writeBlock(name, lines) {
   const doc = readFileSync(DOC, 'utf8');
   const [head, rest] = doc.split(begin);
   if (rest === undefined || !rest.includes(end)) throw new Error(`docs/reproduction.md lacks the markers ${begin} ... ${end}`);
-  writeFileSync(DOC, `${head}${begin}\n${lines.join('\n').trim()}\n${end}${rest.split(end)[1]}`);
+  const text = `${head}${begin}\n${lines.join('\n').trim()}\n${end}${rest.split(end)[1]}`;
+  if (CHECK) { if (text !== doc) stale.push(`docs/reproduction.md (${name})`); } else writeFileSync(DOC, text);
 }
 writeBlock('sensitivity', md);
 writeBlock('adaptive-settings', settings);
-writeFileSync(join(OUT, 'trust-vs-d.svg'), figure(results));
-console.log(md.join('\n'));
+put(join(OUT, 'trust-vs-d.svg'), figure(results));
+if (CHECK) {
+  if (stale.length > 0) {
+    console.error(`sensitivity: the binary gives other numbers than ${stale.join(', ')}: run node scripts/sensitivity.mjs`);
+    process.exit(1);
+  }
+  console.error('sensitivity: every table, the cells and the figure are what the binary gives');
+} else {
+  console.log(md.join('\n'));
+}
 
 /** Small multiples: per variant, the mean end-of-mission trust of the aligned and of the
  * misaligned pairs against d, with the d = 0.3 line marked. */

@@ -6,7 +6,7 @@
 // their sections' commands (scripts/reproduction-tables.mjs) and compared.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { BIN, ROOT, tempDir } from './harness.mjs';
@@ -56,4 +56,10 @@ test('docs/reproduction.md\'s tables of sections 1, 2, 3a and 3b are what `trust
   for (const [name, lines] of Object.entries(tables(BIN))) {
     assert.ok(doc.includes(block(name, lines)), `docs/reproduction.md holds the binary's table ${name}:\n${lines.join('\n')}`);
   }
+});
+
+test('docs/reproduction.md\'s sensitivity tables, docs/sensitivity/cells.csv and its figure are what the binary gives today', { timeout: 600000 }, () => {
+  const r = spawnSync(process.execPath, [join(ROOT, 'scripts', 'sensitivity.mjs'), '--check'],
+    { encoding: 'utf8', env: { ...process.env, TRUSTAWARE_BIN: BIN }, maxBuffer: 1 << 26 });
+  assert.equal(r.status, 0, r.stderr);
 });
