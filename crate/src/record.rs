@@ -626,25 +626,31 @@ pub struct MissionSummary {
     /// Sites in the mission (played or not); absent in summaries recorded before the score
     /// counted unsearched sites.
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub num_sites: Option<u32>,
     /// Health lost to a threat met without the robot, which the score also charges for each
     /// site the clock left unsearched ([`crate::analysis::health_scored_pct`]).
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub health_loss: Option<f64>,
     /// The health the score counts, percent of the starting health: `health_left_pct` less
     /// `health_loss` for every unsearched site, at least 0 (absent: as `health_left_pct`).
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub health_scored_pct: Option<f64>,
     /// The decision costs the agent planned, learned and judged with (the study's one scale,
     /// [`crate::study::StudyMissions::decision_costs`]).
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub decision_costs: Option<crate::reward::Costs>,
     /// The concentration `a + b` of the drone's reading distributions the mission's sites were
     /// drawn from (`crate::threat::SensorParams::from_concentration`; 32: the paper's).
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub drone_concentration: Option<f64>,
     /// What the agent took a reading to mean.
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub threat_belief: Option<crate::threat::ThreatBelief>,
 }
 

@@ -120,6 +120,7 @@ fn default_time_limit() -> f64 {
 fn default_playback() -> f64 {
     0.1
 }
+#[cfg_attr(trustaware_size_probe, allow(dead_code))]
 fn default_concentration() -> f64 {
     PAPER_CONCENTRATION
 }
@@ -281,7 +282,8 @@ pub struct MissionSettings {
     /// threat (mode 0.9) and `Beta(b, a)` over a clear site (mode 0.1), in [2.5, 1000]; the
     /// lower, the more often a reading falls on the wrong side of 0.5 (default 32, the paper's
     /// `Beta(28, 4)`, practically never wrong).
-    #[serde(default = "default_concentration")]
+    #[cfg_attr(not(trustaware_size_probe), serde(default = "default_concentration"))]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub drone_concentration: f64,
     /// One seed per mission position, or `None` for a fresh seed per participant.
     #[serde(default)]
@@ -347,6 +349,7 @@ pub struct AgentSettings {
     pub performance_rule: Option<PerformanceRule>,
     /// See [`AgentConfig::threat_belief`]: `reading` (default) or `posterior`.
     #[serde(default)]
+    #[cfg_attr(trustaware_size_probe, serde(skip))]
     pub threat_belief: Option<ThreatBelief>,
 }
 

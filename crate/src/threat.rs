@@ -233,7 +233,7 @@ pub const MAX_CONCENTRATION: f64 = 1000.0;
 /// What the agent takes a drone reading to mean at the site in play.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(not(target_arch = "wasm32"), derive(ts_rs::TS))]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case", try_from = "String")]
 pub enum ThreatBelief {
     /// The reading is the threat probability (the paper's model, the default). An assumption:
     /// under the sensor model a reading of 0.125 over a site is far stronger evidence of a
@@ -243,6 +243,17 @@ pub enum ThreatBelief {
     /// The posterior `P(threat | reading, d)` under the study's sensor and the mission's share
     /// of threats ([`SensorParams::posterior`]).
     Posterior,
+}
+
+/// Read from its name ([`ThreatBelief::name`]): the study module's config parser through a
+/// `String` it already has, not a derived enum visitor of its own (361 B of the module's 300 KB
+/// budget, docs/benchmarks.md); the message is serde's own for an unknown variant.
+impl TryFrom<String> for ThreatBelief {
+    type Error = String;
+    fn try_from(name: String) -> Result<Self, String> {
+        ThreatBelief::from_name(&name)
+            .ok_or_else(|| format!("unknown variant `{name}`, expected `reading` or `posterior`"))
+    }
 }
 
 impl ThreatBelief {
@@ -324,6 +335,21 @@ mod tests {
     use rand::RngExt;
     use rand::SeedableRng;
     use rand::rngs::ChaCha8Rng;
+
+    #[test]
+    fn threat_belief_reads_and_writes_its_names_only() {
+        for b in ThreatBelief::ALL {
+            let json = serde_json::to_string(&b).unwrap();
+            assert_eq!(json, format!("\"{}\"", b.name()));
+            assert_eq!(serde_json::from_str::<ThreatBelief>(&json).unwrap(), b);
+        }
+        let e = serde_json::from_str::<ThreatBelief>("\"bayes\"").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "unknown variant `bayes`, expected `reading` or `posterior`"
+        );
+        assert!(serde_json::from_str::<ThreatBelief>("3").is_err());
+    }
 
     #[test]
     fn fixed_schedule_has_exact_count() {
