@@ -2,8 +2,11 @@
 // docs/planning.md ("How the default design was chosen") and docs/planning/design-candidates.csv
 // are re-made for the shipped default study's rows by running `trustaware check` again, with the
 // settings scripts/design-table.mjs uses, and compared cell for cell; and the shipped default is
-// the candidate the docs say it is; and the tables of docs/reproduction.md are made again from
-// their sections' commands (scripts/reproduction-tables.mjs) and compared.
+// the candidate the docs say it is; docs/planning.md's statement on the null design's error
+// rates is checked by running its command; and the tables of docs/reproduction.md are made again
+// from their sections' commands (scripts/reproduction-tables.mjs) and compared, and every number
+// the sentences of its sections quote is a cell of a table the section draws on, as the binary
+// makes it today (`proseMismatches`).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -13,7 +16,9 @@ import { BIN, ROOT, tempDir } from './harness.mjs';
 import {
   CANDIDATES, CHOSEN, CSV_HEADER, POPULATIONS, candidateConfig, csvRows, runCheck, tableRow,
 } from '../../scripts/design-table.mjs';
-import { DOC as REPRODUCTION, block, tables } from '../../scripts/reproduction-tables.mjs';
+import {
+  DOC as REPRODUCTION, SECTIONS, block, proseMismatches, proseQuotes, tables,
+} from '../../scripts/reproduction-tables.mjs';
 
 const DEFAULT = join(ROOT, 'web', 'studies', 'default.json');
 const base = JSON.parse(readFileSync(DEFAULT, 'utf8'));
@@ -51,11 +56,50 @@ test('docs/planning/default-n24.csv is what `trustaware power` gives for the def
   assert.equal(out, readFileSync(join(dir, 'default-n24.csv'), 'utf8'));
 });
 
-test('docs/reproduction.md\'s tables of sections 1, 2, 3a and 3b are what `trustaware simulate` gives today', () => {
+/** docs/reproduction.md's tables as the binary makes them today, made once for the tests below. */
+let made;
+const reproductionTables = () => (made ??= tables(BIN));
+
+test('docs/planning.md\'s null design: with its command and 600 replications each measure\'s omnibus rejects in fewer null studies than 5%', () => {
+  const claim = 'with the command above and `--replications 600`, each measure\'s omnibus rejects in fewer null studies than its 5% level';
+  assert.ok(planning.replace(/\s+/g, ' ').includes(claim), `docs/planning.md says "${claim}"`);
+  const out = execFileSync(BIN, ['power', '--study', DEFAULT, '--null', 'adaptive', '--participants', '12', '--replications', '600',
+    '--seed', '1', '--format', 'csv', '--quiet'], { encoding: 'utf8', maxBuffer: 1 << 26 });
+  const [head, ...rows] = out.trim().split('\n').map((l) => l.split(','));
+  const col = (name) => head.indexOf(name);
+  const omnibus = rows.filter((r) => r[col('test')] === 'omnibus');
+  assert.equal(omnibus.length, 4, 'one omnibus per measure');
+  for (const r of omnibus) assert.ok(Number(r[col('power')]) < 0.05, `${r[col('measure')]}: the omnibus' null rejection rate ${r[col('power')]} is below 5%`);
+});
+
+test('docs/reproduction.md\'s tables (One mechanism, sections 1, 2, 3a, 3b, the sensitivity notes) are what the binary gives today', () => {
   const doc = readFileSync(REPRODUCTION, 'utf8');
-  for (const [name, lines] of Object.entries(tables(BIN))) {
+  for (const [name, lines] of Object.entries(reproductionTables())) {
     assert.ok(doc.includes(block(name, lines)), `docs/reproduction.md holds the binary's table ${name}:\n${lines.join('\n')}`);
   }
+});
+
+test('every number the verdicts of docs/reproduction.md quote is a cell of a table the binary gives today', () => {
+  const doc = readFileSync(REPRODUCTION, 'utf8');
+  // The rule reads numbers at all: each checked section quotes some.
+  const quotes = proseQuotes(doc);
+  for (const { heading } of SECTIONS) {
+    assert.ok(quotes.filter((q) => q.section === heading).length >= 5, `the rule finds the numbers of "${heading}"`);
+  }
+  const bad = proseMismatches(doc, reproductionTables());
+  assert.deepEqual(bad, [], `numbers in docs/reproduction.md's sentences that no table of their section holds (reword them from the tables \`node scripts/reproduction-tables.mjs\` writes):\n${bad.map((b) => `${b.part}: ${b.value} is no cell of ${b.tables.join(', ')}: "...${b.context}..."`).join('\n')}`);
+  // And it can fail: each section's first quoted number, changed to one no table holds, is reported.
+  for (const { heading } of SECTIONS) {
+    const { offset, value } = quotes.find((q) => q.section === heading);
+    const changed = doc.slice(0, offset) + '0.999' + doc.slice(offset + value.length);
+    assert.deepEqual(proseMismatches(changed, reproductionTables()).map((b) => [b.section, b.value, b.offset]), [[heading, '0.999', offset]],
+      `a changed number in "${heading}" is caught`);
+  }
+});
+
+test('docs/reproduction.md 2.3: the row `w_h = 0.9` of its `w_h = 1` table is figure 2\'s (1, 0.9), cell for cell', () => {
+  const row = (name, prefix) => reproductionTables()[name].find((l) => l.startsWith(prefix)).split('|').slice(-12, -1).map((c) => c.trim());
+  assert.deepEqual(row('extreme', '| 1 | 0.9 |'), row('pairs', '| 1 | 0.9 | both extremely risk-averse |'));
 });
 
 test('docs/reproduction.md\'s sensitivity tables, docs/sensitivity/cells.csv and its figure are what the binary gives today', { timeout: 600000 }, () => {
