@@ -59,6 +59,8 @@ pub mod collector;
 pub mod error;
 pub mod estimate;
 pub mod human;
+#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
+pub mod hypothesis;
 pub mod irl;
 pub mod mission;
 pub mod participant_fit;

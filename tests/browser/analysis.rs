@@ -51,19 +51,25 @@ fn simulation_runs_in_chunks_with_the_native_numbers() {
 const STUDY: &str = include_str!("../../web/studies/default.json");
 
 /// `trustaware power --study web/studies/default.json --participants 6,9 --replications 4
-/// --seed 2 --format csv` is tests/fixtures/power-small.csv; the plan run in two uneven ranges,
+/// --seed 2 --effect-participants 30 --format csv` is tests/fixtures/power-small.csv (30
+/// people for the effects: the suite's module is a debug build); the plan run in two uneven ranges,
 /// merged in the other order, writes it byte for byte; a range twice or a bad grid is refused.
 #[wasm_bindgen_test]
 fn power_plan_in_ranges_writes_the_clis_csv() {
     let options = json!({
         "participants": "6,9", "replications": 4, "alpha": 0.05, "targets": [0.8, 0.9],
-        "seed": 2, "health_weight": "uniform", "preference_noise": 0.05, "null": null
+        "seed": 2, "health_weight": "uniform", "preference_noise": 0.05, "null": null,
+        "effect_participants": 30
     });
     let mut plan = PowerPlan::new(STUDY, js(&options)).unwrap();
     assert!(plan.csv().is_err(), "nothing counted yet");
     let late = plan.run_replications(1, 4).unwrap();
     let early = plan.run_replications(0, 1).unwrap();
-    assert_eq!(late.len(), 2 * 16);
+    assert_eq!(
+        late.len(),
+        2 * 32,
+        "4 measures x 4 tests x 2 ways per design"
+    );
     plan.add(1, 4, &late).unwrap();
     assert!(message(plan.add(3, 4, &early).err().unwrap()).contains("counted already"));
     plan.add(0, 1, &early).unwrap();
@@ -76,6 +82,48 @@ fn power_plan_in_ranges_writes_the_clis_csv() {
     bad["participants"] = json!("2:1:4");
     let e = PowerPlan::new(STUDY, js(&bad)).err().unwrap();
     assert!(message(e).contains("participants"));
+    let mut bad = options.clone();
+    bad["hypotheses"] = json!(["trust: adaptive > non-learner"]);
+    let e = PowerPlan::new(STUDY, js(&bad)).err().unwrap();
+    let field = js_sys::Reflect::get(&e, &"field".into())
+        .unwrap()
+        .as_string();
+    assert_eq!(field.as_deref(), Some("hypotheses[0]"));
+    assert!(message(e).contains("unknown measure `trust`"));
+}
+
+/// The plan's hypotheses: given, they replace the paper's; the estimate gives each its verdict
+/// and counts the named pair in its direction only.
+#[wasm_bindgen_test]
+fn power_plan_counts_its_hypotheses_direction() {
+    let options = json!({
+        "participants": "6", "replications": 3, "alpha": 0.05, "targets": [0.8],
+        "seed": 2, "health_weight": "uniform", "preference_noise": 0.05, "null": null,
+        "hypotheses": ["agreements: non-learner > adaptive"], "effect_participants": 30
+    });
+    let mut plan = PowerPlan::new(STUDY, js(&options)).unwrap();
+    let counts = plan.run_replications(0, 3).unwrap();
+    plan.add(0, 3, &counts).unwrap();
+    let estimate = rs(&plan.estimate().unwrap());
+    let hypotheses = estimate["hypotheses"].as_array().unwrap();
+    assert_eq!(hypotheses.len(), 1);
+    assert_eq!(
+        hypotheses[0]["hypothesis"],
+        json!("agreements: non-learner > adaptive")
+    );
+    assert_eq!(hypotheses[0]["test"], json!("non-learner_vs_adaptive"));
+    assert!(
+        hypotheses[0]["verdict"]
+            .as_str()
+            .unwrap()
+            .starts_with("the simulated effect runs the other way")
+    );
+    let agreements = &estimate["measures"][2]["tests"];
+    assert_eq!(
+        agreements[2]["hypothesis"],
+        json!("agreements: non-learner > adaptive")
+    );
+    assert_eq!(agreements[3]["hypothesis"], Value::Null);
 }
 
 /// A one-session export whose participant id has multi-byte UTF-8 characters.

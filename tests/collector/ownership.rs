@@ -160,6 +160,34 @@ fn two_codes_are_refused_not_silently_merged() {
     assert!(err.contains("sets completion.code"), "{err}");
 }
 
+/// A page config whose hypotheses `power` would refuse does not go live: `serve` names the
+/// entry and what is wrong with it.
+#[test]
+fn a_bad_hypothesis_is_refused_at_start_up() {
+    let dir = TempDir::new("own-hypothesis");
+    let web = dir.0.join("web");
+    std::fs::create_dir_all(&web).unwrap();
+    std::fs::write(
+        web.join("page.json"),
+        r#"{"hypotheses": ["agreements: adaptive > non-learner", "trust: adaptive > non-learner"]}"#,
+    )
+    .unwrap();
+    let p = study_file(
+        &dir.0,
+        r#"{"study_id": "s", "completion_code": "C", "page_config": "web/page.json"}"#,
+    );
+    let err = serve_refuses(&[
+        "--web",
+        web.to_str().unwrap(),
+        "--study",
+        p.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("hypotheses[1]") && err.contains("unknown measure `trust`"),
+        "{err}"
+    );
+}
+
 #[test]
 fn another_participants_session_cannot_be_taken_over_by_their_id() {
     let dir = TempDir::new("own-takeover");

@@ -19,6 +19,7 @@ import {
 import {
   DOC as REPRODUCTION, SECTIONS, block, proseMismatches, proseQuotes, tables,
 } from '../../scripts/reproduction-tables.mjs';
+import { block as planningBlock, exampleLines } from '../../scripts/planning-example.mjs';
 
 const DEFAULT = join(ROOT, 'web', 'studies', 'default.json');
 const base = JSON.parse(readFileSync(DEFAULT, 'utf8'));
@@ -59,6 +60,12 @@ test('docs/planning/default-n24.csv is what `trustaware power` gives for the def
 /** docs/reproduction.md's tables as the binary makes them today, made once for the tests below. */
 let made;
 const reproductionTables = () => (made ??= tables(BIN));
+
+test('docs/planning.md\'s example starts with the hypotheses\' lines `trustaware power` prints today', () => {
+  const lines = exampleLines(BIN);
+  assert.equal(lines.length, 15, `a header and the paper's fourteen hypotheses:\n${lines.join('\n')}`);
+  assert.ok(planning.includes(planningBlock(lines)), `docs/planning.md holds the binary's lines:\n${lines.join('\n')}`);
+});
 
 test('docs/planning.md\'s null design: with its command and 600 replications each measure\'s omnibus rejects in fewer null studies than 5%', () => {
   const claim = 'with the command above and `--replications 600`, each measure\'s omnibus rejects in fewer null studies than its 5% level';

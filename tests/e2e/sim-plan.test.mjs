@@ -30,7 +30,7 @@ async function downloadText(page, selector) {
 const SMALL = { participants: '6:6:12', replications: '20', seed: '5' };
 const cli = (format) => execFileSync(BIN, ['power', '--study', join(WEB, 'studies', 'default.json'),
   '--participants', SMALL.participants, '--replications', SMALL.replications, '--seed', SMALL.seed,
-  '--quiet', '--format', format], { encoding: 'utf8' });
+  '--quiet', '--format', format], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
 
 test('a small grid gives the CLI\'s CSV and SVG byte for byte, and the tables its numbers', async () => {
   const { page, context, errors } = await open(`?view=plan&${new URLSearchParams(SMALL)}&run=1`);
@@ -46,8 +46,18 @@ test('a small grid gives the CLI\'s CSV and SVG byte for byte, and the tables it
   // The table's cells are the CSV's powers to three decimals.
   const row = native.split('\n')[1].split(',');
   assert.deepEqual(row.slice(0, 3), ['6', 'average_trust', 'omnibus']);
-  const cell = await page.locator('table[data-measure="average_trust"] tbody tr').first().locator('td').first().textContent();
-  assert.equal(cell, `${Number(row[3]).toFixed(3)} ± ${Number(row[4]).toFixed(3)}`);
+  const cells = page.locator('table[data-measure="average_trust"] tbody tr').first().locator('td');
+  assert.equal(await cells.first().textContent(), `${Number(row[4]).toFixed(3)} ± ${Number(row[5]).toFixed(3)}`);
+  // A pair a hypothesis names: its power in the hypothesis' direction, the sign errors in brackets.
+  const pair = native.split('\n')[3].split(',');
+  assert.deepEqual(pair.slice(0, 4), ['6', 'average_trust', 'non-learner_vs_adaptive', 'average_trust: adaptive > non-learner']);
+  assert.equal(await cells.nth(2).textContent(), `${Number(pair[4]).toFixed(3)} ± ${Number(pair[5]).toFixed(3)} [${Number(pair[6]).toFixed(3)}]`);
+  // The hypotheses' verdicts are the CLI's, one line each, the paper's fourteen.
+  const { estimate } = JSON.parse(cli('json'));
+  const items = page.locator('#plan-hypotheses li');
+  assert.equal(await items.count(), 14);
+  assert.deepEqual(await items.allTextContents(), estimate.hypotheses.map((h) => `${h.hypothesis}: ${h.verdict}`));
+  assert.equal(await page.locator('#plan-hypotheses li[data-state="not-simulated"]').count(), 6);
   assert.equal(await page.locator('table.power').count(), 4);
   assert.deepEqual(await seriousA11yViolations(page), []);
   await page.screenshot({ path: join(ARTIFACTS, 'sim-plan.png'), fullPage: true });

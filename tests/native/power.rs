@@ -28,6 +28,8 @@ fn spec(participants: Vec<usize>, replications: usize) -> PowerSpec {
         preference_noise: 0.05,
         population: None,
         null: None,
+        hypotheses: trustaware::hypothesis::paper(),
+        effect_participants: 600,
     }
 }
 
@@ -86,7 +88,11 @@ fn a_replication_is_what_analyze_reports_on_the_pilots_export() {
         for (a, b) in mine.pairwise.iter().zip(&theirs.pairwise) {
             assert_eq!(a.p_bonferroni.to_bits(), b.p_bonferroni.to_bits());
         }
-        let rejected: Vec<bool> = m.tests.iter().map(|t| t.power[0].rejections == 1).collect();
+        let rejected: Vec<bool> = m
+            .tests
+            .iter()
+            .map(|t| t.power[0].any_direction == 1.0)
+            .collect();
         assert_eq!(rejected, decided, "{}", m.measure);
     }
 }
@@ -129,14 +135,20 @@ fn the_null_rejects_at_alpha_within_monte_carlo_error() {
             let tolerance = 3.0 * (level * (1.0 - level) / r).sqrt();
             for p in &test.power {
                 assert!(
-                    (p.power - level).abs() <= tolerance,
+                    (p.any_direction - level).abs() <= tolerance,
                     "{} {} N = {}: {} not within {tolerance} of {level}",
                     m.measure,
                     test.test,
                     p.participants,
-                    p.power
+                    p.any_direction
                 );
                 assert_eq!(p.mc_se, (p.power * (1.0 - p.power) / r).sqrt());
+                // A hypothesis' pair splits its rejections into the two directions.
+                if test.hypothesis.is_some() {
+                    assert!((p.power + p.sign_errors - p.any_direction).abs() < 1e-12);
+                } else {
+                    assert_eq!((p.power, p.sign_errors), (p.any_direction, 0.0));
+                }
             }
         }
     }
@@ -172,7 +184,7 @@ fn the_null_design_of_the_study_keeps_each_tests_level() {
         for (t, test) in m.tests.iter().enumerate() {
             let level = if t == 0 { spec.alpha } else { spec.alpha / 3.0 };
             let bound = level + z * (level * (1.0 - level) / r).sqrt();
-            let got = test.power[0].power;
+            let got = test.power[0].any_direction;
             rates.push(format!("{} {} {got}", m.measure, test.test));
             if got > bound {
                 above.push(format!("{} {}: {got} > {bound}", m.measure, test.test));
@@ -236,12 +248,31 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
         one.1,
         two.1
     );
-    assert!(one.2.is_empty(), "--quiet: {}", one.2);
+    // --quiet: no progress, but each hypothesis the grid does not reach is still told.
+    assert!(!one.2.contains("replications"), "--quiet: {}", one.2);
+    assert_eq!(
+        one.2
+            .lines()
+            .filter(|l| l.starts_with("trustaware: warning: "))
+            .count(),
+        8,
+        "{}",
+        one.2
+    );
+    assert!(
+        one.2
+            .contains("average_trust: adaptive > non-learner: 80% power not reached by N = 5"),
+        "{}",
+        one.2
+    );
     assert!(two.2.contains("3/3 replications"), "{}", two.2);
     let mut lines = one.1.lines();
     assert_eq!(
         lines.next(),
-        Some("participants,measure,test,power,mc_se,replications")
+        Some(
+            "participants,measure,test,hypothesis,power,mc_se,sign_errors,any_direction,\
+             mean_difference,effect_size,effect_size_low,effect_size_high,replications"
+        )
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 2 * 4 * 4);
@@ -251,12 +282,23 @@ fn the_seed_fixes_the_output_whatever_the_threads() {
         ["3", "end_trust", "non-learner_vs_non-adaptive"]
     );
     assert_eq!(rows[16][..3], ["5", "average_trust", "omnibus"]);
-    assert!(rows.iter().all(|r| r[5] == "3"));
+    assert!(rows.iter().all(|r| r.len() == 13 && r[12] == "3"));
+    // The pairs the paper's hypotheses name carry them; the omnibus and the fixed agents' pair
+    // count either direction, and only pairs have an effect.
+    assert_eq!(rows[0][3], "");
+    assert_eq!(rows[0][8], "");
+    assert_eq!(rows[1][3], "");
+    assert_eq!(rows[2][3], "average_trust: adaptive > non-learner");
+    assert_eq!(rows[3][3], "average_trust: adaptive > non-adaptive");
+    assert!(
+        rows[2][9].parse::<f64>().unwrap() < 0.0,
+        "adaptive ahead: (non-learner - adaptive) < 0"
+    );
     let (code, json, err) = power_cli(&[&args[..4], &["--format", "json", "--quiet"]].concat());
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&json).unwrap();
     let first = &v["estimate"]["measures"][0]["tests"][0]["power"][0];
-    assert_eq!(first["power"].as_f64().unwrap().to_string(), rows[0][3]);
+    assert_eq!(first["power"].as_f64().unwrap().to_string(), rows[0][4]);
     assert_eq!(v["estimate"]["participants"], serde_json::json!([3, 5]));
     let (code, svg, err) = power_cli(&[&args[..4], &["--format", "svg", "--quiet"]].concat());
     assert_eq!(code, 0, "{err}");
@@ -279,13 +321,14 @@ fn ranges_of_replications_tallied_give_the_clis_bytes() {
     let mut spec = spec(vec![6, 9], 7);
     spec.seed = 3;
     let mut tally = Tally::new(&spec);
+    let effects = power::pilot_effects(&study, &spec).unwrap();
     for range in [4..7, 0..1, 1..4] {
         let counts = power::replications(&study, &spec, range.clone()).unwrap();
         tally.add(range, &counts).unwrap();
-        assert!(tally.estimate(&spec).is_none() || tally.done() == 7);
+        assert!(tally.estimate(&spec, &effects).is_none() || tally.done() == 7);
     }
     assert_eq!(tally.done(), 7);
-    let estimate = tally.estimate(&spec).unwrap();
+    let estimate = tally.estimate(&spec, &effects).unwrap();
     assert_eq!(estimate, power::run(&study, &spec, &|_| {}).unwrap());
     let rejections: usize = estimate
         .measures
@@ -317,25 +360,43 @@ fn ranges_of_replications_tallied_give_the_clis_bytes() {
 fn a_tally_refuses_a_range_twice_or_outside() {
     let spec = spec(vec![3], 4);
     let mut tally = Tally::new(&spec);
-    let one = vec![[[1; 4]; 4]];
+    let one = vec![[[[1, 0]; 4]; 4]];
     tally.add(0..2, &one).unwrap();
+    let effects = power::effects(&[]);
     let twice = tally.add(1..3, &one).unwrap_err();
     assert!(twice.contains("1..3 were counted already"), "{twice}");
     let outside = tally.add(3..5, &one).unwrap_err();
     assert!(outside.contains("not within 0..4"), "{outside}");
-    let designs = tally.add(2..4, &vec![[[0; 4]; 4]; 2]).unwrap_err();
+    let designs = tally.add(2..4, &vec![[[[0; 2]; 4]; 4]; 2]).unwrap_err();
     assert!(designs.contains("2 designs, not 1"), "{designs}");
     assert_eq!(tally.done(), 2);
-    assert!(tally.estimate(&spec).is_none());
+    assert!(tally.estimate(&spec, &effects).is_none());
     tally.add(2..4, &one).unwrap();
-    let estimate = tally.estimate(&spec).unwrap();
+    let estimate = tally.estimate(&spec, &effects).unwrap();
     assert_eq!(estimate.measures[0].tests[0].power[0].rejections, 2);
     assert_eq!(estimate.measures[0].tests[0].power[0].power, 0.5);
 }
 
 #[test]
 fn bad_input_exits_2_naming_the_flag() {
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 13] = [
+        (
+            &["--hypothesis", "trust: adaptive > non-learner"],
+            "invalid --hypothesis `trust: adaptive > non-learner`: unknown measure `trust`",
+        ),
+        (
+            &["--hypothesis", "agreements: adaptive > robot"],
+            "unknown strategy `robot`",
+        ),
+        (
+            &[
+                "--hypothesis",
+                "agreements: adaptive > non-learner",
+                "--hypothesis",
+                "agreements: non-learner > adaptive",
+            ],
+            "invalid --hypothesis `agreements: non-learner > adaptive`: ",
+        ),
         (&["--participants", "2:1:1"], "--participants"),
         (&["--participants", "2"], "--participants"),
         (&["--participants", "6:0:12"], "--participants"),
@@ -357,6 +418,67 @@ fn bad_input_exits_2_naming_the_flag() {
             "{args:?}: `{err}` should name `{needle}`"
         );
     }
+}
+
+/// A study config's own `hypotheses` replace the paper's, and a bad one is refused naming its
+/// entry; `--hypothesis` replaces the config's.
+#[test]
+fn a_study_declares_its_hypotheses() {
+    let dir = std::env::temp_dir().join(format!("trustaware-hyp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut config: Value = serde_json::from_str(&std::fs::read_to_string(STUDY).unwrap()).unwrap();
+    config["hypotheses"] = serde_json::json!(["end_trust: adaptive > non-adaptive"]);
+    let good = dir.join("good.json");
+    std::fs::write(&good, config.to_string()).unwrap();
+    let quick = ["--participants", "3", "--replications", "2", "--quiet"];
+    let (code, out, err) = run(
+        &[&["power", "--study", good.to_str().unwrap()], &quick[..]].concat(),
+        "",
+    );
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with("  "))
+        .collect();
+    assert_eq!(lines.len(), 1, "{out}");
+    assert!(
+        lines[0].starts_with("  end_trust: adaptive > non-adaptive  "),
+        "{out}"
+    );
+    let (code, out, err) = run(
+        &[
+            &["power", "--study", good.to_str().unwrap()],
+            &quick[..],
+            &["--hypothesis", "agreements: adaptive > non-learner"],
+        ]
+        .concat(),
+        "",
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("\n  agreements: adaptive > non-learner  "),
+        "{out}"
+    );
+    assert!(
+        !out.contains("\n  end_trust: adaptive > non-adaptive  "),
+        "{out}"
+    );
+    config["hypotheses"] = serde_json::json!([
+        "end_trust: adaptive > non-adaptive",
+        "end_trust: adaptive >"
+    ]);
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, config.to_string()).unwrap();
+    let (code, _, err) = run(
+        &[&["power", "--study", bad.to_str().unwrap()], &quick[..]].concat(),
+        "",
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("hypotheses[1]") && err.contains("unknown strategy ``"),
+        "{err}"
+    );
 }
 
 /// Power of a two-sided t-test at level `level` with `df` degrees of freedom and
@@ -436,15 +558,129 @@ fn a_known_effect_has_the_analytic_power_within_monte_carlo_error() {
     for m in &estimate.measures {
         for (t, p) in m.tests.iter().zip(&analytic) {
             let tolerance = 3.0 * (p * (1.0 - p) / r).sqrt();
-            let got = t.power[0].power;
+            let got = t.power[0].any_direction;
             assert!(
                 (got - p).abs() <= tolerance,
                 "{} {}: {got} not within {tolerance} of {p}",
                 m.measure,
                 t.test
             );
+            // The paper's hypotheses name both pairs with the adaptive learner, which is ahead
+            // here: the other tail (a significant t below -3.0 with noncentrality 2.94) has
+            // probability below 1e-5, so all their power is in the predicted direction.
+            if t.hypothesis.is_some() {
+                assert_eq!(t.power[0].power, got, "{} {}", m.measure, t.test);
+                assert_eq!(t.power[0].sign_errors, 0.0);
+            }
         }
     }
+}
+
+/// The same known effect (the adaptive learner 1.2 noise units ahead) against the hypotheses
+/// turned round (the fixed agents ahead): their power is that of a rejection in the wrong
+/// tail (below 1e-5, so 0 in 1000 replications), their sign errors are the analytic
+/// two-sided power 0.564 within 3 Monte Carlo standard errors, and each verdict says the
+/// simulated effect runs the other way. The effect itself, from the pilot of 600 people: the
+/// differences have SD sqrt(2), so `d_z = -1.2 / sqrt(2) = -0.849` for (fixed - adaptive),
+/// within 3 of its large-sample standard errors `sqrt(1 / 600 + d_z^2 / 1200) = 0.048`, and the
+/// reported 95% interval is `d_z +- 1.96` of them.
+#[test]
+fn a_hypothesis_against_the_effect_has_no_power_and_its_sign_errors() {
+    let mut spec = spec(vec![12], 1000);
+    spec.hypotheses = trustaware::hypothesis::parse_list(
+        "hypotheses",
+        &[
+            "agreements: non-learner > adaptive".into(),
+            "agreements: non-adaptive > adaptive".into(),
+            "performance: adaptive < non-learner".into(),
+        ],
+    )
+    .unwrap();
+    let estimate = power::estimate(&spec, synthetic([0.0, 0.0, 1.2]), &|_| {}).unwrap();
+    let analytic = noncentral_t_power(1.2 * 6f64.sqrt(), 11.0, spec.alpha / 3.0);
+    let tolerance = 3.0 * (analytic * (1.0 - analytic) / 1000.0).sqrt();
+    let agreements = &estimate.measures[2];
+    for t in &agreements.tests[2..] {
+        assert!(t.hypothesis.is_some(), "{}", t.test);
+        assert_eq!(t.power[0].power, 0.0, "{}", t.test);
+        let wrong = t.power[0].sign_errors;
+        assert!(
+            (wrong - analytic).abs() <= tolerance,
+            "{}: {wrong} vs {analytic}",
+            t.test
+        );
+    }
+    // Performance names one pair only; its other pairs count either direction.
+    let performance = &estimate.measures[3];
+    assert_eq!(performance.tests[1].hypothesis, None);
+    assert_eq!(performance.tests[3].hypothesis, None);
+    assert_eq!(
+        performance.tests[2].hypothesis.as_deref(),
+        Some("performance: adaptive < non-learner")
+    );
+    assert_eq!(estimate.hypotheses.len(), 3);
+    let true_dz = -1.2 / 2f64.sqrt();
+    let se = (1.0 / 600.0 + true_dz * true_dz / 1200.0).sqrt();
+    for h in &estimate.hypotheses {
+        assert!(!h.in_direction, "{}", h.hypothesis);
+        assert!(
+            h.verdict
+                .starts_with("the simulated effect runs the other way"),
+            "{}",
+            h.verdict
+        );
+        let e = h.effect.unwrap();
+        assert_eq!(e.people, 600);
+        // Each hypothesis' effect is `strategy - versus`: (fixed - adaptive) for the first
+        // two, (adaptive - fixed) for the third.
+        let want = if h.hypothesis.starts_with("performance") {
+            -true_dz
+        } else {
+            true_dz
+        };
+        let dz = e.effect_size.unwrap();
+        assert!(
+            (dz - want).abs() < 3.0 * se,
+            "{}: {dz} vs {want}",
+            h.hypothesis
+        );
+        let half = 1.96 * (1.0 / 600.0 + dz * dz / 1200.0).sqrt();
+        assert!((e.effect_size_low.unwrap() - (dz - half)).abs() < 1e-12);
+        assert!((e.effect_size_high.unwrap() - (dz + half)).abs() < 1e-12);
+    }
+}
+
+/// A hypothesis the grid cannot reach says so, with the largest N; one that the simulated
+/// people cannot answer says it is not simulated.
+#[test]
+fn the_verdicts_name_an_unreached_target_and_an_unsimulated_measure() {
+    let mut spec = spec(vec![3, 4], 100);
+    spec.hypotheses = trustaware::hypothesis::parse_list(
+        "hypotheses",
+        &[
+            "average_trust: adaptive > non-learner".into(),
+            "workload: adaptive < non-learner".into(),
+        ],
+    )
+    .unwrap();
+    let estimate = power::estimate(&spec, synthetic([0.0, 0.0, 0.3]), &|_| {}).unwrap();
+    let [trust, workload] = &estimate.hypotheses[..] else {
+        panic!()
+    };
+    assert!(trust.in_direction);
+    assert!(
+        trust
+            .verdict
+            .starts_with("80% power not reached by N = 4, 90% power not reached by N = 4; d_z = "),
+        "{}",
+        trust.verdict
+    );
+    assert_eq!(workload.test, None);
+    assert!(
+        workload.verdict.starts_with("not simulated"),
+        "{}",
+        workload.verdict
+    );
 }
 
 /// The text names how the rows are filled: 4 people are rows 2/1/1, and each measure has its

@@ -17,7 +17,10 @@ const ENDPOINTS = ['collector', 'datapipe', 'jatos', 'postmessage', 'download'];
 const TOP_KEYS = ['schema_version', 'study_id', 'title', 'researcher_contact', 'min_screen', 'endpoint', 'saving',
   'completion', 'consent', 'demographics', 'pre_questionnaires', 'instructions', 'practice', 'mission', 'conditions',
   'agent', 'preference', 'trust_rating', 'post_mission_questionnaires', 'debrief', 'allow_speed', 'allow_simulation',
-  'mission_display', 'comprehension', 'summary', 'mission_break', 'questionnaire_page_size', 'locale', 'strings', 'choice_keys'];
+  'mission_display', 'comprehension', 'summary', 'mission_break', 'questionnaire_page_size', 'locale', 'strings', 'choice_keys',
+  // The study's directional hypotheses: read by `trustaware power`, `check` and `prereg` and checked by `serve` (Rust's
+  // crate::hypothesis); the page plays none of them.
+  'hypotheses'];
 const ENDPOINT_KEYS = {
   collector: ['type', 'url', 'timeout_ms'],
   datapipe: ['type', 'experiment_id', 'api', 'timeout_ms'],

@@ -115,7 +115,24 @@ async function studyText(s) {
   return file.text();
 }
 
-/** One table per measure: power +- its Monte Carlo SE per N and test, then the smallest N. */
+/** One line per hypothesis: its verdict, as the core words it (the smallest N per target, "not
+ * reached by N = ...", "the simulated effect runs the other way" or "not simulated"). */
+function showHypotheses(estimate) {
+  const list = $('plan-hypotheses');
+  list.replaceChildren();
+  for (const h of estimate.hypotheses) {
+    const li = document.createElement('li');
+    li.dataset.hypothesis = h.hypothesis;
+    li.dataset.state = h.test == null ? 'not-simulated' : h.in_direction ? 'in-direction' : 'other-way';
+    const name = document.createElement('strong');
+    name.textContent = h.hypothesis;
+    li.append(name, `: ${h.verdict}`);
+    list.append(li);
+  }
+}
+
+/** One table per measure: power +- its Monte Carlo SE per N and test (a hypothesis' pair: in
+ * its direction, the sign errors in brackets), then the smallest N. */
 function showTables(estimate) {
   const box = $('plan-tables');
   box.replaceChildren();
@@ -125,10 +142,11 @@ function showTables(estimate) {
     table.dataset.measure = m.measure;
     table.createCaption().textContent = m.label;
     const head = table.createTHead().insertRow();
-    for (const t of ['N', ...m.tests.map((x) => x.test)]) {
+    for (const t of [{ test: 'N' }, ...m.tests]) {
       const th = document.createElement('th');
       th.scope = 'col';
-      th.textContent = t;
+      th.textContent = t.test;
+      if (t.hypothesis) th.title = t.hypothesis;
       head.append(th);
     }
     const body = table.createTBody();
@@ -138,7 +156,10 @@ function showTables(estimate) {
       th.scope = 'row';
       th.textContent = String(n);
       row.append(th);
-      for (const t of m.tests) row.insertCell().textContent = `${t.power[i].power.toFixed(3)} ± ${t.power[i].mc_se.toFixed(3)}`;
+      for (const t of m.tests) {
+        const p = t.power[i];
+        row.insertCell().textContent = `${p.power.toFixed(3)} ± ${p.mc_se.toFixed(3)}${t.hypothesis ? ` [${p.sign_errors.toFixed(3)}]` : ''}`;
+      }
     });
     for (const [k, target] of m.tests[0].smallest_n.map((x) => x.target).entries()) {
       const row = body.insertRow();
@@ -172,7 +193,9 @@ async function run() {
     $('plan-status').dataset.elapsedMs = String(Math.round(elapsed));
     setStatus('done', `Done: ${plan.replications} replications of ${plan.participants.length} designs in ${formatSeconds(elapsed)} on ${workers} worker${workers === 1 ? '' : 's'}.`);
     $('plan-curves').innerHTML = plan.svg();
-    showTables(plan.estimate());
+    const estimate = plan.estimate();
+    showHypotheses(estimate);
+    showTables(estimate);
     $('plan-results').hidden = false;
   } catch (e) {
     if (e instanceof Cancelled) setStatus('cancelled', 'Cancelled; the workers were stopped.');

@@ -12,6 +12,7 @@ use std::io::Write;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use trustaware::hypothesis;
 use trustaware::sim::pilot::{Counterbalance, PilotStudy, WeightDistribution};
 use trustaware::sim::power::{self, PowerEstimate, PowerSpec, defaults, parse_grid};
 use trustaware::strategy::Strategy;
@@ -70,6 +71,15 @@ pub struct PowerArgs {
     /// keeps its condition's label), so every rejection is a Type I error.
     #[arg(long, value_name = "STRATEGY", value_parser = super::simulate::strategy)]
     null: Option<Strategy>,
+    /// A hypothesis with its direction, `MEASURE: STRATEGY > STRATEGY` (or `<`), as in
+    /// `average_trust: adaptive > non-learner`; repeat it for more. Replaces the study
+    /// config's `hypotheses` (default: the paper's, adaptive ahead of each fixed agent, lower
+    /// on workload). A pair counts only when it rejects in the hypothesis' direction.
+    #[arg(long = "hypothesis", value_name = "HYPOTHESIS")]
+    hypotheses: Vec<String>,
+    /// People in the pilot each pair's simulated effect (d_z) comes from.
+    #[arg(long, default_value_t = defaults::EFFECT_PARTICIPANTS)]
+    effect_participants: usize,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
@@ -82,7 +92,23 @@ pub struct PowerArgs {
 }
 
 impl PowerArgs {
-    fn spec(&self) -> Result<PowerSpec, CliError> {
+    fn spec(&self, study: &PilotStudy) -> Result<PowerSpec, CliError> {
+        let hypotheses = if self.hypotheses.is_empty() {
+            study.hypotheses.clone().unwrap_or_else(hypothesis::paper)
+        } else {
+            hypothesis::parse_list("hypothesis", &self.hypotheses).map_err(|e| {
+                CliError::Input(format!(
+                    "invalid --hypothesis `{}`: {}",
+                    e.field
+                        .strip_prefix("hypothesis[")
+                        .and_then(|i| i.strip_suffix(']'))
+                        .and_then(|i| i.parse::<usize>().ok())
+                        .and_then(|i| self.hypotheses.get(i))
+                        .map_or("", String::as_str),
+                    e.reason
+                ))
+            })?
+        };
         let participants = parse_grid(&self.participants)
             .map_err(|e| CliError::Input(format!("invalid --participants: {e}")))?;
         let spec = PowerSpec {
@@ -95,6 +121,8 @@ impl PowerArgs {
             preference_noise: self.preference_noise,
             population: super::members(self.participants_file.as_deref())?,
             null: self.null,
+            hypotheses,
+            effect_participants: self.effect_participants,
         };
         spec.validate().map_err(|e| {
             let flag = match e.field.as_str() {
@@ -126,7 +154,7 @@ fn progress(total: usize, quiet: bool) -> impl Fn(usize) + Sync {
 
 pub fn run(args: PowerArgs) -> Result<(), CliError> {
     let study = super::read_study(&args.study)?;
-    let spec = args.spec()?;
+    let spec = args.spec(&study)?;
     let people = match &args.participants_file {
         Some(path) => format!("the members of {path}"),
         None => "the 45 fitted participants".into(),
@@ -136,6 +164,14 @@ pub fn run(args: PowerArgs) -> Result<(), CliError> {
     let estimate = pool
         .install(|| power::run(&study, &spec, &report))
         .map_err(|e| CliError::Runtime(e.to_string()))?;
+    if args.format != Format::Text {
+        for h in estimate.hypotheses.iter().filter(|h| h.test.is_some()) {
+            let reached = h.smallest_n.iter().all(|s| s.participants.is_some());
+            if !h.in_direction || !reached {
+                eprintln!("trustaware: warning: {}: {}", h.hypothesis, h.verdict);
+            }
+        }
+    }
     let mut out = Vec::new();
     match args.format {
         Format::Text => write_text(&mut out, &study, &spec, &estimate, &people),
@@ -217,6 +253,21 @@ fn write_text(
     )?;
     writeln!(
         out,
+        "Hypotheses (a pair counts only when it rejects in the hypothesis' direction; the \
+         effect d_z from a pilot of {} people):",
+        spec.effect_participants
+    )?;
+    let width = estimate
+        .hypotheses
+        .iter()
+        .map(|h| h.hypothesis.len())
+        .max()
+        .unwrap_or(0);
+    for h in &estimate.hypotheses {
+        writeln!(out, "  {:<width$}  {}", h.hypothesis, h.verdict)?;
+    }
+    writeln!(
+        out,
         "Simulated people of the model (docs/planning.md): trust parameters \
          of {people}, health weight {}, preference noise {}.",
         spec.health_weight.text(),
@@ -235,21 +286,27 @@ fn write_text(
         out,
         "Each cell: the share of replications in which the test's p (omnibus: as reported, \
          Greenhouse-Geisser when Mauchly rejects sphericity; pairs: Bonferroni) is below alpha, \
-         +- its Monte Carlo standard error."
+         +- its Monte Carlo standard error; a pair a hypothesis names counts only in its \
+         direction, and the share significant the other way (sign errors) follows in brackets. \
+         The omnibus and the other pairs count either direction."
     )?;
     for m in &estimate.measures {
         writeln!(out, "\n{}", m.label)?;
         write!(out, "{:>6}  {:>8}", "N", "rows")?;
         for t in &m.tests {
-            write!(out, "  {:>w$}", t.test, w = t.test.len().max(15))?;
+            write!(out, "  {:>w$}", t.test, w = t.test.len().max(23))?;
         }
         writeln!(out)?;
         for (i, &n) in estimate.participants.iter().enumerate() {
             write!(out, "{n:>6}  {:>8}", rows(study, n))?;
             for t in &m.tests {
                 let p = &t.power[i];
-                let cell = format!("{:.3} +- {:.3}", p.power, p.mc_se);
-                write!(out, "  {cell:>w$}", w = t.test.len().max(15))?;
+                let cell = if t.hypothesis.is_some() {
+                    format!("{:.3} +- {:.3} [{:.3}]", p.power, p.mc_se, p.sign_errors)
+                } else {
+                    format!("{:.3} +- {:.3}", p.power, p.mc_se)
+                };
+                write!(out, "  {cell:>w$}", w = t.test.len().max(23))?;
             }
             writeln!(out)?;
         }
@@ -266,9 +323,13 @@ fn write_text(
                     None => format!("{:.0}%: not reached", 100.0 * s.target),
                 })
                 .collect();
+            let counted = match &t.hypothesis {
+                Some(h) => format!(" ({h})"),
+                None => String::new(),
+            };
             writeln!(
                 out,
-                "  {:<28} |{}|  {}",
+                "  {:<28} |{}|  {}{counted}",
                 t.test,
                 curve(&t.power),
                 smallest.join(", ")

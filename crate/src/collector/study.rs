@@ -129,6 +129,10 @@ struct PageConfig {
     practice: Option<crate::study::PracticeSettings>,
     #[serde(default)]
     agent: Option<crate::study::AgentSettings>,
+    /// The study's directional hypotheses ([`crate::hypothesis`]), checked at start-up so a
+    /// study does not go live with one `power` and `prereg` would refuse.
+    #[serde(default)]
+    hypotheses: Option<Vec<String>>,
 }
 
 impl PageConfig {
@@ -341,6 +345,17 @@ impl Studies {
                     Some((path, page, sha256(&text)))
                 }
             };
+            if let Some((path, page, _)) = &page
+                && let Some(h) = &page.hypotheses
+            {
+                crate::hypothesis::parse_list("hypotheses", h).map_err(|e| {
+                    at(format!(
+                        "page_config {}: invalid {}",
+                        path.display(),
+                        e.message()
+                    ))
+                })?;
+            }
             let design_warnings = match &page {
                 Some((path, page, _)) => page
                     .missions()

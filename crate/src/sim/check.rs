@@ -312,6 +312,8 @@ pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldE
         preference_noise: spec.preference_noise,
         population: None,
         null: None,
+        hypotheses: crate::hypothesis::paper(),
+        effect_participants: power::defaults::EFFECT_PARTICIPANTS,
     };
     let largest = designs[designs.len() - 1];
     let one = |r: usize| -> Result<Vec<[(bool, bool); 4]>, FieldError> {

@@ -70,6 +70,9 @@ struct PageConfig {
     conditions: Option<Conditions>,
     #[serde(default)]
     trust_rating: TrustRating,
+    /// The study's hypotheses ([`crate::hypothesis`]), as written.
+    #[serde(default)]
+    hypotheses: Option<Vec<String>>,
 }
 
 /// The page config's `trust_rating` object, as far as a pilot plays it.
@@ -93,6 +96,8 @@ pub struct PilotStudy {
     /// Whether each mission starts with a trust rating given to the agent
     /// (`trust_rating.pre_mission`, default true), as the page asks it.
     pub pre_mission_rating: bool,
+    /// The config's `hypotheses` (`None`: it declares none; the paper's then apply).
+    pub hypotheses: Option<Vec<crate::hypothesis::Hypothesis>>,
 }
 
 impl PilotStudy {
@@ -121,7 +126,12 @@ impl PilotStudy {
                 "must be a permutation of non-learner, non-adaptive, adaptive",
             ));
         }
+        let hypotheses = c
+            .hypotheses
+            .map(|h| crate::hypothesis::parse_list("hypotheses", &h))
+            .transpose()?;
         Ok(PilotStudy {
+            hypotheses,
             study_id: c.study_id,
             missions,
             counterbalance: conditions.counterbalance,

@@ -11,6 +11,14 @@
 //! t-tests) on the first `N` people for every `N` of the grid. A test "rejects" when the p the
 //! report would print (the omnibus' reported p, a pair's Bonferroni p) is below `alpha`.
 //!
+//! Hypotheses have a direction ([`crate::hypothesis`]; the paper's by default): a pair that a
+//! hypothesis names counts toward its power only when it rejects with the predicted strategy
+//! ahead (behind, for "lower"), and a rejection the other way is a **sign error**, counted apart.
+//! The omnibus and a pair no hypothesis names count a rejection in any direction. Each pair's
+//! simulated **effect** (the mean difference and Cohen's `d_z`, with a 95% Monte Carlo
+//! interval) comes from one more pilot of [`PowerSpec::effect_participants`] people (600 by
+//! default), replication [`EFFECT_REPLICATION`] of the same seeds.
+//!
 //! The smaller designs of a replication are the first people of its largest one (common random
 //! numbers): each `N`'s estimate is still that of `replications` independent pilots of `N`
 //! people, and the curve over `N` is smoother than independent pilots would make it.
@@ -48,7 +56,15 @@ pub mod defaults {
     pub const HEALTH_WEIGHT: &str = "uniform";
     /// `--preference-noise`.
     pub const PREFERENCE_NOISE: f64 = 0.05;
+    /// `--effect-participants`: the people of the pilot the pairs' simulated effects come
+    /// from; `d_z`'s 95% Monte Carlo interval is then about +-0.09 for a medium effect.
+    pub const EFFECT_PARTICIPANTS: usize = 600;
 }
+
+/// The replication index of the pilot the pairs' effects come from (its seed is
+/// [`replication_seed`] of it, apart from every real replication's, which are below 10^7):
+/// `u32::MAX`, the same in the 32-bit browser module as natively.
+pub const EFFECT_REPLICATION: usize = u32::MAX as usize;
 
 use std::ops::Range;
 use std::sync::Arc;
@@ -62,6 +78,7 @@ use serde::Serialize;
 use super::mix_seed;
 use super::pilot::{self, PilotOptions, PilotStudy, PlayedPerson, WeightDistribution};
 use crate::error::{FieldError, check_range};
+use crate::hypothesis::Hypothesis;
 use crate::record::Record;
 use crate::report::{Measure, ReportError, analyze_measure};
 use crate::session::{self, SessionData};
@@ -111,6 +128,12 @@ pub struct PowerSpec {
     /// The null design: `Some(s)` plays strategy `s` in all three conditions (`None`: each
     /// condition its own strategy, the study as run).
     pub null: Option<Strategy>,
+    /// The hypotheses, each with its direction ([`crate::hypothesis::paper`] by default); a
+    /// pair they name counts only in their direction.
+    pub hypotheses: Vec<Hypothesis>,
+    /// People in the pilot the pairs' simulated effects come from (at least 3;
+    /// [`defaults::EFFECT_PARTICIPANTS`]).
+    pub effect_participants: usize,
 }
 
 impl PowerSpec {
@@ -137,6 +160,12 @@ impl PowerSpec {
             return Err(FieldError::new("replications", "must be at least 1"));
         }
         check_range("replications", self.replications as f64, 1.0, 10_000_000.0)?;
+        check_range(
+            "effect_participants",
+            self.effect_participants as f64,
+            MIN_PARTICIPANTS as f64,
+            100_000.0,
+        )?;
         if !(self.alpha > 0.0 && self.alpha < 1.0) {
             return Err(FieldError::new(
                 "alpha",
@@ -196,30 +225,36 @@ pub fn person_values(person: PlayedPerson) -> PersonValues {
 }
 
 /// Which tests reject at `alpha` for one measure (`measure`: index in [`Measure::ALL`]) of
-/// `people`, in [`test_names`] order, as the report decides them; none without two complete people.
+/// `people`, in [`test_names`] order, as the report decides them, and which way: per test
+/// `[rejected with the pair's first strategy ahead, rejected with it behind]` (the omnibus,
+/// which has no direction: `[rejected, false]`); none without two complete people.
 pub fn rejections(
     people: &[PersonValues],
     measure: usize,
     alpha: f64,
-) -> Result<[bool; 4], ReportError> {
+) -> Result<[[bool; 2]; 4], ReportError> {
     let m = Measure::ALL[measure];
     let values: Vec<[Option<f64>; 3]> = people.iter().flatten().map(|p| p[measure]).collect();
     let result = analyze_measure(m.name().into(), m.label().into(), m.decimals(), &values)?;
-    let mut out = [false; 4];
-    out[0] = result.reported.is_some_and(|r| r.p < alpha);
+    let mut out = [[false; 2]; 4];
+    out[0][0] = result.reported.is_some_and(|r| r.p < alpha);
     for (o, pair) in out[1..].iter_mut().zip(&result.pairwise) {
-        *o = pair.p_bonferroni < alpha;
+        let rejected = pair.p_bonferroni < alpha;
+        *o = [
+            rejected && pair.mean_difference > 0.0,
+            rejected && pair.mean_difference <= 0.0,
+        ];
     }
     Ok(out)
 }
 
-/// Rejection counts per design (in `participants` order), measure ([`Measure::ALL`] order)
-/// and test ([`test_names`] order).
-pub type Counts = Vec<[[usize; 4]; 4]>;
+/// Rejection counts per design (in `participants` order), measure ([`Measure::ALL`] order),
+/// test ([`test_names`] order) and way (see [`rejections`]).
+pub type Counts = Vec<[[[usize; 2]; 4]; 4]>;
 
 /// No rejections yet, for every design of `spec`.
 pub fn zero_counts(spec: &PowerSpec) -> Counts {
-    vec![[[0; 4]; 4]; spec.participants.len()]
+    vec![[[[0; 2]; 4]; 4]; spec.participants.len()]
 }
 
 /// Adds the counts `b` to `a` (the same designs).
@@ -227,7 +262,9 @@ pub fn add_counts(a: &mut Counts, b: &Counts) {
     for (x, y) in a.iter_mut().zip(b) {
         for (xm, ym) in x.iter_mut().zip(y) {
             for (xt, yt) in xm.iter_mut().zip(ym) {
-                *xt += yt;
+                for (xw, yw) in xt.iter_mut().zip(yt) {
+                    *xw += yw;
+                }
             }
         }
     }
@@ -266,12 +303,12 @@ fn count_replication(
     spec.participants
         .iter()
         .map(|&n| {
-            let mut c = [[0; 4]; 4];
+            let mut c = [[[0; 2]; 4]; 4];
             for (measure, row) in c.iter_mut().enumerate() {
                 let r = rejections(&people[..n], measure, spec.alpha)
                     .map_err(|error| PowerError::Stats { replication, error })?;
                 for (x, r) in row.iter_mut().zip(r) {
-                    *x = usize::from(r);
+                    *x = r.map(usize::from);
                 }
             }
             Ok(c)
@@ -293,21 +330,107 @@ where
 {
     spec.validate().map_err(PowerError::Spec)?;
     let done = AtomicUsize::new(0);
-    let counts = (0..spec.replications)
-        .into_par_iter()
-        .map(|r| {
-            let c = sampled_replication(spec, &sample, r);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            c
+    // The effects' pilot runs beside the replications, so it adds CPU time, not wall time.
+    let (counts, effects) = rayon::join(
+        || {
+            (0..spec.replications)
+                .into_par_iter()
+                .map(|r| {
+                    let c = sampled_replication(spec, &sample, r);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                    c
+                })
+                .try_reduce(
+                    || zero_counts(spec),
+                    |mut a, b| {
+                        add_counts(&mut a, &b);
+                        Ok(a)
+                    },
+                )
+        },
+        || effects_of_sample(&sample, spec.effect_participants),
+    );
+    Ok(PowerEstimate::from_counts(spec, &counts?, &effects?))
+}
+
+/// The pairs' effects from `sample`'s pilot of `people` people (replication
+/// [`EFFECT_REPLICATION`]).
+fn effects_of_sample<F>(sample: &F, people: usize) -> Result<Effects, PowerError>
+where
+    F: Fn(usize, usize) -> Result<Vec<PersonValues>, FieldError>,
+{
+    let people = sample(EFFECT_REPLICATION, people).map_err(|error| PowerError::Pilot {
+        replication: EFFECT_REPLICATION,
+        error,
+    })?;
+    Ok(effects(&people))
+}
+
+/// The pairs' effects in `study`'s pilot under `spec` (what [`run`] reports; the browser's
+/// plan computes it once, apart from the replications).
+pub fn pilot_effects(study: &PilotStudy, spec: &PowerSpec) -> Result<Effects, PowerError> {
+    effects_of_sample(
+        &|r, n| pilot_people(study, spec, r, n),
+        spec.effect_participants,
+    )
+}
+
+/// A pair's simulated effect, `first - second` of the test's name ([`test_names`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Effect {
+    /// People with both values.
+    pub people: usize,
+    /// The mean difference, in the measure's units.
+    pub mean_difference: f64,
+    /// Cohen's `d_z`, the mean difference over the differences' SD (`None`: no spread, or
+    /// fewer than two people).
+    pub effect_size: Option<f64>,
+    /// The low end of `d_z`'s 95% Monte Carlo interval, `d_z - 1.96 se` with the large-sample
+    /// `se = sqrt(1 / n + d_z^2 / (2 n))`.
+    pub effect_size_low: Option<f64>,
+    /// The high end.
+    pub effect_size_high: Option<f64>,
+}
+
+impl Effect {
+    /// The same effect as `second - first`.
+    pub fn reversed(self) -> Effect {
+        Effect {
+            people: self.people,
+            mean_difference: -self.mean_difference,
+            effect_size: self.effect_size.map(|d| -d),
+            effect_size_low: self.effect_size_high.map(|d| -d),
+            effect_size_high: self.effect_size_low.map(|d| -d),
+        }
+    }
+}
+
+/// Per measure ([`Measure::ALL`] order), each pair's effect (the pairs of [`test_names`]).
+pub type Effects = [[Effect; 3]; 4];
+
+/// The pairs' effects among `people`.
+pub fn effects(people: &[PersonValues]) -> Effects {
+    std::array::from_fn(|measure| {
+        PAIRS.map(|(a, b)| {
+            let d: Vec<f64> = people
+                .iter()
+                .flatten()
+                .filter_map(|p| Some(p[measure][a]? - p[measure][b]?))
+                .collect();
+            let n = d.len() as f64;
+            let mean = d.iter().sum::<f64>() / n.max(1.0);
+            let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            let dz = (d.len() >= 2 && sd > 0.0).then(|| mean / sd);
+            let se = dz.map(|dz| (1.0 / n + dz * dz / (2.0 * n)).sqrt());
+            Effect {
+                people: d.len(),
+                mean_difference: mean,
+                effect_size: dz,
+                effect_size_low: dz.zip(se).map(|(dz, se)| dz - 1.96 * se),
+                effect_size_high: dz.zip(se).map(|(dz, se)| dz + 1.96 * se),
+            }
         })
-        .try_reduce(
-            || zero_counts(spec),
-            |mut a, b| {
-                add_counts(&mut a, &b);
-                Ok(a)
-            },
-        )?;
-    Ok(PowerEstimate::from_counts(spec, &counts))
+    })
 }
 
 /// The counts of replication `r`, its people `sample(r, largest N)`.
@@ -389,9 +512,11 @@ impl Tally {
         self.counted.iter().filter(|&&c| c).count()
     }
 
-    /// The estimate, once every replication is counted (`spec`: the one the tally was made for).
-    pub fn estimate(&self, spec: &PowerSpec) -> Option<PowerEstimate> {
-        (self.done() == self.counted.len()).then(|| PowerEstimate::from_counts(spec, &self.counts))
+    /// The estimate, once every replication is counted (`spec`: the one the tally was made
+    /// for; `effects`: its [`pilot_effects`]).
+    pub fn estimate(&self, spec: &PowerSpec, effects: &Effects) -> Option<PowerEstimate> {
+        (self.done() == self.counted.len())
+            .then(|| PowerEstimate::from_counts(spec, &self.counts, effects))
     }
 }
 
@@ -441,12 +566,18 @@ pub fn run(
 pub struct PowerPoint {
     /// The design's participants.
     pub participants: usize,
-    /// Replications in which the test rejected.
+    /// Replications in which the test rejected in the direction it counts: its hypothesis'
+    /// (a pair a hypothesis names), or any (the omnibus, a pair no hypothesis names).
     pub rejections: usize,
-    /// `rejections / replications`.
+    /// `rejections / replications`: the power.
     pub power: f64,
     /// The Monte Carlo standard error, `sqrt(power (1 - power) / replications)`.
     pub mc_se: f64,
+    /// The share of replications in which the test rejected against its hypothesis' direction
+    /// (a sign error; 0 for a test without a direction).
+    pub sign_errors: f64,
+    /// The share of replications in which it rejected in either direction.
+    pub any_direction: f64,
 }
 
 /// The smallest design reaching a target power.
@@ -464,10 +595,15 @@ pub struct TargetN {
 pub struct TestPower {
     /// Its name ([`test_names`]).
     pub test: String,
+    /// The hypothesis whose direction it counts, as written (`None`: the omnibus, or a pair no
+    /// hypothesis names, whose rejections count in either direction).
+    pub hypothesis: Option<String>,
     /// Per design, ascending `N`.
     pub power: Vec<PowerPoint>,
     /// Per target.
     pub smallest_n: Vec<TargetN>,
+    /// A pair's simulated effect, `first - second` of its name (`None`: the omnibus).
+    pub effect: Option<Effect>,
 }
 
 /// One measure's tests.
@@ -481,6 +617,28 @@ pub struct MeasurePower {
     pub tests: Vec<TestPower>,
 }
 
+/// What the simulation says of one hypothesis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HypothesisPower {
+    /// The hypothesis, as written.
+    pub hypothesis: String,
+    /// Its measure.
+    pub measure: String,
+    /// The test that decides it ([`test_names`]; `None`: a measure the simulated people do not
+    /// produce, a questionnaire's).
+    pub test: Option<String>,
+    /// Its effect, `strategy - versus` (`None` when not simulated).
+    pub effect: Option<Effect>,
+    /// Whether the simulated effect runs the way the hypothesis predicts (`false` when not
+    /// simulated or when there is no difference).
+    pub in_direction: bool,
+    /// Per target, the smallest `N` of the grid reaching it (empty when not simulated).
+    pub smallest_n: Vec<TargetN>,
+    /// The answer in words: the smallest N for each target, "not reached by N = ...", "the
+    /// simulated effect runs the other way", or "not simulated".
+    pub verdict: String,
+}
+
 /// The estimated power of every test of every measure.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PowerEstimate {
@@ -490,15 +648,79 @@ pub struct PowerEstimate {
     pub alpha: f64,
     /// The designs' participants.
     pub participants: Vec<usize>,
+    /// Per hypothesis, in the order declared.
+    pub hypotheses: Vec<HypothesisPower>,
     /// Per measure, in the report's order.
     pub measures: Vec<MeasurePower>,
 }
 
+/// The pair (`a`, `b`: indices in [`Strategy::ALL`]) of test `t` (1-3) of [`test_names`].
+const PAIRS: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+
+/// The test (1-3) deciding `h` and whether `h` predicts its first strategy ahead.
+fn test_of(h: &Hypothesis) -> Option<(usize, bool)> {
+    let (a, b) = (strategy_index(h.strategy), strategy_index(h.versus));
+    PAIRS
+        .iter()
+        .position(|&p| p == (a, b) || p == (b, a))
+        .map(|t| {
+            let first_is_strategy = PAIRS[t].0 == a;
+            (
+                t + 1,
+                first_is_strategy == (h.direction == crate::hypothesis::Direction::Higher),
+            )
+        })
+}
+
+fn strategy_index(s: Strategy) -> usize {
+    Strategy::ALL.iter().position(|&x| x == s).unwrap_or(0)
+}
+
+/// `x` with `decimals` decimals, no sign for zero.
+fn fixed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+/// `d_z = 0.61 (0.53 to 0.69)`.
+fn effect_words(e: &Effect) -> String {
+    match (e.effect_size, e.effect_size_low, e.effect_size_high) {
+        (Some(d), Some(lo), Some(hi)) => format!(
+            "d_z = {} (95% MC interval {} to {})",
+            fixed(d, 2),
+            fixed(lo, 2),
+            fixed(hi, 2)
+        ),
+        _ => format!("mean difference {}", fixed(e.mean_difference, 3)),
+    }
+}
+
 impl PowerEstimate {
-    /// The estimate of the rejection `counts` of all `spec.replications` replications.
-    pub fn from_counts(spec: &PowerSpec, counts: &Counts) -> Self {
+    /// The estimate of the rejection `counts` of all `spec.replications` replications, with
+    /// the pairs' simulated `effects`.
+    pub fn from_counts(spec: &PowerSpec, counts: &Counts, effects: &Effects) -> Self {
         let reps = spec.replications as f64;
-        let measures = Measure::ALL
+        let largest = spec.participants[spec.participants.len() - 1];
+        let smallest_n = |power: &[PowerPoint]| -> Vec<TargetN> {
+            spec.targets
+                .iter()
+                .map(|&target| TargetN {
+                    target,
+                    participants: power
+                        .iter()
+                        .find(|p| p.power >= target)
+                        .map(|p| p.participants),
+                })
+                .collect()
+        };
+        let measures: Vec<MeasurePower> = Measure::ALL
             .iter()
             .enumerate()
             .map(|(m, measure)| MeasurePower {
@@ -508,44 +730,119 @@ impl PowerEstimate {
                     .into_iter()
                     .enumerate()
                     .map(|(t, test)| {
+                        // The hypothesis on this pair, and whether it predicts the first ahead.
+                        let declared = spec.hypotheses.iter().find_map(|h| {
+                            let (ht, first_ahead) = test_of(h)?;
+                            (h.measure == measure.name() && ht == t).then_some((h, first_ahead))
+                        });
                         let power: Vec<PowerPoint> = spec
                             .participants
                             .iter()
                             .zip(counts)
                             .map(|(&participants, c)| {
-                                let p = c[m][t] as f64 / reps;
+                                let [ahead, behind] = c[m][t];
+                                let (hits, wrong) = match declared {
+                                    Some((_, true)) => (ahead, behind),
+                                    Some((_, false)) => (behind, ahead),
+                                    None => (ahead + behind, 0),
+                                };
+                                let p = hits as f64 / reps;
                                 PowerPoint {
                                     participants,
-                                    rejections: c[m][t],
+                                    rejections: hits,
                                     power: p,
                                     mc_se: (p * (1.0 - p) / reps).sqrt(),
+                                    sign_errors: wrong as f64 / reps,
+                                    any_direction: (ahead + behind) as f64 / reps,
                                 }
-                            })
-                            .collect();
-                        let smallest_n = spec
-                            .targets
-                            .iter()
-                            .map(|&target| TargetN {
-                                target,
-                                participants: power
-                                    .iter()
-                                    .find(|p| p.power >= target)
-                                    .map(|p| p.participants),
                             })
                             .collect();
                         TestPower {
                             test,
+                            hypothesis: declared.map(|(h, _)| h.to_string()),
+                            smallest_n: smallest_n(&power),
                             power,
-                            smallest_n,
+                            effect: (t > 0).then(|| effects[m][t - 1]),
                         }
                     })
                     .collect(),
+            })
+            .collect();
+        let hypotheses = spec
+            .hypotheses
+            .iter()
+            .map(|h| {
+                let found = Measure::ALL
+                    .iter()
+                    .position(|m| m.name() == h.measure)
+                    .zip(test_of(h));
+                let Some((m, (t, _))) = found else {
+                    return HypothesisPower {
+                        hypothesis: h.to_string(),
+                        measure: h.measure.clone(),
+                        test: None,
+                        effect: None,
+                        in_direction: false,
+                        smallest_n: Vec::new(),
+                        verdict: "not simulated: the simulated people answer no questionnaire"
+                            .into(),
+                    };
+                };
+                let test = &measures[m].tests[t];
+                // The effect as `strategy - versus`.
+                let pair = effects[m][t - 1];
+                let strategy_first = PAIRS[t - 1].0 == strategy_index(h.strategy);
+                let effect = if strategy_first {
+                    pair
+                } else {
+                    pair.reversed()
+                };
+                let in_direction = h.predicts(effect.mean_difference);
+                let verdict = if effect.mean_difference == 0.0 {
+                    format!(
+                        "no simulated difference ({} people): no N shows it",
+                        effect.people
+                    )
+                } else if !in_direction {
+                    let at = &test.power[test.power.len() - 1];
+                    format!(
+                        "the simulated effect runs the other way ({}): at N = {largest} {:.0}% \
+                         of studies find it significantly the other way",
+                        effect_words(&effect),
+                        100.0 * at.sign_errors
+                    )
+                } else {
+                    let reached: Vec<String> = test
+                        .smallest_n
+                        .iter()
+                        .map(|s| match s.participants {
+                            Some(n) => format!("{:.0}% power at N = {n}", 100.0 * s.target),
+                            None => {
+                                format!(
+                                    "{:.0}% power not reached by N = {largest}",
+                                    100.0 * s.target
+                                )
+                            }
+                        })
+                        .collect();
+                    format!("{}; {}", reached.join(", "), effect_words(&effect))
+                };
+                HypothesisPower {
+                    hypothesis: h.to_string(),
+                    measure: h.measure.clone(),
+                    test: Some(test.test.clone()),
+                    effect: Some(effect),
+                    in_direction,
+                    smallest_n: test.smallest_n.clone(),
+                    verdict,
+                }
             })
             .collect();
         PowerEstimate {
             replications: spec.replications,
             alpha: spec.alpha,
             participants: spec.participants.clone(),
+            hypotheses,
             measures,
         }
     }

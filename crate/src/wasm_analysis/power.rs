@@ -6,7 +6,7 @@
 //! ```js
 //! const plan = new PowerPlan(studyJson, { participants: '6:6:60', replications: 1000,
 //!   alpha: 0.05, targets: [0.8, 0.9], seed: 0, health_weight: 'uniform',
-//!   preference_noise: 0.05, null: null });
+//!   preference_noise: 0.05, null: null, hypotheses: null });
 //! plan.add(0, 10, plan.runReplications(0, 10));  // in a worker, then on the page
 //! if (plan.done === plan.replications) download(plan.csv());
 //! ```
@@ -17,7 +17,9 @@ use wasm_bindgen::prelude::*;
 use crate::error::FieldError;
 use crate::js::{field_error, from_js, into_error, plain_error, seed, to_js};
 use crate::sim::pilot::{PilotStudy, WeightDistribution};
-use crate::sim::power::{self, Counts, PowerEstimate, PowerSpec, Tally, parse_grid, write};
+use crate::sim::power::{
+    self, Counts, Effects, PowerEstimate, PowerSpec, Tally, parse_grid, write,
+};
 use crate::strategy::Strategy;
 
 /// `trustaware power`'s flags, as a JS object (the 45 fitted participants only: the page reads
@@ -35,6 +37,12 @@ struct PlanOptions {
     health_weight: String,
     preference_noise: f64,
     null: Option<Strategy>,
+    /// `--hypothesis`, each as written (`None`: the study config's, else the paper's).
+    #[serde(default)]
+    hypotheses: Option<Vec<String>>,
+    /// `--effect-participants` (`None`: the CLI's default).
+    #[serde(default)]
+    effect_participants: Option<usize>,
 }
 
 /// `trustaware power`'s defaults ([`power::defaults`]) as the page's form takes them: `{participants,
@@ -56,7 +64,12 @@ pub struct PowerPlan {
     study: PilotStudy,
     spec: PowerSpec,
     tally: Tally,
+    /// The pairs' effects ([`power::pilot_effects`]), made once, when first asked for.
+    effects: std::cell::OnceCell<Effects>,
 }
+
+/// Numbers per design in the flat counts: 4 measures x 4 tests x 2 ways.
+const PER_DESIGN: usize = 32;
 
 #[wasm_bindgen]
 impl PowerPlan {
@@ -67,6 +80,15 @@ impl PowerPlan {
     pub fn new(study: &str, options: JsValue) -> Result<PowerPlan, JsValue> {
         let study = PilotStudy::parse(study).map_err(|e| field_error(e, "study"))?;
         let o: PlanOptions = from_js("power options", options)?;
+        let hypotheses = match &o.hypotheses {
+            Some(h) => {
+                crate::hypothesis::parse_list("hypotheses", h).map_err(|e| field_error(e, ""))?
+            }
+            None => study
+                .hypotheses
+                .clone()
+                .unwrap_or_else(crate::hypothesis::paper),
+        };
         let spec = PowerSpec {
             participants: parse_grid(&o.participants)
                 .map_err(|reason| field_error(FieldError::new("participants", reason), ""))?,
@@ -79,10 +101,19 @@ impl PowerPlan {
             preference_noise: o.preference_noise,
             population: None,
             null: o.null,
+            hypotheses,
+            effect_participants: o
+                .effect_participants
+                .unwrap_or(power::defaults::EFFECT_PARTICIPANTS),
         };
         spec.validate().map_err(|e| field_error(e, ""))?;
         let tally = Tally::new(&spec);
-        Ok(PowerPlan { study, spec, tally })
+        Ok(PowerPlan {
+            study,
+            spec,
+            tally,
+            effects: std::cell::OnceCell::new(),
+        })
     }
 
     /// Replications per design.
@@ -104,7 +135,8 @@ impl PowerPlan {
     }
 
     /// Runs the replications `start..end` and returns their rejection counts, flat (design,
-    /// measure, test), for [`PowerPlan::add`] on the page's own plan.
+    /// measure, test, way: [`power::rejections`]), for [`PowerPlan::add`] on the page's own
+    /// plan.
     #[wasm_bindgen(js_name = runReplications)]
     pub fn run_replications(&self, start: usize, end: usize) -> Result<Vec<u32>, JsValue> {
         if start > end || end > self.spec.replications {
@@ -119,6 +151,7 @@ impl PowerPlan {
             .iter()
             .flatten()
             .flatten()
+            .flatten()
             .map(|&c| c as u32)
             .collect())
     }
@@ -126,12 +159,18 @@ impl PowerPlan {
     /// Counts the replications `start..end` ([`PowerPlan::run_replications`]'s `counts`); throws
     /// for a range counted already or outside the plan.
     pub fn add(&mut self, start: usize, end: usize, counts: &[u32]) -> Result<(), JsValue> {
-        if !counts.len().is_multiple_of(16) {
-            return Err(plain_error("counts must hold 16 numbers per design"));
+        if !counts.len().is_multiple_of(PER_DESIGN) {
+            return Err(plain_error(&format!(
+                "counts must hold {PER_DESIGN} numbers per design"
+            )));
         }
         let designs: Counts = counts
-            .chunks(16)
-            .map(|d| std::array::from_fn(|m| std::array::from_fn(|t| d[4 * m + t] as usize)))
+            .chunks(PER_DESIGN)
+            .map(|d| {
+                std::array::from_fn(|m| {
+                    std::array::from_fn(|t| std::array::from_fn(|w| d[8 * m + 2 * t + w] as usize))
+                })
+            })
             .collect();
         self.tally
             .add(start..end, &designs)
@@ -139,13 +178,26 @@ impl PowerPlan {
     }
 
     fn finished(&self) -> Result<PowerEstimate, JsValue> {
-        self.tally.estimate(&self.spec).ok_or_else(|| {
+        let unfinished = || {
             plain_error(&format!(
                 "{} of {} replications counted",
                 self.tally.done(),
                 self.spec.replications
             ))
-        })
+        };
+        if self.tally.done() < self.spec.replications {
+            return Err(unfinished());
+        }
+        let effects = match self.effects.get() {
+            Some(e) => e,
+            None => {
+                let e = power::pilot_effects(&self.study, &self.spec).map_err(into_error)?;
+                self.effects.get_or_init(|| e)
+            }
+        };
+        self.tally
+            .estimate(&self.spec, effects)
+            .ok_or_else(unfinished)
     }
 
     /// The estimate (`trustaware power --format json`'s `estimate`: per measure and test the

@@ -6,28 +6,50 @@ use std::fmt::Write;
 
 use super::{PowerEstimate, PowerSpec};
 
-/// The CSV: columns `participants, measure, test, power, mc_se, replications`, one row per
-/// design x measure x test (designs ascending, measures and tests in the estimate's order).
+/// The CSV's columns (docs/planning.md, "The CSV"): one row per design x measure x test.
+pub const CSV_COLUMNS: [&str; 13] = [
+    "participants",
+    "measure",
+    "test",
+    "hypothesis",
+    "power",
+    "mc_se",
+    "sign_errors",
+    "any_direction",
+    "mean_difference",
+    "effect_size",
+    "effect_size_low",
+    "effect_size_high",
+    "replications",
+];
+
+/// The CSV: [`CSV_COLUMNS`], one row per design x measure x test (designs ascending, measures
+/// and tests in the estimate's order). `hypothesis` is the one whose direction the row's
+/// `power` counts (empty: either direction counts); the effect columns are the pair's
+/// (`first - second` of the test's name; empty for the omnibus), the same for every design.
 pub fn csv(estimate: &PowerEstimate) -> String {
     let mut csv = csv::Writer::from_writer(Vec::new());
-    csv.write_record([
-        "participants",
-        "measure",
-        "test",
-        "power",
-        "mc_se",
-        "replications",
-    ])
-    .expect("writing to memory cannot fail");
+    csv.write_record(CSV_COLUMNS)
+        .expect("writing to memory cannot fail");
+    let opt = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
     for (i, &n) in estimate.participants.iter().enumerate() {
         for m in &estimate.measures {
             for t in &m.tests {
+                let p = &t.power[i];
+                let e = t.effect.as_ref();
                 csv.write_record([
                     n.to_string(),
                     m.measure.to_string(),
                     t.test.clone(),
-                    t.power[i].power.to_string(),
-                    t.power[i].mc_se.to_string(),
+                    t.hypothesis.clone().unwrap_or_default(),
+                    p.power.to_string(),
+                    p.mc_se.to_string(),
+                    p.sign_errors.to_string(),
+                    p.any_direction.to_string(),
+                    opt(e.map(|e| e.mean_difference)),
+                    opt(e.and_then(|e| e.effect_size)),
+                    opt(e.and_then(|e| e.effect_size_low)),
+                    opt(e.and_then(|e| e.effect_size_high)),
                     estimate.replications.to_string(),
                 ])
                 .expect("writing to memory cannot fail");
@@ -75,7 +97,7 @@ fn draw_svg(
     )?;
     writeln!(
         out,
-        r#"<title>Power of {} by simulation: {} replications per N, alpha {}, seed {}</title>"#,
+        r#"<title>Power of {} by simulation: {} replications per N, alpha {}, seed {}; a pair a hypothesis names counts only in its direction</title>"#,
         study_id, spec.replications, spec.alpha, spec.seed
     )?;
     for (i, m) in estimate.measures.iter().enumerate() {
