@@ -11,6 +11,7 @@ mod fit;
 mod pilot;
 mod planner_reference;
 mod power;
+mod prereg;
 mod sampling;
 mod stability;
 mod support;

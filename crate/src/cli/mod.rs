@@ -7,6 +7,7 @@ mod fit;
 mod pilot;
 mod plan;
 mod power;
+mod prereg;
 mod serve;
 mod simulate;
 
@@ -43,6 +44,9 @@ enum Command {
     /// Check a study's design by simulation before any money is spent: the break-even weights,
     /// each agent's recommendations, each hypothesis's simulated direction and power.
     Check(check::CheckArgs),
+    /// Draft a preregistration of the study: AsPredicted's nine questions answered as
+    /// Markdown from the config, the analysis `analyze` runs and the power `power` gives.
+    Prereg(prereg::PreregArgs),
     /// Fit each participant's trust parameters from the export's ratings; print them as a
     /// population file for `simulate --participants`.
     Fit(fit::FitArgs),
@@ -77,6 +81,7 @@ pub fn main() -> ExitCode {
         Command::Pilot(args) => pilot::run(args),
         Command::Power(args) => power::run(args),
         Command::Check(args) => check::run(args),
+        Command::Prereg(args) => prereg::run(args),
         Command::Codebook { format } => {
             use trustaware::collector::columns;
             match format.as_str() {

@@ -73,6 +73,7 @@ pub use conn::serve;
 pub use db::{RecordRow, SessionRow};
 pub use export::write_json_sessions;
 pub use limits::Limits;
+pub use study::{CompletionRule, sha256};
 
 /// What the collector serves, where, and with which settings. Each field is one flag of
 /// `trustaware serve` (named in its error messages); [`Config::new`] gives the flags' defaults.

@@ -174,6 +174,44 @@ struct PageQuestionnaire {
 }
 
 impl CompletionRule {
+    /// The rule `serve` applies to a study whose server file sets none: the one the page config
+    /// `text`'s flow satisfies ([`CompletionRule::from_page`]); the error says what is wrong
+    /// with the config.
+    pub fn of_page_config(text: &str) -> Result<CompletionRule, String> {
+        let page: PageConfig = parse_json(text)
+            .and_then(|v| deserialize_at(&v, "").map_err(|e| format!("invalid {}", e.message())))?;
+        Ok(CompletionRule::from_page(&page))
+    }
+
+    /// The rule in words: what a session must hold to count as complete.
+    pub fn describe(&self) -> String {
+        let mut parts = vec![format!(
+            "a mission summary of each of its {} missions",
+            self.mission_summaries
+        )];
+        if !self.questionnaires.is_empty() {
+            parts.push(format!(
+                "the answers of {} (once)",
+                self.questionnaires
+                    .iter()
+                    .map(|i| format!("`{}`", i.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        if !self.per_mission_questionnaires.is_empty() {
+            parts.push(format!(
+                "the answers of {} after every mission",
+                self.per_mission_questionnaires
+                    .iter()
+                    .map(|i| format!("`{}`", i.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        parts.join(", and ")
+    }
+
     /// The rule the page's flow satisfies: every mission's summary, the demographics and each
     /// pre-study questionnaire once, each post-mission questionnaire after every mission.
     fn from_page(page: &PageConfig) -> CompletionRule {
@@ -296,7 +334,7 @@ pub struct Studies {
 
 /// `sha256:<hex>` of `text`, as the study page writes its config's hash (and as the database
 /// keeps a session token, `db`).
-pub(super) fn sha256(text: &str) -> String {
+pub fn sha256(text: &str) -> String {
     use sha2::Digest;
     let digest = sha2::Sha256::digest(text.as_bytes());
     let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
