@@ -175,7 +175,8 @@ struct PageQuestionnaire {
 
 impl CompletionRule {
     /// The rule `serve` applies to a study whose server file sets none: the one the page config
-    /// `text`'s flow satisfies ([`CompletionRule::from_page`]); the error says what is wrong
+    /// `text`'s flow satisfies (every mission's summary, the demographics and each pre-study questionnaire
+    /// once, each post-mission questionnaire after every mission); the error says what is wrong
     /// with the config.
     pub fn of_page_config(text: &str) -> Result<CompletionRule, String> {
         let page: PageConfig = parse_json(text)
