@@ -31,6 +31,10 @@ fn benches(c: &mut Criterion) {
             preference_noise: 0.05,
             population: None,
             null: None,
+            hypotheses: trustaware::hypothesis::paper(),
+            // The fewest people the effects' pilot may have, so that `power::run` times one
+            // replication, as before the effects were added (3 people beside 24 x 3 missions).
+            effect_participants: power::MIN_PARTICIPANTS,
         }
     };
     let mut group = c.benchmark_group("N = 24, one thread");
