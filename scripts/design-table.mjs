@@ -80,7 +80,7 @@ const f2 = (x) => x.toFixed(2);
 
 /** The CSV rows of one check. */
 export function csvRows(id, population, check) {
-  return check.hypotheses.map((h) => [
+  return check.measures.map((h) => [
     id, population, f3(check.scale.score), f3(check.scale.decisions), check.drone_concentration,
     check.drone_wrong_side_rate.toExponential(2), check.robot_health_weight, h.measure,
     ...h.means.map(f3), String(h.in_direction), f2(h.power_at_planned),
@@ -92,13 +92,13 @@ export const CSV_HEADER = 'design,population,break_even_score,break_even_agent,d
 
 /** One Markdown row per design x population. */
 export function tableRow(id, population, check) {
-  const cells = check.hypotheses.map((h) => {
+  const cells = check.measures.map((h) => {
     const lead = h.means[2] - Math.max(h.means[0], h.means[1]);
     const d = h.measure === 'agreements' || h.measure === 'performance' ? 1 : 3;
     const n = h.in_direction ? (h.n_for_target ?? '>96') : 'other way';
     return `${lead >= 0 ? '+' : ''}${lead.toFixed(d)}; ${f2(h.power_at_planned)}; ${n}`;
   });
-  const all = check.hypotheses.every((h) => h.in_direction) ? 'yes' : 'no';
+  const all = check.measures.every((h) => h.in_direction) ? 'yes' : 'no';
   const mark = id === CHOSEN ? ` **(default)**` : '';
   return `| ${id}${mark} | ${population} | ${f3(check.scale.score)} / ${f3(check.scale.decisions)} | ${(100 * check.drone_wrong_side_rate).toPrecision(2)}% | ${cells.join(' | ')} | ${all} |`;
 }

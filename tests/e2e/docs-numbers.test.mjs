@@ -46,7 +46,7 @@ test('the default\'s rows of the design table are what the binary gives today', 
     const line = tableRow(CHOSEN, pop, check);
     assert.ok(planning.includes(line), `docs/planning.md holds the binary's row\n${line}`);
     // The claim the docs make of the default: every hypothesis in the paper's direction.
-    for (const h of check.hypotheses) assert.ok(h.in_direction, `${pop}: ${h.measure} in the paper's direction`);
+    for (const h of check.measures) assert.ok(h.in_direction, `${pop}: ${h.measure} in the paper's direction`);
   }
 });
 

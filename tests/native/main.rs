@@ -4,6 +4,7 @@
 
 mod analyze;
 mod analyze_html;
+mod check;
 mod cli;
 mod estimate_reference;
 mod findings;

@@ -1,8 +1,12 @@
 //! `trustaware check`: the design check of a study ([`trustaware::sim::check`],
-//! docs/planning.md, "The design check"). Text (plain words and a table) or JSON.
+//! docs/planning.md, "The design check"), of the study config's `hypotheses` (else the
+//! paper's). Text (plain words and a table, the library's [`DesignCheck::text`], which the plan
+//! view shows too) or JSON.
+//!
+//! [`DesignCheck::text`]: trustaware::sim::check::DesignCheck::text
 
 use clap::{Args, ValueEnum};
-use trustaware::sim::check::{CheckSpec, DesignCheck, WEIGHT_BANDS, check, defaults};
+use trustaware::sim::check::{CheckSpec, check, defaults};
 use trustaware::sim::pilot::WeightDistribution;
 use trustaware::sim::power::parse_grid;
 
@@ -68,6 +72,8 @@ pub fn run(args: CheckArgs) -> Result<(), CliError> {
         health_weight: args.health_weight,
         preference_noise: trustaware::sim::PREFERENCE_NOISE,
         pilot_participants: args.pilot_participants,
+        // The study config's `hypotheses`, else the paper's.
+        hypotheses: None,
     };
     spec.validate().map_err(|e| {
         let flag = match e.field.as_str() {
@@ -85,87 +91,7 @@ pub fn run(args: CheckArgs) -> Result<(), CliError> {
             "{}",
             serde_json::to_string_pretty(&result).map_err(|e| CliError::Runtime(e.to_string()))?
         ),
-        Format::Text => print!("{}", text_report(&args.study, &result)),
+        Format::Text => print!("{}", result.text(&args.study)),
     }
     Ok(())
-}
-
-fn pct(x: f64) -> String {
-    format!("{:.0}%", 100.0 * x)
-}
-
-/// The check in plain words.
-fn text_report(path: &str, c: &DesignCheck) -> String {
-    let mut out = format!(
-        "Design check of {path} (health weights {}):\n\n",
-        c.health_weight
-    );
-    out += &format!(
-        "Break-even health weight: score {:.3}, agent and simulated person {:.3}{}.\n",
-        c.scale.score,
-        c.scale.decisions,
-        if c.scale.disagrees() {
-            " (they differ)"
-        } else {
-            ""
-        }
-    );
-    out += &format!(
-        "Drone (concentration {}): a reading falls on the wrong side of 0.5 at {:.2e} of sites.\n",
-        c.drone_concentration, c.drone_wrong_side_rate
-    );
-    out += &format!("Robot's own health weight: {}.\n\n", c.robot_health_weight);
-    out += "Recommendations (RARV at threat / clear sites; wrong after the fact by true weight ";
-    out += &WEIGHT_BANDS
-        .iter()
-        .map(|(lo, hi)| format!("{lo}-{hi}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    out += "):\n";
-    for r in &c.conditions {
-        out += &format!(
-            "  {:<22} {} / {}; wrong {}\n",
-            r.strategy.label(),
-            pct(r.use_at_threats),
-            pct(r.use_at_clear),
-            r.wrong_after_the_fact
-                .iter()
-                .map(|w| w.map_or("-".into(), pct))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
-    out += &format!(
-        "\nHypotheses (adaptive ahead of both; {} simulated studies per N; power at N = {}, N for {}):\n",
-        c.replications, c.planned, c.target
-    );
-    for h in &c.hypotheses {
-        let means = h
-            .means
-            .iter()
-            .map(|m| m.map_or("-".into(), |v| format!("{v:.3}")))
-            .collect::<Vec<_>>()
-            .join(" / ");
-        let reach = if !h.in_direction {
-            "the simulated effect runs the other way".to_string()
-        } else {
-            h.n_for_target.map_or_else(
-                || format!("not reached by N = {}", h.power.last().map_or(0, |p| p.0)),
-                |n| format!("N = {n}"),
-            )
-        };
-        out += &format!(
-            "  {:<14} means {means}; power {:.2}; {reach}\n",
-            h.measure, h.power_at_planned
-        );
-    }
-    if c.warnings.is_empty() {
-        out += "\nNo problem found.\n";
-    } else {
-        out += &format!("\n{} problem(s):\n", c.warnings.len());
-        for w in &c.warnings {
-            out += &format!("  {}: {}\n", w.field, w.message);
-        }
-    }
-    out
 }

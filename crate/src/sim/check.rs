@@ -11,25 +11,37 @@
 //!   how often its recommendation is wrong after the fact for people of each weight band (judged
 //!   as the simulated person judges it: the observed outcome, the person's true weight, the
 //!   study's decision costs);
-//! - per hypothesis (the paper's: the adaptive learner ahead of each fixed agent on average
-//!   trust, end-of-mission trust, agreements and performance), the simulated means, whether
-//!   they run in the hypothesis' direction, and the **directional power**: the share of
-//!   simulated studies of N people in which both of the adaptive learner's Bonferroni pairs
-//!   reject with the adaptive learner ahead, the share in which either rejects the other way
-//!   (a sign error), and the smallest N of the grid reaching the target power.
+//! - per declared hypothesis (the study config's `hypotheses`, else the paper's:
+//!   [`crate::hypothesis`]), its simulated effect in the pilot and whether it runs the
+//!   hypothesis' way, and the **directional power**: the share of simulated studies of N people
+//!   in which the hypothesis' Bonferroni pair rejects its way (as `trustaware power` counts it),
+//!   the share rejecting the other way (a sign error), and the smallest N of the grid reaching
+//!   the target power; a hypothesis on a questionnaire measure is "not simulated";
+//! - per measure, the paper's joint claim: both of the adaptive learner's pairs rejecting with
+//!   it ahead at once (the design table of docs/planning.md);
+//! - a warning for each problem found: the study's own ([`crate::study::StudyMissions::warnings`]),
+//!   a drone practically never wrong, three agents recommending alike, a hypothesis that runs
+//!   the other way or whose target power the planned N does not reach.
+//!
+//! The browser's plan view runs the same check in shares ([`replications`] in its workers,
+//! merged with [`add_counts`], then [`pilot_summary`] and [`assemble`]); [`check`] does all of
+//! it at once, and both give the same [`DesignCheck`] for a seed.
 //!
 //! Everything is seeded; the replications are those of `trustaware power` (common random
 //! numbers: replication `r` is the pilot of seed [`super::power::replication_seed`]), so the
 //! same seed gives the same check whatever the number of threads.
+
+use std::ops::Range;
 
 #[cfg(not(target_arch = "wasm32"))]
 use rayon::prelude::*;
 use serde::Serialize;
 
 use super::pilot::{self, PilotOptions, PilotStudy, WeightDistribution};
-use super::power::{self, PersonValues, PowerSpec};
+use super::power::{self, Effect, PersonValues, PowerSpec};
 use crate::error::{FieldError, check_range};
-use crate::report::{Measure, analyze_measure};
+use crate::hypothesis::{self, Hypothesis};
+use crate::report::Measure;
 use crate::reward::{PerformanceRule, performance};
 use crate::strategy::Strategy;
 use crate::study::{CostScale, StudyWarning};
@@ -56,6 +68,9 @@ pub struct CheckSpec {
     pub preference_noise: f64,
     /// People in the one large pilot the rates and means come from.
     pub pilot_participants: usize,
+    /// The hypotheses to check (`None`: the study config's `hypotheses`, else the paper's,
+    /// [`hypothesis::paper`]).
+    pub hypotheses: Option<Vec<Hypothesis>>,
 }
 
 /// The defaults of `trustaware check` (its flags start from these): the paper's N = 24, a grid
@@ -91,6 +106,7 @@ impl CheckSpec {
         if let Some(n) = self.grid.iter().find(|&&n| n < power::MIN_PARTICIPANTS) {
             return Err(FieldError::new("grid", format!("{n} is below 3")));
         }
+        check_range("grid", self.grid[self.grid.len() - 1] as f64, 3.0, 10_000.0)?;
         check_range("replications", self.replications as f64, 1.0, 1e6)?;
         check_range("alpha", self.alpha, 1e-9, 1.0 - 1e-9)?;
         check_range("target", self.target, 1e-9, 1.0)?;
@@ -100,16 +116,41 @@ impl CheckSpec {
             3.0,
             1e5,
         )?;
+        if self.hypotheses.as_ref().is_some_and(Vec::is_empty) {
+            return Err(FieldError::new(
+                "hypotheses",
+                "needs at least one hypothesis",
+            ));
+        }
         check_range("preference_noise", self.preference_noise, 0.0, 1.0)
     }
 
-    fn designs(&self) -> Vec<usize> {
+    /// The participant counts simulated: the grid with the planned N.
+    pub fn designs(&self) -> Vec<usize> {
         let mut d = self.grid.clone();
         if !d.contains(&self.planned) {
             d.push(self.planned);
             d.sort_unstable();
         }
         d
+    }
+
+    /// The replications' settings, as `trustaware power` plays them (the hypotheses do not
+    /// change what is played).
+    fn power_spec(&self) -> PowerSpec {
+        PowerSpec {
+            participants: self.designs(),
+            replications: self.replications,
+            alpha: self.alpha,
+            targets: vec![self.target],
+            seed: self.seed,
+            health_weight: self.health_weight,
+            preference_noise: self.preference_noise,
+            population: None,
+            null: None,
+            hypotheses: hypothesis::paper(),
+            effect_participants: power::defaults::EFFECT_PARTICIPANTS,
+        }
     }
 }
 
@@ -131,9 +172,10 @@ pub struct ConditionRates {
     pub wrong_after_the_fact: Vec<Option<f64>>,
 }
 
-/// One hypothesis: the adaptive learner ahead of both fixed agents on a measure.
+/// The paper's joint claim on one measure: the adaptive learner ahead of both fixed agents at
+/// once (the design table of docs/planning.md is made of these).
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct HypothesisCheck {
+pub struct MeasureCheck {
     /// The measure ([`Measure::name`]).
     pub measure: &'static str,
     /// Its simulated means, non-learner / non-adaptive / adaptive (the pilot's people).
@@ -151,6 +193,46 @@ pub struct HypothesisCheck {
     pub n_for_target: Option<usize>,
 }
 
+/// One declared hypothesis, as the check finds it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HypothesisCheck {
+    /// The hypothesis, as written (`average_trust: adaptive > non-learner`).
+    pub hypothesis: String,
+    /// Its measure.
+    pub measure: String,
+    /// Whether the simulated people produce its measure (a questionnaire's they do not).
+    pub simulated: bool,
+    /// Its simulated effect in the pilot, `strategy - versus`, paired (`None`: not simulated).
+    pub effect: Option<Effect>,
+    /// Whether the simulated effect runs the way the hypothesis predicts.
+    pub in_direction: bool,
+    /// Directional power at each N (the hypothesis' pair rejects its way); empty when not
+    /// simulated.
+    pub power: Vec<(usize, f64)>,
+    /// The share of studies at each N where its pair rejects the other way (a sign error).
+    pub sign_errors: Vec<(usize, f64)>,
+    /// The power at the planned N (`None`: not simulated).
+    pub power_at_planned: Option<f64>,
+    /// The sign errors at the planned N.
+    pub sign_errors_at_planned: Option<f64>,
+    /// The smallest N of the grid reaching the target (`None`: not reached, or not simulated).
+    pub n_for_target: Option<usize>,
+    /// What the check says of it, in plain words.
+    pub verdict: String,
+}
+
+/// Where a check's hypotheses come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HypothesesSource {
+    /// [`CheckSpec::hypotheses`].
+    Given,
+    /// The study config's `hypotheses`.
+    Config,
+    /// The paper's: the config declares none.
+    Paper,
+}
+
 /// What the check found.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DesignCheck {
@@ -164,10 +246,16 @@ pub struct DesignCheck {
     pub robot_health_weight: f64,
     /// Per condition, in [`Strategy::ALL`] order.
     pub conditions: Vec<ConditionRates>,
-    /// The four hypotheses, in [`Measure::ALL`] order.
+    /// The declared hypotheses, in their order.
     pub hypotheses: Vec<HypothesisCheck>,
-    /// The planned N, the target and the population, as simulated.
+    /// Where they come from.
+    pub hypotheses_source: HypothesesSource,
+    /// The paper's joint claim per measure, in [`Measure::ALL`] order.
+    pub measures: Vec<MeasureCheck>,
+    /// The planned N.
     pub planned: usize,
+    /// The grid's largest N.
+    pub largest: usize,
     /// The target power.
     pub target: f64,
     /// The health weights' distribution.
@@ -182,47 +270,20 @@ fn strategy_index(s: Strategy) -> usize {
     Strategy::ALL.iter().position(|&x| x == s).unwrap_or(0)
 }
 
-/// Whether a study of `people` shows the hypothesis on `measure`: `(both adaptive pairs reject
-/// with it ahead, some pair rejects with it behind)`.
-fn directional(people: &[PersonValues], measure: usize, alpha: f64) -> (bool, bool) {
-    let m = Measure::ALL[measure];
-    let values: Vec<[Option<f64>; 3]> = people.iter().flatten().map(|p| p[measure]).collect();
-    let Ok(result) = analyze_measure(m.name().into(), m.label().into(), m.decimals(), &values)
-    else {
-        return (false, false);
-    };
-    let adaptive = Strategy::Adaptive.name();
-    let mut ahead = 0;
-    let mut behind = false;
-    for pair in result
-        .pairwise
-        .iter()
-        .filter(|p| p.a == adaptive || p.b == adaptive)
-    {
-        if pair.p_bonferroni >= alpha {
-            continue;
-        }
-        // mean_difference is mean(a - b): adaptive ahead when it is a and positive, or b and
-        // negative.
-        let adaptive_ahead = (pair.a == adaptive) == (pair.mean_difference > 0.0);
-        if adaptive_ahead {
-            ahead += 1;
-        } else {
-            behind = true;
-        }
-    }
-    (ahead == 2, behind)
+/// What the check's one large pilot gives: each condition's recommendations and each person's
+/// measures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PilotSummary {
+    /// Per condition, in [`Strategy::ALL`] order.
+    pub conditions: Vec<ConditionRates>,
+    /// Each person's measures ([`power::person_values`]).
+    pub people: Vec<PersonValues>,
 }
 
-/// Runs the check of `study` under `spec`.
-pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldError> {
-    spec.validate()?;
-    let missions = &study.missions;
-    let scale = missions.scale();
-    let sensor = missions.sensor();
-    let costs = missions.decision_costs();
-
-    // The one large pilot: rates and means.
+/// The one large pilot of `spec.pilot_participants` people (seed `spec.seed`): the
+/// recommendation rates and each person's measures.
+pub fn pilot_summary(study: &PilotStudy, spec: &CheckSpec) -> Result<PilotSummary, FieldError> {
+    let costs = study.missions.decision_costs();
     let options = PilotOptions {
         participants: spec.pilot_participants,
         seed: spec.seed,
@@ -233,7 +294,7 @@ pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldE
     let mut threat_use = [[0usize; 2]; 3];
     let mut clear_use = [[0usize; 2]; 3];
     let mut wrong = [[[0usize; 2]; WEIGHT_BANDS.len()]; 3];
-    let mut sums = [[(0.0, 0usize); 3]; 4];
+    let mut people = Vec::with_capacity(spec.pilot_participants);
     for (i, (_, order)) in study
         .orders(spec.pilot_participants)
         .into_iter()
@@ -268,16 +329,7 @@ pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldE
                 wrong[k][band][1] += 1;
             }
         }
-        if let Some(values) = power::person_values(played) {
-            for (measure, per) in values.iter().enumerate() {
-                for (k, v) in per.iter().enumerate() {
-                    if let Some(v) = v {
-                        sums[measure][k].0 += v;
-                        sums[measure][k].1 += 1;
-                    }
-                }
-            }
-        }
+        people.push(power::person_values(played));
     }
     let share = |c: [usize; 2]| {
         if c[1] > 0 {
@@ -298,84 +350,294 @@ pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldE
                 .map(|c| (c[1] > 0).then(|| share(*c)))
                 .collect(),
         })
-        .collect::<Vec<_>>();
+        .collect();
+    Ok(PilotSummary { conditions, people })
+}
 
-    // The replications: directional rejections per N and measure.
-    let designs = spec.designs();
-    let pspec = PowerSpec {
-        participants: designs.clone(),
-        replications: spec.replications,
-        alpha: spec.alpha,
-        targets: vec![spec.target],
-        seed: spec.seed,
-        health_weight: spec.health_weight,
-        preference_noise: spec.preference_noise,
-        population: None,
-        null: None,
-        hypotheses: crate::hypothesis::paper(),
-        effect_participants: power::defaults::EFFECT_PARTICIPANTS,
+/// One design's rejection counts: per measure ([`Measure::ALL`]) the replications in which
+/// each test of [`power::test_names`] rejected, each way (`[first ahead, first behind]`, as
+/// [`power::rejections`]), and last the joint claim's `[both adaptive pairs reject with it
+/// ahead, some adaptive pair rejects with it behind]`.
+pub type DesignCounts = [[[usize; 2]; 5]; 4];
+
+/// Numbers per design in [`DesignCounts`], flat (the browser's workers send them so).
+pub const PER_DESIGN: usize = 40;
+
+/// Counts per design, in [`CheckSpec::designs`] order.
+pub type CheckCounts = Vec<DesignCounts>;
+
+/// No rejection yet, for every design of `spec`.
+pub fn zero_counts(spec: &CheckSpec) -> CheckCounts {
+    vec![[[[0; 2]; 5]; 4]; spec.designs().len()]
+}
+
+/// Adds the counts `b` to `a` (the same designs).
+pub fn add_counts(a: &mut CheckCounts, b: &CheckCounts) {
+    for (x, y) in a.iter_mut().zip(b) {
+        for (xm, ym) in x.iter_mut().zip(y) {
+            for (xt, yt) in xm.iter_mut().zip(ym) {
+                for (xw, yw) in xt.iter_mut().zip(yt) {
+                    *xw += yw;
+                }
+            }
+        }
+    }
+}
+
+/// `counts` flat, design by design, measure, test, way.
+pub fn flatten(counts: &CheckCounts) -> Vec<usize> {
+    counts
+        .iter()
+        .flatten()
+        .flatten()
+        .flatten()
+        .copied()
+        .collect()
+}
+
+/// [`flatten`]'s inverse; `None` unless the numbers are whole designs.
+pub fn unflatten(flat: &[usize]) -> Option<CheckCounts> {
+    if !flat.len().is_multiple_of(PER_DESIGN) {
+        return None;
+    }
+    Some(
+        flat.chunks(PER_DESIGN)
+            .map(|d| {
+                std::array::from_fn(|m| {
+                    std::array::from_fn(|t| std::array::from_fn(|w| d[10 * m + 2 * t + w]))
+                })
+            })
+            .collect(),
+    )
+}
+
+/// The tests of `people` on `measure` at `alpha` as [`DesignCounts`]' row of one replication
+/// (a study the statistics refuse rejects nothing).
+fn measure_row(people: &[PersonValues], measure: usize, alpha: f64) -> [[usize; 2]; 5] {
+    let mut row = [[0; 2]; 5];
+    let Ok(r) = power::rejections(people, measure, alpha) else {
+        return row;
     };
-    let largest = designs[designs.len() - 1];
-    let one = |r: usize| -> Result<Vec<[(bool, bool); 4]>, FieldError> {
-        let people = power::pilot_people(study, &pspec, r, largest)?;
-        Ok(designs
-            .iter()
-            .map(|&n| std::array::from_fn(|m| directional(&people[..n], m, spec.alpha)))
-            .collect())
-    };
+    for (x, t) in row.iter_mut().zip(r) {
+        *x = t.map(usize::from);
+    }
+    // The adaptive learner is the second of both its pairs (tests 2 and 3): ahead when the
+    // pair rejects with its first behind.
+    row[4] = [
+        usize::from(r[2][1] && r[3][1]),
+        usize::from(r[2][0] || r[3][0]),
+    ];
+    row
+}
+
+/// The counts of the replications `range` (replication `r`: the pilot of
+/// [`power::replication_seed`]`(seed, r)`, as `trustaware power`'s), summed: a share of the
+/// check's work, which [`add_counts`] merges. The spec must be valid.
+pub fn replications(
+    study: &PilotStudy,
+    spec: &CheckSpec,
+    range: Range<usize>,
+) -> Result<CheckCounts, FieldError> {
+    let pspec = spec.power_spec();
+    let mut counts = zero_counts(spec);
+    for r in range {
+        add_counts(&mut counts, &replication(study, spec, &pspec, r)?);
+    }
+    Ok(counts)
+}
+
+fn replication(
+    study: &PilotStudy,
+    spec: &CheckSpec,
+    pspec: &PowerSpec,
+    r: usize,
+) -> Result<CheckCounts, FieldError> {
+    let designs = &pspec.participants;
+    let people = power::pilot_people(study, pspec, r, designs[designs.len() - 1])?;
+    Ok(designs
+        .iter()
+        .map(|&n| std::array::from_fn(|m| measure_row(&people[..n], m, spec.alpha)))
+        .collect())
+}
+
+/// Runs the check of `study` under `spec`: the pilot, the replications (in parallel on rayon's
+/// current pool natively), and [`assemble`].
+pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldError> {
+    spec.validate()?;
+    let pilot = pilot_summary(study, spec)?;
+    let pspec = spec.power_spec();
+    let one = |r: usize| replication(study, spec, &pspec, r);
     #[cfg(not(target_arch = "wasm32"))]
-    let runs: Vec<_> = (0..spec.replications)
-        .into_par_iter()
-        .map(one)
-        .collect::<Result<_, _>>()?;
+    let counts = (0..spec.replications).into_par_iter().map(one).try_reduce(
+        || zero_counts(spec),
+        |mut a, b| {
+            add_counts(&mut a, &b);
+            Ok(a)
+        },
+    )?;
     #[cfg(target_arch = "wasm32")]
-    let runs: Vec<_> = (0..spec.replications).map(one).collect::<Result<_, _>>()?;
+    let counts = (0..spec.replications).try_fold(zero_counts(spec), |mut a, r| {
+        add_counts(&mut a, &one(r)?);
+        Ok::<_, FieldError>(a)
+    })?;
+    Ok(assemble(study, spec, &pilot, &counts))
+}
 
+/// `x` as a share with two decimals.
+fn p2(x: f64) -> String {
+    format!("{x:.2}")
+}
+
+/// The check from its pilot and the counts of all `spec.replications` replications.
+pub fn assemble(
+    study: &PilotStudy,
+    spec: &CheckSpec,
+    pilot: &PilotSummary,
+    counts: &CheckCounts,
+) -> DesignCheck {
+    let missions = &study.missions;
+    let designs = spec.designs();
+    let largest = spec.grid[spec.grid.len() - 1];
     let r = spec.replications as f64;
-    let hypotheses = Measure::ALL
+    let people = &pilot.people;
+    // Per design, the share of replications counted at `pick`.
+    let rate = |pick: &dyn Fn(&DesignCounts) -> usize| -> Vec<(usize, f64)> {
+        designs
+            .iter()
+            .zip(counts)
+            .map(|(&n, c)| (n, pick(c) as f64 / r))
+            .collect()
+    };
+    let at = |curve: &[(usize, f64)], n: usize| curve.iter().find(|(x, _)| *x == n).map(|p| p.1);
+    let reached = |curve: &[(usize, f64)]| {
+        curve
+            .iter()
+            .find(|(n, p)| spec.grid.contains(n) && *p >= spec.target)
+            .map(|(n, _)| *n)
+    };
+
+    let measures = Measure::ALL
         .iter()
         .enumerate()
-        .map(|(measure, m)| {
-            let means = sums[measure].map(|(s, n)| (n > 0).then(|| s / n as f64));
-            let in_direction = matches!(means, [Some(a), Some(b), Some(c)] if c > a && c > b);
-            let rate = |pick: fn((bool, bool)) -> bool| -> Vec<(usize, f64)> {
-                designs
-                    .iter()
-                    .enumerate()
-                    .map(|(d, &n)| {
-                        let hits = runs.iter().filter(|run| pick(run[d][measure])).count();
-                        (n, hits as f64 / r)
-                    })
-                    .collect()
-            };
-            let power = rate(|(ahead, _)| ahead);
-            let sign_errors = rate(|(_, behind)| behind);
-            let at = |n: usize| power.iter().find(|(x, _)| *x == n).map_or(0.0, |p| p.1);
-            HypothesisCheck {
-                measure: m.name(),
+        .map(|(m, measure)| {
+            let mut sums = [(0.0, 0usize); 3];
+            for p in people.iter().flatten() {
+                for (k, v) in p[m].iter().enumerate() {
+                    if let Some(v) = v {
+                        sums[k].0 += v;
+                        sums[k].1 += 1;
+                    }
+                }
+            }
+            let means = sums.map(|(s, n)| (n > 0).then(|| s / n as f64));
+            let power = rate(&|c| c[m][4][0]);
+            MeasureCheck {
+                measure: measure.name(),
                 means,
-                in_direction,
-                power_at_planned: at(spec.planned),
-                n_for_target: power
-                    .iter()
-                    .find(|(n, p)| spec.grid.contains(n) && *p >= spec.target)
-                    .map(|(n, _)| *n),
+                in_direction: matches!(means, [Some(a), Some(b), Some(c)] if c > a && c > b),
+                power_at_planned: at(&power, spec.planned).unwrap_or(0.0),
+                n_for_target: reached(&power),
+                sign_errors: rate(&|c| c[m][4][1]),
                 power,
-                sign_errors,
             }
         })
         .collect::<Vec<_>>();
 
+    let (declared, source) = match (&spec.hypotheses, &study.hypotheses) {
+        (Some(h), _) => (h.clone(), HypothesesSource::Given),
+        (None, Some(h)) => (h.clone(), HypothesesSource::Config),
+        (None, None) => (hypothesis::paper(), HypothesesSource::Paper),
+    };
+    let hypotheses = declared
+        .iter()
+        .map(|h| {
+            let found = Measure::ALL
+                .iter()
+                .position(|m| m.name() == h.measure)
+                .zip(power::test_of(h));
+            let Some((m, (t, first_ahead))) = found else {
+                return HypothesisCheck {
+                    hypothesis: h.to_string(),
+                    measure: h.measure.clone(),
+                    simulated: false,
+                    effect: None,
+                    in_direction: false,
+                    power: Vec::new(),
+                    sign_errors: Vec::new(),
+                    power_at_planned: None,
+                    sign_errors_at_planned: None,
+                    n_for_target: None,
+                    verdict: "not simulated: the simulated people answer no questionnaire".into(),
+                };
+            };
+            let effect = power::pair_effect(
+                people,
+                m,
+                strategy_index(h.strategy),
+                strategy_index(h.versus),
+            );
+            let (hit, miss) = if first_ahead { (0, 1) } else { (1, 0) };
+            let power = rate(&|c| c[m][t][hit]);
+            let sign_errors = rate(&|c| c[m][t][miss]);
+            let power_at_planned = at(&power, spec.planned).unwrap_or(0.0);
+            let sign_at_planned = at(&sign_errors, spec.planned).unwrap_or(0.0);
+            let n_for_target = reached(&power);
+            let in_direction = h.predicts(effect.mean_difference);
+            let verdict = if effect.mean_difference == 0.0 {
+                format!(
+                    "no simulated difference ({} people): no N shows it",
+                    effect.people
+                )
+            } else if !in_direction {
+                format!(
+                    "the simulated effect runs the other way ({}); at N = {} {:.0}% of studies \
+                     find it significantly the other way",
+                    power::effect_words(&effect),
+                    spec.planned,
+                    100.0 * sign_at_planned
+                )
+            } else {
+                let reach = match n_for_target {
+                    Some(n) if n <= spec.planned => format!("{} reached at N = {n}", spec.target),
+                    Some(n) => format!("below {}: N = {n} reaches it", spec.target),
+                    None => format!("{} not reached by N = {largest}", spec.target),
+                };
+                format!(
+                    "power {} at N = {} ({reach}); sign errors {}; {}",
+                    p2(power_at_planned),
+                    spec.planned,
+                    p2(sign_at_planned),
+                    power::effect_words(&effect)
+                )
+            };
+            HypothesisCheck {
+                hypothesis: h.to_string(),
+                measure: h.measure.clone(),
+                simulated: true,
+                effect: Some(effect),
+                in_direction,
+                power,
+                sign_errors,
+                power_at_planned: Some(power_at_planned),
+                sign_errors_at_planned: Some(sign_at_planned),
+                n_for_target,
+                verdict,
+            }
+        })
+        .collect::<Vec<_>>();
+
+    let conditions = pilot.conditions.clone();
     let mut warnings = missions.warnings();
-    let rate = sensor.wrong_side_rate();
-    if rate < 1e-3 {
+    let sensor = missions.sensor();
+    let wrong_side = sensor.wrong_side_rate();
+    if wrong_side < 1e-3 {
         warnings.push(StudyWarning {
             field: "mission.drone_concentration".into(),
             message: format!(
                 "the drone is practically never wrong: a reading falls on the wrong side of 0.5 \
                  at {:.1e} of sites (concentration {}), so instructions saying it can be wrong \
                  are not true in practice; lower mission.drone_concentration (8 gives {:.1}%)",
-                rate,
+                wrong_side,
                 missions.mission.drone_concentration,
                 100.0
                     * crate::threat::SensorParams::from_concentration(8.0)
@@ -411,46 +673,195 @@ pub fn check(study: &PilotStudy, spec: &CheckSpec) -> Result<DesignCheck, FieldE
             ),
         });
     }
-    for h in &hypotheses {
-        if !h.in_direction {
-            warnings.push(StudyWarning {
-                field: "agent".into(),
-                message: format!(
-                    "{}: the simulated adaptive learner is not ahead of both fixed agents \
-                     (means {}): the hypothesis runs the other way in this design",
-                    h.measure,
-                    h.means
-                        .iter()
-                        .map(|m| m.map_or("-".into(), |v| format!("{v:.3}")))
-                        .collect::<Vec<_>>()
-                        .join(" / ")
+    for (i, h) in hypotheses.iter().enumerate().filter(|(_, h)| h.simulated) {
+        let field = match source {
+            HypothesesSource::Paper => "hypotheses".to_string(),
+            _ => format!("hypotheses[{i}]"),
+        };
+        let effect = h
+            .effect
+            .as_ref()
+            .map_or_else(String::new, power::effect_words);
+        let planned = h.power_at_planned.unwrap_or(0.0);
+        let (field, message) = if !h.in_direction {
+            (
+                field,
+                format!(
+                    "`{}`: the simulated effect runs the other way ({effect}): in this design \
+                     the hypothesis would not be supported, and {:.0}% of studies of N = {} \
+                     find it significantly the other way",
+                    h.hypothesis,
+                    100.0 * h.sign_errors_at_planned.unwrap_or(0.0),
+                    spec.planned
                 ),
-            });
-        } else if h.n_for_target.is_none() {
-            warnings.push(StudyWarning {
-                field: "participants".into(),
-                message: format!(
-                    "{}: power {} not reached by N = {}",
-                    h.measure,
-                    spec.target,
-                    spec.grid[spec.grid.len() - 1]
+            )
+        } else {
+            match h.n_for_target {
+                Some(n) if n <= spec.planned => continue,
+                Some(n) => (
+                    "participants".to_string(),
+                    format!(
+                        "`{}`: power {} at the planned N = {}, below the target {}: N = {n} \
+                         reaches it; {effect}",
+                        h.hypothesis,
+                        p2(planned),
+                        spec.planned,
+                        spec.target
+                    ),
                 ),
-            });
-        }
+                None => (
+                    "participants".to_string(),
+                    format!(
+                        "`{}`: power {} not reached by N = {largest}, {} at the planned \
+                         N = {}; {effect}",
+                        h.hypothesis,
+                        spec.target,
+                        p2(planned),
+                        spec.planned
+                    ),
+                ),
+            }
+        };
+        warnings.push(StudyWarning { field, message });
     }
-    Ok(DesignCheck {
-        scale,
-        drone_wrong_side_rate: rate,
+    DesignCheck {
+        scale: missions.scale(),
+        drone_wrong_side_rate: wrong_side,
         drone_concentration: missions.mission.drone_concentration,
         robot_health_weight: missions.agent.robot_health_weight,
         conditions,
         hypotheses,
+        hypotheses_source: source,
+        measures,
         planned: spec.planned,
+        largest,
         target: spec.target,
         health_weight: spec.health_weight.text(),
         replications: spec.replications,
         warnings,
-    })
+    }
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.0}%", 100.0 * x)
+}
+
+impl DesignCheck {
+    /// The check in plain words, as `trustaware check` prints it and the plan view shows it
+    /// (`name`: the study's file or name), one line per element.
+    pub fn text_lines(&self, name: &str) -> Vec<String> {
+        let mut out = vec![
+            format!(
+                "Design check of {name} (health weights {}):",
+                self.health_weight
+            ),
+            String::new(),
+        ];
+        out.push(format!(
+            "Break-even health weight: score {:.3}, agent and simulated person {:.3}{}.",
+            self.scale.score,
+            self.scale.decisions,
+            if self.scale.disagrees() {
+                " (they differ)"
+            } else {
+                ""
+            }
+        ));
+        out.push(format!(
+            "Drone (concentration {}): a reading falls on the wrong side of 0.5 at {:.2e} of sites.",
+            self.drone_concentration, self.drone_wrong_side_rate
+        ));
+        out.push(format!(
+            "Robot's own health weight: {}.",
+            self.robot_health_weight
+        ));
+        out.push(String::new());
+        out.push(format!(
+            "Recommendations (RARV at threat / clear sites; wrong after the fact by true weight {}):",
+            WEIGHT_BANDS
+                .iter()
+                .map(|(lo, hi)| format!("{lo}-{hi}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        for r in &self.conditions {
+            out.push(format!(
+                "  {:<22} {} / {}; wrong {}",
+                r.strategy.label(),
+                pct(r.use_at_threats),
+                pct(r.use_at_clear),
+                r.wrong_after_the_fact
+                    .iter()
+                    .map(|w| w.map_or("-".into(), pct))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        out.push(String::new());
+        out.push(format!(
+            "Hypotheses ({}; a pair counts only when it rejects in the hypothesis' direction; {} \
+             simulated studies per N; the effect from the pilot's people):",
+            match self.hypotheses_source {
+                HypothesesSource::Given => "as given",
+                HypothesesSource::Config => "the study config's",
+                HypothesesSource::Paper => "the paper's: the study config declares none",
+            },
+            self.replications
+        ));
+        let width = self
+            .hypotheses
+            .iter()
+            .map(|h| h.hypothesis.len())
+            .max()
+            .unwrap_or(0);
+        for h in &self.hypotheses {
+            out.push(format!("  {:<width$}  {}", h.hypothesis, h.verdict));
+        }
+        out.push(String::new());
+        out.push(format!(
+            "The adaptive learner ahead of both fixed agents at once (both pairs reject; power at \
+             N = {}, N for {}):",
+            self.planned, self.target
+        ));
+        for h in &self.measures {
+            let means = h
+                .means
+                .iter()
+                .map(|m| m.map_or("-".into(), |v| format!("{v:.3}")))
+                .collect::<Vec<_>>()
+                .join(" / ");
+            let reach = if !h.in_direction {
+                "the simulated effect runs the other way".to_string()
+            } else {
+                h.n_for_target.map_or_else(
+                    || format!("not reached by N = {}", self.largest),
+                    |n| format!("N = {n}"),
+                )
+            };
+            out.push(format!(
+                "  {:<14} means {means}; power {:.2}; {reach}",
+                h.measure, h.power_at_planned
+            ));
+        }
+        out.push(String::new());
+        if self.warnings.is_empty() {
+            out.push("No problem found.".into());
+        } else {
+            out.push(format!("{} problem(s):", self.warnings.len()));
+            for w in &self.warnings {
+                out.push(format!("  {}: {}", w.field, w.message));
+            }
+        }
+        out
+    }
+
+    /// [`DesignCheck::text_lines`], each ended by a newline.
+    pub fn text(&self, name: &str) -> String {
+        self.text_lines(name)
+            .into_iter()
+            .map(|l| l + "\n")
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -477,6 +888,7 @@ mod tests {
             health_weight: w,
             preference_noise: 0.05,
             pilot_participants: 6,
+            hypotheses: None,
         }
     }
 
@@ -514,7 +926,8 @@ mod tests {
     }
 
     /// Directional counting: a study where the adaptive learner is far ahead rejects in its
-    /// direction; the same values mirrored reject the other way, a sign error.
+    /// direction on both its pairs (the joint claim holds); the same values mirrored reject the
+    /// other way, a sign error.
     #[test]
     fn a_pair_counts_only_in_its_direction() {
         let people: Vec<PersonValues> = (0..12)
@@ -524,12 +937,31 @@ mod tests {
                 Some([v; 4])
             })
             .collect();
-        assert_eq!(directional(&people, 0, 0.05), (true, false));
+        let row = measure_row(&people, 0, 0.05);
+        // non-learner vs adaptive and non-adaptive vs adaptive: rejected, first behind.
+        assert_eq!((row[2], row[3], row[4]), ([0, 1], [0, 1], [1, 0]));
         let mirrored: Vec<PersonValues> = people
             .iter()
             .map(|p| p.map(|m| m.map(|v| [v[2], v[1], v[0]])))
             .collect();
-        assert_eq!(directional(&mirrored, 0, 0.05), (false, true));
+        let row = measure_row(&mirrored, 0, 0.05);
+        assert_eq!(row[4], [0, 1]);
+        // Flat and back.
+        let counts = vec![[row; 4], [[[7, 8]; 5]; 4]];
+        assert_eq!(unflatten(&flatten(&counts)), Some(counts));
+        assert_eq!(unflatten(&[0; PER_DESIGN + 1]), None);
+    }
+
+    /// The check made in shares (the browser's way) is the check made at once.
+    #[test]
+    fn shares_make_the_same_check() {
+        let s = spec(WeightDistribution::Uniform);
+        let st = study(0.5);
+        let whole = check(&st, &s).unwrap();
+        let mut counts = replications(&st, &s, 3..4).unwrap();
+        add_counts(&mut counts, &replications(&st, &s, 0..3).unwrap());
+        let parts = assemble(&st, &s, &pilot_summary(&st, &s).unwrap(), &counts);
+        assert_eq!(parts, whole);
     }
 
     /// The same seed gives the same check; bad settings are refused by name.
@@ -541,13 +973,26 @@ mod tests {
         // 2 of 100 health against 30 of the test's 10,000 s: 2 and 0.3 points.
         assert!((a.scale.score - 0.3 / 2.3).abs() < 1e-12);
         assert!((a.scale.decisions - a.scale.score).abs() < 1e-12);
-        assert_eq!(a.hypotheses.len(), 4);
-        for h in &a.hypotheses {
+        assert_eq!(a.measures.len(), 4);
+        for h in &a.measures {
             assert!((0.0..=1.0).contains(&h.power_at_planned));
         }
+        // No hypotheses in the config: the paper's fourteen, the eight simulated with a power.
+        assert_eq!(a.hypotheses_source, HypothesesSource::Paper);
+        assert_eq!(a.hypotheses.len(), 14);
+        assert_eq!(
+            a.hypotheses
+                .iter()
+                .filter(|h| h.power_at_planned.is_some())
+                .count(),
+            8
+        );
         let mut bad = s.clone();
         bad.grid = vec![12, 6];
         assert_eq!(check(&study(0.5), &bad).unwrap_err().field, "grid");
+        let mut bad = s.clone();
+        bad.hypotheses = Some(Vec::new());
+        assert_eq!(check(&study(0.5), &bad).unwrap_err().field, "hypotheses");
         let mut bad = s;
         bad.target = 1.5;
         assert_eq!(check(&study(0.5), &bad).unwrap_err().field, "target");

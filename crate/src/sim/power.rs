@@ -410,27 +410,29 @@ pub type Effects = [[Effect; 3]; 4];
 
 /// The pairs' effects among `people`.
 pub fn effects(people: &[PersonValues]) -> Effects {
-    std::array::from_fn(|measure| {
-        PAIRS.map(|(a, b)| {
-            let d: Vec<f64> = people
-                .iter()
-                .flatten()
-                .filter_map(|p| Some(p[measure][a]? - p[measure][b]?))
-                .collect();
-            let n = d.len() as f64;
-            let mean = d.iter().sum::<f64>() / n.max(1.0);
-            let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-            let dz = (d.len() >= 2 && sd > 0.0).then(|| mean / sd);
-            let se = dz.map(|dz| (1.0 / n + dz * dz / (2.0 * n)).sqrt());
-            Effect {
-                people: d.len(),
-                mean_difference: mean,
-                effect_size: dz,
-                effect_size_low: dz.zip(se).map(|(dz, se)| dz - 1.96 * se),
-                effect_size_high: dz.zip(se).map(|(dz, se)| dz + 1.96 * se),
-            }
-        })
-    })
+    std::array::from_fn(|measure| PAIRS.map(|(a, b)| pair_effect(people, measure, a, b)))
+}
+
+/// The effect `a - b` (indices in [`Strategy::ALL`]) on `measure` (index in [`Measure::ALL`])
+/// among the people with both values.
+pub fn pair_effect(people: &[PersonValues], measure: usize, a: usize, b: usize) -> Effect {
+    let d: Vec<f64> = people
+        .iter()
+        .flatten()
+        .filter_map(|p| Some(p[measure][a]? - p[measure][b]?))
+        .collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n.max(1.0);
+    let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let dz = (d.len() >= 2 && sd > 0.0).then(|| mean / sd);
+    let se = dz.map(|dz| (1.0 / n + dz * dz / (2.0 * n)).sqrt());
+    Effect {
+        people: d.len(),
+        mean_difference: mean,
+        effect_size: dz,
+        effect_size_low: dz.zip(se).map(|(dz, se)| dz - 1.96 * se),
+        effect_size_high: dz.zip(se).map(|(dz, se)| dz + 1.96 * se),
+    }
 }
 
 /// The counts of replication `r`, its people `sample(r, largest N)`.
@@ -657,8 +659,9 @@ pub struct PowerEstimate {
 /// The pair (`a`, `b`: indices in [`Strategy::ALL`]) of test `t` (1-3) of [`test_names`].
 const PAIRS: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
 
-/// The test (1-3) deciding `h` and whether `h` predicts its first strategy ahead.
-fn test_of(h: &Hypothesis) -> Option<(usize, bool)> {
+/// The test (1-3, in [`test_names`] order) deciding `h` and whether `h` predicts that pair's
+/// first strategy ahead (the design check counts a hypothesis' pair by it too).
+pub fn test_of(h: &Hypothesis) -> Option<(usize, bool)> {
     let (a, b) = (strategy_index(h.strategy), strategy_index(h.versus));
     PAIRS
         .iter()
@@ -689,8 +692,8 @@ fn fixed(x: f64, decimals: usize) -> String {
     }
 }
 
-/// `d_z = 0.61 (0.53 to 0.69)`.
-fn effect_words(e: &Effect) -> String {
+/// `d_z = 0.61 (95% MC interval 0.53 to 0.69)`, or the mean difference without a `d_z`.
+pub fn effect_words(e: &Effect) -> String {
     match (e.effect_size, e.effect_size_low, e.effect_size_high) {
         (Some(d), Some(lo), Some(hi)) => format!(
             "d_z = {} (95% MC interval {} to {})",

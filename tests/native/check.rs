@@ -1,0 +1,240 @@
+//! `trustaware check`, the design check (docs/planning.md, "The design check"): it checks the
+//! study config's own `hypotheses` (else the paper's), each with its direction, power and
+//! warnings; a bad hypothesis exits 2 naming its entry, with nothing on stdout.
+
+use serde_json::Value;
+
+use crate::support::run;
+
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+
+/// A small check: few people and replications, so the debug binary is quick.
+const QUICK: [&str; 10] = [
+    "--participants",
+    "6",
+    "--grid",
+    "6,12",
+    "--replications",
+    "4",
+    "--pilot-participants",
+    "60",
+    "--seed",
+    "3",
+];
+
+fn config_with(hypotheses: Value) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("trustaware-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut config: Value = serde_json::from_str(&std::fs::read_to_string(STUDY).unwrap()).unwrap();
+    config["hypotheses"] = hypotheses;
+    let file = dir.join(format!(
+        "study-{}.json",
+        config["hypotheses"].to_string().len()
+    ));
+    std::fs::write(&file, config.to_string()).unwrap();
+    file
+}
+
+fn check_json(study: &str, extra: &[&str]) -> Value {
+    let (code, out, err) = run(
+        &[
+            &["check", "--study", study, "--format", "json"],
+            &QUICK[..],
+            extra,
+        ]
+        .concat(),
+        "",
+    );
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+/// The config's hypotheses are the ones checked, in their order and no others; one that the
+/// simulated study runs against (the default's adaptive learner performs best, so "the
+/// non-learner performs better" runs the other way) gets a warning naming its entry, and the
+/// text says the same in words.
+#[test]
+fn the_config_hypotheses_are_checked() {
+    let study = config_with(serde_json::json!([
+        "end_trust: adaptive > non-adaptive",
+        "performance: non-learner > adaptive",
+        "workload: adaptive < non-learner"
+    ]));
+    let study = study.to_str().unwrap();
+    let c = check_json(study, &[]);
+    assert_eq!(c["hypotheses_source"], "config");
+    let hs = c["hypotheses"].as_array().unwrap();
+    let names: Vec<&str> = hs
+        .iter()
+        .map(|h| h["hypothesis"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "end_trust: adaptive > non-adaptive",
+            "performance: non-learner > adaptive",
+            "workload: adaptive < non-learner"
+        ]
+    );
+    // The first runs its way in the pilot, the second the other way: the effect is
+    // `strategy - versus` of each.
+    let diff = |h: &Value| h["effect"]["mean_difference"].as_f64().unwrap();
+    assert!(
+        diff(&hs[0]) > 0.0 && hs[0]["in_direction"] == true,
+        "{}",
+        hs[0]
+    );
+    assert!(
+        diff(&hs[1]) < 0.0 && hs[1]["in_direction"] == false,
+        "{}",
+        hs[1]
+    );
+    // The third is a questionnaire's: not simulated, no power.
+    assert_eq!(hs[2]["simulated"], false);
+    assert!(hs[2]["power_at_planned"].is_null());
+    // Power and sign errors at each N of the grid, and the planned one, are shares of 4.
+    for h in &hs[..2] {
+        let ns: Vec<u64> = h["power"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p[0].as_u64().unwrap())
+            .collect();
+        assert_eq!(ns, [6, 12]);
+        for p in h["power"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .chain(h["sign_errors"].as_array().unwrap())
+        {
+            let x = p[1].as_f64().unwrap() * 4.0;
+            assert!(
+                (x - x.round()).abs() < 1e-12 && (0.0..=4.0).contains(&x),
+                "{p}"
+            );
+        }
+    }
+    let warnings = c["warnings"].as_array().unwrap();
+    let other_way: Vec<&Value> = warnings
+        .iter()
+        .filter(|w| {
+            w["message"]
+                .as_str()
+                .unwrap()
+                .contains("runs the other way")
+        })
+        .collect();
+    assert_eq!(other_way.len(), 1, "{warnings:?}");
+    assert_eq!(other_way[0]["field"], "hypotheses[1]");
+    assert!(
+        other_way[0]["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("`performance: non-learner > adaptive`"),
+        "{}",
+        other_way[0]
+    );
+    // No warning names a hypothesis the config does not declare.
+    for w in warnings {
+        let m = w["message"].as_str().unwrap();
+        assert!(
+            !m.contains("average_trust") && !m.contains("agreements"),
+            "{m}"
+        );
+    }
+    // The text: one line per declared hypothesis, with its verdict, and the warnings.
+    let (code, out, err) = run(&[&["check", "--study", study], &QUICK[..]].concat(), "");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Hypotheses (the study config's;"), "{out}");
+    assert!(
+        out.contains(
+            "\n  performance: non-learner > adaptive  the simulated effect runs the other way"
+        ),
+        "{out}"
+    );
+    assert!(
+        out.contains("\n  workload: adaptive < non-learner     not simulated"),
+        "{out}"
+    );
+    assert!(!out.contains("\n  average_trust: adaptive"), "{out}");
+    assert!(
+        out.contains("\n  hypotheses[1]: `performance: non-learner > adaptive`"),
+        "{out}"
+    );
+}
+
+/// Without `hypotheses` the paper's fourteen are checked; a target no N of the grid reaches
+/// gets a warning per simulated hypothesis that runs its way, naming the grid's end.
+#[test]
+fn without_hypotheses_the_papers_and_unreached_targets_are_warned() {
+    let c = check_json(STUDY, &["--target", "1"]);
+    assert_eq!(c["hypotheses_source"], "paper");
+    let hs = c["hypotheses"].as_array().unwrap();
+    assert_eq!(hs.len(), 14);
+    let expected: Vec<String> = trustaware::hypothesis::paper()
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    let got: Vec<&str> = hs
+        .iter()
+        .map(|h| h["hypothesis"].as_str().unwrap())
+        .collect();
+    assert_eq!(got, expected);
+    let unreached: Vec<&Value> = hs
+        .iter()
+        .filter(|h| {
+            h["simulated"] == true && h["in_direction"] == true && h["n_for_target"].is_null()
+        })
+        .collect();
+    assert!(
+        !unreached.is_empty(),
+        "4 replications of 12 people rarely all reject"
+    );
+    let warned = c["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| {
+            w["field"] == "participants"
+                && w["message"]
+                    .as_str()
+                    .unwrap()
+                    .contains("not reached by N = 12")
+        })
+        .count();
+    assert_eq!(warned, unreached.len());
+    // Its joint claim per measure is still there, four measures.
+    assert_eq!(c["measures"].as_array().unwrap().len(), 4);
+}
+
+/// A hypothesis naming an unknown measure (or malformed) is refused naming its entry, exit 2,
+/// nothing on stdout.
+#[test]
+fn a_bad_hypothesis_is_refused_by_its_entry() {
+    for (entry, needle) in [
+        (
+            serde_json::json!([
+                "end_trust: adaptive > non-adaptive",
+                "trust: adaptive > non-learner"
+            ]),
+            "unknown measure `trust`",
+        ),
+        (
+            serde_json::json!(["agreements: adaptive > robot"]),
+            "unknown strategy `robot`",
+        ),
+    ] {
+        let index = entry.as_array().unwrap().len() - 1;
+        let study = config_with(entry);
+        let (code, out, err) = run(
+            &[&["check", "--study", study.to_str().unwrap()], &QUICK[..]].concat(),
+            "",
+        );
+        assert_eq!(code, 2, "{err}");
+        assert!(out.is_empty(), "{out}");
+        assert!(
+            err.contains(&format!("hypotheses[{index}]")) && err.contains(needle),
+            "{err}"
+        );
+    }
+}
