@@ -3,11 +3,13 @@
 //! --features analysis`): a sweep run in chunks gives the native numbers
 //! (`tests/fixtures/seeded-sweep.json`), and a power analysis run in ranges of replications and
 //! merged writes `trustaware power`'s CSV byte for byte (`tests/fixtures/power-small.csv`);
+//! a design check run in ranges is `trustaware check`'s, its JSON bit for bit and its text
+//! line for line (`tests/fixtures/check-small.json`, `.txt`), of the config's hypotheses;
 //! an export read in chunks (`ExportFile`) is the same report as its whole text.
 #![cfg(all(target_arch = "wasm32", feature = "analysis"))]
 
 use serde_json::{Value, json};
-use trustaware::wasm_analysis::{ExportFile, PowerPlan, Simulation, analyze_export};
+use trustaware::wasm_analysis::{CheckPlan, ExportFile, PowerPlan, Simulation, analyze_export};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::*;
 
@@ -124,6 +126,90 @@ fn power_plan_counts_its_hypotheses_direction() {
         json!("agreements: non-learner > adaptive")
     );
     assert_eq!(agreements[3]["hypothesis"], Value::Null);
+}
+
+/// `trustaware check --study ../web/studies/default.json --participants 9 --grid 9,15
+/// --replications 4 --pilot-participants 30 --seed 2` (from `crate/`; tests/native/check.rs
+/// re-makes both fixtures with the binary) is tests/fixtures/check-small.json and `.txt`: the
+/// plan run in two uneven ranges, merged in the other order, gives that check bit for bit and
+/// that text line for line; before the last range it refuses to report, and a range twice is
+/// refused.
+#[wasm_bindgen_test]
+fn check_plan_in_ranges_is_the_clis_check() {
+    let options = json!({
+        "participants": 9, "grid": "9,15", "replications": 4, "alpha": 0.05, "target": 0.8,
+        "seed": 2, "health_weight": "uniform", "pilot_participants": 30
+    });
+    let mut plan = CheckPlan::new(STUDY, js(&options)).unwrap();
+    let late = plan.run_replications(1, 4).unwrap();
+    let early = plan.run_replications(0, 1).unwrap();
+    assert_eq!(late.len(), 2 * 40, "two designs, 40 counts each");
+    plan.add(1, 4, &late).unwrap();
+    assert!(message(plan.report("x").err().unwrap()).contains("3 of 4"));
+    assert!(message(plan.add(3, 4, &early).err().unwrap()).contains("counted already"));
+    plan.add(0, 1, &early).unwrap();
+    assert_eq!(plan.done(), 4);
+    let report = rs(&plan.report("../web/studies/default.json").unwrap());
+    let native: Value = serde_json::from_str(include_str!("../fixtures/check-small.json")).unwrap();
+    close("check", &report["check"], &native);
+    let lines: Vec<&str> = report["text"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap())
+        .collect();
+    let cli: Vec<&str> = include_str!("../fixtures/check-small.txt")
+        .lines()
+        .collect();
+    assert_eq!(lines, cli);
+    assert!(!report["check"]["warnings"].as_array().unwrap().is_empty());
+}
+
+/// A config's own hypotheses are the ones the plan checks; a bad one throws naming its entry
+/// under `study`, a bad grid names `grid`.
+#[wasm_bindgen_test]
+fn check_plan_checks_the_config_hypotheses() {
+    let options = json!({
+        "participants": 6, "grid": "6", "replications": 1, "alpha": 0.05, "target": 0.8,
+        "seed": 2, "health_weight": "uniform", "pilot_participants": 12
+    });
+    let mut config: Value = serde_json::from_str(STUDY).unwrap();
+    config["hypotheses"] = json!(["agreements: non-learner > adaptive"]);
+    let mut plan = CheckPlan::new(&config.to_string(), js(&options)).unwrap();
+    let counts = plan.run_replications(0, 1).unwrap();
+    plan.add(0, 1, &counts).unwrap();
+    let report = rs(&plan.report("mine.json").unwrap());
+    let check = &report["check"];
+    assert_eq!(check["hypotheses_source"], json!("config"));
+    let hypotheses = check["hypotheses"].as_array().unwrap();
+    assert_eq!(hypotheses.len(), 1);
+    assert_eq!(
+        hypotheses[0]["hypothesis"],
+        json!("agreements: non-learner > adaptive")
+    );
+    assert_eq!(
+        report["text"][0],
+        json!("Design check of mine.json (health weights uniform):")
+    );
+    config["hypotheses"] = json!([
+        "agreements: adaptive > non-learner",
+        "trust: adaptive > non-learner"
+    ]);
+    let e = CheckPlan::new(&config.to_string(), js(&options))
+        .err()
+        .unwrap();
+    let field = js_sys::Reflect::get(&e, &"field".into())
+        .unwrap()
+        .as_string();
+    assert_eq!(field.as_deref(), Some("study.hypotheses[1]"));
+    assert!(message(e).contains("unknown measure `trust`"));
+    let mut bad = options.clone();
+    bad["grid"] = json!("12,6");
+    let e = CheckPlan::new(STUDY, js(&bad)).err().unwrap();
+    let field = js_sys::Reflect::get(&e, &"field".into())
+        .unwrap()
+        .as_string();
+    assert_eq!(field.as_deref(), Some("grid"));
 }
 
 /// A one-session export whose participant id has multi-byte UTF-8 characters.

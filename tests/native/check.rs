@@ -238,3 +238,31 @@ fn a_bad_hypothesis_is_refused_by_its_entry() {
         );
     }
 }
+
+/// The browser suite's fixtures (tests/browser/analysis.rs, `check_plan_in_ranges_is_the_clis_check`)
+/// are this binary's check, JSON and text: re-made here, so they cannot drift from the CLI.
+#[test]
+fn the_browser_fixtures_are_the_binarys_check() {
+    let args = [
+        "check",
+        "--study",
+        "../web/studies/default.json",
+        "--participants",
+        "9",
+        "--grid",
+        "9,15",
+        "--replications",
+        "4",
+        "--pilot-participants",
+        "30",
+        "--seed",
+        "2",
+    ];
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/");
+    for (format, file) in [("json", "check-small.json"), ("text", "check-small.txt")] {
+        let (code, out, err) = run(&[&args[..], &["--format", format]].concat(), "");
+        assert_eq!(code, 0, "{err}");
+        let pinned = std::fs::read_to_string(format!("{fixtures}{file}")).unwrap();
+        assert_eq!(out, pinned, "tests/fixtures/{file}");
+    }
+}

@@ -2,27 +2,39 @@
 // power`, docs/planning.md) run in the page's workers (runner.js's runPower). The core decides
 // everything: the grid syntax, the checks, the seeds, the tests, the merged counts, the CSV
 // and SVG (the analysis module's PowerPlan); this module reads the form and the URL, and renders
-// the core's estimate as tables.
-import { powerDefaults, strategies } from '../pkg-analysis/analysis.js';
-import { runPower, Cancelled } from './runner.js';
+// the core's estimate as tables. Its design check panel runs `trustaware check` the same way
+// (runner.js's runCheck, the analysis module's CheckPlan) and shows the core's report: its text
+// lines and its warnings, as the core words them.
+import { checkDefaults, powerDefaults, strategies } from '../pkg-analysis/analysis.js';
+import { runCheck, runPower, Cancelled } from './runner.js';
 import { download, formatSeconds, markView } from './view.js';
 
 const $ = (id) => document.getElementById(id);
 
-/** The form's starting values: the default study, as designed, with the CLI's defaults (`trustaware power --help`, from the core). */
-export const planDefaults = () => ({ study: 'default', ...powerDefaults(), null: '' });
+/** The design check's own settings (the rest are the power form's), `check_` in the URL. */
+const CHECK_TEXT = ['grid'];
+const CHECK_NUMBER = ['participants', 'replications', 'target', 'seed'];
+const CHECK_KEYS = [...CHECK_TEXT, ...CHECK_NUMBER];
+
+/** The form's starting values: the default study, as designed, with the CLI's defaults (`trustaware power --help` and `trustaware check --help`, from the core). */
+export const planDefaults = () => {
+  const c = checkDefaults();
+  return { study: 'default', ...powerDefaults(), null: '', check: Object.fromEntries(CHECK_KEYS.map((k) => [k, c[k]])) };
+};
 const TEXT = ['participants', 'targets', 'health_weight'];
 const NUMBER = ['replications', 'alpha', 'seed', 'preference_noise'];
 const KEYS = ['study', ...TEXT, ...NUMBER, 'null'];
 
 let running = null;
 let finished = null; // { plan, settings }
+let checking = null;
 
-/** Settings from a query string (`?view=plan&participants=...`), the defaults for the rest. */
+/** Settings from a query string (`?view=plan&participants=...&check_grid=...`), the defaults for the rest. */
 export function planFromQuery(search) {
   const q = new URLSearchParams(search);
   const s = planDefaults();
   for (const k of KEYS) if (q.has(k)) s[k] = NUMBER.includes(k) ? Number(q.get(k)) : q.get(k);
+  for (const k of CHECK_KEYS) if (q.has(`check_${k}`)) s.check[k] = CHECK_NUMBER.includes(k) ? Number(q.get(`check_${k}`)) : q.get(`check_${k}`);
   return s;
 }
 
@@ -30,7 +42,24 @@ export function planFromQuery(search) {
 export function planQuery(s) {
   const q = new URLSearchParams({ view: 'plan' });
   for (const k of KEYS) q.set(k, String(s[k]));
+  for (const k of CHECK_KEYS) q.set(`check_${k}`, String(s.check[k]));
   return q.toString();
+}
+
+/** The CheckPlan options of settings `s`: the check's own, with the study's alpha and health weight. */
+function checkOptions(s) {
+  return {
+    participants: s.check.participants, grid: s.check.grid, replications: s.check.replications,
+    alpha: s.alpha, target: s.check.target, seed: s.check.seed, health_weight: s.health_weight,
+  };
+}
+
+/** The same check as a command line. */
+function checkCommand(s) {
+  const study = s.study === 'file' ? 'YOUR-STUDY.json' : `web/studies/${s.study}.json`;
+  return `trustaware check --study ${study} --participants ${s.check.participants} --grid ${s.check.grid} `
+    + `--replications ${s.check.replications} --alpha ${s.alpha} --target ${s.check.target} --seed ${s.check.seed} `
+    + `--health-weight ${s.health_weight}`;
 }
 
 /** The PowerPlan options of settings `s`. */
@@ -56,12 +85,16 @@ function fill(s) {
   $('plan-study').value = s.study;
   $('plan-file').disabled = s.study !== 'file';
   for (const k of [...TEXT, ...NUMBER, 'null']) $(`plan-${k}`).value = String(s[k]);
+  for (const k of CHECK_KEYS) $(`check-${k}`).value = String(s.check[k]);
 }
 
 function read() {
   const s = { study: $('plan-study').value, null: $('plan-null').value };
   for (const k of TEXT) s[k] = $(`plan-${k}`).value.trim();
   for (const k of NUMBER) s[k] = $(`plan-${k}`).value.trim() === '' ? NaN : Number($(`plan-${k}`).value);
+  s.check = {};
+  for (const k of CHECK_TEXT) s.check[k] = $(`check-${k}`).value.trim();
+  for (const k of CHECK_NUMBER) s.check[k] = $(`check-${k}`).value.trim() === '' ? NaN : Number($(`check-${k}`).value);
   return s;
 }
 
@@ -70,6 +103,7 @@ function sync() {
   $('plan-file').disabled = s.study !== 'file';
   history.replaceState(null, '', `?${planQuery(s)}`);
   $('plan-cli').textContent = cliCommand(s);
+  $('check-cli').textContent = checkCommand(s);
   const share = new URL(location.href);
   share.search = `${planQuery(s)}&run=1`;
   $('plan-share').href = share.toString();
@@ -207,6 +241,87 @@ async function run() {
   }
 }
 
+function setCheckStatus(state, message) {
+  $('check-status').dataset.state = state;
+  $('check-status').textContent = message;
+}
+
+function setChecking(on) {
+  $('check-run').disabled = on;
+  $('check-cancel').disabled = !on;
+  $('check-form').setAttribute('aria-busy', String(on));
+}
+
+/** A bad setting of the check: its input marked (the check's own, or the power form's it shares). */
+function showCheckError(field, message) {
+  for (const el of document.querySelectorAll('#check-form [aria-invalid="true"], #plan-form [aria-invalid="true"]')) el.removeAttribute('aria-invalid');
+  $('check-error').textContent = message ?? '';
+  if (!field || !message) return;
+  const top = field.split('.')[0].replace(/\[.*$/, '');
+  const id = top === 'study' || top === 'file' ? 'plan-study' : CHECK_KEYS.includes(top) ? `check-${top}` : `plan-${top}`;
+  const input = $(id);
+  if (input) {
+    input.setAttribute('aria-invalid', 'true');
+    input.focus();
+  }
+}
+
+/** The core's check: its warnings as a list (field and sentence), its text lines as they are. */
+function showCheck(check, text) {
+  const list = $('check-warnings');
+  list.replaceChildren();
+  for (const w of check.warnings) {
+    const li = document.createElement('li');
+    li.dataset.field = w.field;
+    const code = document.createElement('code');
+    code.textContent = w.field;
+    li.append(code, `: ${w.message}`);
+    list.append(li);
+  }
+  if (check.warnings.length === 0) list.append(Object.assign(document.createElement('li'), { textContent: 'None.' }));
+  $('check-report').textContent = text.join('\n');
+  $('check-results').hidden = false;
+}
+
+async function runDesignCheck() {
+  if (checking) return;
+  const s = sync();
+  showCheckError(null, null);
+  $('check-results').hidden = true;
+  setChecking(true);
+  setCheckStatus('running', 'Starting the workers…');
+  const started = performance.now();
+  let plan = null;
+  try {
+    const name = s.study === 'file' ? ($('plan-file').files?.[0]?.name ?? 'your study') : `studies/${s.study}.json`;
+    checking = runCheck(await studyText(s), checkOptions(s), {
+      onProgress: (p) => {
+        $('check-progress').max = p.total;
+        $('check-progress').value = p.done;
+        const left = Number.isFinite(p.remainingMs) ? `, about ${formatSeconds(p.remainingMs)} left` : '';
+        setCheckStatus('running', `Running ${p.total} simulated studies per N on ${p.workers} worker${p.workers === 1 ? '' : 's'}: ${Math.floor((100 * p.done) / p.total)}%${left}.`);
+      },
+    });
+    const workers = checking.size;
+    plan = await checking.done;
+    setCheckStatus('running', 'Running the large pilot and writing the report…');
+    await new Promise((resolve) => { setTimeout(resolve, 0); });
+    const { check, text } = plan.report(name);
+    showCheck(check, text);
+    const elapsed = performance.now() - started;
+    $('check-status').dataset.elapsedMs = String(Math.round(elapsed));
+    setCheckStatus('done', `Done: ${check.replications} simulated studies per N in ${formatSeconds(elapsed)} on ${workers} worker${workers === 1 ? '' : 's'}; ${check.warnings.length} problem${check.warnings.length === 1 ? '' : 's'} found.`);
+  } catch (e) {
+    if (e instanceof Cancelled) setCheckStatus('cancelled', 'Cancelled; the workers were stopped.');
+    else if (e.field !== undefined && checking === null) { showCheckError(e.field, e.message); setCheckStatus('idle', 'Ready.'); }
+    else setCheckStatus('error', `The design check failed: ${e.message}`);
+  } finally {
+    plan?.free();
+    checking = null;
+    setChecking(false);
+  }
+}
+
 /** Shows the view, its settings from the URL; runs at once with `run=1`. */
 export function startPlan() {
   $('sweep-view').hidden = true;
@@ -216,14 +331,21 @@ export function startPlan() {
   nul.append(new Option('the study as designed (each condition its strategy)', ''));
   for (const { name, label } of strategies()) nul.append(new Option(`null: ${label} in all three conditions`, name));
   const autoRun = new URLSearchParams(location.search).get('run') === '1';
+  const autoCheck = new URLSearchParams(location.search).get('check') === '1';
   fill(planFromQuery(location.search));
   sync();
   setRunning(false);
   setStatus('idle', 'Ready.');
+  setChecking(false);
+  setCheckStatus('idle', 'Ready.');
   $('plan-form').addEventListener('input', () => sync());
+  $('check-form').addEventListener('input', () => sync());
+  $('check-form').addEventListener('submit', (e) => { e.preventDefault(); runDesignCheck(); });
+  $('check-cancel').addEventListener('click', () => checking?.cancel());
   $('plan-form').addEventListener('submit', (e) => { e.preventDefault(); run(); });
   $('plan-cancel').addEventListener('click', () => running?.cancel());
   $('plan-csv').addEventListener('click', () => finished && download('trustaware-power.csv', 'text/csv', finished.plan.csv()));
   $('plan-svg').addEventListener('click', () => finished && download('trustaware-power.svg', 'image/svg+xml', finished.plan.svg()));
   if (autoRun) run();
+  if (autoCheck) runDesignCheck();
 }

@@ -1,11 +1,11 @@
 // Runs the simulation page's work across Web Workers (one per core): a SweepSpec's cells
-// (runSweep) or a power analysis' replications (runPower). The wasm module (the analysis module,
+// (runSweep), a power analysis' replications (runPower) or a design check's (runCheck). The wasm module (the analysis module,
 // web/pkg-analysis) is compiled once here and handed to each worker; the units are dealt out in
 // chunks from one queue, so a fast worker takes more; progress and a time-left estimate are
 // reported after every chunk; cancel terminates every worker at once. Every cell is seeded by
 // its own coordinates and every replication by its index (in Rust), so the numbers do not
 // depend on the worker count, and sweep rows come back in cell order whatever it is.
-import { PowerPlan, Simulation } from '../pkg-analysis/analysis.js';
+import { CheckPlan, PowerPlan, Simulation } from '../pkg-analysis/analysis.js';
 
 const WASM_URL = new URL('../pkg-analysis/analysis_bg.wasm', import.meta.url);
 let compiled = null;
@@ -175,6 +175,21 @@ export function runPower(study, options, poolOptions = {}) {
   const plan = new PowerPlan(study, options);
   const take = (data) => plan.add(data.start, data.end, data.counts);
   const run = runPool(plan.replications, { kind: 'power', study, options }, take, poolDefaults(poolOptions));
+  run.done.catch(() => plan.free());
+  return { ...run, done: run.done.then(() => plan), get workers() { return run.workers; } };
+}
+
+/**
+ * Starts a design check of the study config `study` (its JSON text) with `options` (the
+ * `CheckPlan`'s: `trustaware check`'s flags), checked here first, so a bad setting throws naming
+ * the field before any worker starts. Each worker runs ranges of replications; their counts are
+ * merged into this thread's plan, whose `report()` then runs the one large pilot and words the
+ * check. Returns {done: Promise<CheckPlan>, cancel(), size, workers}.
+ */
+export function runCheck(study, options, poolOptions = {}) {
+  const plan = new CheckPlan(study, options);
+  const take = (data) => plan.add(data.start, data.end, data.counts);
+  const run = runPool(plan.replications, { kind: 'check', study, options }, take, poolDefaults(poolOptions));
   run.done.catch(() => plan.free());
   return { ...run, done: run.done.then(() => plan), get workers() { return run.workers; } };
 }

@@ -3,13 +3,13 @@
 //
 //   in:  {type: 'init', module: WebAssembly.Module, job}    out: {type: 'ready'}
 //        job: {kind: 'sweep', spec, humans} (a SweepSpec's cells; `humans`: also one row per
-//             simulated human, in cell order) or {kind: 'power', study, options} (a PowerPlan's
-//             replications)
+//             simulated human, in cell order), {kind: 'power', study, options} (a PowerPlan's
+//             replications) or {kind: 'check', study, options} (a CheckPlan's replications)
 //   in:  {type: 'run', start, end}
 //   out: {type: 'result', start, end, rows, humans}  (sweep: CellSummary[], HumanRow[] or null)
-//        {type: 'result', start, end, counts}        (power: the replications' rejection counts)
+//        {type: 'result', start, end, counts}        (power, check: the replications' counts)
 //   out on any failure: {type: 'error', message}
-import init, { PowerPlan, Simulation } from '../pkg-analysis/analysis.js';
+import init, { CheckPlan, PowerPlan, Simulation } from '../pkg-analysis/analysis.js';
 
 /** Per job kind: from the init message, a function running units start..end. */
 const JOBS = {
@@ -23,6 +23,10 @@ const JOBS = {
   },
   power: ({ study, options }) => {
     const plan = new PowerPlan(study, options);
+    return (start, end) => ({ counts: plan.runReplications(start, end) });
+  },
+  check: ({ study, options }) => {
+    const plan = new CheckPlan(study, options);
     return (start, end) => ({ counts: plan.runReplications(start, end) });
   },
 };

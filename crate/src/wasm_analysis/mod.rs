@@ -2,8 +2,9 @@
 //! `scripts/build`; docs/analysis.md, "In the browser"): `trustaware analyze`'s report of an
 //! export and its HTML page, by the same library calls as the CLI ([`crate::report::analyze`],
 //! [`crate::report::html::html`]), so the page shows the CLI's numbers; and the simulation
-//! page's work (`web/sim/`): the sweeps of `trustaware simulate` ([`sim`]) and the power
-//! analysis of `trustaware power` ([`power`]). A module of its own: the report's parser and
+//! page's work (`web/sim/`): the sweeps of `trustaware simulate` ([`sim`]), the power
+//! analysis of `trustaware power` ([`power`]) and the design check of `trustaware check`
+//! ([`check`]). A module of its own: the report's parser and
 //! statistics do not fit the study module's size budget, and the study page needs none of it.
 //!
 //! ```js
@@ -26,8 +27,10 @@ use crate::js::plain_error as error;
 use crate::report::{self, Options};
 use crate::scoring::{DEFAULT_MIN_ANSWERED, MissingRule};
 
+pub mod check;
 pub mod power;
 pub mod sim;
+pub use check::CheckPlan;
 pub use power::PowerPlan;
 pub use sim::Simulation;
 
