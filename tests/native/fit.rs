@@ -4,11 +4,14 @@
 //! The participants are `trustaware::sim::SimulatedHuman`s playing the study's three missions
 //! (40 sites, 23 threats; a rating before the first site and after each, 123 ratings in all),
 //! judging each outcome with their own health weight, which their mission summaries report
-//! as the preference, and the user study's costs (5 and 15), which `fit` assumes by default.
-//! So the ratings are drawn from exactly the model `fit` inverts, and each estimate should lie
-//! within a few of its standard errors of the truth.
+//! as the preference, and the mission's raw costs (5 and 15), which the config the tests give
+//! `fit` ([`user_config`]) sets as the decision costs. So the ratings are drawn from exactly the
+//! model `fit` inverts, and each estimate should lie within a few of its standard errors of the
+//! truth. The last tests fit `trustaware pilot`'s exports of the shipped study, whose people
+//! report their preference with noise, against the true parameters the pilot records.
 
 use crate::support::run;
+use std::sync::OnceLock;
 
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -103,9 +106,38 @@ fn session(id: &str, theta: TrustParams, w: f64, missions: u32, seed: u64) -> Va
            "completed": true, "records": records})
 }
 
+/// The shipped study's config with the decision costs the test humans judge by (the
+/// mission's raw 5 and 15, break-even 0.75), written once; `fit` needs the study's config.
+fn user_config() -> &'static str {
+    static PATH: OnceLock<String> = OnceLock::new();
+    PATH.get_or_init(|| {
+        let mut config: Value =
+            serde_json::from_str(&std::fs::read_to_string(PAGE).unwrap()).unwrap();
+        let costs = FitSettings::default().costs;
+        config["agent"]["costs"] = json!({"health": costs.health, "time": costs.time});
+        let dir = std::env::temp_dir().join(format!("trustaware-fit-user-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("user-study.json");
+        std::fs::write(&path, config.to_string()).unwrap();
+        path.to_str().unwrap().to_string()
+    })
+}
+
+/// The shipped page config.
+const PAGE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+
+/// `extra` with `--config` [`user_config`] unless it names a config.
+fn with_config<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = extra.to_vec();
+    if !args.contains(&"--config") {
+        args.extend(["--config", user_config()]);
+    }
+    args
+}
+
 fn fit_json(export: &Value, extra: &[&str]) -> Value {
     let mut args = vec!["fit", "-"];
-    args.extend_from_slice(extra);
+    args.extend(with_config(extra));
     let (code, out, err) = run(&args, &export.to_string());
     assert_eq!(code, 0, "{err}");
     serde_json::from_str(&out).unwrap()
@@ -282,7 +314,7 @@ fn fit_follows_the_export_pipeline_and_skips_simulated_sessions() {
 
 fn fit_fails(input: &str, extra: &[&str], needle: &str) {
     let mut args = vec!["fit", "-"];
-    args.extend_from_slice(extra);
+    args.extend(with_config(extra));
     let (code, out, err) = run(&args, input);
     assert_eq!(code, 2, "{input:.200}: stdout {out:.200} stderr {err}");
     assert!(out.is_empty());
@@ -308,22 +340,31 @@ fn fit_rejects_bad_input_naming_it() {
     fit_fails(&few.to_string(), &[], "session s9: the ratings cannot tell");
     let good = json!({"sessions": [session("s0", theta, 0.85, 1, 1)]}).to_string();
     fit_fails(&good, &["--study", "nope"], "--study");
-    let (code, _, err) = run(&["fit", "/nonexistent/export.json"], "");
+    let (code, _, err) = run(
+        &["fit", "/nonexistent/export.json", "--config", user_config()],
+        "",
+    );
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/export.json"), "{err}");
+    fit_fails(&good, &["--preference-noise", "-0.1"], "--preference-noise");
+    // Without the study's config the fit would judge with costs nobody ran: refused.
+    let (code, out, err) = run(&["fit", "-"], &good);
+    assert_eq!((code, out.as_str()), (2, ""), "{err}");
+    assert!(err.contains("fit needs --config FILE"), "{err}");
 }
 
 #[test]
 fn fit_reads_the_study_config_for_the_costs() {
     // The shipped page config's decision costs (the score's, break-even 0.5) judge s0's weight
-    // 0.85 as the default without a config (the mission's raw 5 and 15, break-even 0.75) does: deploying at a threat is the success either way. With a health cost of 1, deploying
+    // 0.85 as the test's config (the mission's raw 5 and 15, break-even 0.75) does: deploying
+    // at a threat is the success either way. With a health cost of 1, deploying
     // the robot (cost 10 of time) at a threat is worth it only for a weight of 10/11 or more, so
     // for 0.85 every outcome at a threat flips: searching alone becomes the success, deploying
     // the robot the failure.
     let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
     let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1)]});
     let default = fit_json(&export, &[]);
-    let page = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+    let page = PAGE;
     assert_eq!(
         fit_json(&export, &["--config", page])["fits"],
         default["fits"]
@@ -413,4 +454,193 @@ fn simulate_draws_from_a_population_file() {
     assert_eq!(code, 2);
     assert!(err.contains("--group"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `trustaware pilot` of the shipped study: `participants` people, `extra` options.
+fn pilot_export(participants: usize, extra: &[&str]) -> Value {
+    let n = participants.to_string();
+    let mut args = vec!["pilot", "--study", PAGE, "--participants", &n];
+    args.extend_from_slice(extra);
+    let (code, out, err) = run(&args, "");
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+/// Each pilot session's true parameters and health weight, from its `simulated_participant`
+/// events.
+fn truths(export: &Value) -> std::collections::BTreeMap<String, ([f64; 4], f64)> {
+    export["sessions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let event = s["records"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["data"]["name"] == "simulated_participant")
+                .unwrap();
+            let d = &event["data"];
+            let id = s["session_id"].as_str().unwrap().to_string();
+            (
+                id,
+                (
+                    params(&d["trust_params"]),
+                    d["health_weight"].as_f64().unwrap(),
+                ),
+            )
+        })
+        .collect()
+}
+
+/// What a fit of a pilot export shows against the truth.
+struct Recovery {
+    /// Participants fitted.
+    fitted: usize,
+    /// Of them, flagged.
+    flagged: usize,
+    /// Fitted participants whose weight range had pieces with different outcomes.
+    straddling: usize,
+    /// Of them, those whose kept piece holds the true weight.
+    straddling_right: usize,
+    /// The mean z^2 over the unflagged fits' estimates with a standard error.
+    mean_z2_unflagged: f64,
+    /// The largest |z| of an unflagged fit.
+    max_z_unflagged: f64,
+}
+
+fn recovery(export: &Value, extra: &[&str]) -> Recovery {
+    let truth = truths(export);
+    let mut args = vec!["--include-simulated", "--config", PAGE];
+    args.extend_from_slice(extra);
+    let v = fit_json(export, &args);
+    let mut z2_unflagged = Vec::new();
+    let mut r = Recovery {
+        fitted: 0,
+        flagged: 0,
+        straddling: 0,
+        straddling_right: 0,
+        mean_z2_unflagged: 0.0,
+        max_z_unflagged: 0.0,
+    };
+    for f in v["fits"].as_array().unwrap() {
+        if f["fitted"] != true {
+            continue;
+        }
+        r.fitted += 1;
+        let flagged = !f["flags"].as_array().unwrap().is_empty();
+        assert_eq!(f["trusted"], !flagged, "{f}");
+        for flag in f["flags"].as_array().unwrap() {
+            assert!(
+                flag["reason"].as_str().is_some_and(|t| t.len() > 20),
+                "{flag}"
+            );
+        }
+        r.flagged += usize::from(flagged);
+        let (theta, w) = truth[f["session_id"].as_str().unwrap()];
+        let judged = &f["judged_weight"];
+        if judged["pieces"].as_u64().unwrap() > 1 {
+            r.straddling += 1;
+            let kept = [
+                judged["kept"][0].as_f64().unwrap(),
+                judged["kept"][1].as_f64().unwrap(),
+            ];
+            r.straddling_right += usize::from(kept[0] <= w && w <= kept[1]);
+        }
+        let est = params(&f["params"]);
+        for (i, k) in PARAMETERS.iter().enumerate() {
+            let Some(se) = f["standard_errors"][k].as_f64() else {
+                continue;
+            };
+            let z = (est[i] - theta[i]) / se;
+            if !flagged {
+                z2_unflagged.push(z * z);
+                r.max_z_unflagged = r.max_z_unflagged.max(z.abs());
+            }
+        }
+    }
+    r.mean_z2_unflagged = z2_unflagged.iter().sum::<f64>() / z2_unflagged.len() as f64;
+    r
+}
+
+/// The tolerance of the pilot recovery checks: over 100+ fitted participants (400+ z-scores,
+/// correlated within a participant, so the mean's sampling SD is some 0.1-0.2), the mean z^2 of
+/// the fits `fit` does not flag lies in [0.5, 2] (the band of [`check_calibrated`]), no
+/// unflagged estimate is more than 6 standard errors off (a normal's 2e-9; the seeds are
+/// fixed), and at most a tenth of the fits are flagged, so that flags cannot hide a broken
+/// fit.
+fn check_pilot_recovery(r: &Recovery) {
+    assert!(r.fitted >= 100, "{} fitted", r.fitted);
+    assert!(
+        (0.5..=2.0).contains(&r.mean_z2_unflagged),
+        "mean z^2 {}",
+        r.mean_z2_unflagged
+    );
+    assert!(r.max_z_unflagged < 6.0, "max |z| {}", r.max_z_unflagged);
+    assert!(
+        r.flagged * 10 <= r.fitted,
+        "{} of {} flagged",
+        r.flagged,
+        r.fitted
+    );
+}
+
+#[test]
+fn fit_is_calibrated_under_the_pilots_preference_noise() {
+    // The pilot's people report their preference within 0.05 of the weight they judge by, so
+    // a report near the break-even (0.5) leaves each threat site's outcome open: the fit must
+    // find the side from the ratings. Seen in the pilot: people straddling it, nearly all put
+    // on their true side.
+    let export = pilot_export(240, &["--seed", "1"]);
+    let r = recovery(&export, &[]);
+    check_pilot_recovery(&r);
+    assert!(r.straddling >= 5, "{} straddling", r.straddling);
+    assert!(
+        r.straddling_right + 1 >= r.straddling,
+        "{} of {} straddling on their side",
+        r.straddling_right,
+        r.straddling
+    );
+    // Told the reports are exact (`--preference-noise 0`), the fit finds them differing by more
+    // than rounding for most people and flags them so (the range it then takes, from the
+    // lowest report to the highest, still holds the weight).
+    let exact = recovery(&export, &["--preference-noise", "0"]);
+    assert!(
+        exact.flagged * 2 > exact.fitted,
+        "{} of {}",
+        exact.flagged,
+        exact.fitted
+    );
+}
+
+#[test]
+fn fit_is_calibrated_when_the_report_is_the_weight() {
+    // No preference noise: the report is the weight to the slider's hundredth. The fit, still
+    // allowing 0.05, is calibrated; so it is for a population of weights near the break-even.
+    let exact = pilot_export(240, &["--seed", "2", "--preference-noise", "0"]);
+    check_pilot_recovery(&recovery(&exact, &[]));
+    let middle = pilot_export(200, &["--seed", "3", "--health-weight", "beta:2,2"]);
+    check_pilot_recovery(&recovery(&middle, &[]));
+}
+
+#[test]
+fn fit_refuses_sessions_of_another_config() {
+    // A pilot's sessions carry their config's hash as the page's do; fitted with another
+    // config, the first session is named with both hashes.
+    let export = pilot_export(3, &["--seed", "4"]);
+    let hash = export["sessions"][0]["config_hash"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(hash.starts_with("sha256:"), "{hash}");
+    fit_fails(
+        &export.to_string(),
+        &["--include-simulated", "--config", user_config()],
+        &format!("session pilot-4-00000 ran another study config (config_hash {hash}"),
+    );
+    fit_fails(
+        &export.to_string(),
+        &["--include-simulated", "--config", user_config()],
+        "as do 2 more",
+    );
 }

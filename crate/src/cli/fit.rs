@@ -15,8 +15,8 @@ use clap::Args;
 use serde_json::{Value, json};
 use trustaware::error::deserialize_at;
 use trustaware::participant_fit::{
-    FitSettings, MissionRatings, NotFitted, PARAMETERS, ParticipantFit, fit_missions,
-    mission_ratings,
+    FitSettings, MissionObservation, NotFitted, PARAMETERS, ParticipantFit, fit_participant,
+    mission_ratings, weight_range,
 };
 use trustaware::record::{Record, TrialRecord};
 use trustaware::session::{SessionData, record_attempts};
@@ -34,12 +34,16 @@ pub struct FitArgs {
     /// strategy) instead of all of a participant's missions together.
     #[arg(long)]
     per_mission: bool,
-    /// The page's study config the sessions ran with (e.g. web/studies/default.json): its
-    /// mission's health loss and robot time are the costs the person judges outcomes with, its
-    /// agent's performance rule, start, box and stopping rules the fit's. Default: the user
-    /// study's (5 and 15, the agent's defaults).
+    /// The page's study config the sessions ran with (e.g. web/studies/default.json), needed:
+    /// its decision costs are the ones the person judges outcomes with, its agent's
+    /// performance rule, start, box and stopping rules the fit's. A session that ran another
+    /// config (its `config_hash`) is refused.
     #[arg(long, value_name = "FILE")]
     config: Option<String>,
+    /// Half-width of the noise between the preference a person reports and the weight they
+    /// judge outcomes with (0-1 scale; the pilot's default).
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::PREFERENCE_NOISE)]
+    preference_noise: f64,
     /// Fit only this study_id's sessions.
     #[arg(long)]
     study: Option<String>,
@@ -68,6 +72,7 @@ struct SessionInput {
     participant_id: Option<String>,
     study_id: String,
     simulated: bool,
+    config_hash: Option<String>,
     missions: Vec<MissionInput>,
 }
 
@@ -102,12 +107,14 @@ fn session_input(s: input::Session, records: Vec<Record<SessionData>>) -> Sessio
         participant_id: s.participant_id,
         study_id: s.study_id,
         simulated: s.simulated,
+        config_hash: s.config_hash,
         missions,
     }
 }
 
-/// The study config's `mission`, `practice` and `agent` objects, validated.
-fn study_settings(path: &str) -> Result<FitSettings, CliError> {
+/// The study config's `mission`, `practice` and `agent` objects, validated, and the config's
+/// hash as the page sends it.
+fn study_settings(path: &str) -> Result<(FitSettings, String), CliError> {
     let bad = |e: String| CliError::Input(format!("invalid --config `{path}`: {e}"));
     let text = read_input(path)?;
     let value: Value = super::parse_json(&text).map_err(bad)?;
@@ -120,15 +127,36 @@ fn study_settings(path: &str) -> Result<FitSettings, CliError> {
     let study: StudyMissions =
         deserialize_at(&Value::Object(parts), "").map_err(|e| bad(e.message()))?;
     study.validate().map_err(|e| bad(e.message()))?;
-    Ok(FitSettings::from_study(&study))
+    Ok((
+        FitSettings::from_study(&study),
+        trustaware::collector::sha256(&text),
+    ))
 }
 
-/// A mission's ratings, or why it cannot be fitted.
-fn ratings_of(m: &MissionInput, settings: &FitSettings) -> Result<MissionRatings, String> {
+/// A mission's observations and its reported preference, or why it cannot be fitted.
+type Usable<'a> = Result<(MissionObservation<'a>, f64), String>;
+
+/// A mission's observations and its reported preference, or why it cannot be fitted.
+fn observation_of<'a>(m: &'a MissionInput, settings: &FitSettings) -> Usable<'a> {
     let d = m.data.as_ref().map_err(Clone::clone)?;
-    let refs: Vec<&TrialRecord> = d.trials.iter().collect();
-    mission_ratings(&refs, d.initial_rating, d.reported_health_weight, settings)
-        .map_err(|e| e.to_string())
+    let trials: Vec<&TrialRecord> = d.trials.iter().collect();
+    // Judged at the reported weight only to find what keeps the mission out (no preference, a
+    // missing site); the fit judges by the weights the reports allow.
+    mission_ratings(
+        &trials,
+        d.initial_rating,
+        d.reported_health_weight,
+        settings,
+    )
+    .map_err(|e| e.to_string())?;
+    let reported = d.reported_health_weight.unwrap_or_default();
+    Ok((
+        MissionObservation {
+            trials,
+            initial_rating: d.initial_rating,
+        },
+        reported,
+    ))
 }
 
 /// `{"alpha0": .., "beta0": .., "ws": .., "wf": ..}`.
@@ -170,6 +198,18 @@ fn entry(
             e["iterations"] = json!(f.report.iterations);
             e["gradient_norm"] = json!(f.report.gradient_norm);
             e["converged"] = json!(f.report.converged);
+            e["judged_weight"] = json!(f.judged);
+            e["trusted"] = json!(f.flags.is_empty());
+            e["flags"] = Value::Array(
+                f.flags
+                    .iter()
+                    .map(|flag| {
+                        let mut v = json!(flag);
+                        v["reason"] = json!(flag.reason());
+                        v
+                    })
+                    .collect(),
+            );
         }
         Err(reason) => {
             e["fitted"] = json!(false);
@@ -181,41 +221,89 @@ fn entry(
 
 /// The fits of one session: one over all its usable missions, or one per mission.
 fn fit_session(s: &SessionInput, per_mission: bool, settings: &FitSettings) -> Vec<Value> {
-    let usable: Vec<(&MissionInput, Result<MissionRatings, String>)> = s
+    let usable: Vec<(&MissionInput, Usable)> = s
         .missions
         .iter()
-        .map(|m| (m, ratings_of(m, settings)))
+        .map(|m| (m, observation_of(m, settings)))
         .collect();
     if per_mission {
         return usable
             .into_iter()
-            .map(|(m, r)| entry(s, &[m], vec![], r.and_then(|r| fitted(&[r], settings))))
+            .map(|(m, r)| {
+                let fit = r.and_then(|(o, w)| fitted(&[o], &[w], settings));
+                entry(s, &[m], vec![], fit)
+            })
             .collect();
     }
     let mut missions = Vec::new();
-    let mut ratings = Vec::new();
+    let mut observations = Vec::new();
+    let mut reports = Vec::new();
     let mut left_out = Vec::new();
     for (m, r) in usable {
         match r {
-            Ok(r) => {
+            Ok((o, w)) => {
                 missions.push(m);
-                ratings.push(r);
+                observations.push(o);
+                reports.push(w);
             }
             Err(reason) => left_out.push(json!({"mission": m.mission, "reason": reason})),
         }
     }
-    vec![entry(s, &missions, left_out, fitted(&ratings, settings))]
+    let fit = fitted(&observations, &reports, settings);
+    vec![entry(s, &missions, left_out, fit)]
 }
 
-fn fitted(ratings: &[MissionRatings], settings: &FitSettings) -> Result<ParticipantFit, String> {
-    fit_missions(ratings, settings).map_err(|e: NotFitted| e.to_string())
+fn fitted(
+    observations: &[MissionObservation],
+    reports: &[f64],
+    settings: &FitSettings,
+) -> Result<ParticipantFit, String> {
+    let Some(range) = weight_range(reports, settings.preference_noise) else {
+        return Err(NotFitted::TooFewRatings { ratings: 0 }.to_string());
+    };
+    fit_participant(observations, range, settings).map_err(|e: NotFitted| e.to_string())
+}
+
+/// The sessions to fit ran `hash`'s config, or sent none: the first that ran another is an
+/// error naming it.
+fn check_hashes<'a>(
+    sessions: impl Iterator<Item = &'a SessionInput>,
+    path: &str,
+    hash: &str,
+) -> Result<(), CliError> {
+    let mut other = sessions.filter(|s| s.config_hash.as_deref().is_some_and(|h| h != hash));
+    match other.next() {
+        None => Ok(()),
+        Some(s) => Err(CliError::Input(format!(
+            "invalid --config `{path}`: session {} ran another study config (config_hash {}, \
+             --config's is {hash}){}; fit it with the config it ran, or pick a study with --study",
+            s.session_id,
+            s.config_hash.as_deref().unwrap_or_default(),
+            match other.count() {
+                0 => String::new(),
+                n => format!(", as do {n} more"),
+            }
+        ))),
+    }
 }
 
 pub fn run(args: FitArgs) -> Result<(), CliError> {
-    let settings = match &args.config {
-        Some(path) => study_settings(path)?,
-        None => FitSettings::default(),
+    let Some(config) = &args.config else {
+        return Err(CliError::Input(
+            "fit needs --config FILE, the study config the sessions ran: the costs the people \
+             judged outcomes with and the fit's settings are the study's, and a fit with any \
+             others would be wrong without saying so"
+                .into(),
+        ));
     };
+    if !(0.0..=1.0).contains(&args.preference_noise) {
+        return Err(CliError::Input(format!(
+            "invalid --preference-noise: {} is not in [0, 1]",
+            args.preference_noise
+        )));
+    }
+    let (mut settings, hash) = study_settings(config)?;
+    settings.preference_noise = args.preference_noise;
     let text = read_input(&args.export)?;
     let sessions =
         input::parse_each(&text, session_input).map_err(|e| CliError::Input(e.message()))?;
@@ -227,6 +315,14 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             "invalid --study: `{id}` is not in the export"
         )));
     }
+    check_hashes(
+        sessions.iter().filter(|s| {
+            args.study.as_ref().is_none_or(|id| id == &s.study_id)
+                && (args.include_simulated || !s.simulated)
+        }),
+        config,
+        &hash,
+    )?;
     let mut skipped_simulated = 0;
     let mut fits = Vec::new();
     for s in &sessions {
@@ -275,10 +371,13 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
     let out = json!({
         "source": format!(
             "Trust-dynamics parameters (alpha0, beta0, ws = v^s, wf = v^f) fitted by `trustaware \
-             fit{}` from `{}`: maximum likelihood of each participant's trust ratings, {} \
-             (docs/analysis.md). `fits` lists every participant, fitted or not.",
+             fit{}` from `{}` with `--config {}` (preference noise {}): maximum likelihood of \
+             each participant's trust ratings, {} (docs/analysis.md). `fits` lists every \
+             participant, fitted or not, and flags a fit not to be taken at its word.",
             if args.per_mission { " --per-mission" } else { "" },
             args.export,
+            config,
+            args.preference_noise,
             if args.per_mission { "each mission on its own" } else { "all missions together" },
         ),
         "groups": groups,

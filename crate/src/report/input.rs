@@ -29,6 +29,9 @@ struct ExportSession {
     /// The researcher's exclusion (the console): its reason; absent in older exports.
     #[serde(default)]
     exclusion_reason: Option<String>,
+    /// The hash of the study config the page ran (`sha256:<hex>`); absent when it sent none.
+    #[serde(default)]
+    config_hash: Option<String>,
     records: Vec<ExportRecord>,
 }
 
@@ -57,6 +60,8 @@ pub struct Session {
     pub excluded: Option<String>,
     /// The last `session_meta` says so, or `participant.simulated` is `true`.
     pub simulated: bool,
+    /// The hash of the study config the session ran, as the page sent it when it began.
+    pub config_hash: Option<String>,
     /// The last attempt's missions, kept or excluded.
     pub missions: SessionMissions,
     /// The last attempt's questionnaire records, in `seq` order.
@@ -180,6 +185,7 @@ fn session(i: usize, s: &ExportSession) -> Result<(Session, Vec<Record<SessionDa
         platform: participant("platform"),
         completed: s.completed,
         excluded: s.exclusion_reason.clone(),
+        config_hash: s.config_hash.clone(),
         simulated: missions.simulated == Some(true)
             || s.participant.get("simulated") == Some(&Value::Bool(true)),
         sites: site_observations(&records, &attempts, missions.attempt),

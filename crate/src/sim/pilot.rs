@@ -98,6 +98,10 @@ pub struct PilotStudy {
     pub pre_mission_rating: bool,
     /// The config's `hypotheses` (`None`: it declares none; the paper's then apply).
     pub hypotheses: Option<Vec<crate::hypothesis::Hypothesis>>,
+    /// The config text's hash as the page sends it (`sha256:<hex>`, the collector's
+    /// [`crate::collector::sha256`]), so that a pilot's sessions carry it as the page's do
+    /// (`trustaware fit` checks it); `None` in wasm, which has no SHA-256.
+    pub config_hash: Option<String>,
 }
 
 impl PilotStudy {
@@ -130,8 +134,13 @@ impl PilotStudy {
             .hypotheses
             .map(|h| crate::hypothesis::parse_list("hypotheses", &h))
             .transpose()?;
+        #[cfg(not(target_arch = "wasm32"))]
+        let config_hash = Some(crate::collector::sha256(text));
+        #[cfg(target_arch = "wasm32")]
+        let config_hash = None;
         Ok(PilotStudy {
             hypotheses,
+            config_hash,
             study_id: c.study_id,
             missions,
             counterbalance: conditions.counterbalance,
@@ -327,7 +336,7 @@ fn play_participant(
         data(&SessionMeta {
             platform_ids: Default::default(),
             condition_order: order,
-            config_hash: None,
+            config_hash: study.config_hash.clone(),
             app_version: concat!("trustaware-pilot ", env!("CARGO_PKG_VERSION")).into(),
             user_agent: None,
             window: None,
@@ -423,7 +432,7 @@ pub fn session_rows(
                 platform: "pilot".into(),
                 participant_id: id.clone(),
                 participant: participant.to_string(),
-                config_hash: None,
+                config_hash: study.config_hash.clone(),
                 client: None,
                 order_row: p.order_row,
                 created_ms: 0,
