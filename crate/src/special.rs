@@ -316,6 +316,57 @@ fn trigamma_series(shift: f64, x: f64) -> f64 {
     shift + z + 0.5 * f + series
 }
 
+/// The regularized incomplete beta function `I_x(a, b)` for `a, b > 0` and `x` in `[0, 1]`:
+/// the continued fraction of Numerical Recipes (`betacf`, modified Lentz), as statrs'
+/// `beta_reg` computes it, on this module's [`ln_gamma`], [`ln`] and [`exp`], so that the study
+/// module (which has no statrs) computes it too (the drone's wrong-side rate of the study's
+/// warnings, [`crate::threat::SensorParams::wrong_side_rate`]). Agrees with statrs to a
+/// relative 1e-11 (tested; the two `ln_gamma` differ in the last digits). `NaN` outside the domain.
+///
+/// ```
+/// use trustaware::special::beta_reg;
+/// assert_eq!(beta_reg(1.0, 1.0, 0.25), 0.25);
+/// assert!((beta_reg(2.0, 3.0, 0.5) - 0.6875).abs() < 1e-15);
+/// ```
+pub fn beta_reg(a: f64, b: f64, x: f64) -> f64 {
+    if !(a > 0.0 && b > 0.0 && (0.0..=1.0).contains(&x)) {
+        return f64::NAN;
+    }
+    if x == 0.0 || x == 1.0 {
+        return x;
+    }
+    let front = exp(ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * ln(x) + b * ln(1.0 - x));
+    // The fraction converges fast for x below (a + 1) / (a + b + 2); above, I_x(a, b) =
+    // 1 - I_(1-x)(b, a).
+    let swap = x >= (a + 1.0) / (a + b + 2.0);
+    let (a, b, x) = if swap { (b, a, 1.0 - x) } else { (a, b, x) };
+    let eps = f64::EPSILON;
+    let tiny = f64::MIN_POSITIVE / eps;
+    let floor = |v: f64| if v.abs() < tiny { tiny } else { v };
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 / floor(1.0 - qab * x / qap);
+    let mut h = d;
+    for m in 1..141 {
+        let m = f64::from(m);
+        let m2 = 2.0 * m;
+        let even = m * (b - m) * x / ((qam + m2) * (a + m2));
+        d = 1.0 / floor(1.0 + even * d);
+        c = floor(1.0 + even / c);
+        h *= d * c;
+        let odd = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+        d = 1.0 / floor(1.0 + odd * d);
+        c = floor(1.0 + odd / c);
+        let del = d * c;
+        h *= del;
+        if (del - 1.0).abs() <= eps {
+            break;
+        }
+    }
+    let part = front * h / a;
+    if swap { 1.0 - part } else { part }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -469,6 +520,31 @@ mod tests {
         batch.ln_gamma(&others, &mut scratch);
         batch.digamma_trigamma(&xs, &mut out);
         assert_eq!(bits(&out), want, "after ln_gamma at other arguments");
+    }
+
+    #[test]
+    fn beta_reg_matches_statrs() {
+        for &(a, b) in &[
+            (0.5, 0.5),
+            (1.0, 3.0),
+            (2.5, 7.0),
+            (4.0, 28.0),
+            (28.0, 4.0),
+            (8.0, 2.0),
+            (60.0, 5.0),
+            (100.0, 100.0),
+        ] {
+            for i in 0..=40 {
+                let x = f64::from(i) / 40.0;
+                let (ours, theirs) = (beta_reg(a, b, x), statrs::function::beta::beta_reg(a, b, x));
+                assert!(
+                    (ours - theirs).abs() <= 1e-11 * theirs.abs().max(1e-300)
+                        || (ours - theirs).abs() < 1e-300,
+                    "I_{x}({a}, {b}): {ours} vs {theirs}"
+                );
+            }
+        }
+        assert!(beta_reg(0.0, 1.0, 0.5).is_nan() && beta_reg(1.0, 1.0, 1.5).is_nan());
     }
 
     #[test]

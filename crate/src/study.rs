@@ -202,6 +202,10 @@ pub struct StudyWarning {
     pub message: String,
 }
 
+/// Below this share of sites with a reading on the wrong side of 0.5, the drone is practically
+/// never wrong and [`StudyMissions::warnings`] says so (the paper's drone: about 2e-6).
+pub const DRONE_NEVER_WRONG_RATE: f64 = 1e-3;
+
 /// `x` with at most three decimals, trailing zeros dropped (`0.167`, `10`, `1500`), written
 /// with integer formatting only: `f64`'s own `Display` would add some 10 KB of float
 /// formatting to the study's wasm module, which reads warnings through [`StudyMissions::warnings`].
@@ -540,9 +544,37 @@ impl StudyMissions {
     }
 
     /// What in a valid config works against the study, in plain words: a decision scale set
-    /// apart from the score's (each break-even weight named).
+    /// apart from the score's (each break-even weight named), and a drone that is practically
+    /// never wrong (a reading on the wrong side of 0.5 at fewer than
+    /// [`DRONE_NEVER_WRONG_RATE`] of sites). Computed from the settings alone, in microseconds:
+    /// the study page lists them in the researcher's "Not ready to go live" flag, the cheap
+    /// part of the design check (`trustaware check` adds what needs a simulation).
     pub fn warnings(&self) -> Vec<StudyWarning> {
         let mut out = Vec::new();
+        let rate = self.sensor().wrong_side_rate();
+        if rate < DRONE_NEVER_WRONG_RATE {
+            let one_in = |r: f64| {
+                if r > 0.0 {
+                    format!("about 1 site in {}", (1.0 / r).round() as u64)
+                } else {
+                    "no site".to_string()
+                }
+            };
+            let eight = SensorParams::from_concentration(8.0)
+                .unwrap_or_default()
+                .wrong_side_rate();
+            out.push(StudyWarning {
+                field: "mission.drone_concentration".into(),
+                message: format!(
+                    "the drone is practically never wrong: a reading falls on the wrong side of \
+                     0.5 at {} (concentration {}), so instructions saying it can be wrong are \
+                     not true in practice; lower mission.drone_concentration (8 gives {})",
+                    one_in(rate),
+                    decimal(self.mission.drone_concentration),
+                    one_in(eight),
+                ),
+            });
+        }
         let s = self.scale();
         if s.disagrees() {
             let m = &self.mission;
@@ -874,12 +906,48 @@ mod tests {
         assert!(e.to_string().contains("unknown variant `stop`"), "{e}");
     }
 
+    /// The drone's warning: the paper's concentration (32, about 2e-6 on the wrong side) is
+    /// practically never wrong and warned about, with its rate and concentration 8's in words;
+    /// 8 (3.1%, about 1 site in 32) is not.
+    #[test]
+    fn a_drone_never_wrong_is_warned_about() {
+        let mut s = study();
+        s.mission.drone_concentration = 32.0;
+        let rate = s.sensor().wrong_side_rate();
+        assert!(rate > 1e-7 && rate < 1e-5, "{rate}");
+        let w = s.warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w[0].field, "mission.drone_concentration");
+        let want = format!(
+            "at about 1 site in {} (concentration 32)",
+            (1.0 / rate).round()
+        );
+        assert!(
+            w[0].message.contains(&want),
+            "{} lacks {want}",
+            w[0].message
+        );
+        assert!(
+            w[0].message.contains("(8 gives about 1 site in 32)"),
+            "{}",
+            w[0].message
+        );
+        s.mission.drone_concentration = 8.0;
+        assert!(s.warnings().is_empty());
+    }
+
     /// One scale, by hand: 5 of 100 health is 5 points, 15 of 1,500 s is 1 point, so the score
     /// breaks even at 1/6; the decision costs keep that ratio at H + C = 20 (50/3 and 10/3).
     /// With 2 of 100 health and 30 of 1,500 s both cost 2 points: 10 and 10, break-even 0.5.
     /// A config's own `agent.costs` on another scale is kept, and warned about by name.
     #[test]
     fn one_cost_scale_by_hand() {
+        // A drone that can be wrong, so that only the scale is warned about.
+        let study = || {
+            let mut s = study();
+            s.mission.drone_concentration = 8.0;
+            s
+        };
         let mut s = study();
         let c = s.score_costs();
         assert!((c.health - 5.0).abs() < 1e-12 && (c.time - 1.0).abs() < 1e-12);

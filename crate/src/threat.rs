@@ -283,15 +283,15 @@ impl ThreatBelief {
     }
 }
 
-#[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
 impl SensorParams {
     /// How often a reading falls on the wrong side of 0.5: `P(reading < 0.5 | threat)`, the
-    /// regularized incomplete beta `I_0.5(a, b)` of the threat's distribution (for this
-    /// project's symmetric sensors also `P(reading > 0.5 | clear)`). The paper's `Beta(28, 4)`:
-    /// about 2e-6, a drone that is practically never wrong.
+    /// regularized incomplete beta `I_0.5(a, b)` of the threat's distribution
+    /// ([`crate::special::beta_reg`]; for this project's symmetric sensors also
+    /// `P(reading > 0.5 | clear)`). The paper's `Beta(28, 4)`: about 2e-6, a drone that is
+    /// practically never wrong. In the study module too (the study's warnings).
     pub fn wrong_side_rate(&self) -> f64 {
         let (a, b) = self.threat;
-        statrs::function::beta::beta_reg(a, b, 0.5)
+        crate::special::beta_reg(a, b, 0.5)
     }
 }
 

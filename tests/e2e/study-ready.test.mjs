@@ -5,9 +5,10 @@
 // platform; one who completed before (another browser) is told so before consent.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
-import { launchBrowser, tempDir, WEB } from './harness.mjs';
+import { BIN, launchBrowser, tempDir, WEB } from './harness.mjs';
 import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
@@ -72,20 +73,52 @@ test('a Prolific participant meets the error list, not the template consent; a p
   await pilot.context.close();
 });
 
-test('a decision scale set apart from the score\'s is listed for the researcher with both break-even weights, and never refused to a participant', async () => {
+test('a decision scale set apart from the score\'s is listed for the researcher with both break-even weights, and never refused or shown to a participant', async () => {
   const apart = liveStudy();
   apart.agent.costs = { health: 10, time: 30 };
+  // A live participant from Prolific meets the study (the setting may be on purpose), without
+  // the researcher's flag.
+  const live = await pageWithConfig(apart);
+  await live.page.goto(`${collector.url}/?PROLIFIC_PID=ready-scale-${Date.now()}`);
+  await waitScreen(live.page, 'consent');
+  assert.equal(await live.page.locator('#pilot-warnings').count(), 0, 'no flag for a participant');
+  assert.deepEqual(live.errors, []);
+  await live.context.close();
+  // The researcher on localhost (no platform id): the header's flag names the field and both weights.
   const { page, context, errors } = await pageWithConfig(apart);
-  await page.goto(`${collector.url}/?PROLIFIC_PID=ready-scale-${Date.now()}`);
-  // The participant meets the study (the setting may be on purpose)...
+  await page.goto(`${collector.url}/`);
   await waitScreen(page, 'consent');
-  // ...and the header's flag names the field and both weights.
   const flag = page.locator('#pilot-warnings');
   assert.match(await flag.locator('summary').textContent(), /Not ready to go live \(1\)/);
   await flag.locator('summary').click();
   const text = await flag.locator('ul').textContent();
   assert.match(text, /agent\.costs/);
   assert.match(text, /at 0\.75, but the score participants are told and shown breaks even at 0\.5/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a drone practically never wrong is listed in a pilot\'s flag, in the words of the study module (the design check\'s part without simulation)', async () => {
+  const sure = liveStudy();
+  sure.allow_simulation = true;
+  sure.mission.drone_concentration = 32;
+  const { page, context, errors } = await pageWithConfig(sure);
+  await page.goto(`${collector.url}/?PROLIFIC_PID=ready-drone-${Date.now()}`);
+  await waitScreen(page, 'consent');
+  const flag = page.locator('#pilot-warnings');
+  assert.match(await flag.locator('summary').textContent(), /Not ready to go live \(1\)/);
+  await flag.locator('summary').click();
+  const item = (await flag.locator('li').allTextContents()).find((t) => t.startsWith('mission.drone_concentration'));
+  assert.ok(item, 'the drone is named');
+  // The same sentence `trustaware check` lists for the same config.
+  const dir = tempDir();
+  const file = join(dir, 'sure.json');
+  writeFileSync(file, JSON.stringify(sure));
+  const check = JSON.parse(execFileSync(BIN, ['check', '--study', file, '--participants', '3', '--grid', '3',
+    '--replications', '1', '--pilot-participants', '3', '--format', 'json'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] }));
+  const native = check.warnings.find((w) => w.field === 'mission.drone_concentration');
+  assert.equal(item, `${native.field}: ${native.message}`);
+  assert.match(item, /practically never wrong: a reading falls on the wrong side of 0\.5 at about 1 site in \d+ \(concentration 32\)/);
   assert.deepEqual(errors, []);
   await context.close();
 });

@@ -114,10 +114,15 @@ async function main() {
   // A translation that leaves interface strings out shows them in English: told to a pilot.
   const missing = config.allow_simulation ? missingStrings(config) : [];
   // What the engine finds working against the design (a decision scale set apart from the
-  // score's): listed for the researcher, never refused to a participant (it may be on purpose).
+  // score's, a drone practically never wrong: the design check's part that needs no
+  // simulation, computed from the settings in microseconds): listed for the researcher, never
+  // refused to a participant (it may be on purpose).
   const designWarnings = study.warnings().map((w) => ({ field: w.field, reason: w.message }));
   const listed = [...unready, ...designWarnings, ...missing];
-  if (listed.length > 0) status.pilotWarnings(listed);
+  // The flag is the researcher's: a pilot (allow_simulation) or a visitor without a platform
+  // id (the researcher on localhost); a live participant from a platform never sees it.
+  const researcher = !!config.allow_simulation || participant.platform === 'anonymous';
+  if (listed.length > 0 && researcher) status.pilotWarnings(listed);
   if (unready.length + designWarnings.length > 0) notices.push({ name: 'not_ready_to_go_live', problems: [...unready, ...designWarnings].map((p) => p.field) });
   // A link back the platform handed over that the page will not follow: recorded at the start.
   const refused = redirectProblem(config.completion.redirect_url, params.all, config.completion.redirect_origin);

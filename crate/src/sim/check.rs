@@ -628,23 +628,9 @@ pub fn assemble(
 
     let conditions = pilot.conditions.clone();
     let mut warnings = missions.warnings();
-    let sensor = missions.sensor();
-    let wrong_side = sensor.wrong_side_rate();
-    if wrong_side < 1e-3 {
-        warnings.push(StudyWarning {
-            field: "mission.drone_concentration".into(),
-            message: format!(
-                "the drone is practically never wrong: a reading falls on the wrong side of 0.5 \
-                 at {:.1e} of sites (concentration {}), so instructions saying it can be wrong \
-                 are not true in practice; lower mission.drone_concentration (8 gives {:.1}%)",
-                wrong_side,
-                missions.mission.drone_concentration,
-                100.0
-                    * crate::threat::SensorParams::from_concentration(8.0)
-                        .map_or(0.0, |s| s.wrong_side_rate())
-            ),
-        });
-    }
+    // The study's own warnings include the drone's (a reading practically never on the
+    // wrong side of 0.5).
+    let wrong_side = missions.sensor().wrong_side_rate();
     // Conditions a participant could not tell apart: every pair recommends the RARV at rates
     // within 5 points of each other, at threat sites and at clear ones.
     let alike = |a: &ConditionRates, b: &ConditionRates| {
