@@ -644,3 +644,62 @@ fn fit_refuses_sessions_of_another_config() {
         "as do 2 more",
     );
 }
+
+#[test]
+fn a_population_plays_only_studies_that_judge_as_it_was_fitted() {
+    // fit writes how outcomes were judged; pilot and power refuse the file for a study that
+    // judges otherwise (the test config's break-even 0.75 against the shipped 0.5), naming
+    // the field, and take it for the study it was fitted with.
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1)]});
+    let fitted = fit_json(&export, &[]);
+    assert_eq!(
+        fitted["judged_with"]["decision_costs"],
+        json!({"health": 5.0, "time": 15.0})
+    );
+    assert_eq!(fitted["judged_with"]["performance_rule"], "observed");
+    let dir = std::env::temp_dir().join(format!("trustaware-judged-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("fitted.json");
+    std::fs::write(&path, fitted.to_string()).unwrap();
+    let file = path.to_str().unwrap();
+    let (code, out, err) = run(
+        &[
+            "pilot",
+            "--study",
+            user_config(),
+            "--participants",
+            "2",
+            "--participants-file",
+            file,
+        ],
+        "",
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains(&format!("{}", theta.alpha0)),
+        "the member plays"
+    );
+    for command in [
+        &["pilot", "--study", PAGE, "--participants", "2"][..],
+        &[
+            "power",
+            "--study",
+            PAGE,
+            "--participants",
+            "6",
+            "--replications",
+            "2",
+            "--quiet",
+        ][..],
+    ] {
+        let args = [command, &["--participants-file", file][..]].concat();
+        let (code, out, err) = run(&args, "");
+        assert_eq!((code, out.as_str()), (2, ""), "{err}");
+        assert!(
+            err.contains("invalid `judged_with`") && err.contains("fitted.json"),
+            "{err}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

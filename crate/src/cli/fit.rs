@@ -381,6 +381,11 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             if args.per_mission { "each mission on its own" } else { "all missions together" },
         ),
         "groups": groups,
+        "judged_with": trustaware::sim::population::JudgedWith {
+            decision_costs: settings.costs,
+            performance_rule: settings.rule,
+            config_hash: Some(hash),
+        },
         "skipped_simulated": skipped_simulated,
         "fits": fits,
     });

@@ -147,12 +147,16 @@ pub fn read_study(path: &str) -> Result<trustaware::sim::pilot::PilotStudy, CliE
     Ok(study)
 }
 
-/// The members of `--participants-file`, if given.
+/// The members of `--participants-file`, if given, checked to have been fitted with outcomes
+/// judged as `study` judges them.
 pub fn members(
     path: Option<&str>,
+    study: &trustaware::sim::pilot::PilotStudy,
 ) -> Result<Option<std::sync::Arc<[trustaware::trust::TrustParams]>>, CliError> {
-    path.map(|p| simulate::population("--participants-file", p).map(Into::into))
-        .transpose()
+    path.map(|p| {
+        simulate::population("--participants-file", p, Some(&study.missions)).map(Into::into)
+    })
+    .transpose()
 }
 
 /// A rayon pool of `--threads` workers (default: one per core).

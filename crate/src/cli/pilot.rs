@@ -45,7 +45,7 @@ pub fn run(args: PilotArgs) -> Result<(), CliError> {
         seed: args.seed,
         health_weight: args.health_weight,
         preference_noise: args.preference_noise,
-        population: super::members(args.participants_file.as_deref())?,
+        population: super::members(args.participants_file.as_deref(), &study)?,
     };
     options.validate().map_err(|e| {
         CliError::Input(format!(

@@ -119,7 +119,7 @@ impl PowerArgs {
             seed: self.seed,
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
-            population: super::members(self.participants_file.as_deref())?,
+            population: super::members(self.participants_file.as_deref(), study)?,
             null: self.null,
             hypotheses,
             effect_participants: self.effect_participants,

@@ -203,7 +203,7 @@ impl SimulateArgs {
             participants: self
                 .participants
                 .as_deref()
-                .map(|p| population("--participants", p))
+                .map(|p| population("--participants", p, None))
                 .transpose()?,
         })
     }
@@ -214,13 +214,22 @@ fn threat_belief(text: &str) -> Result<ThreatBelief, String> {
     ThreatBelief::from_name(text).ok_or_else(|| format!("`{text}` is not `reading` or `posterior`"))
 }
 
-/// The members of the population file at `path`, given by `flag`; an error names the flag,
-/// the file and the field.
-pub(super) fn population(flag: &str, path: &str) -> Result<Vec<TrustParams>, CliError> {
+/// The members of the population file at `path`, given by `flag`, checked against the study
+/// it is to play if there is one; an error names the flag, the file and the field.
+pub(super) fn population(
+    flag: &str,
+    path: &str,
+    study: Option<&trustaware::study::StudyMissions>,
+) -> Result<Vec<TrustParams>, CliError> {
     let bad = |e: String| CliError::Input(format!("invalid {flag} `{path}`: {e}"));
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read it: {e}")))?;
     let population: Population = super::parse_json(&text).map_err(bad)?;
     population.validate().map_err(|e| bad(e.message()))?;
+    if let Some(study) = study {
+        population
+            .check_study(study)
+            .map_err(|e| bad(e.message()))?;
+    }
     Ok(population.members())
 }
 
