@@ -133,8 +133,22 @@ mod tests {
             judged_with: None,
         };
         assert_eq!(two.members()[0].alpha0, 1.0);
-        // Fitted with the default study's costs: the same study, or costs in the same ratio,
-        // pass; another ratio or rule is named.
+        assert_eq!(two.members().len(), 2);
+    }
+
+    /// Fitted with the default study's costs: the same study, or costs in the same ratio,
+    /// pass; another ratio or rule is named. (The pilot's config parser is not in the study
+    /// module's wasm build.)
+    #[cfg(any(not(target_arch = "wasm32"), feature = "analysis"))]
+    #[test]
+    fn a_population_checks_the_study_judges_as_it_was_fitted() {
+        let two = Population {
+            groups: BTreeMap::from([(
+                "x".to_string(),
+                vec![TrustParams::new_unchecked(1.0, 1.0, 1.0, 1.0)],
+            )]),
+            judged_with: None,
+        };
         let text = include_str!("../../../web/studies/default.json");
         let study = crate::sim::pilot::PilotStudy::parse(text).unwrap().missions;
         let judged = crate::participant_fit::FitSettings::from_study(&study);
@@ -167,6 +181,5 @@ mod tests {
             fitted.check_study(&strict).unwrap_err().field,
             "judged_with"
         );
-        assert_eq!(two.members().len(), 2);
     }
 }
