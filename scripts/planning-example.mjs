@@ -1,8 +1,10 @@
 #!/usr/bin/env node
 // The hypotheses' lines of docs/planning.md's example ("An example: the default study at the
 // paper's N = 24"): the first lines of `trustaware power`'s text for the command the doc shows,
-// written between the `power-example` markers. tests/e2e/docs-numbers.test.mjs makes them again
-// with the binary and compares.
+// written between the `power-example` markers; and the design check of the default study ("The
+// design check"): `trustaware check`'s whole text for the command the doc shows, between the
+// `check-example` markers. tests/e2e/docs-numbers.test.mjs makes both again with the binary and
+// compares.
 //
 //   bash scripts/build && node scripts/planning-example.mjs
 import { execFileSync } from 'node:child_process';
@@ -31,10 +33,24 @@ export function exampleLines(bin) {
 export const block = (lines) => `<!-- power-example:begin (written by scripts/planning-example.mjs) -->\n\`\`\`text\n${lines.join('\n')}\n\`\`\`\n<!-- power-example:end -->`;
 const PATTERN = /<!-- power-example:begin [^]*?<!-- power-example:end -->/;
 
+/** The design check of the default study with `trustaware check`'s defaults, run in docs/planning/. */
+export const CHECK_EXAMPLE = ['check', '--study', '../../web/studies/default.json'];
+
+/** Its text, line by line. */
+export function checkLines(bin) {
+  const out = execFileSync(bin, CHECK_EXAMPLE, { cwd: join(ROOT, 'docs', 'planning'), encoding: 'utf8',
+    stdio: ['ignore', 'pipe', 'pipe'], maxBuffer: 1 << 26 });
+  return out.replace(/\n$/, '').split('\n');
+}
+
+export const checkBlock = (lines) => `<!-- check-example:begin (written by scripts/planning-example.mjs) -->\n\`\`\`text\n${lines.join('\n')}\n\`\`\`\n<!-- check-example:end -->`;
+const CHECK_PATTERN = /<!-- check-example:begin [^]*?<!-- check-example:end -->/;
+
 if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
   const bin = process.env.TRUSTAWARE_BIN ?? join(ROOT, 'target', 'release', 'trustaware');
   const doc = readFileSync(DOC, 'utf8');
   if (!PATTERN.test(doc)) throw new Error('docs/planning.md has no power-example markers');
-  writeFileSync(DOC, doc.replace(PATTERN, block(exampleLines(bin))));
+  if (!CHECK_PATTERN.test(doc)) throw new Error('docs/planning.md has no check-example markers');
+  writeFileSync(DOC, doc.replace(PATTERN, block(exampleLines(bin))).replace(CHECK_PATTERN, checkBlock(checkLines(bin))));
   console.error('planning-example: docs/planning.md written');
 }

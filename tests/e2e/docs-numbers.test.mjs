@@ -19,7 +19,7 @@ import {
 import {
   DOC as REPRODUCTION, SECTIONS, block, proseMismatches, proseQuotes, tables,
 } from '../../scripts/reproduction-tables.mjs';
-import { block as planningBlock, exampleLines } from '../../scripts/planning-example.mjs';
+import { block as planningBlock, checkBlock, checkLines, exampleLines } from '../../scripts/planning-example.mjs';
 
 const DEFAULT = join(ROOT, 'web', 'studies', 'default.json');
 const base = JSON.parse(readFileSync(DEFAULT, 'utf8'));
@@ -65,6 +65,24 @@ test('docs/planning.md\'s example starts with the hypotheses\' lines `trustaware
   const lines = exampleLines(BIN);
   assert.equal(lines.length, 15, `a header and the paper's fourteen hypotheses:\n${lines.join('\n')}`);
   assert.ok(planning.includes(planningBlock(lines)), `docs/planning.md holds the binary's lines:\n${lines.join('\n')}`);
+});
+
+test('docs/planning.md\'s design check of the default study is what `trustaware check` prints today, and its reading holds', () => {
+  const lines = checkLines(BIN);
+  assert.ok(lines[0].startsWith('Design check of ../../web/studies/default.json'), lines[0]);
+  assert.ok(planning.includes(checkBlock(lines)), `docs/planning.md holds the binary's check:\n${lines.join('\n')}`);
+  // "the paper's fourteen hypotheses are checked ...; each simulated one runs the paper's way,
+  // and the warnings name those whose power at the planned N is below the target".
+  const claim = 'each simulated one runs the paper\'s way, and the warnings name those whose power at the planned N is below the target';
+  assert.ok(planning.replace(/\s+/g, ' ').includes(claim), `docs/planning.md says "${claim}"`);
+  const check = JSON.parse(execFileSync(BIN, ['check', '--study', DEFAULT, '--format', 'json'], { encoding: 'utf8', maxBuffer: 1 << 26 }));
+  assert.equal(check.hypotheses_source, 'paper');
+  assert.equal(check.hypotheses.length, 14);
+  const simulated = check.hypotheses.filter((h) => h.simulated);
+  for (const h of simulated) assert.ok(h.in_direction, `${h.hypothesis} runs the paper's way`);
+  const below = simulated.filter((h) => h.power_at_planned < check.target).map((h) => h.hypothesis);
+  const warned = check.warnings.map((w) => w.message.match(/^`([^`]+)`/)?.[1]).filter(Boolean);
+  assert.deepEqual(warned, below);
 });
 
 test('docs/planning.md\'s null design: with its command and 600 replications each measure\'s omnibus rejects in fewer null studies than 5%', () => {

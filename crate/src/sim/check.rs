@@ -598,7 +598,9 @@ pub fn assemble(
                 )
             } else {
                 let reach = match n_for_target {
-                    Some(n) if n <= spec.planned => format!("{} reached at N = {n}", spec.target),
+                    Some(n) if power_at_planned >= spec.target => {
+                        format!("{} reached at N = {n}", spec.target)
+                    }
                     Some(n) => format!("below {}: N = {n} reaches it", spec.target),
                     None => format!("{} not reached by N = {largest}", spec.target),
                 };
@@ -682,8 +684,10 @@ pub fn assemble(
                 ),
             )
         } else {
+            if planned >= spec.target {
+                continue;
+            }
             match h.n_for_target {
-                Some(n) if n <= spec.planned => continue,
                 Some(n) => (
                     "participants".to_string(),
                     format!(
