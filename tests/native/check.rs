@@ -239,6 +239,55 @@ fn a_bad_hypothesis_is_refused_by_its_entry() {
     }
 }
 
+/// `--hypothesis` flags replace the config's hypotheses, as in `power`: the flags' are checked,
+/// in their order, and said to be given; a bad one exits 2 quoting the flag.
+#[test]
+fn hypothesis_flags_replace_the_configs() {
+    let study = config_with(serde_json::json!(["end_trust: adaptive > non-adaptive"]));
+    let c = check_json(
+        study.to_str().unwrap(),
+        &[
+            "--hypothesis",
+            "agreements: adaptive > non-learner",
+            "--hypothesis",
+            "workload: adaptive < non-adaptive",
+        ],
+    );
+    let checked: Vec<&str> = c["hypotheses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h["hypothesis"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        checked,
+        [
+            "agreements: adaptive > non-learner",
+            "workload: adaptive < non-adaptive"
+        ]
+    );
+    assert_eq!(c["hypotheses_source"], "given");
+    let (code, out, err) = run(
+        &[
+            &[
+                "check",
+                "--study",
+                STUDY,
+                "--hypothesis",
+                "trust: adaptive > robot",
+            ],
+            &QUICK[..],
+        ]
+        .concat(),
+        "",
+    );
+    assert_eq!((code, out.as_str()), (2, ""), "{err}");
+    assert!(
+        err.contains("invalid --hypothesis `trust: adaptive > robot`"),
+        "{err}"
+    );
+}
+
 /// The browser suite's fixtures (tests/browser/analysis.rs, `check_plan_in_ranges_is_the_clis_check`)
 /// are this binary's check, JSON and text: re-made here, so they cannot drift from the CLI.
 #[test]

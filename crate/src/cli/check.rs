@@ -46,6 +46,11 @@ pub struct CheckArgs {
     /// The people's true health weights: `uniform`, `beta:A,B` or a number.
     #[arg(long, value_parser = WeightDistribution::parse, default_value = "uniform")]
     health_weight: WeightDistribution,
+    /// A hypothesis with its direction, `MEASURE: STRATEGY > STRATEGY` (or `<`), as `power`
+    /// reads it; repeat it for more. Replaces the study config's `hypotheses` (default: the
+    /// paper's).
+    #[arg(long = "hypothesis", value_name = "HYPOTHESIS")]
+    hypotheses: Vec<String>,
     /// People in the large pilot the recommendation rates and means come from.
     #[arg(long, default_value_t = defaults::PILOT_PARTICIPANTS)]
     pilot_participants: usize,
@@ -72,8 +77,12 @@ pub fn run(args: CheckArgs) -> Result<(), CliError> {
         health_weight: args.health_weight,
         preference_noise: trustaware::sim::PREFERENCE_NOISE,
         pilot_participants: args.pilot_participants,
-        // The study config's `hypotheses`, else the paper's.
-        hypotheses: None,
+        // The flags', else the study config's `hypotheses`, else the paper's.
+        hypotheses: if args.hypotheses.is_empty() {
+            None
+        } else {
+            Some(super::hypothesis_flags(&args.hypotheses)?)
+        },
     };
     spec.validate().map_err(|e| {
         let flag = match e.field.as_str() {

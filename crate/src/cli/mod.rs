@@ -147,6 +147,24 @@ pub fn read_study(path: &str) -> Result<trustaware::sim::pilot::PilotStudy, CliE
     Ok(study)
 }
 
+/// The hypotheses of repeated `--hypothesis` flags; an error quotes the flag's text.
+pub fn hypothesis_flags(
+    texts: &[String],
+) -> Result<Vec<trustaware::hypothesis::Hypothesis>, CliError> {
+    trustaware::hypothesis::parse_list("hypothesis", texts).map_err(|e| {
+        CliError::Input(format!(
+            "invalid --hypothesis `{}`: {}",
+            e.field
+                .strip_prefix("hypothesis[")
+                .and_then(|i| i.strip_suffix(']'))
+                .and_then(|i| i.parse::<usize>().ok())
+                .and_then(|i| texts.get(i))
+                .map_or("", String::as_str),
+            e.reason
+        ))
+    })
+}
+
 /// The members of `--participants-file`, if given, checked to have been fitted with outcomes
 /// judged as `study` judges them.
 pub fn members(

@@ -96,18 +96,7 @@ impl PowerArgs {
         let hypotheses = if self.hypotheses.is_empty() {
             study.hypotheses.clone().unwrap_or_else(hypothesis::paper)
         } else {
-            hypothesis::parse_list("hypothesis", &self.hypotheses).map_err(|e| {
-                CliError::Input(format!(
-                    "invalid --hypothesis `{}`: {}",
-                    e.field
-                        .strip_prefix("hypothesis[")
-                        .and_then(|i| i.strip_suffix(']'))
-                        .and_then(|i| i.parse::<usize>().ok())
-                        .and_then(|i| self.hypotheses.get(i))
-                        .map_or("", String::as_str),
-                    e.reason
-                ))
-            })?
+            super::hypothesis_flags(&self.hypotheses)?
         };
         let participants = parse_grid(&self.participants)
             .map_err(|e| CliError::Input(format!("invalid --participants: {e}")))?;
