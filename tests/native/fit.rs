@@ -624,9 +624,10 @@ fn fit_is_calibrated_when_the_report_is_the_weight() {
 }
 
 #[test]
-fn fit_refuses_sessions_of_another_config() {
-    // A pilot's sessions carry their config's hash as the page's do; fitted with another
-    // config, the first session is named with both hashes.
+fn fit_leaves_out_sessions_of_another_config() {
+    // A pilot's sessions carry their config's hash as the page's do. Fitted with another
+    // config, each is left out naming both hashes, and with nobody left the command exits 2
+    // naming them; a session whose hash was forged does not stop the others' fit.
     let export = pilot_export(3, &["--seed", "4"]);
     let hash = export["sessions"][0]["config_hash"]
         .as_str()
@@ -636,13 +637,24 @@ fn fit_refuses_sessions_of_another_config() {
     fit_fails(
         &export.to_string(),
         &["--include-simulated", "--config", user_config()],
-        &format!("session pilot-4-00000 ran another study config (config_hash {hash}"),
+        &format!("session pilot-4-00000: ran another study config (config_hash {hash}"),
     );
-    fit_fails(
-        &export.to_string(),
-        &["--include-simulated", "--config", user_config()],
-        "as do 2 more",
+    let theta = TrustParams::new(40.0, 20.0, 10.0, 12.0).unwrap();
+    let mut forged = session("s1", theta, 0.85, 3, 2);
+    forged["config_hash"] = json!("sha256:forged");
+    let export = json!({"sessions": [session("s0", theta, 0.85, 3, 1), forged]});
+    let v = fit_json(&export, &[]);
+    let fits = v["fits"].as_array().unwrap();
+    assert_eq!(fits[0]["fitted"], true, "{}", fits[0]);
+    assert_eq!(fits[1]["fitted"], false);
+    let reason = fits[1]["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with(
+            "ran another study config (config_hash sha256:forged; --config's is sha256:"
+        ),
+        "{reason}"
     );
+    assert_eq!(v["groups"]["fitted"].as_array().unwrap().len(), 1);
 }
 
 #[test]

@@ -37,7 +37,7 @@ pub struct FitArgs {
     /// The page's study config the sessions ran with (e.g. web/studies/default.json), needed:
     /// its decision costs are the ones the person judges outcomes with, its agent's
     /// performance rule, start, box and stopping rules the fit's. A session that ran another
-    /// config (its `config_hash`) is refused.
+    /// config (its `config_hash`) is left out, with the reason.
     #[arg(long, value_name = "FILE")]
     config: Option<String>,
     /// Half-width of the noise between the preference a person reports and the weight they
@@ -264,27 +264,15 @@ fn fitted(
     fit_participant(observations, range, settings).map_err(|e: NotFitted| e.to_string())
 }
 
-/// The sessions to fit ran `hash`'s config, or sent none: the first that ran another is an
-/// error naming it.
-fn check_hashes<'a>(
-    sessions: impl Iterator<Item = &'a SessionInput>,
-    path: &str,
-    hash: &str,
-) -> Result<(), CliError> {
-    let mut other = sessions.filter(|s| s.config_hash.as_deref().is_some_and(|h| h != hash));
-    match other.next() {
-        None => Ok(()),
-        Some(s) => Err(CliError::Input(format!(
-            "invalid --config `{path}`: session {} ran another study config (config_hash {}, \
-             --config's is {hash}){}; fit it with the config it ran, or pick a study with --study",
-            s.session_id,
-            s.config_hash.as_deref().unwrap_or_default(),
-            match other.count() {
-                0 => String::new(),
-                n => format!(", as do {n} more"),
-            }
-        ))),
-    }
+/// Why a session that ran another study config than `hash`'s is not fitted; `None` if it ran
+/// that one or sent no hash. A session's hash is the page's word, so one that disagrees is
+/// left out with its reason, never fatal: one forged session cannot stop a study's fit.
+fn other_config(s: &SessionInput, hash: &str) -> Option<String> {
+    let h = s.config_hash.as_deref().filter(|h| *h != hash)?;
+    Some(format!(
+        "ran another study config (config_hash {h}; --config's is {hash}): not fitted with \
+         settings it did not run"
+    ))
 }
 
 pub fn run(args: FitArgs) -> Result<(), CliError> {
@@ -315,14 +303,6 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             "invalid --study: `{id}` is not in the export"
         )));
     }
-    check_hashes(
-        sessions.iter().filter(|s| {
-            args.study.as_ref().is_none_or(|id| id == &s.study_id)
-                && (args.include_simulated || !s.simulated)
-        }),
-        config,
-        &hash,
-    )?;
     let mut skipped_simulated = 0;
     let mut fits = Vec::new();
     for s in &sessions {
@@ -331,6 +311,11 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
         }
         if s.simulated && !args.include_simulated {
             skipped_simulated += 1;
+            continue;
+        }
+        if let Some(reason) = other_config(s, &hash) {
+            let missions: Vec<&MissionInput> = s.missions.iter().collect();
+            fits.push(entry(s, &missions, vec![], Err(reason)));
             continue;
         }
         fits.extend(fit_session(s, args.per_mission, &settings));
