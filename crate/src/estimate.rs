@@ -21,24 +21,27 @@ pub const RATING_MIN: f64 = 0.01;
 /// See [`RATING_MIN`].
 pub const RATING_MAX: f64 = 0.99;
 
-/// One trust rating and the agent's success/failure counts before it.
+/// One trust rating and the success/failure counts before it.
+///
+/// The agent's counts are whole; a fit of a person who carries trust between missions
+/// ([`crate::trust::TrustParams::carried`]) adds a fraction of the last mission's counts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RatingObservation {
     /// `f_k`, clipped to `[0.01, 0.99]`.
     pub rating: f64,
-    /// `s_k`: successes counted before the rating.
-    pub successes: u32,
-    /// `n_k`: failures counted before the rating.
-    pub failures: u32,
+    /// `s_k`: successes counted before the rating (non-negative).
+    pub successes: f64,
+    /// `n_k`: failures counted before the rating (non-negative).
+    pub failures: f64,
 }
 
 impl RatingObservation {
     /// A rating in `[0, 1]` (clipped for the fit) after `successes` and `failures`.
-    pub fn new(rating: f64, successes: u32, failures: u32) -> Self {
+    pub fn new(rating: f64, successes: impl Into<f64>, failures: impl Into<f64>) -> Self {
         RatingObservation {
             rating: rating.clamp(RATING_MIN, RATING_MAX),
-            successes,
-            failures,
+            successes: successes.into(),
+            failures: failures.into(),
         }
     }
 }
@@ -478,7 +481,7 @@ impl Fitter {
 
     /// Adds a rating after the others.
     pub fn push(&mut self, rating: &RatingObservation) {
-        let (s, n) = (f64::from(rating.successes), f64::from(rating.failures));
+        let (s, n) = (rating.successes, rating.failures);
         let r = Prepared {
             s,
             n,
@@ -754,7 +757,7 @@ mod tests {
     fn dense_hessian(x: &[f64; 4], ratings: &[RatingObservation]) -> [[f64; 4]; 4] {
         let mut h = [[0.0; 4]; 4];
         for r in ratings {
-            let (s, n) = (f64::from(r.successes), f64::from(r.failures));
+            let (s, n) = (r.successes, r.failures);
             let a = x[0] + s * x[2];
             let b = x[1] + n * x[3];
             let t_ab = trigamma(a + b);

@@ -9,7 +9,10 @@
 //! failure as the person judges it, by the model's rule ([`crate::reward::performance`]) with
 //! the recommendation, the threat and the reading the person saw, the study's decision costs
 //! ([`crate::study::StudyMissions::decision_costs`]) and the person's health weight.
-//! Counts start from zero in every mission, as the agent's do.
+//! Counts start from zero in every mission, as the agent's do, unless the person is taken to
+//! carry trust between missions ([`FitSettings::trust_memory`]): a mission after the first then
+//! starts from that fraction of the counts the one before ended with
+//! ([`crate::trust::TrustParams::carried`], in counts), as the simulated people do.
 //!
 //! **The weight is not known, only reported.** The person judges with their own weight; what
 //! the export holds is the preference they reported before each mission, which may differ from
@@ -59,6 +62,9 @@ pub struct FitSettings {
     /// ([`PREFERENCE_ROUNDING`]): the pilot's and the page's simulated participants'
     /// [`crate::sim::PREFERENCE_NOISE`] by default.
     pub preference_noise: f64,
+    /// The fraction of a mission's counts the person carries into the next mission
+    /// ([`crate::trust::TrustParams::carried`]); [`crate::sim::TRUST_MEMORY`] by default.
+    pub trust_memory: f64,
 }
 
 impl Default for FitSettings {
@@ -92,6 +98,7 @@ impl FitSettings {
             bounds: agent.fit_bounds,
             options: agent.fit_options,
             preference_noise: crate::sim::PREFERENCE_NOISE,
+            trust_memory: crate::sim::TRUST_MEMORY,
         }
     }
 }
@@ -99,6 +106,12 @@ impl FitSettings {
 /// Half a step of the preference slider, whose positions are hundredths: how far a reported
 /// preference is from the value the person set by rounding alone.
 pub const PREFERENCE_ROUNDING: f64 = 0.005;
+
+/// A fit of fewer successes or failures than this is flagged ([`FitFlag::FewOutcomes`]): the
+/// gain of the rarer kind rests on a handful of events, and the standard errors, which assume
+/// many, are too small for it (seen in the pilot recovery tests: a person of 1 failure in 120
+/// sites, estimates 6 standard errors off).
+pub const MIN_OUTCOMES: u32 = 3;
 
 /// A fit whose kept outcomes have a posterior probability below this is flagged
 /// ([`FitFlag::AmbiguousOutcomes`]).
@@ -156,6 +169,8 @@ pub fn weight_range(reports: &[f64], noise: f64) -> Option<WeightRange> {
 /// One mission of a participant, as [`fit_participant`] reads it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MissionObservation<'a> {
+    /// Its position in the session (0-2): what it carries over from is the mission before.
+    pub position: u32,
     /// Its trials, one per site, any order.
     pub trials: Vec<&'a TrialRecord>,
     /// The pre-mission rating, if one was given.
@@ -185,6 +200,19 @@ pub enum FitFlag {
     OnBound {
         /// Their names.
         parameters: Vec<&'static str>,
+    },
+    /// The person carries trust between missions, but a mission before one fitted is not in
+    /// the fit: what it left behind is unknown and counted as nothing.
+    CarryUnknown {
+        /// The positions (0-2) of the missions missing before a fitted one.
+        missions: Vec<u32>,
+    },
+    /// Fewer than [`MIN_OUTCOMES`] successes or failures over the missions fitted.
+    FewOutcomes {
+        /// `ws` (few successes) or `wf` (few failures): the gain that rests on them.
+        parameter: &'static str,
+        /// How many there were.
+        count: u32,
     },
     /// A standard error larger than its estimate: the ratings hardly tell the parameter.
     WeaklyIdentified {
@@ -221,6 +249,25 @@ impl FitFlag {
                 "{} on a bound of the fit's box: no standard error, and the estimate may lie \
                  beyond it",
                 parameters.join(", ")
+            ),
+            FitFlag::CarryUnknown { missions } => format!(
+                "the person is taken to carry trust between missions, but mission(s) {} before \
+                 a fitted one are not in the fit: the trust carried from them is unknown and \
+                 counted as none, so alpha0 and beta0 also hold what was carried",
+                missions
+                    .iter()
+                    .map(u32::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            FitFlag::FewOutcomes { parameter, count } => format!(
+                "{parameter} rests on {count} {} (fewer than {MIN_OUTCOMES}): its estimate and \
+                 the standard errors, which assume many, are not to be trusted",
+                if *parameter == "ws" {
+                    "successes"
+                } else {
+                    "failures"
+                }
             ),
             FitFlag::WeaklyIdentified {
                 parameter,
@@ -276,7 +323,10 @@ pub enum NotFitted {
 /// One mission's ratings as the fit's observations.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MissionRatings {
-    /// In the agent's order, clipped as the agent clips them.
+    /// Its position in the session (0-2).
+    pub position: u32,
+    /// In the agent's order, clipped as the agent clips them; the counts are the mission's
+    /// own, from zero (what is carried from the missions before is added by the fit).
     pub ratings: Vec<RatingObservation>,
     /// Successes over the mission's sites.
     pub successes: u32,
@@ -287,6 +337,7 @@ pub struct MissionRatings {
 /// The observations of one mission: `trials` (one per site, any order), the pre-mission
 /// rating if one was given, and the health weight the person reported for the mission.
 pub fn mission_ratings(
+    position: u32,
     trials: &[&TrialRecord],
     initial_rating: Option<f64>,
     reported_health_weight: Option<f64>,
@@ -303,6 +354,7 @@ pub fn mission_ratings(
         return Err(NotFitted::MissingSite { site });
     }
     let mut out = MissionRatings {
+        position,
         ratings: initial_rating
             .map(|r| RatingObservation::new(r, 0, 0))
             .into_iter()
@@ -381,7 +433,7 @@ pub fn fit_participant(
     let ratings_at = |w: f64| -> Result<Vec<MissionRatings>, NotFitted> {
         missions
             .iter()
-            .map(|m| mission_ratings(&m.trials, m.initial_rating, Some(w), settings))
+            .map(|m| mission_ratings(m.position, &m.trials, m.initial_rating, Some(w), settings))
             .collect()
     };
     // The pieces: consecutive cells with the same observations, each with its cells' weights.
@@ -494,7 +546,8 @@ fn changing_sites(
         .count() as u32
 }
 
-/// Fits the ratings of one or more missions (their counts each starting from zero).
+/// Fits the ratings of one or more missions (in the order played; counts carried between them
+/// by [`FitSettings::trust_memory`]).
 pub fn fit_missions(
     missions: &[MissionRatings],
     settings: &FitSettings,
@@ -508,10 +561,7 @@ type Maximized = Result<(Vec<RatingObservation>, FitReport), NotFitted>;
 
 /// The ratings of `missions` and the fit that maximizes their likelihood, converged.
 fn maximize(missions: &[MissionRatings], settings: &FitSettings) -> Maximized {
-    let ratings: Vec<RatingObservation> = missions
-        .iter()
-        .flat_map(|m| m.ratings.iter().copied())
-        .collect();
+    let ratings = carried_ratings(missions, settings.trust_memory);
     if ratings.len() < MIN_RATINGS {
         return Err(NotFitted::TooFewRatings {
             ratings: ratings.len(),
@@ -530,6 +580,53 @@ fn maximize(missions: &[MissionRatings], settings: &FitSettings) -> Maximized {
         });
     }
     Ok((ratings, report))
+}
+
+/// The ratings of `missions` (in the order played) with the counts each mission carries in
+/// added: a mission starts from `memory` times the counts the one before ended with (what
+/// [`crate::trust::TrustParams::carried`] is in counts), and a mission missing in between
+/// leaves nothing of its own, only what it was carrying, `memory` times over.
+pub fn carried_ratings(missions: &[MissionRatings], memory: f64) -> Vec<RatingObservation> {
+    let mut out = Vec::new();
+    let mut end = (0.0, 0.0);
+    let mut last: Option<u32> = None;
+    for m in missions {
+        let boundaries = match last {
+            Some(p) => m.position.saturating_sub(p).max(1),
+            None => 0,
+        };
+        let keep = libm::pow(memory, f64::from(boundaries));
+        let start = if last.is_some() {
+            (keep * end.0, keep * end.1)
+        } else {
+            (0.0, 0.0)
+        };
+        out.extend(m.ratings.iter().map(|r| RatingObservation {
+            rating: r.rating,
+            successes: start.0 + r.successes,
+            failures: start.1 + r.failures,
+        }));
+        end = (
+            start.0 + f64::from(m.successes),
+            start.1 + f64::from(m.failures),
+        );
+        last = Some(m.position);
+    }
+    out
+}
+
+/// The positions missing before a fitted mission, when trust is carried (else none).
+fn carry_unknown(missions: &[MissionRatings], memory: f64) -> Vec<u32> {
+    if memory == 0.0 {
+        return Vec::new();
+    }
+    let mut missing = Vec::new();
+    let mut next = 0;
+    for m in missions {
+        missing.extend(next..m.position);
+        next = m.position + 1;
+    }
+    missing
 }
 
 /// A converged fit's standard errors, bounds and flags, or why it tells nothing.
@@ -559,6 +656,15 @@ fn finish(
         });
     }
     let mut flags = Vec::new();
+    let missing = carry_unknown(missions, settings.trust_memory);
+    if !missing.is_empty() {
+        flags.push(FitFlag::CarryUnknown { missions: missing });
+    }
+    for (parameter, count) in [("ws", successes), ("wf", failures)] {
+        if count < MIN_OUTCOMES {
+            flags.push(FitFlag::FewOutcomes { parameter, count });
+        }
+    }
     if !at_bound.is_empty() {
         flags.push(FitFlag::OnBound {
             parameters: at_bound.clone(),
@@ -617,7 +723,7 @@ mod tests {
         ];
         let refs: Vec<&TrialRecord> = ts.iter().collect();
         let s = FitSettings::default();
-        let high = mission_ratings(&refs, Some(0.6), Some(0.8), &s).unwrap();
+        let high = mission_ratings(0, &refs, Some(0.6), Some(0.8), &s).unwrap();
         assert_eq!(
             high.ratings,
             vec![
@@ -626,16 +732,16 @@ mod tests {
                 RatingObservation::new(0.3, 2, 1),
             ]
         );
-        let low = mission_ratings(&refs, None, Some(0.7), &s).unwrap();
+        let low = mission_ratings(0, &refs, None, Some(0.7), &s).unwrap();
         assert_eq!((low.successes, low.failures), (1, 2));
         assert_eq!(low.ratings[0], RatingObservation::new(0.99, 0, 1));
         assert_eq!(
-            mission_ratings(&refs, None, None, &s),
+            mission_ratings(0, &refs, None, None, &s),
             Err(NotFitted::NoPreference)
         );
         let gap = [&ts[0], &ts[1]];
         assert_eq!(
-            mission_ratings(&gap, None, Some(0.7), &s),
+            mission_ratings(0, &gap, None, Some(0.7), &s),
             Err(NotFitted::MissingSite { site: 1 })
         );
     }
@@ -644,8 +750,9 @@ mod tests {
     fn too_few_or_uninformative_ratings_are_not_fitted() {
         let s = FitSettings::default();
         let m = |ratings: Vec<RatingObservation>| MissionRatings {
-            successes: ratings.last().map_or(0, |r| r.successes),
-            failures: ratings.last().map_or(0, |r| r.failures),
+            position: 0,
+            successes: ratings.last().map_or(0, |r| r.successes as u32),
+            failures: ratings.last().map_or(0, |r| r.failures as u32),
             ratings,
         };
         let four = m((0..4).map(|k| RatingObservation::new(0.5, k, 0)).collect());
@@ -655,7 +762,7 @@ mod tests {
         );
         // Successes only: `wf` never enters the likelihood, so the information is singular.
         let wiggly = [0.5, 0.6, 0.55, 0.7, 0.65, 0.8, 0.75];
-        let only = m((0..7)
+        let only = m((0..7u32)
             .map(|k| RatingObservation::new(wiggly[k as usize], k, 0))
             .collect());
         assert!(matches!(
@@ -718,6 +825,7 @@ mod tests {
         let trials = rated_trials(theta, 0.8, early);
         let refs: Vec<&TrialRecord> = trials.iter().collect();
         let mission = MissionObservation {
+            position: 0,
             trials: refs.clone(),
             initial_rating: Some(0.5),
         };
@@ -738,7 +846,7 @@ mod tests {
             // Within 4 standard errors (a normal's 6e-5; the seed is fixed).
             assert!((e - t).abs() < 4.0 * se.unwrap(), "{est:?} {se:?}");
         }
-        let below = mission_ratings(&refs, Some(0.5), Some(0.72), &s).unwrap();
+        let below = mission_ratings(0, &refs, Some(0.5), Some(0.72), &s).unwrap();
         let wrong = fit_missions(&[below], &s).unwrap();
         assert!(wrong.report.ln_likelihood < fit.report.ln_likelihood - 10.0);
         // Threats spread evenly: flagged, with the reason in words.
@@ -749,6 +857,7 @@ mod tests {
         ];
         let even = rated_trials(theta, 0.8, |site| kinds[site as usize % 3]);
         let even = MissionObservation {
+            position: 0,
             trials: even.iter().collect(),
             initial_rating: Some(0.5),
         };
@@ -767,11 +876,54 @@ mod tests {
         // Clear of the break-even: one piece, the fit at the report.
         let high = weight_range(&[0.9], s.preference_noise).unwrap();
         let one = fit_participant(std::slice::from_ref(&mission), high, &s).unwrap();
-        let at = mission_ratings(&refs, Some(0.5), Some(0.9), &s).unwrap();
+        let at = mission_ratings(0, &refs, Some(0.5), Some(0.9), &s).unwrap();
         assert_eq!(one.params, fit_missions(&[at], &s).unwrap().params);
         assert_eq!(
             (one.judged.unwrap().pieces, one.judged.unwrap().posterior),
             (1, 1.0)
         );
+    }
+
+    /// Hand-solved: with memory 0.5, a mission after one of 2 successes and 1 failure starts
+    /// from (1, 0.5); after a missing mission, from a quarter of it, and the gap is flagged.
+    /// The carried counts are the person's [`TrustParams::carried`] state, in counts.
+    #[test]
+    fn counts_carry_between_missions_by_the_memory() {
+        let mission =
+            |position, ratings: Vec<RatingObservation>, successes, failures| MissionRatings {
+                position,
+                ratings,
+                successes,
+                failures,
+            };
+        let first = mission(0, vec![RatingObservation::new(0.6, 0, 0)], 2, 1);
+        let second = |position| {
+            mission(
+                position,
+                vec![
+                    RatingObservation::new(0.6, 0, 0),
+                    RatingObservation::new(0.8, 1, 0),
+                ],
+                1,
+                0,
+            )
+        };
+        let counts = |ms: &[MissionRatings], memory| -> Vec<(f64, f64)> {
+            carried_ratings(ms, memory)
+                .iter()
+                .map(|r| (r.successes, r.failures))
+                .collect()
+        };
+        let next = [first.clone(), second(1)];
+        assert_eq!(counts(&next, 0.5), [(0.0, 0.0), (1.0, 0.5), (2.0, 0.5)]);
+        assert_eq!(counts(&next, 0.0), [(0.0, 0.0), (0.0, 0.0), (1.0, 0.0)]);
+        let gap = [first, second(2)];
+        assert_eq!(counts(&gap, 0.5), [(0.0, 0.0), (0.5, 0.25), (1.5, 0.25)]);
+        assert_eq!(carry_unknown(&gap, 0.5), [1]);
+        assert_eq!(carry_unknown(&gap, 0.0), Vec::<u32>::new());
+        assert_eq!(carry_unknown(&[second(1), second(2)], 0.3), [0]);
+        let theta = TrustParams::new(10.0, 5.0, 2.0, 3.0).unwrap();
+        let carried = theta.carried(theta.state_after(2, 1), 0.5);
+        assert_eq!(carried, theta.state_after_counts(1.0, 0.5));
     }
 }

@@ -464,7 +464,14 @@ impl Agent {
             .map_err(|e| FieldError::new(format!("theta.{}", e.field), e.to_string()))?;
         for (i, r) in self.ratings.iter().enumerate() {
             check_range(&format!("ratings[{i}].rating"), r.rating, 0.0, 1.0)?;
-            if r.successes > self.successes || r.failures > self.failures {
+            let whole = |c: f64| c >= 0.0 && c.fract() == 0.0;
+            if !(whole(r.successes) && whole(r.failures)) {
+                return Err(FieldError::new(
+                    format!("ratings[{i}]"),
+                    "the agent's counts must be whole numbers, not negative",
+                ));
+            }
+            if r.successes > f64::from(self.successes) || r.failures > f64::from(self.failures) {
                 return Err(FieldError::new(
                     format!("ratings[{i}]"),
                     "counts more successes or failures than the agent has seen",
@@ -729,8 +736,11 @@ mod tests {
         bad.belief.posterior.pop();
         assert_eq!(bad.validate().unwrap_err().field, "belief.posterior");
         let mut bad = a.clone();
-        bad.ratings[1].failures = 5;
+        bad.ratings[1].failures = 5.0;
         assert_eq!(bad.validate().unwrap_err().field, "ratings[1]");
+        let mut bad = a.clone();
+        bad.ratings[0].successes = 0.5;
+        assert!(bad.validate().unwrap_err().message().contains("whole"));
         let mut bad = a.clone();
         bad.config.kappa = f64::NAN;
         assert_eq!(bad.validate().unwrap_err().field, "config.kappa");

@@ -66,9 +66,38 @@ impl TrustParams {
     /// The trust state after `successes` and `failures`:
     /// `Beta(alpha_0 + s v^s, beta_0 + f v^f)`.
     pub fn state_after(&self, successes: u32, failures: u32) -> TrustState {
+        self.state_after_counts(f64::from(successes), f64::from(failures))
+    }
+
+    /// The trust state after (possibly fractional) counts: `Beta(alpha_0 + s v^s, beta_0 + f
+    /// v^f)`, where a count carried over from an earlier mission weighs its memory (see
+    /// [`TrustParams::carried`]).
+    pub fn state_after_counts(&self, successes: f64, failures: f64) -> TrustState {
         TrustState {
-            alpha: self.alpha0 + f64::from(successes) * self.v_s,
-            beta: self.beta0 + f64::from(failures) * self.v_f,
+            alpha: self.alpha0 + successes * self.v_s,
+            beta: self.beta0 + failures * self.v_f,
+        }
+    }
+
+    /// The trust a person starts the next mission with, after ending one at `end`, when they
+    /// keep the fraction `memory` (in `[0, 1]`) of what they learned: `alpha_0 + memory
+    /// (alpha_end - alpha_0)` and the same for `beta`. Memory 0 restarts at the prior (a new
+    /// agent each mission); memory 1 carries everything (the Beta model's own assumption for
+    /// one agent met throughout: it forgets nothing between sites either). In counts: the
+    /// next mission starts from `memory` times the counts the last one ended with.
+    ///
+    /// ```
+    /// use trustaware::trust::{TrustParams, TrustState};
+    /// let p = TrustParams::new(10.0, 5.0, 2.0, 3.0).unwrap();
+    /// let end = p.state_after(4, 2); // Beta(18, 11)
+    /// assert_eq!(p.carried(end, 0.0), p.state_after(0, 0));
+    /// assert_eq!(p.carried(end, 1.0), end);
+    /// assert_eq!(p.carried(end, 0.5), p.state_after(2, 1));
+    /// ```
+    pub fn carried(&self, end: TrustState, memory: f64) -> TrustState {
+        TrustState {
+            alpha: self.alpha0 + memory * (end.alpha - self.alpha0),
+            beta: self.beta0 + memory * (end.beta - self.beta0),
         }
     }
 }

@@ -189,8 +189,23 @@ fn check_plan_checks_the_config_hypotheses() {
     );
     assert_eq!(
         report["text"][0],
-        json!("Design check of mine.json (health weights uniform):")
+        json!(
+            "Design check of mine.json (health weights uniform, trust memory between missions 0):"
+        )
     );
+    // The options' trust memory reaches the check (the CLI's `--trust-memory`).
+    let mut remembering = options.clone();
+    remembering["trust_memory"] = json!(0.5);
+    let mut plan = CheckPlan::new(&config.to_string(), js(&remembering)).unwrap();
+    let counts = plan.run_replications(0, 1).unwrap();
+    plan.add(0, 1, &counts).unwrap();
+    let report = rs(&plan.report("mine.json").unwrap());
+    assert_eq!(report["check"]["trust_memory"], json!(0.5));
+    remembering["trust_memory"] = json!(2.0);
+    let err = CheckPlan::new(&config.to_string(), js(&remembering))
+        .err()
+        .unwrap();
+    assert!(message(err).contains("trust_memory"));
     config["hypotheses"] = json!([
         "agreements: adaptive > non-learner",
         "trust: adaptive > non-learner"

@@ -187,9 +187,9 @@ fn sites_and_humans_are_seeded() {
         "agent": {"robot_health_weight": 0.7}
     })))
     .unwrap();
-    let mut h1 = SimulatedHuman::new(&study, 5.0, JsValue::from(0)).unwrap();
-    let mut h2 = SimulatedHuman::new(&study, 5.0, JsValue::from(0)).unwrap();
-    let practice = SimulatedHuman::new(&study, 5.0, JsValue::from("practice")).unwrap();
+    let mut h1 = SimulatedHuman::new(&study, 5.0, JsValue::from(0), None, None).unwrap();
+    let mut h2 = SimulatedHuman::new(&study, 5.0, JsValue::from(0), None, None).unwrap();
+    let practice = SimulatedHuman::new(&study, 5.0, JsValue::from("practice"), None, None).unwrap();
     assert_eq!(rs(&h1.params().unwrap()), rs(&practice.params().unwrap()));
     assert_eq!(h1.health_weight(), practice.health_weight());
     for _ in 0..10 {
@@ -205,8 +205,8 @@ fn sites_and_humans_are_seeded() {
         SimulatedHuman::mission_seed(5.0, 1).unwrap()
     );
     assert!(SimulatedHuman::reported_preference(5.0, 3).is_err());
-    assert!(SimulatedHuman::new(&study, 5.0, JsValue::from(3)).is_err());
-    assert!(SimulatedHuman::new(&study, -1.0, JsValue::from(0)).is_err());
+    assert!(SimulatedHuman::new(&study, 5.0, JsValue::from(3), None, None).is_err());
+    assert!(SimulatedHuman::new(&study, -1.0, JsValue::from(0), None, None).is_err());
     // A snapshot through JSON continues with exactly the draws the original makes.
     h1.experience(1, true, 0.8).unwrap();
     let stored = String::from(JSON::stringify(&h1.snapshot().unwrap()).unwrap());
@@ -226,6 +226,36 @@ fn sites_and_humans_are_seeded() {
     let mut bad = rs(&h1.snapshot().unwrap());
     bad[12] = json!(0.5);
     assert!(message(SimulatedHuman::restore(js(&bad)).err().unwrap()).contains("32-bit word"));
+    // The next mission's human carries trust from the one before as the memory says (the
+    // pilot's rule, trustaware::trust::TrustParams::carried); the first mission never does; a
+    // memory outside [0, 1] is refused naming it.
+    let mut first = SimulatedHuman::new(&study, 5.0, JsValue::from(0), None, Some(1.0)).unwrap();
+    for threat in [true, false, true] {
+        first.experience(0, threat, 0.8).unwrap();
+    }
+    let ended = first.trust();
+    let fresh = SimulatedHuman::new(&study, 5.0, JsValue::from(1), None, Some(1.0)).unwrap();
+    assert_ne!(ended, fresh.trust());
+    let second =
+        SimulatedHuman::new(&study, 5.0, JsValue::from(1), Some(first), Some(1.0)).unwrap();
+    assert_eq!(second.trust(), ended, "memory 1 keeps all");
+    let mut again = SimulatedHuman::new(&study, 5.0, JsValue::from(0), None, Some(1.0)).unwrap();
+    again.experience(0, true, 0.8).unwrap();
+    let restart =
+        SimulatedHuman::new(&study, 5.0, JsValue::from(0), Some(again), Some(1.0)).unwrap();
+    assert_eq!(
+        restart.trust(),
+        fresh.trust(),
+        "the first mission starts afresh"
+    );
+    assert_eq!(
+        SimulatedHuman::default_trust_memory(),
+        trustaware::sim::TRUST_MEMORY
+    );
+    let err = SimulatedHuman::new(&study, 5.0, JsValue::from(1), None, Some(1.5))
+        .err()
+        .unwrap();
+    assert!(message(err).contains("trust_memory"));
 }
 
 const STUDY_FIXTURE: &str = include_str!("../fixtures/seeded-study-mission.json");
@@ -250,7 +280,7 @@ fn study_mission_matches_the_native_build() {
         "agent": {"robot_health_weight": 0.7, "costs": {"health": 10, "time": 10}}
     });
     let study = Study::new(js(&settings)).unwrap();
-    let mut human = SimulatedHuman::new(&study, 11.0, JsValue::from(1)).unwrap();
+    let mut human = SimulatedHuman::new(&study, 11.0, JsValue::from(1), None, None).unwrap();
     let reported = SimulatedHuman::reported_preference(11.0, 1).unwrap() / 100.0;
     let initial = human.rate();
     let mut mission = study.mission(JsValue::from(1), "adaptive", 7.0).unwrap();

@@ -41,7 +41,7 @@ test('a small check shows the CLI\'s report line for line and its warnings', asy
   assert.deepEqual(await items.evaluateAll((lis) => lis.map((li) => li.dataset.field)), native.warnings.map((w) => w.field));
   assert.match(await page.locator('#check-status').textContent(), new RegExp(`${native.warnings.length} problems found`));
   assert.match(await page.locator('#check-cli').textContent(),
-    /^trustaware check --study web\/studies\/default\.json --participants 9 --grid 9,15 --replications 4 --alpha 0\.05 --target 0\.8 --seed 2 --health-weight uniform$/);
+    /^trustaware check --study web\/studies\/default\.json --participants 9 --grid 9,15 --replications 4 --alpha 0\.05 --target 0\.8 --seed 2 --health-weight uniform --trust-memory 0$/);
   assert.deepEqual(await seriousA11yViolations(page), []);
   await page.locator('#check-panel').screenshot({ path: join(ARTIFACTS, 'sim-check.png') });
   assert.deepEqual(errors, []);

@@ -7,8 +7,11 @@
 // export: every trial (choices, outcomes, recommendations and the agent's beliefs, health,
 // mission time, response times, trust ratings), every practice trial, each mission's start
 // (seed, strategy, reported preference, initial rating) and summary, and who the simulated
-// person is (theta, w_h, reported preference). The studies' own missions: 40 sites, their
-// clocks and costs, no fixed seeds (so the page plays the person's fresh seeds, the pilot's).
+// person is (theta, w_h, reported preference, trust memory). The studies' own missions: 40
+// sites, their clocks and costs, no fixed seeds (so the page plays the person's fresh seeds, the
+// pilot's). The paper's study is played by a person who carries trust between missions
+// (`pilot --trust-memory 0.6`, `&sim_memory=0.6`), so both sides' carrying is compared too; that
+// it matters is checked against the same pilot without memory.
 //
 // Excluded from the comparison, and why: the events' `t_ms` (the page's wall clock, absent
 // from the pilot), `session_meta` (browser, window, speed, config hash and app version differ by
@@ -48,13 +51,13 @@ function comparable(session) {
 }
 
 /** The page's simulated participant of SEED in study `file` through `collector`; the collector's export's sessions. */
-async function playPage(browser, collector, file) {
+async function playPage(browser, collector, file, memory) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
   const config = pageConfig(study(file));
   await context.route(`**/studies/${file}`, (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
   const page = await context.newPage();
   const errors = watchErrors(page);
-  await page.goto(`${collector.url}/?study=studies/${file}&simulate=1&speed=${SPEED}&sim_seed=${SEED}&PROLIFIC_PID=pilot-twin`);
+  await page.goto(`${collector.url}/?study=studies/${file}&simulate=1&speed=${SPEED}&sim_seed=${SEED}${memory === null ? '' : `&sim_memory=${memory}`}&PROLIFIC_PID=pilot-twin`);
   await until(async () => (await page.evaluate(() => document.querySelector('#app').dataset.screen)) === 'completion', { ms: 480000, every: 250, what: 'the end of the simulated study' });
   await until(async () => (await page.evaluate(() => window.trustaware.queue.pending)) === 0, { what: 'every record sent' });
   await context.close();
@@ -62,17 +65,31 @@ async function playPage(browser, collector, file) {
   return (await exportJson(collector)).sessions;
 }
 
-for (const file of ['default.json', 'paper.json']) test(`a pilot session and the same person played through the page give the same records (${file})`, { timeout: 600000 }, async () => {
-  const c = study(file);
-  const pilot = spawnSync(BIN, ['pilot', '--study', join(WEB, 'studies', file), '--participants', '1', '--seed', String(SEED)], { encoding: 'utf8', maxBuffer: 64 << 20 });
+/** Participant 0 of `trustaware pilot --seed SEED` of `file`, with `--trust-memory memory` unless null. */
+function pilotSession(file, memory) {
+  const flags = memory === null ? [] : ['--trust-memory', String(memory)];
+  const pilot = spawnSync(BIN, ['pilot', '--study', join(WEB, 'studies', file), '--participants', '1', '--seed', String(SEED), ...flags], { encoding: 'utf8', maxBuffer: 64 << 20 });
   assert.equal(pilot.status, 0, pilot.stderr);
-  const [fromPilot] = JSON.parse(pilot.stdout).sessions;
+  return JSON.parse(pilot.stdout).sessions[0];
+}
+
+for (const [file, memory] of [['default.json', null], ['paper.json', 0.6]]) test(`a pilot session and the same person played through the page give the same records (${file}, trust memory ${memory ?? 'default'})`, { timeout: 600000 }, async () => {
+  const c = study(file);
+  const fromPilot = pilotSession(file, memory);
+  if (memory !== null) {
+    // The memory changes the person's later missions (their ratings), not the first.
+    const forgetful = comparable(pilotSession(file, 0));
+    const carried = comparable(fromPilot);
+    const ratings = (x, m) => x.trials.filter((t) => t.mission === m).map((t) => t.trust_rating);
+    assert.deepEqual(ratings(carried, 0), ratings(forgetful, 0), 'the first mission starts afresh');
+    assert.notDeepEqual(ratings(carried, 1), ratings(forgetful, 1), 'the second carries trust');
+  }
 
   const browser = await launchBrowser();
   const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite'), study: serverStudy({ studyId: c.study_id, pageConfig: file }) });
   let sessions;
   try {
-    sessions = await playPage(browser, collector, file);
+    sessions = await playPage(browser, collector, file, memory);
   } finally {
     await browser.close();
     await collector.stop();

@@ -32,8 +32,8 @@ fn synthetic_raw(
         let rating: f64 = Beta::new(state.alpha, state.beta).unwrap().sample(&mut rng);
         out.push(RatingObservation {
             rating,
-            successes: s,
-            failures: f,
+            successes: f64::from(s),
+            failures: f64::from(f),
         });
         if rng.random::<f64>() < p_success {
             s += 1;
@@ -216,7 +216,7 @@ fn warm_start_converges_in_few_iterations_and_uses_the_latest_rating() {
         // by exactly the latest rating's log density, here from statrs' Beta (an independent
         // implementation; tolerance 1e-9 absolute on a log density).
         let last = ratings[k - 1];
-        let state = r.theta.state_after(last.successes, last.failures);
+        let state = r.theta.state_after_counts(last.successes, last.failures);
         let ln_pdf = statrs::distribution::Beta::new(state.alpha, state.beta)
             .unwrap()
             .ln_pdf(last.rating);
@@ -389,7 +389,7 @@ fn shapes_below_one_are_lost_to_clipping_not_to_the_box() {
         // rating there says only "at the end of the scale".
         let alone: Vec<f64> = raw
             .iter()
-            .filter(|r| [r.successes, r.failures][i] == 0)
+            .filter(|r| [r.successes, r.failures][i] == 0.0)
             .map(|r| r.rating)
             .collect();
         let past = alone

@@ -347,6 +347,7 @@ fn fit_rejects_bad_input_naming_it() {
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/export.json"), "{err}");
     fit_fails(&good, &["--preference-noise", "-0.1"], "--preference-noise");
+    fit_fails(&good, &["--trust-memory", "1.5"], "--trust-memory");
     // Without the study's config the fit would judge with costs nobody ran: refused.
     let (code, out, err) = run(&["fit", "-"], &good);
     assert_eq!((code, out.as_str()), (2, ""), "{err}");
@@ -621,6 +622,41 @@ fn fit_is_calibrated_when_the_report_is_the_weight() {
     check_pilot_recovery(&recovery(&exact, &[]));
     let middle = pilot_export(200, &["--seed", "3", "--health-weight", "beta:2,2"]);
     check_pilot_recovery(&recovery(&middle, &[]));
+}
+
+#[test]
+fn fit_is_calibrated_when_people_carry_trust_between_missions() {
+    // People who carry half of a mission's trust into the next: fitted as such (the counts a
+    // mission carries in added), the fit is calibrated. Fitted as if each mission started
+    // afresh, the same ratings are fitted worse (a lower likelihood for nearly everyone): the
+    // carried trust is real signal the memory-free model cannot place.
+    let export = pilot_export(200, &["--seed", "5", "--trust-memory", "0.5"]);
+    check_pilot_recovery(&recovery(&export, &["--trust-memory", "0.5"]));
+    let ll = |extra: &[&str]| -> std::collections::BTreeMap<String, f64> {
+        let mut args = vec!["--include-simulated", "--config", PAGE];
+        args.extend_from_slice(extra);
+        fit_json(&export, &args)["fits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|f| f["fitted"] == true)
+            .map(|f| {
+                let id = f["session_id"].as_str().unwrap().to_string();
+                (id, f["ln_likelihood"].as_f64().unwrap())
+            })
+            .collect()
+    };
+    let (with, without) = (ll(&["--trust-memory", "0.5"]), ll(&[]));
+    let both: Vec<(&f64, &f64)> = with
+        .iter()
+        .filter_map(|(id, a)| without.get(id).map(|b| (a, b)))
+        .collect();
+    let better = both.iter().filter(|(a, b)| a > b).count();
+    assert!(
+        both.len() >= 100 && better * 10 >= both.len() * 8,
+        "{better} of {}",
+        both.len()
+    );
 }
 
 #[test]

@@ -26,6 +26,7 @@ fn spec(participants: Vec<usize>, replications: usize) -> PowerSpec {
         seed: 1,
         health_weight: WeightDistribution::Uniform,
         preference_noise: 0.05,
+        trust_memory: 0.0,
         population: None,
         null: None,
         hypotheses: trustaware::hypothesis::paper(),

@@ -85,7 +85,7 @@ fn seeded_study_mission_is_pinned() {
         .unwrap();
     let person = SimulatedPerson::draw(11, 0, &PersonModel::default());
     let (mut human, mut rng) = person
-        .human(MissionSlot::Position(1), study.decision_costs())
+        .human(MissionSlot::Position(1), study.decision_costs(), None)
         .unwrap();
     let initial = human.rate(RatingNoise::Beta, &mut rng);
     let reported = person.reported_preferences[1];

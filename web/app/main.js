@@ -183,6 +183,15 @@ async function main() {
   // The simulated person is the one of its seed (?sim_seed=, else a fresh one, kept for reloads).
   const simSeed = simulate ? personSeed(storage, `${key}:sim`, params.simSeed ?? (Number.parseInt(randomHex(4), 16) >>> 0)) : 0;
   const missionSeed = simulate ? (/** @type {number} */ m) => SimulatedHuman.missionSeed(simSeed, m) : undefined;
+  // Its trust memory between missions (?sim_memory=, else the model's default), checked by the
+  // wasm SimulatedHuman before anything is played.
+  const simMemory = params.simMemory ?? SimulatedHuman.defaultTrustMemory();
+  if (simulate) {
+    try { new SimulatedHuman(study, simSeed, 'practice', undefined, simMemory).free(); } catch (e) {
+      screens.linkProblems([{ field: 'sim_memory', reason: `the sim_memory URL parameter: ${e instanceof Error ? e.message : String(e)}` }]);
+      return;
+    }
+  }
   const flow = new StudyFlow({
     config, ui, queue, endpoint, timers, store, Stopwatch,
     wasm: { study, randomSeed, fallbackOrder, design },
@@ -220,7 +229,7 @@ async function main() {
   if (simulate) {
     sim = startSimulatedParticipant({
       root, SimulatedHuman, study, timers, storage, key: `${key}:sim`,
-      slot: () => flow.slot, seed: simSeed,
+      slot: () => flow.slot, seed: simSeed, memory: simMemory,
       record: (name, data) => logEvent(name, data),
       onResponseTime: (ms) => responseTimes.drawn.push(ms),
     });

@@ -51,6 +51,8 @@ export function parseParams(search) {
     studyUrl: study.url,
     studyProblem: study.problem,
     simSeed: q.has('sim_seed') ? Number(q.get('sim_seed')) : null,
+    // The simulated person's trust memory between missions (checked by the wasm SimulatedHuman).
+    simMemory: q.has('sim_memory') ? Number(q.get('sim_memory')) : null,
   };
 }
 

@@ -73,9 +73,9 @@ export function personAnswers(human) {
  * @param {number} seed
  * @param {'practice'|number} slot
  */
-export function whoIsSimulated(SimulatedHuman, human, seed, slot) {
+export function whoIsSimulated(SimulatedHuman, human, seed, slot, memory) {
   const reported = typeof slot === 'number' ? SimulatedHuman.reportedPreference(seed, slot) / 100 : null;
-  return { health_weight: human.healthWeight, trust_params: human.params(), reported_preference: reported };
+  return { health_weight: human.healthWeight, trust_params: human.params(), reported_preference: reported, trust_memory: memory };
 }
 
 /**
@@ -129,32 +129,38 @@ export function personSeed(storage, key, fresh) {
  * `study` the wasm Study (whose decision costs the person weighs), `seed` the person's
  * (personSeed), `slot()` the mission the page is on ("practice" or 0-2), `timers` the tracked
  * timers, `record(name, data)` logs an event (who the simulated participant is, for the
- * analysis), `onResponseTime(ms)` receives the time it took to decide at each site.
+ * analysis), `onResponseTime(ms)` receives the time it took to decide at each site. `memory`
+ * is the fraction of a mission's trust the person carries into the next (?sim_memory=, else the
+ * wasm default), `previous` the human of the mission played before (a jsPsych trial's; the page
+ * keeps its own), handed over. `handOver()` ends the simulation and returns its human.
  * @param {{root: HTMLElement, SimulatedHuman: typeof import('../pkg/trustaware.js').SimulatedHuman,
  *   study: import('../pkg/trustaware.js').Study, slot: () => 'practice'|number|null,
- *   timers: import('./timers.js').Timers, seed: number,
+ *   timers: import('./timers.js').Timers, seed: number, memory?: number,
+ *   previous?: import('../pkg/trustaware.js').SimulatedHuman|null,
  *   storage: {getItem(key: string): string|null, setItem(key: string, value: string): void}, key: string,
  *   record?: (name: string, data: object) => void, onResponseTime?: (ms: number) => void}} o
  */
-export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, timers, seed, storage, key, record = () => {}, onResponseTime = () => {} }) {
+export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, timers, seed, memory = SimulatedHuman.defaultTrustMemory(), previous = null, storage, key, record = () => {}, onResponseTime = () => {} }) {
   const rand = mulberry32(seed);
   const saved = JSON.parse(storage.getItem(key) ?? '{}');
-  let human = saved.human ? SimulatedHuman.restore(saved.human) : null;
+  let human = saved.human ? SimulatedHuman.restore(saved.human) : previous;
   // The human's whole state (trust and random stream) is saved after every draw, so a reload
   // continues with exactly the participant it was.
   const persist = () => {
     if (human) saved.human = human.snapshot();
     storage.setItem(key, JSON.stringify(saved));
   };
-  // The human of the mission the page is on, made fresh when the page moves to another.
+  // The human of the mission the page is on, made when the page moves to another from the one
+  // before (handed over, spent: the wasm side decides what trust carries into which mission).
   const humanHere = () => {
     const here = slot();
     if (human && saved.slot === here) return human;
-    human?.free?.();
-    human = new SimulatedHuman(study, seed, here);
+    const before = human;
+    human = null;
+    human = new SimulatedHuman(study, seed, here, before ?? undefined, memory);
     saved.slot = here;
     persist();
-    record('simulated_participant', whoIsSimulated(SimulatedHuman, human, seed, here));
+    record('simulated_participant', whoIsSimulated(SimulatedHuman, human, seed, here, memory));
     return human;
   };
   persist();
@@ -245,5 +251,8 @@ export function startSimulatedParticipant({ root, SimulatedHuman, study, slot, t
   const ticking = timers.every(300, () => { try { act(); } catch (e) { console.error('simulated participant:', e); } });
   // Stopping frees the wasm human too: its memory is the module's, which no garbage collector frees.
   const stop = () => { ticking(); human?.free?.(); human = null; };
-  return { stop };
+  // The human as the simulation left it, for the next mission to carry trust from (the caller
+  // then owns it); null once stopped.
+  const handOver = () => { ticking(); const h = human; human = null; return h; };
+  return { stop, handOver };
 }

@@ -94,6 +94,29 @@ const info = /** @type {const} */ ({
 const personSeeds = new WeakMap();
 
 /**
+ * The human each simulated person (by seed) of each jsPsych instance ended their last mission
+ * with: the next mission's human carries trust from it (the wasm SimulatedHuman decides how much).
+ * @type {WeakMap<object, Map<number, import('../pkg/trustaware.js').SimulatedHuman>>}
+ */
+const lastHumans = new WeakMap();
+
+/** Takes (the caller then owns it) the last human of `seed` in `jsPsych`, if any. */
+function takeLastHuman(jsPsych, seed) {
+  const humans = lastHumans.get(jsPsych);
+  const h = humans?.get(seed);
+  humans?.delete(seed);
+  return h;
+}
+
+/** Keeps `human` as the last of `seed` in `jsPsych` (freeing the one it replaces). */
+function keepLastHuman(jsPsych, seed, human) {
+  if (!lastHumans.has(jsPsych)) lastHumans.set(jsPsych, new Map());
+  const humans = lastHumans.get(jsPsych);
+  humans.get(seed)?.free();
+  if (human) humans.set(seed, human); else humans.delete(seed);
+}
+
+/**
  * Why a trial's parameters cannot be played, as `{field, reason}` (the study page's own
  * config errors: the wasm Study's for the missions, practice and agent).
  */
@@ -208,22 +231,27 @@ class TrustawareMissionPlugin {
    */
   screensFor({ root, screens, trial, study, slot, person, timers, events, responseTimes }) {
     const record = (name, data) => events.push({ name, ...data });
+    const memory = SimulatedHuman.defaultTrustMemory();
     if (person && !person.visual) {
-      const human = new SimulatedHuman(study, person.seed, slot);
-      record('simulated_participant', whoIsSimulated(SimulatedHuman, human, person.seed, slot));
+      const human = new SimulatedHuman(study, person.seed, slot, takeLastHuman(this.jsPsych, person.seed), memory);
+      record('simulated_participant', whoIsSimulated(SimulatedHuman, human, person.seed, slot, memory));
       const answers = personAnswers(human);
       return {
         slider: () => Promise.resolve(answers.rating()), page: () => Promise.resolve(),
         mission: new HeadlessMissionView(answers, (ms) => responseTimes.drawn.push(ms)),
-        stop: () => human.free(),
+        stop: () => keepLastHuman(this.jsPsych, person.seed, human),
       };
     }
     const mission = new MissionView(root, screens, { highlightRecommendation: trial.highlight_recommendation, keys: choiceKeys({ choice_keys: trial.choice_keys ?? undefined }) });
     const sim = person ? startSimulatedParticipant({
       root, SimulatedHuman, study, timers, seed: person.seed, slot: () => slot, storage: memoryStorage(), key: 'person',
+      memory, previous: takeLastHuman(this.jsPsych, person.seed) ?? null,
       record, onResponseTime: (ms) => responseTimes.drawn.push(ms),
     }) : null;
-    return { slider: (o) => screens.slider(o), page: (o) => screens.page(o), mission, stop: () => sim?.stop() };
+    return {
+      slider: (o) => screens.slider(o), page: (o) => screens.page(o), mission,
+      stop: () => { if (sim) keepLastHuman(this.jsPsych, person.seed, sim.handOver()); },
+    };
   }
 }
 

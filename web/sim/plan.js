@@ -22,7 +22,7 @@ export const planDefaults = () => {
   return { study: 'default', ...powerDefaults(), null: '', check: Object.fromEntries(CHECK_KEYS.map((k) => [k, c[k]])) };
 };
 const TEXT = ['participants', 'targets', 'health_weight'];
-const NUMBER = ['replications', 'alpha', 'seed', 'preference_noise'];
+const NUMBER = ['replications', 'alpha', 'seed', 'preference_noise', 'trust_memory'];
 const KEYS = ['study', ...TEXT, ...NUMBER, 'null'];
 
 let running = null;
@@ -51,6 +51,7 @@ function checkOptions(s) {
   return {
     participants: s.check.participants, grid: s.check.grid, replications: s.check.replications,
     alpha: s.alpha, target: s.check.target, seed: s.check.seed, health_weight: s.health_weight,
+    trust_memory: s.trust_memory,
   };
 }
 
@@ -59,7 +60,7 @@ function checkCommand(s) {
   const study = s.study === 'file' ? 'YOUR-STUDY.json' : `web/studies/${s.study}.json`;
   return `trustaware check --study ${study} --participants ${s.check.participants} --grid ${s.check.grid} `
     + `--replications ${s.check.replications} --alpha ${s.alpha} --target ${s.check.target} --seed ${s.check.seed} `
-    + `--health-weight ${s.health_weight}`;
+    + `--health-weight ${s.health_weight} --trust-memory ${s.trust_memory}`;
 }
 
 /** The PowerPlan options of settings `s`. */
@@ -67,7 +68,8 @@ function options(s) {
   return {
     participants: s.participants, replications: s.replications, alpha: s.alpha,
     targets: s.targets.split(',').map((t) => Number(t.trim())), seed: s.seed,
-    health_weight: s.health_weight, preference_noise: s.preference_noise, null: s.null || null,
+    health_weight: s.health_weight, preference_noise: s.preference_noise, trust_memory: s.trust_memory,
+    null: s.null || null,
   };
 }
 
@@ -76,7 +78,7 @@ function cliCommand(s) {
   const study = s.study === 'file' ? 'YOUR-STUDY.json' : `web/studies/${s.study}.json`;
   const flags = [`--study ${study}`, `--participants ${s.participants}`, `--replications ${s.replications}`,
     `--alpha ${s.alpha}`, `--target ${s.targets}`, `--seed ${s.seed}`, `--health-weight ${s.health_weight}`,
-    `--preference-noise ${s.preference_noise}`];
+    `--preference-noise ${s.preference_noise}`, `--trust-memory ${s.trust_memory}`];
   if (s.null) flags.push(`--null ${s.null}`);
   return `trustaware power ${flags.join(' ')} --format csv`;
 }

@@ -46,6 +46,11 @@ pub struct CheckArgs {
     /// The people's true health weights: `uniform`, `beta:A,B` or a number.
     #[arg(long, value_parser = WeightDistribution::parse, default_value = "uniform")]
     health_weight: WeightDistribution,
+    /// The fraction (0-1) of the trust a simulated person learned in one mission that they
+    /// carry into the next: 0 forgets it, 1 keeps it all (docs/planning.md, "Memory between
+    /// missions").
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::TRUST_MEMORY)]
+    trust_memory: f64,
     /// A hypothesis with its direction, `MEASURE: STRATEGY > STRATEGY` (or `<`), as `power`
     /// reads it; repeat it for more. Replaces the study config's `hypotheses` (default: the
     /// paper's).
@@ -76,6 +81,7 @@ pub fn run(args: CheckArgs) -> Result<(), CliError> {
         seed: args.seed,
         health_weight: args.health_weight,
         preference_noise: trustaware::sim::PREFERENCE_NOISE,
+        trust_memory: args.trust_memory,
         pilot_participants: args.pilot_participants,
         // The flags', else the study config's `hypotheses`, else the paper's.
         hypotheses: if args.hypotheses.is_empty() {

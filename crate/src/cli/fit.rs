@@ -44,6 +44,11 @@ pub struct FitArgs {
     /// judge outcomes with (0-1 scale; the pilot's default).
     #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::PREFERENCE_NOISE)]
     preference_noise: f64,
+    /// The fraction (0-1) of one mission's trust the person is taken to carry into the next
+    /// (as `pilot --trust-memory` simulates it): a mission after the first starts from that
+    /// fraction of the counts the one before ended with.
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::TRUST_MEMORY)]
+    trust_memory: f64,
     /// Fit only this study_id's sessions.
     #[arg(long)]
     study: Option<String>,
@@ -143,6 +148,7 @@ fn observation_of<'a>(m: &'a MissionInput, settings: &FitSettings) -> Usable<'a>
     // Judged at the reported weight only to find what keeps the mission out (no preference, a
     // missing site); the fit judges by the weights the reports allow.
     mission_ratings(
+        m.mission,
         &trials,
         d.initial_rating,
         d.reported_health_weight,
@@ -152,6 +158,7 @@ fn observation_of<'a>(m: &'a MissionInput, settings: &FitSettings) -> Usable<'a>
     let reported = d.reported_health_weight.unwrap_or_default();
     Ok((
         MissionObservation {
+            position: m.mission,
             trials,
             initial_rating: d.initial_rating,
         },
@@ -290,8 +297,15 @@ pub fn run(args: FitArgs) -> Result<(), CliError> {
             args.preference_noise
         )));
     }
+    if !(0.0..=1.0).contains(&args.trust_memory) {
+        return Err(CliError::Input(format!(
+            "invalid --trust-memory: {} is not in [0, 1]",
+            args.trust_memory
+        )));
+    }
     let (mut settings, hash) = study_settings(config)?;
     settings.preference_noise = args.preference_noise;
+    settings.trust_memory = args.trust_memory;
     let text = read_input(&args.export)?;
     let sessions =
         input::parse_each(&text, session_input).map_err(|e| CliError::Input(e.message()))?;

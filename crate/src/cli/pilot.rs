@@ -29,6 +29,11 @@ pub struct PilotArgs {
     /// Half-width of the uniform noise on the reported preference (0-1 scale).
     #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::PREFERENCE_NOISE)]
     preference_noise: f64,
+    /// The fraction (0-1) of the trust a simulated person learned in one mission that they
+    /// carry into the next: 0 forgets it, 1 keeps it all (docs/planning.md, "Memory between
+    /// missions").
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::TRUST_MEMORY)]
+    trust_memory: f64,
     /// Draw the people's trust parameters from this population file (`trustaware fit`'s
     /// output) instead of the 45 fitted participants, uniformly over all its members.
     #[arg(long, value_name = "FILE")]
@@ -45,6 +50,7 @@ pub fn run(args: PilotArgs) -> Result<(), CliError> {
         seed: args.seed,
         health_weight: args.health_weight,
         preference_noise: args.preference_noise,
+        trust_memory: args.trust_memory,
         population: super::members(args.participants_file.as_deref(), &study)?,
     };
     options.validate().map_err(|e| {

@@ -63,6 +63,11 @@ pub struct PowerArgs {
     /// Half-width of the uniform noise on the reported preference (0-1 scale).
     #[arg(long, allow_negative_numbers = true, default_value_t = defaults::PREFERENCE_NOISE)]
     preference_noise: f64,
+    /// The fraction (0-1) of the trust a simulated person learned in one mission that they
+    /// carry into the next: 0 forgets it, 1 keeps it all (docs/planning.md, "Memory between
+    /// missions").
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::TRUST_MEMORY)]
+    trust_memory: f64,
     /// Draw the people's trust parameters from this population file (`trustaware fit`'s
     /// output) instead of the 45 fitted participants, uniformly over all its members.
     #[arg(long, value_name = "FILE")]
@@ -108,6 +113,7 @@ impl PowerArgs {
             seed: self.seed,
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
+            trust_memory: self.trust_memory,
             population: super::members(self.participants_file.as_deref(), study)?,
             null: self.null,
             hypotheses,
@@ -191,6 +197,7 @@ fn write_json(
         "seed": spec.seed,
         "health_weight": spec.health_weight.text(),
         "preference_noise": spec.preference_noise,
+        "trust_memory": spec.trust_memory,
         "counterbalancing": counterbalancing(study),
         "null": spec.null.map(Strategy::name),
         "estimate": estimate,
@@ -258,9 +265,10 @@ fn write_text(
     writeln!(
         out,
         "Simulated people of the model (docs/planning.md): trust parameters \
-         of {people}, health weight {}, preference noise {}.",
+         of {people}, health weight {}, preference noise {}, trust memory {}.",
         spec.health_weight.text(),
-        spec.preference_noise
+        spec.preference_noise,
+        spec.trust_memory
     )?;
     writeln!(out, "Counterbalancing: {}.", counterbalancing(study))?;
     if let Some(s) = spec.null {

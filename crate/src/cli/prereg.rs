@@ -62,6 +62,11 @@ pub struct PreregArgs {
     /// Half-width of the noise on the reported preference.
     #[arg(long, allow_negative_numbers = true, default_value_t = power::defaults::PREFERENCE_NOISE)]
     preference_noise: f64,
+    /// The fraction (0-1) of the trust a simulated person learned in one mission that they
+    /// carry into the next: 0 forgets it, 1 keeps it all (docs/planning.md, "Memory between
+    /// missions").
+    #[arg(long, allow_negative_numbers = true, default_value_t = trustaware::sim::TRUST_MEMORY)]
+    trust_memory: f64,
     /// Worker threads (default: one per core). The draft does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -92,7 +97,7 @@ impl PreregArgs {
         let grid: Vec<String> = grid.iter().map(usize::to_string).collect();
         format!(
             "trustaware power --study {} --participants {} --replications {} --alpha {} \
-             --target {} --seed {} --health-weight {} --preference-noise {}",
+             --target {} --seed {} --health-weight {} --preference-noise {} --trust-memory {}",
             self.study,
             grid.join(","),
             self.replications,
@@ -100,7 +105,8 @@ impl PreregArgs {
             self.target,
             self.seed,
             self.health_weight.text(),
-            self.preference_noise
+            self.preference_noise,
+            self.trust_memory
         )
     }
 }
@@ -122,6 +128,7 @@ pub fn run(args: PreregArgs) -> Result<(), CliError> {
         seed: args.seed,
         health_weight: args.health_weight,
         preference_noise: args.preference_noise,
+        trust_memory: args.trust_memory,
         population: None,
         null: None,
         hypotheses: study.hypotheses.clone().unwrap_or_else(hypothesis::paper),
@@ -431,11 +438,13 @@ fn write_draft(out: &mut Vec<u8>, d: &Draft) -> std::io::Result<()> {
          tests at that N is estimated by simulation: {} simulated studies per N, the study's \
          missions played by simulated people of the model (trust parameters drawn from 45 \
          participants fitted to the original study's data, health weights {}, preference \
-         noise {}), each study analysed exactly as in 5; a pair counts only when it rejects in \
-         its hypothesis' direction. The numbers are those of\n",
+         noise {}, trust memory between missions {}), each study analysed exactly as in 5; a \
+         pair counts only when it rejects in its hypothesis' direction. The numbers are those \
+         of\n",
         d.spec.replications,
         d.spec.health_weight.text(),
-        d.spec.preference_noise
+        d.spec.preference_noise,
+        d.spec.trust_memory
     )?;
     writeln!(out, "```sh\n{}\n```\n", d.command)?;
     writeln!(

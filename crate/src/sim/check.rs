@@ -66,6 +66,8 @@ pub struct CheckSpec {
     pub health_weight: WeightDistribution,
     /// Half-width of the noise on their reported preference.
     pub preference_noise: f64,
+    /// The fraction of a mission's learned trust they carry into the next.
+    pub trust_memory: f64,
     /// People in the one large pilot the rates and means come from.
     pub pilot_participants: usize,
     /// The hypotheses to check (`None`: the study config's `hypotheses`, else the paper's,
@@ -122,7 +124,8 @@ impl CheckSpec {
                 "needs at least one hypothesis",
             ));
         }
-        check_range("preference_noise", self.preference_noise, 0.0, 1.0)
+        check_range("preference_noise", self.preference_noise, 0.0, 1.0)?;
+        check_range("trust_memory", self.trust_memory, 0.0, 1.0)
     }
 
     /// The participant counts simulated: the grid with the planned N.
@@ -146,6 +149,7 @@ impl CheckSpec {
             seed: self.seed,
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
+            trust_memory: self.trust_memory,
             population: None,
             null: None,
             hypotheses: hypothesis::paper(),
@@ -260,6 +264,8 @@ pub struct DesignCheck {
     pub target: f64,
     /// The health weights' distribution.
     pub health_weight: String,
+    /// The fraction of a mission's trust the simulated people carry into the next.
+    pub trust_memory: f64,
     /// Simulated studies per N.
     pub replications: usize,
     /// Each problem found, in plain words.
@@ -289,6 +295,7 @@ pub fn pilot_summary(study: &PilotStudy, spec: &CheckSpec) -> Result<PilotSummar
         seed: spec.seed,
         health_weight: spec.health_weight,
         preference_noise: spec.preference_noise,
+        trust_memory: spec.trust_memory,
         population: None,
     };
     let mut threat_use = [[0usize; 2]; 3];
@@ -727,6 +734,7 @@ pub fn assemble(
         largest,
         target: spec.target,
         health_weight: spec.health_weight.text(),
+        trust_memory: spec.trust_memory,
         replications: spec.replications,
         warnings,
     }
@@ -742,8 +750,8 @@ impl DesignCheck {
     pub fn text_lines(&self, name: &str) -> Vec<String> {
         let mut out = vec![
             format!(
-                "Design check of {name} (health weights {}):",
-                self.health_weight
+                "Design check of {name} (health weights {}, trust memory between missions {}):",
+                self.health_weight, self.trust_memory
             ),
             String::new(),
         ];
@@ -877,6 +885,7 @@ mod tests {
             seed: 3,
             health_weight: w,
             preference_noise: 0.05,
+            trust_memory: 0.0,
             pilot_participants: 6,
             hypotheses: None,
         }

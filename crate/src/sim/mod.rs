@@ -282,6 +282,22 @@ impl SimulatedHuman {
         Ok(human)
     }
 
+    /// Starts from the trust `previous` (the same person's human of the mission before)
+    /// ended with, keeping the fraction `memory` of what it learned
+    /// ([`TrustParams::carried`]); the error names a memory outside `[0, 1]` or a previous
+    /// human of other trust dynamics.
+    pub fn remember(&mut self, previous: &SimulatedHuman, memory: f64) -> Result<(), FieldError> {
+        crate::error::check_range("trust_memory", memory, 0.0, 1.0)?;
+        if previous.params != self.params {
+            return Err(FieldError::new(
+                "previous",
+                "is another person's human (other trust parameters)",
+            ));
+        }
+        self.trust = self.params.carried(previous.trust, memory);
+        Ok(())
+    }
+
     /// Its trust dynamics.
     pub fn params(&self) -> TrustParams {
         self.params
@@ -363,6 +379,11 @@ impl SimulatedHuman {
 /// Half-width of the uniform noise on a simulated participant's reported preference, on the
 /// 0-1 scale (the page's; the pilot's default).
 pub const PREFERENCE_NOISE: f64 = 0.05;
+
+/// The fraction of the trust a simulated participant learned in one mission that they carry
+/// into the next ([`crate::trust::TrustParams::carried`]), the pilot's, the power's, the
+/// check's and the page's default (docs/planning.md, "Memory between missions").
+pub const TRUST_MEMORY: f64 = 0.0;
 
 /// The reported preference (in `[0, 1]`, on the slider's 0-100 positions) of a person of true
 /// weight `w`, with a uniform draw `u` in `[0, 1)` and noise of half-width `noise`: the rule

@@ -116,16 +116,20 @@ pub struct PersonModel<'a> {
     pub health_weight: WeightDistribution,
     /// Half-width of the uniform noise on the reported preference (`[0, 1]`).
     pub preference_noise: f64,
+    /// What fraction of the trust they learned in one mission they carry into the next
+    /// (`[0, 1]`, [`crate::trust::TrustParams::carried`]).
+    pub trust_memory: f64,
 }
 
 impl Default for PersonModel<'_> {
     /// The study page's simulated participant (and the pilot's defaults): one of the 45 fitted
-    /// participants, a uniform weight, [`super::PREFERENCE_NOISE`].
+    /// participants, a uniform weight, [`super::PREFERENCE_NOISE`], [`super::TRUST_MEMORY`].
     fn default() -> Self {
         PersonModel {
             members: None,
             health_weight: WeightDistribution::Uniform,
             preference_noise: super::PREFERENCE_NOISE,
+            trust_memory: super::TRUST_MEMORY,
         }
     }
 }
@@ -141,6 +145,8 @@ pub struct SimulatedPerson {
     pub health_weight: f64,
     /// The preference (`[0, 1]`, on the slider's positions) they report before each mission.
     pub reported_preferences: [f64; 3],
+    /// The fraction of a mission's learned trust they carry into the next.
+    pub trust_memory: f64,
 }
 
 impl SimulatedPerson {
@@ -160,23 +166,34 @@ impl SimulatedPerson {
             params,
             health_weight: w,
             reported_preferences,
+            trust_memory: model.trust_memory,
         }
     }
 
-    /// A fresh human of this person for mission `slot` (trust afresh, deciding and judging
-    /// with `costs`, the study's decision costs), and the random stream it chooses, takes its
-    /// time and rates from.
+    /// This person's human for mission `slot` (deciding and judging with `costs`, the study's
+    /// decision costs), and the random stream it chooses, takes its time and rates from.
+    ///
+    /// `previous` is the human of the mission played before, if any: a mission after the
+    /// first starts from the trust that human ended with, carried with the person's
+    /// [`SimulatedPerson::trust_memory`] ([`crate::trust::TrustParams::carried`]). The first
+    /// mission and the practice start afresh at the prior, whatever came before: the practice
+    /// is played apart (skipping it changes nothing in the missions).
     pub fn human(
         &self,
         slot: MissionSlot,
         costs: Costs,
+        previous: Option<&SimulatedHuman>,
     ) -> Result<(SimulatedHuman, ChaCha8Rng), FieldError> {
         let stream = match slot {
             MissionSlot::Practice => 1,
             MissionSlot::Position(k) => 2 + u64::from(k),
         };
         let rng = ChaCha8Rng::seed_from_u64(stream_seed(self.seed, self.index, stream));
-        SimulatedHuman::new(self.params, self.health_weight, costs).map(|h| (h, rng))
+        let mut human = SimulatedHuman::new(self.params, self.health_weight, costs)?;
+        if let (MissionSlot::Position(1..), Some(previous)) = (slot, previous) {
+            human.remember(previous, self.trust_memory)?;
+        }
+        Ok((human, rng))
     }
 
     /// The fresh site seed of mission `position` (what a study that fixes no seed plays).
@@ -193,6 +210,7 @@ fn stream_seed(seed: u64, index: usize, stream: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reward::Action;
 
     /// The person is a function of (seed, index): drawn twice, the same; another index or seed,
     /// another stream. Their reports lie within the noise of their weight (half a slider step
@@ -213,9 +231,12 @@ mod tests {
         assert!(others.iter().all(|o| o.health_weight != p.health_weight));
         let seeds: Vec<u64> = (0..3).map(|k| p.mission_seed(k)).collect();
         assert!(seeds[0] != seeds[1] && seeds[1] != seeds[2] && seeds[0] < 1 << 53);
-        let mut practice = p.human(MissionSlot::Practice, Costs::default()).unwrap().1;
+        let mut practice = p
+            .human(MissionSlot::Practice, Costs::default(), None)
+            .unwrap()
+            .1;
         let mut first = p
-            .human(MissionSlot::Position(0), Costs::default())
+            .human(MissionSlot::Position(0), Costs::default(), None)
             .unwrap()
             .1;
         assert_ne!(practice.random::<u64>(), first.random::<u64>());
@@ -229,9 +250,45 @@ mod tests {
             members: Some(&members),
             health_weight: WeightDistribution::Fixed { value: 0.3 },
             preference_noise: 0.0,
+            trust_memory: 0.0,
         };
         let p = SimulatedPerson::draw(1, 4, &model);
         assert_eq!((p.params, p.health_weight), (members[0], 0.3));
         assert_eq!(p.reported_preferences, [0.3; 3]);
+    }
+
+    /// A mission after the first starts from the last one's end, carried by the memory; the
+    /// first mission and the practice start at the prior whatever came before, and memory 0
+    /// is a fresh start everywhere.
+    #[test]
+    fn trust_carries_into_the_next_mission_only() {
+        let costs = Costs::default();
+        for memory in [0.0, 0.4, 1.0] {
+            let model = PersonModel {
+                trust_memory: memory,
+                ..PersonModel::default()
+            };
+            let p = SimulatedPerson::draw(3, 2, &model);
+            let (mut first, _) = p.human(MissionSlot::Position(0), costs, None).unwrap();
+            for (success, threat) in [(Action::Use, true), (Action::NotUse, true)] {
+                first.experience(success, threat, 0.9);
+            }
+            let end = first.trust();
+            let prior = p.params.state_after(0, 0);
+            assert_ne!(end, prior);
+            let (second, _) = p
+                .human(MissionSlot::Position(1), costs, Some(&first))
+                .unwrap();
+            let want = p.params.carried(end, memory);
+            assert_eq!(second.trust(), want);
+            assert!(
+                (second.trust().alpha - (prior.alpha + memory * (end.alpha - prior.alpha))).abs()
+                    < 1e-12
+            );
+            for slot in [MissionSlot::Practice, MissionSlot::Position(0)] {
+                let (fresh, _) = p.human(slot, costs, Some(&first)).unwrap();
+                assert_eq!(fresh.trust(), prior, "{slot:?}");
+            }
+        }
     }
 }

@@ -181,6 +181,9 @@ pub struct PilotOptions {
     pub health_weight: WeightDistribution,
     /// Half-width of the uniform noise on the reported preference (`[0, 1]`).
     pub preference_noise: f64,
+    /// The fraction of a mission's learned trust people carry into the next (`[0, 1]`,
+    /// [`crate::trust::TrustParams::carried`]).
+    pub trust_memory: f64,
     /// The trust parameters people are drawn from, uniformly (a population file's members,
     /// `trustaware fit`'s output); `None`: the 45 fitted participants.
     pub population: Option<Arc<[TrustParams]>>,
@@ -196,7 +199,8 @@ impl PilotOptions {
         if self.population.as_ref().is_some_and(|m| m.is_empty()) {
             return Err(FieldError::new("participants_file", "has no members"));
         }
-        check_range("preference_noise", self.preference_noise, 0.0, 1.0)
+        check_range("preference_noise", self.preference_noise, 0.0, 1.0)?;
+        check_range("trust_memory", self.trust_memory, 0.0, 1.0)
     }
 
     /// Participant `index` ([`SimulatedPerson::draw`], the page's simulated participant's draws).
@@ -205,6 +209,7 @@ impl PilotOptions {
             members: self.population.as_deref(),
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
+            trust_memory: self.trust_memory,
         };
         SimulatedPerson::draw(self.seed, index, &model)
     }
@@ -274,11 +279,12 @@ pub fn play_person(
     let s = &study.missions;
     let person = options.person(index);
     let mut missions = Vec::with_capacity(3);
+    let mut previous = None;
     for (k, strategy) in order.into_iter().enumerate() {
         let position = k as u32;
         let slot = MissionSlot::Position(position);
         let reported = person.reported_preferences[k];
-        let (mut h, mut rng) = person.human(slot, s.decision_costs())?;
+        let (mut h, mut rng) = person.human(slot, s.decision_costs(), previous.as_ref())?;
         let mut m = s.mission(slot, strategy, s.seed(slot, person.mission_seed(position)))?;
         // The page's initial slider, when it shows one (the first draw of the mission's human).
         let initial = study
@@ -287,6 +293,7 @@ pub fn play_person(
         let start = m.begin(Some(reported), initial).map_err(engine)?;
         let trials = play(&mut m, &mut h, &mut rng)?;
         let summary = m.summary().map_err(engine)?;
+        previous = Some(h);
         missions.push(PlayedMission {
             reported_preference: reported,
             start,
@@ -313,7 +320,7 @@ fn play_practice(
         return Ok(None);
     }
     let person = options.person(index);
-    let (mut h, mut rng) = person.human(MissionSlot::Practice, s.decision_costs())?;
+    let (mut h, mut rng) = person.human(MissionSlot::Practice, s.decision_costs(), None)?;
     let mut m = s.mission(MissionSlot::Practice, s.practice.strategy, s.practice.seed)?;
     m.begin(None, None).map_err(engine)?;
     let trials = play(&mut m, &mut h, &mut rng)?;
@@ -350,7 +357,12 @@ fn play_participant(
             RecordKind::Event,
             event(
                 "simulated_participant",
-                json!({"health_weight": w, "trust_params": params, "reported_preference": reported}),
+                json!({
+                    "health_weight": w,
+                    "trust_params": params,
+                    "reported_preference": reported,
+                    "trust_memory": options.trust_memory,
+                }),
             ),
         )
     };
@@ -479,6 +491,7 @@ mod tests {
             seed: 3,
             health_weight,
             preference_noise: 0.05,
+            trust_memory: 0.0,
             population: None,
         }
     }

@@ -123,6 +123,8 @@ pub struct PowerSpec {
     pub health_weight: WeightDistribution,
     /// Half-width of the noise on the reported preference.
     pub preference_noise: f64,
+    /// The fraction of a mission's learned trust people carry into the next.
+    pub trust_memory: f64,
     /// The trust parameters people are drawn from (`None`: the 45 fitted participants).
     pub population: Option<Arc<[TrustParams]>>,
     /// The null design: `Some(s)` plays strategy `s` in all three conditions (`None`: each
@@ -185,6 +187,7 @@ impl PowerSpec {
             seed: replication_seed(self.seed, replication),
             health_weight: self.health_weight,
             preference_noise: self.preference_noise,
+            trust_memory: self.trust_memory,
             population: self.population.clone(),
         }
     }

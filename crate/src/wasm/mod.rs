@@ -169,12 +169,41 @@ impl SimulatedHuman {
     /// (`"practice"` or 0-2), deciding and judging with `study`'s decision costs: participant 0
     /// of `trustaware pilot --seed person_seed` (`trustaware::sim::person::SimulatedPerson`,
     /// the one home of the person's draws).
+    ///
+    /// `previous` is the human of the mission the page played before (taken over: the JS
+    /// object is spent), or nothing; a mission after the first starts from the trust it ended
+    /// with, keeping `trust_memory` of it (0-1; default `trustaware::sim::TRUST_MEMORY`), as
+    /// `trustaware pilot --trust-memory` plays it. The Rust side decides when trust carries.
     #[wasm_bindgen(constructor)]
-    pub fn new(study: &Study, person_seed: f64, slot: JsValue) -> Result<SimulatedHuman, JsValue> {
-        let (inner, rng) = person(person_seed)?
-            .human(study::slot(&slot)?, study.missions().decision_costs())
+    pub fn new(
+        study: &Study,
+        person_seed: f64,
+        slot: JsValue,
+        previous: Option<SimulatedHuman>,
+        trust_memory: Option<f64>,
+    ) -> Result<SimulatedHuman, JsValue> {
+        let memory = trust_memory.unwrap_or(crate::sim::TRUST_MEMORY);
+        crate::error::check_range("trust_memory", memory, 0.0, 1.0)
+            .map_err(|e| field_error(e, ""))?;
+        let model = PersonModel {
+            trust_memory: memory,
+            ..PersonModel::default()
+        };
+        let (inner, rng) = SimulatedPerson::draw(seed(person_seed)?, 0, &model)
+            .human(
+                study::slot(&slot)?,
+                study.missions().decision_costs(),
+                previous.as_ref().map(|p| &p.inner),
+            )
             .map_err(|e| field_error(e, ""))?;
         Ok(SimulatedHuman { inner, rng })
+    }
+
+    /// The fraction of a mission's trust a simulated person carries into the next unless told
+    /// otherwise (`trustaware::sim::TRUST_MEMORY`, the pilot's default).
+    #[wasm_bindgen(js_name = defaultTrustMemory)]
+    pub fn default_trust_memory() -> f64 {
+        crate::sim::TRUST_MEMORY
     }
 
     /// The preference slider's position (0-100) that person reports before mission

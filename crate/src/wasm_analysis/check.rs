@@ -37,6 +37,9 @@ struct CheckOptions {
     /// `--pilot-participants` (`None`: the CLI's default).
     #[serde(default)]
     pilot_participants: Option<usize>,
+    /// `--trust-memory` (`None`: the CLI's default).
+    #[serde(default)]
+    trust_memory: Option<f64>,
 }
 
 /// `trustaware check`'s defaults ([`defaults`]) as the page's form takes them:
@@ -48,6 +51,7 @@ pub fn check_defaults() -> Result<JsValue, JsValue> {
         "replications": defaults::REPLICATIONS, "alpha": defaults::ALPHA,
         "target": defaults::TARGET, "seed": defaults::SEED, "health_weight": "uniform",
         "pilot_participants": defaults::PILOT_PARTICIPANTS,
+        "trust_memory": crate::sim::TRUST_MEMORY,
     }))
 }
 
@@ -81,6 +85,7 @@ impl CheckPlan {
             health_weight: WeightDistribution::parse(&o.health_weight)
                 .map_err(|reason| field_error(FieldError::new("health_weight", reason), ""))?,
             preference_noise: crate::sim::PREFERENCE_NOISE,
+            trust_memory: o.trust_memory.unwrap_or(crate::sim::TRUST_MEMORY),
             pilot_participants: o.pilot_participants.unwrap_or(defaults::PILOT_PARTICIPANTS),
             hypotheses: None,
         };

@@ -43,6 +43,9 @@ struct PlanOptions {
     /// `--effect-participants` (`None`: the CLI's default).
     #[serde(default)]
     effect_participants: Option<usize>,
+    /// `--trust-memory` (`None`: the CLI's default).
+    #[serde(default)]
+    trust_memory: Option<f64>,
 }
 
 /// `trustaware power`'s defaults ([`power::defaults`]) as the page's form takes them: `{participants,
@@ -54,7 +57,7 @@ pub fn power_defaults() -> Result<JsValue, JsValue> {
     to_js(&serde_json::json!({
         "participants": d::PARTICIPANTS, "replications": d::REPLICATIONS, "alpha": d::ALPHA,
         "targets": d::TARGETS, "seed": d::SEED, "health_weight": d::HEALTH_WEIGHT,
-        "preference_noise": d::PREFERENCE_NOISE,
+        "preference_noise": d::PREFERENCE_NOISE, "trust_memory": crate::sim::TRUST_MEMORY,
     }))
 }
 
@@ -99,6 +102,7 @@ impl PowerPlan {
             health_weight: WeightDistribution::parse(&o.health_weight)
                 .map_err(|reason| field_error(FieldError::new("health_weight", reason), ""))?,
             preference_noise: o.preference_noise,
+            trust_memory: o.trust_memory.unwrap_or(crate::sim::TRUST_MEMORY),
             population: None,
             null: o.null,
             hypotheses,
