@@ -6,7 +6,9 @@
 // rates is checked by running its command; and the tables of docs/reproduction.md are made again
 // from their sections' commands (scripts/reproduction-tables.mjs) and compared, and every number
 // the sentences of its sections quote is a cell of a table the section draws on, as the binary
-// makes it today (`proseMismatches`).
+// makes it today (`proseMismatches`); and the memory tables of docs/planning.md ("Memory between
+// missions") and docs/planning/memory.csv are re-made for two memories and compared, and the
+// binary's default memory is the one the calibration picks.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -20,6 +22,10 @@ import {
   DOC as REPRODUCTION, SECTIONS, block, proseMismatches, proseQuotes, tables,
 } from '../../scripts/reproduction-tables.mjs';
 import { block as planningBlock, checkBlock, checkLines, exampleLines } from '../../scripts/planning-example.mjs';
+import {
+  CSV as MEMORY_CSV, CSV_HEADER as MEMORY_HEADER, binaryDefault, calibrationCsv, calibrationLine, calibrationRow,
+  chosenMemory, paperProtocol, powerCsv, powerLine, powerRows,
+} from '../../scripts/memory-table.mjs';
 
 const DEFAULT = join(ROOT, 'web', 'studies', 'default.json');
 const base = JSON.parse(readFileSync(DEFAULT, 'utf8'));
@@ -131,4 +137,26 @@ test('docs/reproduction.md\'s sensitivity tables, docs/sensitivity/cells.csv and
   const r = spawnSync(process.execPath, [join(ROOT, 'scripts', 'sensitivity.mjs'), '--check'],
     { encoding: 'utf8', env: { ...process.env, TRUSTAWARE_BIN: BIN }, maxBuffer: 1 << 26 });
   assert.equal(r.status, 0, r.stderr);
+});
+
+test('docs/planning.md\'s memory tables are what the binary gives today, and the default memory is the calibration\'s pick', { timeout: 300000 }, () => {
+  const memoryCsv = readFileSync(MEMORY_CSV, 'utf8').trim().split('\n');
+  assert.equal(memoryCsv[0], MEMORY_HEADER);
+  // The calibration rows as written pick the binary's default.
+  const rows = memoryCsv.filter((l) => l.startsWith('calibration,') && l.split(',')[2] === 'average_trust')
+    .map((l) => ({ memory: Number(l.split(',')[1]), ratio: Number(l.split(',')[6]) }));
+  assert.ok(rows.length >= 5, `${rows.length} calibration rows`);
+  const chosen = chosenMemory(rows);
+  assert.equal(binaryDefault(BIN), chosen, 'the binary\'s default trust memory is the calibration\'s pick');
+  const dir = tempDir('trustaware-memory-');
+  const file = paperProtocol(dir);
+  for (const m of [chosen, 0.5]) {
+    const r = calibrationRow(file, m, BIN);
+    for (const line of calibrationCsv(r)) assert.ok(memoryCsv.includes(line), `docs/planning/memory.csv holds the binary's row\n${line}`);
+    const md = calibrationLine(r, chosen);
+    assert.ok(planning.includes(md), `docs/planning.md holds the binary's row\n${md}`);
+  }
+  const power = powerRows(0.5, BIN);
+  for (const r of power) assert.ok(memoryCsv.includes(powerCsv(r)), `docs/planning/memory.csv holds the binary's row\n${powerCsv(r)}`);
+  assert.ok(planning.includes(powerLine(0.5, power)), `docs/planning.md holds the binary's row\n${powerLine(0.5, power)}`);
 });
