@@ -25,7 +25,7 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { BIN, launchBrowser, tempDir, WEB } from './harness.mjs';
-import { exportJson, freePort, serverStudy, shortStudy, startCollectorAt, until, watchErrors } from './study-helpers.mjs';
+import { exportJson, freePort, serverStudy, shortStudy, startCollectorAt, until, waitScreen, watchErrors } from './study-helpers.mjs';
 
 const SEED = 7;
 const SPEED = 1000;
@@ -111,4 +111,27 @@ for (const [file, memory] of [['default.json', null], ['paper.json', 0.6]]) test
   assert.deepEqual(got.starts, want.starts, 'mission starts (seed, strategy, reported preference, initial rating)');
   assert.deepEqual(got.summaries, want.summaries, 'mission summaries');
   assert.deepEqual(got.people, want.people, 'the person: theta, w_h, reported preferences');
+});
+
+test('a simulated participant\'s trust memory outside [0, 1] (or not a number) stops the page, naming sim_memory', { timeout: 120000 }, async () => {
+  const browser = await launchBrowser();
+  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'memory.sqlite'), study: serverStudy({}) });
+  try {
+    const context = await browser.newContext();
+    const config = pageConfig(study('default.json'));
+    await context.route('**/studies/default.json', (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(config) }));
+    const page = await context.newPage();
+    for (const bad of ['1.5', '-0.1', 'lots']) {
+      await page.goto(`${collector.url}/?simulate=1&speed=1000&sim_seed=3&sim_memory=${bad}&PROLIFIC_PID=bad-memory`);
+      await waitScreen(page, 'link-problems');
+      const row = await page.textContent('table.problems tbody');
+      assert.match(row, /sim_memory/, bad);
+      assert.match(row, /trust_memory/, bad);
+    }
+    await context.close();
+    assert.equal((await exportJson(collector)).sessions.length, 0, 'nothing was played or stored');
+  } finally {
+    await browser.close();
+    await collector.stop();
+  }
 });
