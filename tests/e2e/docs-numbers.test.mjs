@@ -83,6 +83,11 @@ test('docs/planning.md\'s design check of the default study is what `trustaware 
   assert.ok(planning.replace(/\s+/g, ' ').includes(claim), `docs/planning.md says "${claim}"`);
   const check = JSON.parse(execFileSync(BIN, ['check', '--study', DEFAULT, '--format', 'json'], { encoding: 'utf8', maxBuffer: 1 << 26 }));
   assert.equal(check.hypotheses_source, 'paper');
+  // "in the default study over half the people judge fewer than three recommendations a failure".
+  const fitClaim = 'in the default study over half the people judge fewer than three recommendations a failure';
+  assert.ok(planning.replace(/\s+/g, ' ').includes(fitClaim), `docs/planning.md says "${fitClaim}"`);
+  assert.ok(check.few_failures > 0.5, `few_failures ${check.few_failures}`);
+  assert.equal(check.warnings[0].field, 'mission', 'the first warning is the fit\'s');
   assert.equal(check.hypotheses.length, 14);
   const simulated = check.hypotheses.filter((h) => h.simulated);
   for (const h of simulated) assert.ok(h.in_direction, `${h.hypothesis} runs the paper's way`);

@@ -315,3 +315,88 @@ fn the_browser_fixtures_are_the_binarys_check() {
         assert_eq!(out, pinned, "tests/fixtures/{file}");
     }
 }
+
+/// The check's share of people who judge fewer than 3 recommendations a failure is the share
+/// `trustaware fit` cannot fit or flags `few_outcomes` on wf, on the pilot of the same people
+/// (`pilot --seed 1`, the check's pilot, 120 people): two implementations, the check judging by
+/// the true weight and the fit by the weights the reports allow, so they may differ by a
+/// person or two whose reports straddle a break-even. In the default study it is over a
+/// quarter, and warned about.
+#[test]
+fn the_check_counts_the_people_fit_cannot_fit() {
+    let n = "120";
+    let (code, out, err) = run(
+        &[
+            "check",
+            "--study",
+            STUDY,
+            "--format",
+            "json",
+            "--participants",
+            "6",
+            "--grid",
+            "6",
+            "--replications",
+            "1",
+            "--pilot-participants",
+            n,
+            "--seed",
+            "1",
+        ],
+        "",
+    );
+    assert_eq!(code, 0, "{err}");
+    let check: Value = serde_json::from_str(&out).unwrap();
+    let share = check["few_failures"].as_f64().unwrap();
+    let (code, pilot, err) = run(
+        &[
+            "pilot",
+            "--study",
+            STUDY,
+            "--participants",
+            n,
+            "--seed",
+            "1",
+        ],
+        "",
+    );
+    assert_eq!(code, 0, "{err}");
+    let (code, fits, err) = run(
+        &["fit", "-", "--include-simulated", "--config", STUDY],
+        &pilot,
+    );
+    assert_eq!(code, 0, "{err}");
+    let fits: Value = serde_json::from_str(&fits).unwrap();
+    let unfit = fits["fits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| {
+            f["fitted"] != true
+                || f["flags"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|flag| flag["flag"] == "few_outcomes" && flag["parameter"] == "wf")
+        })
+        .count();
+    let counted = (share * 120.0).round() as i64;
+    assert!(
+        (counted - unfit as i64).abs() <= 2,
+        "check {counted} of 120, fit {unfit}"
+    );
+    assert!(share > 0.25, "{share}");
+    let warned = check["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|w| w["field"] == "mission")
+        .expect("a warning on the mission");
+    assert!(
+        warned["message"]
+            .as_str()
+            .unwrap()
+            .contains("trustaware fit"),
+        "{warned}"
+    );
+}

@@ -158,6 +158,11 @@ impl CheckSpec {
     }
 }
 
+/// The check warns when more than this share of its simulated people judge fewer than
+/// [`crate::participant_fit::MIN_OUTCOMES`] recommendations a failure ([`PilotSummary`]): a
+/// quarter of a study's people unfittable would bias a fitted population.
+pub const FEW_FAILURES_WARNING: f64 = 0.25;
+
 /// The weight bands "wrong after the fact" is counted in: `[0, 0.2)`, ..., `[0.8, 1]`.
 pub const WEIGHT_BANDS: [(f64, f64); 5] =
     [(0.0, 0.2), (0.2, 0.4), (0.4, 0.6), (0.6, 0.8), (0.8, 1.0)];
@@ -250,6 +255,10 @@ pub struct DesignCheck {
     pub robot_health_weight: f64,
     /// Per condition, in [`Strategy::ALL`] order.
     pub conditions: Vec<ConditionRates>,
+    /// The share of the pilot's people who judge fewer than
+    /// [`crate::participant_fit::MIN_OUTCOMES`] recommendations a failure
+    /// ([`PilotSummary::few_failures`]).
+    pub few_failures: f64,
     /// The declared hypotheses, in their order.
     pub hypotheses: Vec<HypothesisCheck>,
     /// Where they come from.
@@ -284,6 +293,10 @@ pub struct PilotSummary {
     pub conditions: Vec<ConditionRates>,
     /// Each person's measures ([`power::person_values`]).
     pub people: Vec<PersonValues>,
+    /// The share of people who judged fewer than [`crate::participant_fit::MIN_OUTCOMES`]
+    /// recommendations a failure over their three missions: `trustaware fit` cannot estimate
+    /// their failure gain `wf` (none) or flags it (`few_outcomes`).
+    pub few_failures: f64,
 }
 
 /// The one large pilot of `spec.pilot_participants` people (seed `spec.seed`): the
@@ -302,6 +315,7 @@ pub fn pilot_summary(study: &PilotStudy, spec: &CheckSpec) -> Result<PilotSummar
     let mut clear_use = [[0usize; 2]; 3];
     let mut wrong = [[[0usize; 2]; WEIGHT_BANDS.len()]; 3];
     let mut people = Vec::with_capacity(spec.pilot_participants);
+    let mut few_failures = 0usize;
     for (i, (_, order)) in study
         .orders(spec.pilot_participants)
         .into_iter()
@@ -313,6 +327,7 @@ pub fn pilot_summary(study: &PilotStudy, spec: &CheckSpec) -> Result<PilotSummar
             .iter()
             .position(|&(lo, hi)| w >= lo && (w < hi || hi >= 1.0))
             .unwrap_or(0);
+        let mut failures = 0u32;
         for m in &played.missions {
             let k = strategy_index(m.summary.strategy);
             for t in &m.trials {
@@ -334,8 +349,10 @@ pub fn pilot_summary(study: &PilotStudy, spec: &CheckSpec) -> Result<PilotSummar
                 );
                 wrong[k][band][0] += usize::from(!right);
                 wrong[k][band][1] += 1;
+                failures += u32::from(!right);
             }
         }
+        few_failures += usize::from(failures < crate::participant_fit::MIN_OUTCOMES);
         people.push(power::person_values(played));
     }
     let share = |c: [usize; 2]| {
@@ -358,7 +375,12 @@ pub fn pilot_summary(study: &PilotStudy, spec: &CheckSpec) -> Result<PilotSummar
                 .collect(),
         })
         .collect();
-    Ok(PilotSummary { conditions, people })
+    let few_failures = few_failures as f64 / spec.pilot_participants.max(1) as f64;
+    Ok(PilotSummary {
+        conditions,
+        people,
+        few_failures,
+    })
 }
 
 /// One design's rejection counts: per measure ([`Measure::ALL`]) the replications in which
@@ -668,6 +690,22 @@ pub fn assemble(
             ),
         });
     }
+    // People whose trust parameters a fit of this study's data cannot estimate: a population
+    // fitted from it (`trustaware fit`, then `--participants-file`) stands for the others only.
+    if pilot.few_failures > FEW_FAILURES_WARNING {
+        warnings.push(StudyWarning {
+            field: "mission".into(),
+            message: format!(
+                "{:.0}% of the simulated people judge fewer than {} recommendations a failure \
+                 over their three missions, so `trustaware fit` cannot estimate (or flags) their \
+                 failure gain wf: a population fitted from this study's data stands only for the \
+                 others (more threats, a drone that is wrong more often or a robot weight further \
+                 from the people's give more failures)",
+                100.0 * pilot.few_failures,
+                crate::participant_fit::MIN_OUTCOMES
+            ),
+        });
+    }
     for (i, h) in hypotheses.iter().enumerate().filter(|(_, h)| h.simulated) {
         let field = match source {
             HypothesesSource::Paper => "hypotheses".to_string(),
@@ -727,6 +765,7 @@ pub fn assemble(
         drone_concentration: missions.mission.drone_concentration,
         robot_health_weight: missions.agent.robot_health_weight,
         conditions,
+        few_failures: pilot.few_failures,
         hypotheses,
         hypotheses_source: source,
         measures,
@@ -795,6 +834,12 @@ impl DesignCheck {
                     .join(", ")
             ));
         }
+        out.push(format!(
+            "People who judge fewer than {} recommendations a failure (their wf not fitted or \
+             flagged by `trustaware fit`): {}.",
+            crate::participant_fit::MIN_OUTCOMES,
+            pct(self.few_failures)
+        ));
         out.push(String::new());
         out.push(format!(
             "Hypotheses ({}; a pair counts only when it rejects in the hypothesis' direction; {} \
