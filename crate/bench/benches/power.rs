@@ -29,6 +29,7 @@ fn benches(c: &mut Criterion) {
             seed,
             health_weight: WeightDistribution::Uniform,
             preference_noise: 0.05,
+            trust_memory: 0.0,
             population: None,
             null: None,
             hypotheses: trustaware::hypothesis::paper(),
