@@ -236,7 +236,7 @@ fn the_overview_sessions_and_problems_follow_the_sessions() {
     assert_eq!(
         study["sessions"],
         json!({"started": 3, "in_progress": 1, "completed": 1, "abandoned": 1,
-               "excluded": 0, "simulated": 0})
+               "rejected": 0, "excluded": 0, "simulated": 0})
     );
     // Rows: done in 0, playing in 1 (active), gone in 2 but abandoned: it holds nothing.
     let rows = study["condition_orders"].as_array().unwrap();

@@ -13,4 +13,5 @@ mod contract;
 mod export;
 mod fault;
 mod ownership;
+mod replay;
 mod support;

@@ -51,7 +51,7 @@ export function renderOverview(study, abandonAfterS) {
   const s = study.sessions;
   keyValues(/** @type {HTMLTableElement} */ (document.getElementById('counts')), [
     ['Started', s.started], ['In progress', s.in_progress], ['Completed', s.completed],
-    ['Abandoned', s.abandoned], ['Excluded (of those)', s.excluded], ['Simulated (apart)', s.simulated],
+    ['Abandoned', s.abandoned], ['Rejected by the replay', s.rejected ?? 0], ['Excluded (of those)', s.excluded], ['Simulated (apart)', s.simulated],
   ]);
   document.getElementById('window').textContent = `A session is abandoned once it has been silent for ${abandonAfterS} s (trustaware serve --abandon-after); it then frees its Latin-square row.`;
   const body = /** @type {HTMLTableElement} */ (document.getElementById('rows')).tBodies[0];

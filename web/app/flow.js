@@ -161,6 +161,8 @@ export class StudyFlow {
     this.state.session = {
       sessionId: started.sessionId, order, orderSource: started.conditionOrder !== undefined && started.conditionOrder !== null ? 'endpoint' : 'fallback',
       ...(started.sessionToken ? { sessionToken: started.sessionToken } : {}),
+      // The collector deals the missions' seeds, and replays the missions on them at the end.
+      ...(started.missionSeeds ? { missionSeeds: started.missionSeeds } : {}),
     };
     this.save();
     // This browser has no state for the session, but the endpoint may hold records of it (the
@@ -317,8 +319,11 @@ export class StudyFlow {
     let st = this.state.missions[m];
     this.slot = m;
     if (!st) {
-      // A simulated person's fresh seeds are its own (the pilot's for the same person).
-      const seed = this.wasm.study.seed(m, this.env.missionSeed?.(m) ?? this.wasm.randomSeed());
+      // The collector's seeds when it dealt them (it replays the missions on them); a
+      // simulated person's fresh seeds are its own (the pilot's for the same person; the
+      // collector takes a pilot session's seeds as played); else the page's own.
+      const dealt = this.state.session?.missionSeeds?.[m];
+      const seed = this.wasm.study.seed(m, this.env.missionSeed?.(m) ?? dealt ?? this.wasm.randomSeed());
       st = this.state.missions[m] = { slot: m, strategy: order[m], seed, phase: 'preference' };
       this.save();
     }

@@ -51,7 +51,8 @@ pub struct SessionSummary {
     pub created_at_ms: i64,
     pub last_seen_at_ms: i64,
     pub completed_at_ms: Option<i64>,
-    /// `completed`, `active` (seen within the abandonment window) or `abandoned`.
+    /// `completed`, `rejected` (its `/complete` failed the replay: no code; the reason in
+    /// `exclusion_reason`), `active` (seen within the abandonment window) or `abandoned`.
     pub state: &'static str,
     /// A pilot (simulated) session.
     pub simulated: bool,
@@ -162,8 +163,10 @@ pub fn summaries(
     let study = studies.get(study_id).ok();
     let mut stmt = conn.prepare(
         "SELECT s.id, s.platform, s.participant_id, s.attempt, s.order_row, s.created_ms,
-                s.last_seen_ms, s.completed_ms, s.pilot, s.excluded_reason, s.config_hash,
-                s.rule_met, s.record_count, s.last_mission, s.last_site
+                s.last_seen_ms, s.completed_ms, s.pilot,
+                COALESCE(s.rejected_reason, s.excluded_reason), s.config_hash,
+                s.rule_met, s.record_count, s.last_mission, s.last_site,
+                s.rejected_reason IS NOT NULL
          FROM sessions s WHERE s.study_id = ?1 ORDER BY s.created_ms, s.id",
     )?;
     let rows = stmt.query_map(params![study_id], |r| {
@@ -171,6 +174,7 @@ pub fn summaries(
         let last_seen_at_ms: i64 = r.get(6)?;
         let simulated: bool = r.get(8)?;
         let excluded: Option<String> = r.get(9)?;
+        let rejected: bool = r.get(15)?;
         let order_row = r.get::<_, i64>(4)? as usize;
         let code = study.as_ref().and_then(|s| {
             if simulated {
@@ -191,6 +195,7 @@ pub fn summaries(
             last_seen_at_ms,
             completed_at_ms,
             state: match completed_at_ms {
+                None if rejected => "rejected",
                 Some(_) => "completed",
                 None if last_seen_at_ms >= active_since_ms => "active",
                 None => "abandoned",
@@ -363,7 +368,8 @@ fn durations(
 ) -> Result<(Option<f64>, Option<f64>, usize), ApiError> {
     let mut stmt = conn.prepare(
         "SELECT m.elapsed_s, m.sites FROM mission_times m JOIN sessions s ON s.id = m.session_id
-         WHERE s.study_id = ?1 AND s.pilot = 0 AND s.excluded_reason IS NULL",
+         WHERE s.study_id = ?1 AND s.pilot = 0 AND s.excluded_reason IS NULL
+           AND s.rejected_reason IS NULL",
     )?;
     let rows: Vec<(Option<f64>, Option<f64>)> = stmt
         .query_map(params![study_id], |r| Ok((r.get(0)?, r.get(1)?)))?
@@ -404,6 +410,7 @@ fn study_overview(
             "in_progress": count("active"),
             "completed": count("completed"),
             "abandoned": count("abandoned"),
+            "rejected": count("rejected"),
             "excluded": live.iter().filter(|s| s.excluded).count(),
             "simulated": sessions.len() - live.len(),
         },
@@ -513,7 +520,8 @@ pub async fn events(State(s): State<Shared>, h: HeaderMap, Query(q): Params) -> 
 }
 
 /// `GET /api/v1/admin/approvals[?study=]`: CSV of the completed, not simulated sessions'
-/// participants and codes, to paste into Prolific's or MTurk's bulk approval.
+/// participants and codes, to paste into Prolific's or MTurk's bulk approval; and of those the
+/// replay rejected (no code, `excluded` true, the reason `reject: ...`), to reject or review.
 pub async fn approvals(
     State(state): State<Shared>,
     headers: HeaderMap,
@@ -538,7 +546,7 @@ pub async fn approvals(
     for s in lists
         .concat()
         .iter()
-        .filter(|s| s.state == "completed" && !s.simulated)
+        .filter(|s| matches!(s.state, "completed" | "rejected") && !s.simulated)
     {
         w.write_record([
             export::text_cell(&s.participant_id, false),

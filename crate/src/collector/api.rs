@@ -14,6 +14,7 @@ use axum::extract::rejection::BytesRejection;
 use axum::extract::{Extension, Path, Query, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use rusqlite::OptionalExtension;
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
@@ -241,7 +242,21 @@ pub async fn create_session(
             "simulated participants are off for this study (allow_simulation in its study file)",
         ));
     }
+    // The seeds of the session's missions: the collector's, never the page's, so the missions
+    // `/complete` replays are the ones it dealt (the study's own where its config fixes them).
+    let mission_seeds = match &study.missions {
+        None => None,
+        Some(m) => {
+            let mut seeds = [0u64; 3];
+            for (i, s) in seeds.iter_mut().enumerate() {
+                let fresh = super::random_seed().map_err(ApiError::internal)?;
+                *s = m.seed(crate::study::MissionSlot::Position(i as u32), fresh);
+            }
+            Some(seeds)
+        }
+    };
     let new = NewSession {
+        mission_seeds,
         study_id: req.study_id,
         platform: req.participant.platform,
         participant_id: req.participant.id,
@@ -449,6 +464,39 @@ pub async fn complete(
     let token = session_token(&headers, in_body)?;
     let clock = state.clock.clone();
     let studies = state.studies.clone();
+    // The replay, on a reader (its CPU never holds the writer), for a study whose missions the
+    // collector knows; its verdict is recorded by the write below.
+    let verdict = {
+        let (studies, session_id, token) = (studies.clone(), session_id.clone(), token.clone());
+        state
+            .db
+            .read(move |conn| {
+                let study_id: Option<String> = conn
+                    .query_row(
+                        "SELECT study_id FROM sessions WHERE id = ?1",
+                        [&session_id],
+                        |r| r.get(0),
+                    )
+                    .optional()?;
+                let Some(study) = study_id.and_then(|id| studies.get(&id).ok()) else {
+                    return Ok(None);
+                };
+                let Some(missions) = study.missions else {
+                    return Ok(None);
+                };
+                let s = db::read_for_replay(conn, &session_id, &token, study.fixed_order)?;
+                if s.done || s.rejected {
+                    return Ok(None);
+                }
+                let timing = (!s.facts.pilot).then(super::replay::Timing::default);
+                let outcome = super::replay::verify(&missions, &s.facts, &s.records, timing);
+                Ok(Some(db::Verdict {
+                    records: s.records.len(),
+                    outcome,
+                }))
+            })
+            .await?
+    };
     let done = state
         .db
         .write(move |conn| {
@@ -465,7 +513,15 @@ pub async fn complete(
             let study = studies.get(&study_id).ok();
             let rule = studies.rule(&study_id);
             let repeats = study.as_ref().is_some_and(|s| s.allow_repeats);
-            db::complete(conn, &session_id, &token, &rule, repeats, clock.now_ms())
+            db::complete(
+                conn,
+                &session_id,
+                &token,
+                &rule,
+                repeats,
+                clock.now_ms(),
+                verdict,
+            )
         })
         .await?;
     let study = state.studies.get(&done.study_id).ok();

@@ -14,7 +14,9 @@ use rusqlite::{Connection, OptionalExtension, params};
 use serde::Serialize;
 
 use super::error::ApiError;
+use super::replay::{SessionFacts, StoredRecord};
 use super::study::CompletionRule;
+use crate::strategy::Strategy;
 
 pub use crate::study::LATIN_SQUARE;
 
@@ -128,6 +130,14 @@ CREATE INDEX records_event_name ON records (json_extract(data, '$.name'), sessio
 -- secret: a copy of the database (a backup, a file shared with a colleague) lets nobody write
 -- to a session. The data step (hash_tokens) digests the tokens stored before.
 SELECT 1;
+"#,
+    r#"
+-- The replay check of /complete (collector/replay.rs): the seeds the collector drew for the
+-- session's missions, and why the replay refused it. A rejected session gets no code, holds no
+-- Latin-square row and is exported as excluded with its reason.
+ALTER TABLE sessions ADD COLUMN mission_seeds TEXT;     -- JSON [s0, s1, s2]; NULL: made before
+ALTER TABLE sessions ADD COLUMN rejected_reason TEXT;   -- 'reject: ...'; NULL: not rejected
+ALTER TABLE sessions ADD COLUMN rejected_ms INTEGER;
 "#,
 ];
 
@@ -336,6 +346,9 @@ pub struct NewSession {
     pub pilot: bool,
     /// The session id and token this browser kept, if any: resumes that session.
     pub resume: Option<(String, String)>,
+    /// The seeds drawn for a new session's three missions (the study's own where its page
+    /// config fixes them); `None` for a study whose missions the collector does not know.
+    pub mission_seeds: Option<[u64; 3]>,
 }
 
 /// What `POST /sessions` answers for a session to write to.
@@ -355,6 +368,15 @@ pub struct SessionAssigned {
     pub acked_through: i64,
     /// The highest stored seq + 1 (0 when none): where a resuming client continues numbering.
     pub next_seq: i64,
+    /// The seeds of the session's missions 0-2, which the page must play (absent for a study
+    /// whose missions the collector does not know, or a session made before it drew them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mission_seeds: Option<[u64; 3]>,
+}
+
+/// A session's stored seeds (`mission_seeds`, JSON), `None` when absent or unreadable.
+pub fn parse_seeds(text: Option<&str>) -> Option<[u64; 3]> {
+    serde_json::from_str(text?).ok()
 }
 
 /// The outcome of `POST /sessions`.
@@ -385,7 +407,16 @@ pub fn create_session(
     abandon_after_ms: i64,
 ) -> Result<Opened, ApiError> {
     let tx = conn.transaction()?;
-    type Row = (String, i64, bool, i64, Option<String>, i64, bool);
+    type Row = (
+        String,
+        i64,
+        bool,
+        i64,
+        Option<String>,
+        i64,
+        bool,
+        Option<String>,
+    );
     let read = |r: &rusqlite::Row<'_>| -> rusqlite::Result<Row> {
         Ok((
             r.get(0)?,
@@ -395,10 +426,11 @@ pub fn create_session(
             r.get(4)?,
             r.get(5)?,
             r.get(6)?,
+            r.get(7)?,
         ))
     };
     const COLUMNS: &str = "id, order_row, completed_ms IS NOT NULL, acked_through, token, \
-                           attempt, pilot";
+                           attempt, pilot, mission_seeds";
     if let Some((rid, rtoken)) = &req.resume {
         let found: Option<Row> = tx
             .query_row(
@@ -410,7 +442,7 @@ pub fn create_session(
                 read,
             )
             .optional()?;
-        if let Some((sid, row, completed, acked, Some(stored), attempt, pilot)) = found
+        if let Some((sid, row, completed, acked, Some(stored), attempt, pilot, seeds)) = found
             && super::api::same_secret(&token_digest(rtoken), &stored)
         {
             if completed {
@@ -438,6 +470,7 @@ pub fn create_session(
                 pilot,
                 acked_through: acked,
                 next_seq,
+                mission_seeds: parse_seeds(seeds.as_deref()),
             }));
         }
     }
@@ -477,8 +510,8 @@ pub fn create_session(
     tx.execute(
         "INSERT INTO sessions (id, study_id, platform, participant_id, participant, config_hash,
                                client, order_row, created_ms, last_seen_ms, participant_key,
-                               token, attempt, attempt_of, pilot)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?9, ?10, ?11, ?12, ?13, ?14)",
+                               token, attempt, attempt_of, pilot, mission_seeds)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?9, ?10, ?11, ?12, ?13, ?14, ?15)",
         params![
             id,
             req.study_id,
@@ -494,6 +527,8 @@ pub fn create_session(
             attempt,
             attempt_of,
             req.pilot,
+            req.mission_seeds
+                .map(|s| serde_json::to_string(&s).expect("three integers")),
         ],
     )?;
     tx.commit()?;
@@ -508,6 +543,7 @@ pub fn create_session(
         pilot: req.pilot,
         acked_through: -1,
         next_seq: 0,
+        mission_seeds: req.mission_seeds,
     }))
 }
 
@@ -536,6 +572,7 @@ pub fn row_holders(
                 COALESCE(SUM(rule_met = 1), 0), COALESCE(SUM(completed_ms IS NULL), 0)
          FROM sessions
          WHERE study_id = ?1 AND pilot = 0 AND excluded_reason IS NULL
+           AND rejected_reason IS NULL
            AND (rule_met = 1 OR (completed_ms IS NULL AND last_seen_ms >= ?2))
          GROUP BY order_row",
     )?;
@@ -764,9 +801,101 @@ pub struct Completed {
     pub pilot: bool,
 }
 
+/// A session as `/complete`'s replay reads it ([`read_for_replay`]).
+pub struct ToReplay {
+    /// Already completed: nothing to replay.
+    pub done: bool,
+    /// Already rejected: nothing to replay.
+    pub rejected: bool,
+    /// The seeds, order, pilot flag and opening time.
+    pub facts: SessionFacts,
+    /// Its records in seq order, with their receive times.
+    pub records: Vec<StoredRecord>,
+}
+
+/// Reads what the replay of session `session_id` needs (on a reader, so the replay's CPU
+/// never holds the writer): 404 for an unknown session, 403 without its `token`, so nobody
+/// makes the collector replay a session that is not theirs. `fixed_order` is the page
+/// config's when it fixes the strategies' order.
+pub fn read_for_replay(
+    conn: &Connection,
+    session_id: &str,
+    token: &str,
+    fixed_order: Option<[Strategy; 3]>,
+) -> Result<ToReplay, ApiError> {
+    let tx = conn.unchecked_transaction()?; // one snapshot
+    type Row = (Option<String>, bool, bool, bool, i64, i64, Option<String>);
+    let (stored, done, rejected, pilot, row, created_ms, seeds): Row = tx
+        .query_row(
+            "SELECT token, completed_ms IS NOT NULL, rejected_reason IS NOT NULL, pilot,
+                    order_row, created_ms, mission_seeds
+             FROM sessions WHERE id = ?1",
+            params![session_id],
+            |r| {
+                Ok((
+                    r.get(0)?,
+                    r.get(1)?,
+                    r.get(2)?,
+                    r.get(3)?,
+                    r.get(4)?,
+                    r.get(5)?,
+                    r.get(6)?,
+                ))
+            },
+        )
+        .optional()?
+        .ok_or_else(|| ApiError::not_found("session"))?;
+    if !stored.is_some_and(|s| super::api::same_secret(&token_digest(token), &s)) {
+        return Err(ApiError::new(
+            StatusCode::FORBIDDEN,
+            "wrong session token: only the browser that opened this session may write to it",
+        ));
+    }
+    let mut records = Vec::new();
+    if !done && !rejected {
+        let mut stmt = tx.prepare_cached(
+            "SELECT seq, kind, data, received_ms FROM records WHERE session_id = ?1 ORDER BY seq",
+        )?;
+        let rows = stmt.query_map(params![session_id], |r| {
+            Ok(StoredRecord {
+                seq: r.get(0)?,
+                kind: r.get(1)?,
+                data: r.get(2)?,
+                received_ms: r.get(3)?,
+            })
+        })?;
+        for r in rows {
+            records.push(r?);
+        }
+    }
+    Ok(ToReplay {
+        done,
+        rejected,
+        facts: SessionFacts {
+            seeds: parse_seeds(seeds.as_deref()),
+            order: fixed_order.unwrap_or(crate::study::LATIN_SQUARE[(row as usize) % 3]),
+            pilot,
+            created_ms,
+        },
+        records,
+    })
+}
+
+/// The replay's verdict on a session, for [`complete`]: the number of records it read and its
+/// rejection, if any.
+pub struct Verdict {
+    /// Records replayed: `/complete` refuses (409, ask again) if more arrived since.
+    pub records: usize,
+    /// `Err(reason)`: the session is rejected.
+    pub outcome: Result<(), String>,
+}
+
 /// Marks a session complete (once; later calls keep the first time), only with its `token` and
 /// only when its stored records meet `rule` (else 409 listing what is missing); and, unless
 /// repeats are allowed, not when another attempt of the participant already completed (409).
+/// With a `verdict` (a study whose missions the collector knows) the replay must have passed:
+/// a failed one is recorded (`rejected_reason`, `reject: ...`) and answered 409 with the
+/// reason, now and at every later call; the session never completes.
 pub fn complete(
     conn: &mut Connection,
     session_id: &str,
@@ -774,16 +903,32 @@ pub fn complete(
     rule: &CompletionRule,
     allow_repeats: bool,
     now_ms: i64,
+    verdict: Option<Verdict>,
 ) -> Result<Completed, ApiError> {
     let tx = conn.transaction()?;
     let acked_through = authorize(&tx, session_id, token)?;
-    let (study_id, done, pilot, platform, key): (String, bool, bool, String, String) = tx
-        .query_row(
-            "SELECT study_id, completed_ms IS NOT NULL, pilot, platform, participant_key
-             FROM sessions WHERE id = ?1",
-            params![session_id],
-            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)),
-        )?;
+    type Row = (String, bool, bool, String, String, Option<String>, i64);
+    let (study_id, done, pilot, platform, key, rejected, count): Row = tx.query_row(
+        "SELECT study_id, completed_ms IS NOT NULL, pilot, platform, participant_key,
+                rejected_reason, record_count
+         FROM sessions WHERE id = ?1",
+        params![session_id],
+        |r| {
+            Ok((
+                r.get(0)?,
+                r.get(1)?,
+                r.get(2)?,
+                r.get(3)?,
+                r.get(4)?,
+                r.get(5)?,
+                r.get(6)?,
+            ))
+        },
+    )?;
+    let refused = |reason: String| ApiError::field(StatusCode::CONFLICT, "records", reason);
+    if let Some(reason) = rejected {
+        return Err(refused(reason));
+    }
     if !done {
         let lacking = missing(&tx, session_id, rule)?;
         if !lacking.is_empty() {
@@ -795,6 +940,23 @@ pub fn complete(
                     lacking.join(", ")
                 ),
             ));
+        }
+        if let Some(v) = verdict {
+            if v.records as i64 != count {
+                return Err(refused(
+                    "records arrived while the session was being checked: ask again".into(),
+                ));
+            }
+            if let Err(reason) = v.outcome {
+                let reason = format!("reject: {reason}");
+                tx.execute(
+                    "UPDATE sessions SET rejected_reason = ?2, rejected_ms = ?3,
+                                         last_seen_ms = ?3 WHERE id = ?1",
+                    params![session_id, reason, now_ms],
+                )?;
+                tx.commit()?;
+                return Err(refused(reason));
+            }
         }
         let other: bool = tx.query_row(
             "SELECT EXISTS (SELECT 1 FROM sessions WHERE study_id = ?1 AND platform = ?2
@@ -915,7 +1077,8 @@ pub fn load_all(conn: &Connection) -> Result<Vec<SessionRow>, ApiError> {
 const SESSION_COLUMNS: &str =
     "id, study_id, platform, participant_id, participant, config_hash, client, order_row,
      created_ms, last_seen_ms, completed_ms, acked_through,
-     COALESCE(participant_key, participant_id), attempt, attempt_of, pilot, excluded_reason";
+     COALESCE(participant_key, participant_id), attempt, attempt_of, pilot,
+     COALESCE(rejected_reason, excluded_reason)";
 
 /// A session as [`SESSION_COLUMNS`] read it, without its records, and its exclusion reason.
 fn session_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<(SessionRow, Option<String>)> {
@@ -1088,6 +1251,7 @@ mod tests {
             allow_repeats,
             pilot: false,
             resume: None,
+            mission_seeds: None,
         }
     }
 
@@ -1501,7 +1665,7 @@ mod tests {
         for wrong in ["", "tok-B", "tok-a", "tok-AA"] {
             let e = add_records(&mut conn, "A", wrong, &[rec(1, "theirs")], 2).unwrap_err();
             assert_eq!(e.status, StatusCode::FORBIDDEN, "{wrong:?}");
-            let e = complete(&mut conn, "A", wrong, &no_rule(), false, 2).unwrap_err();
+            let e = complete(&mut conn, "A", wrong, &no_rule(), false, 2, None).unwrap_err();
             assert_eq!(e.status, StatusCode::FORBIDDEN, "{wrong:?}");
         }
         // A wrong token to resume with is no token: a new attempt, in the same row.
@@ -1534,7 +1698,7 @@ mod tests {
         let e = add_records(&mut conn, "nope", "t", &[rec(0, "a")], 1).unwrap_err();
         assert_eq!(e.status, StatusCode::NOT_FOUND);
         assert_eq!(e.error, "session not found");
-        let e = complete(&mut conn, "nope", "t", &no_rule(), false, 1).unwrap_err();
+        let e = complete(&mut conn, "nope", "t", &no_rule(), false, 1, None).unwrap_err();
         assert_eq!(e.status, StatusCode::NOT_FOUND);
     }
 
@@ -1546,8 +1710,9 @@ mod tests {
             mission_summaries: 2,
             questionnaires: vec![Instrument::Demographics],
             per_mission_questionnaires: vec![],
+            ..Default::default()
         };
-        let e = complete(&mut conn, "S", &tok("S"), &rule, false, 1).unwrap_err();
+        let e = complete(&mut conn, "S", &tok("S"), &rule, false, 1, None).unwrap_err();
         assert_eq!(e.status, StatusCode::CONFLICT);
         assert_eq!(
             e.error,
@@ -1569,7 +1734,7 @@ mod tests {
             5,
         )
         .unwrap();
-        let done = complete(&mut conn, "S", &tok("S"), &rule, false, 10).unwrap();
+        let done = complete(&mut conn, "S", &tok("S"), &rule, false, 10, None).unwrap();
         assert_eq!(
             (done.study_id.as_str(), done.acked_through, done.pilot),
             ("st", 2, false)
@@ -1577,7 +1742,7 @@ mod tests {
         // Records that arrive after /complete (a queue draining late) are still stored.
         add_records(&mut conn, "S", &tok("S"), &[rec(3, "c")], 15).unwrap();
         assert_eq!(
-            complete(&mut conn, "S", &tok("S"), &rule, false, 20)
+            complete(&mut conn, "S", &tok("S"), &rule, false, 20, None)
                 .unwrap()
                 .acked_through,
             3
@@ -1607,8 +1772,8 @@ mod tests {
         let mut conn = conn();
         open(&mut conn, new_session("s", "p", false), "A", 0);
         open(&mut conn, new_session("s", "p", false), "B", 1);
-        complete(&mut conn, "A", &tok("A"), &no_rule(), false, 2).unwrap();
-        let e = complete(&mut conn, "B", &tok("B"), &no_rule(), false, 3).unwrap_err();
+        complete(&mut conn, "A", &tok("A"), &no_rule(), false, 2, None).unwrap();
+        let e = complete(&mut conn, "B", &tok("B"), &no_rule(), false, 3, None).unwrap_err();
         assert_eq!(e.status, StatusCode::CONFLICT);
         assert_eq!(e.field.as_deref(), Some("participant"));
     }
@@ -1653,7 +1818,7 @@ mod tests {
         assert_eq!(s(&mut conn, "a", 0), 0);
         assert_eq!(s(&mut conn, "b", 0), 1);
         assert_eq!(s(&mut conn, "c", 0), 2);
-        complete(&mut conn, "S-b", &tok("S-b"), &no_rule(), false, 0).unwrap();
+        complete(&mut conn, "S-b", &tok("S-b"), &no_rule(), false, 0, None).unwrap();
         add_records(&mut conn, "S-c", &tok("S-c"), &[rec(0, "ping")], HOUR).unwrap();
         // At HOUR + 1: a (last seen at 0) is abandoned, b is completed, c was seen at HOUR.
         assert_eq!(s(&mut conn, "d", HOUR + 1), 0);
@@ -1681,7 +1846,8 @@ mod tests {
                 &tok("A"),
                 &CompletionRule::default(),
                 false,
-                0
+                0,
+                None,
             )
             .is_err()
         );
@@ -1701,7 +1867,7 @@ mod tests {
             simulated: true,
         };
         add_records(&mut conn, "C", &tok("C"), &[meta], 1).unwrap();
-        let done = complete(&mut conn, "C", &tok("C"), &no_rule(), false, 2).unwrap();
+        let done = complete(&mut conn, "C", &tok("C"), &no_rule(), false, 2, None).unwrap();
         assert!(done.pilot, "its session_meta said simulated");
         let d = open(&mut conn, new_session("s", "d", false), "D", HOUR + 1);
         assert_eq!(
@@ -1717,12 +1883,12 @@ mod tests {
     fn repeats_start_a_new_participation_only_when_allowed() {
         let mut conn = conn();
         let first = open(&mut conn, new_session("s", "p", true), "A", 0);
-        complete(&mut conn, "A", &tok("A"), &no_rule(), true, 0).unwrap();
+        complete(&mut conn, "A", &tok("A"), &no_rule(), true, 0, None).unwrap();
         let second = open(&mut conn, new_session("s", "p", true), "B", 1);
         assert!(!second.resumed);
         assert_eq!((second.session_id.as_str(), second.attempt), ("B", 0));
         assert_ne!(first.order_row, second.order_row);
-        complete(&mut conn, "B", &tok("B"), &no_rule(), true, 2).unwrap();
+        complete(&mut conn, "B", &tok("B"), &no_rule(), true, 2, None).unwrap();
         let third = create_session(
             &mut conn,
             new_session("s", "p", false),

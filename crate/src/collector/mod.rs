@@ -51,6 +51,7 @@ mod export;
 mod health;
 mod json;
 mod limits;
+pub mod replay;
 mod study;
 mod web;
 
@@ -159,6 +160,13 @@ pub enum ServeError {
 }
 
 /// `n` random bytes from the OS, hex-encoded.
+/// A random seed a JavaScript number holds exactly (below 2^53), as the page's `randomSeed`.
+fn random_seed() -> Result<u64, String> {
+    let mut buf = [0u8; 8];
+    getrandom::fill(&mut buf).map_err(|e| format!("no OS randomness: {e}"))?;
+    Ok(u64::from_le_bytes(buf) & ((1 << 53) - 1))
+}
+
 fn random_hex(n: usize) -> Result<String, String> {
     let mut buf = vec![0u8; n];
     getrandom::fill(&mut buf).map_err(|e| format!("no OS randomness: {e}"))?;

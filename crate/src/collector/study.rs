@@ -93,6 +93,11 @@ pub struct CompletionRule {
     /// `0..mission_summaries`.
     #[serde(default)]
     pub per_mission_questionnaires: Vec<Instrument>,
+    /// Per instrument name, the ids of its required items (the page config's items without
+    /// `required: false`): a record of the instrument counts only with each of them answered.
+    /// Taken from `page_config`, never written in the study file.
+    #[serde(skip)]
+    pub required_items: BTreeMap<String, Vec<String>>,
 }
 
 fn three() -> u32 {
@@ -106,6 +111,7 @@ impl Default for CompletionRule {
             mission_summaries: 3,
             questionnaires: Vec::new(),
             per_mission_questionnaires: Vec::new(),
+            required_items: BTreeMap::new(),
         }
     }
 }
@@ -129,6 +135,8 @@ struct PageConfig {
     practice: Option<crate::study::PracticeSettings>,
     #[serde(default)]
     agent: Option<crate::study::AgentSettings>,
+    #[serde(default)]
+    conditions: Option<PageConditions>,
     /// The study's directional hypotheses ([`crate::hypothesis`]), checked at start-up so a
     /// study does not go live with one `power` and `prereg` would refuse.
     #[serde(default)]
@@ -171,6 +179,26 @@ struct PageCompletion {
 #[derive(Deserialize)]
 struct PageQuestionnaire {
     instrument: Instrument,
+    #[serde(default)]
+    items: Vec<PageItem>,
+}
+
+#[derive(Deserialize)]
+struct PageItem {
+    id: String,
+    /// Items are required unless they say `false` (as the page reads them).
+    #[serde(default)]
+    required: Option<bool>,
+}
+
+/// The page config's `conditions`: with `counterbalance: "fixed"` every participant plays
+/// `strategies` in that order (the page ignores the collector's row).
+#[derive(Deserialize)]
+struct PageConditions {
+    #[serde(default)]
+    strategies: Option<Vec<crate::strategy::Strategy>>,
+    #[serde(default)]
+    counterbalance: Option<String>,
 }
 
 impl CompletionRule {
@@ -217,6 +245,7 @@ impl CompletionRule {
     /// pre-study questionnaire once, each post-mission questionnaire after every mission.
     fn from_page(page: &PageConfig) -> CompletionRule {
         CompletionRule {
+            required_items: required_items(page),
             mission_summaries: 3,
             questionnaires: page
                 .demographics
@@ -232,13 +261,15 @@ impl CompletionRule {
         }
     }
 
-    /// What the stored records (`(kind, data)`) lack, in words; empty when the rule is met.
+    /// What the stored records (`(kind, data)`) lack, in words; empty when the rule is met. A
+    /// questionnaire record counts only with every required item answered (not `null`).
     pub fn missing<'a>(
         &self,
         records: impl IntoIterator<Item = (&'a str, &'a str)>,
     ) -> Vec<String> {
         let mut summaries = std::collections::BTreeSet::new();
         let mut answered = std::collections::BTreeSet::new();
+        let mut partial: BTreeMap<(String, Option<u64>), Vec<String>> = BTreeMap::new();
         for (kind, data) in records {
             let Ok(v) = serde_json::from_str::<Value>(data) else {
                 continue;
@@ -252,7 +283,12 @@ impl CompletionRule {
                 }
                 "questionnaire" => {
                     if let Some(i) = v.get("instrument").and_then(Value::as_str) {
-                        answered.insert((i.to_string(), mission));
+                        let unanswered = self.unanswered(i, &v);
+                        if unanswered.is_empty() {
+                            answered.insert((i.to_string(), mission));
+                        } else {
+                            partial.insert((i.to_string(), mission), unanswered);
+                        }
                     }
                 }
                 _ => {}
@@ -270,22 +306,79 @@ impl CompletionRule {
                 missing.push(format!("mission_summary of mission {m}"));
             }
         }
+        let items = |key: &(String, Option<u64>)| {
+            partial
+                .get(key)
+                .map(|ids| format!(" (required items unanswered: {})", ids.join(", ")))
+                .unwrap_or_default()
+        };
         for i in &self.questionnaires {
             let i = name(i);
             if !answered.iter().any(|(a, _)| *a == i) {
-                missing.push(format!("questionnaire {i}"));
+                let key = partial
+                    .keys()
+                    .find(|(a, _)| *a == i)
+                    .cloned()
+                    .unwrap_or((i.clone(), None));
+                missing.push(format!("questionnaire {i}{}", items(&key)));
             }
         }
         for m in 0..u64::from(self.mission_summaries) {
             for i in &self.per_mission_questionnaires {
                 let i = name(i);
-                if !answered.contains(&(i.clone(), Some(m))) {
-                    missing.push(format!("questionnaire {i} of mission {m}"));
+                let key = (i.clone(), Some(m));
+                if !answered.contains(&key) {
+                    missing.push(format!("questionnaire {i} of mission {m}{}", items(&key)));
                 }
             }
         }
         missing
     }
+
+    /// The required items of instrument `instrument` that the record `v` leaves unanswered.
+    fn unanswered(&self, instrument: &str, v: &Value) -> Vec<String> {
+        let Some(required) = self.required_items.get(instrument) else {
+            return Vec::new();
+        };
+        let items = v.get("items").and_then(Value::as_array);
+        required
+            .iter()
+            .filter(|id| {
+                !items.is_some_and(|items| {
+                    items.iter().any(|it| {
+                        it.get("id").and_then(Value::as_str) == Some(id.as_str())
+                            && it.get("value").is_some_and(|x| !x.is_null())
+                    })
+                })
+            })
+            .cloned()
+            .collect()
+    }
+}
+
+/// Per instrument name, its required items' ids in the page config (demographics, pre-study
+/// and post-mission questionnaires).
+fn required_items(page: &PageConfig) -> BTreeMap<String, Vec<String>> {
+    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for q in page
+        .demographics
+        .iter()
+        .chain(&page.pre_questionnaires)
+        .chain(&page.post_mission_questionnaires)
+    {
+        let ids: Vec<String> = q
+            .items
+            .iter()
+            .filter(|i| i.required != Some(false))
+            .map(|i| i.id.clone())
+            .collect();
+        if !ids.is_empty() {
+            out.entry(q.instrument.name().to_string())
+                .or_default()
+                .extend(ids);
+        }
+    }
+    out
 }
 
 /// One study's collector settings.
@@ -309,6 +402,13 @@ pub struct Study {
     /// What in the page config's missions works against the design
     /// ([`crate::study::StudyMissions::warnings`]), told at start.
     pub design_warnings: Vec<crate::study::StudyWarning>,
+    /// The page config's missions, practice and agent: what `/complete` replays a session's
+    /// missions on ([`super::replay`]) and what the session's seeds are drawn for. `None`
+    /// without a `page_config` that has them: such a study's sessions are not replayed.
+    pub missions: Option<crate::study::StudyMissions>,
+    /// The page config's strategies when it fixes their order (`conditions.counterbalance`
+    /// `fixed`): every session plays them so, whatever its Latin-square row.
+    pub fixed_order: Option<[crate::strategy::Strategy; 3]>,
 }
 
 impl Study {
@@ -322,6 +422,8 @@ impl Study {
             rule: CompletionRule::default(),
             page_config_hash: None,
             design_warnings: Vec::new(),
+            missions: None,
+            fixed_order: None,
         }
     }
 }
@@ -416,10 +518,27 @@ impl Studies {
                 }
             }
             let rule = match (file.completion_rule, &page) {
-                (Some(rule), _) => rule,
+                (Some(rule), Some((_, page, _))) => CompletionRule {
+                    required_items: required_items(page),
+                    ..rule
+                },
+                (Some(rule), None) => rule,
                 (None, Some((_, page, _))) => CompletionRule::from_page(page),
                 (None, None) => CompletionRule::default(),
             };
+            let missions = match &page {
+                Some((path, page, _)) => page
+                    .missions()
+                    .map_err(|e| at(format!("page_config {}: {e}", path.display())))?,
+                None => None,
+            };
+            let fixed_order = page.as_ref().and_then(|(_, p, _)| {
+                let c = p.conditions.as_ref()?;
+                if c.counterbalance.as_deref() != Some("fixed") {
+                    return None;
+                }
+                <[crate::strategy::Strategy; 3]>::try_from(c.strategies.clone()?).ok()
+            });
             let study = Study {
                 completion_code: file.completion_code.filter(|c| !c.is_empty()),
                 allow_repeats: file.allow_repeats,
@@ -428,6 +547,8 @@ impl Studies {
                 rule,
                 page_config_hash: page.map(|(_, _, hash)| hash),
                 design_warnings,
+                missions,
+                fixed_order,
             };
             if by_id.insert(file.study_id, study).is_some() {
                 return Err(at("duplicate study_id".into()));
@@ -473,7 +594,18 @@ impl Studies {
                 .iter()
                 .map(move |w| format!("study {id:?}: page_config {}: {}", w.field, w.message))
         });
-        codes.chain(design).collect()
+        let unverified = self
+            .by_id
+            .iter()
+            .filter(|(_, s)| s.completion_code.is_some() && s.missions.is_none())
+            .map(|(id, _)| {
+                format!(
+                    "study {id:?} gives a completion code but has no page_config with its \
+                     missions: /complete cannot replay its sessions, so any records that meet \
+                     the completion rule earn the code (docs/collector.md, \"The replay\")"
+                )
+            });
+        codes.chain(design).chain(unverified).collect()
     }
 
     /// The study ids of the study files.
@@ -557,8 +689,13 @@ mod tests {
         ];
         let studies = super::Studies::load(&files, &dir.join("web")).unwrap();
         let w = studies.warnings();
-        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w.len(), 2, "{w:?}");
         assert!(w[0].contains("\"live-nocode\""), "{w:?}");
+        // A code without the missions to replay: said, since made-up records would earn it.
+        assert!(
+            w[1].contains("\"live-code\"") && w[1].contains("cannot replay"),
+            "{w:?}"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 
@@ -664,6 +801,7 @@ mod tests {
                 mission_summaries: 3,
                 questionnaires: vec![Instrument::Demographics, Instrument::Personality],
                 per_mission_questionnaires: vec![Instrument::NasaTlx],
+                ..Default::default()
             }
         );
         // A page that ends with a download or DataPipe shows its own code: not a conflict.
@@ -706,6 +844,7 @@ mod tests {
             mission_summaries: 2,
             questionnaires: vec![Instrument::Demographics],
             per_mission_questionnaires: vec![Instrument::MuirTrust],
+            ..Default::default()
         };
         let records = [
             ("mission_summary", r#"{"mission": 0}"#),

@@ -74,6 +74,8 @@ export function collectorEndpoint({ url = '', timeout_ms: timeoutMs = 30000 } = 
         sessionId, sessionToken, conditionOrder: r.condition_order, resumed: !!r.resumed, completed: !!r.completed,
         ackedThrough: r.acked_through ?? -1, attempt: Number.isInteger(r.attempt) ? r.attempt : 0,
         nextSeq: Number.isInteger(r.next_seq) ? r.next_seq : null,
+        // The seeds of missions 0-2 the collector dealt (it replays the missions on them).
+        missionSeeds: Array.isArray(r.mission_seeds) && r.mission_seeds.length === 3 && r.mission_seeds.every(Number.isSafeInteger) ? r.mission_seeds : null,
       };
     },
     resume(id, _participant, session) { sessionId = id; sessionToken = session?.sessionToken ?? null; },
