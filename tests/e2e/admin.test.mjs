@@ -21,11 +21,16 @@ let collector;
 before(async () => {
   browser = await launchBrowser();
   // The default study with a completion rule of the three mission summaries only, so a real
-  // participant sent through the API can complete; its page config is the default one.
+  // participant sent through the API can complete; its page config is the default one without
+  // the missions, so the collector does not replay them (docs/collector.md, "The replay": it
+  // warns of such a study) and made-up summaries pass, which is what this console test needs.
   const dir = tempDir();
+  const page = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
+  for (const k of ['mission', 'practice', 'agent']) delete page[k];
+  writeFileSync(join(dir, 'page.json'), JSON.stringify(page));
   writeFileSync(join(dir, 'study.json'), JSON.stringify({
     study_id: STUDY, completion_code: 'SHORT-CODE', pilot_completion_code: 'PILOT', allow_simulation: true,
-    page_config: join(WEB, 'studies', 'default.json'), completion_rule: { mission_summaries: 3 },
+    page_config: join(dir, 'page.json'), completion_rule: { mission_summaries: 3 },
   }));
   collector = await startCollectorAt(await freePort(), { db: join(dir, 'console.sqlite'), study: ['--study', join(dir, 'study.json')] });
 });

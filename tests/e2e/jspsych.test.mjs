@@ -266,7 +266,7 @@ test('(b) the paper\'s study (no rating before a mission), data-only: the agent 
 });
 
 test('(c) the same seed gives the same records as the study page\'s ?simulate=1&sim_seed=', { timeout: 300000 }, async () => {
-  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'jspsych.sqlite'), study: serverStudy({ studyId: STUDY.study_id }) });
+  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'jspsych.sqlite'), study: serverStudy({ studyId: STUDY.study_id, config: STUDY }) });
   let records;
   try {
     const { context, refused } = await newContext(STUDY, collector.url);

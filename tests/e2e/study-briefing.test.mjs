@@ -12,14 +12,14 @@ import { join } from 'node:path';
 import init, { Study, studyDesign } from '../../web/pkg/trustaware.js';
 import { validateConfig } from '../../web/app/config.js';
 import { launchBrowser, tempDir, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens, serverStudy } from './study-helpers.mjs';
 
 await init({ module_or_path: readFileSync(join(WEB, 'pkg', 'trustaware_bg.wasm')) });
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 let browser; let collector;
 before(async () => {
   browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite') });
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), study: serverStudy({ config: shortStudy(DEFAULT) }) });
 });
 after(async () => { await browser?.close(); await collector?.stop(); });
 
@@ -48,6 +48,13 @@ function otherNumbers() {
 
 test('the instructions state the config\'s numbers; a wrong comprehension answer is explained and asked again; the collector stores each attempt', async () => {
   const config = otherNumbers();
+  // A collector of its own, whose page config is these numbers (it replays the missions on it).
+  const shared = collector;
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'numbers.sqlite'), study: serverStudy({ config }) });
+  try { await instructionsTest(config); } finally { await collector.stop(); collector = shared; }
+});
+
+async function instructionsTest(config) {
   const { page, errors } = await pageWithConfig(config, ['instructions']);
   const pid = `brief-${Date.now()}`;
   const url = `${collector.url}/?simulate=1&speed=200&sim_seed=5&PROLIFIC_PID=${pid}`;
@@ -114,7 +121,7 @@ test('the instructions state the config\'s numbers; a wrong comprehension answer
   assert.ok(attempts.every((a) => a.duration_ms >= 0));
   assert.equal(s.records.find((r) => r.kind === 'session_meta').data.hidden_tab, 'pause');
   assert.deepEqual(errors, []);
-});
+}
 
 test('each mission ends with its summary (the engine\'s numbers); a break between missions is offered and timed', async () => {
   const config = shortStudy(DEFAULT);

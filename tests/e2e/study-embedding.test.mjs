@@ -14,7 +14,7 @@ import { createServer } from 'node:http';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launchBrowser, tempDir, startStaticServer, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, shot, watchErrors, shortStudy, waitScreen } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, shot, watchErrors, shortStudy, waitScreen, serverStudy } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 /** What the test adds to the study link: the simulated participant, fast (a pilot config allows it). */
@@ -23,7 +23,7 @@ let browser; let collector; let parent;
 before(async () => {
   browser = await launchBrowser();
   parent = await startStaticServer(WEB); // the Qualtrics-style parent page's host
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), args: ['--frame-ancestor', parent.url] });
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), study: serverStudy({ config: shortStudy(DEFAULT) }), args: ['--frame-ancestor', parent.url] });
 });
 after(async () => { await browser?.close(); await collector?.stop(); await parent?.close(); });
 

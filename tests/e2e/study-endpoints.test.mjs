@@ -14,15 +14,14 @@ import { isDeepStrictEqual } from 'node:util';
 import { launchBrowser, tempDir, seriousA11yViolations, startStaticServer, WEB } from './harness.mjs';
 import {
   freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors,
-  shortStudy, trackScreens, recordSummary,
-} from './study-helpers.mjs';
+  shortStudy, trackScreens, recordSummary, serverStudy } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 const LATIN_SQUARE_ROW_1 = ['non-adaptive', 'adaptive', 'non-learner'];
 let browser; let collector; let site;
 before(async () => {
   browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite') });
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), study: serverStudy({ config: shortStudy(DEFAULT) }) });
   site = await startStaticServer(WEB); // a plain static host (GitHub Pages, a university server)
 });
 after(async () => { await browser?.close(); await collector?.stop(); await site?.close(); });

@@ -8,13 +8,25 @@ import { ARTIFACTS, WEB, startCollector, tempDir } from './harness.mjs';
  * A server-side study file (outside web/, as the collector requires) for a shipped study (the
  * default one unless `studyId` and `pageConfig`, its file under web/studies/, say otherwise): the
  * code `code` for a real session, `pilotCode` for a simulated one (simulation allowed, as for
- * piloting), the completion rule from the page config. Returns `['--study', path]`.
+ * piloting), the completion rule from the page config; `config` (an object): that page config
+ * instead, for a test that serves the page its own (the collector replays the missions on it).
+ * Returns `['--study', path]`.
  */
-export function serverStudy({ code = 'SHORT-CODE', pilotCode = 'SHORT-CODE', allowSimulation = true, studyId = 'value-alignment-trust', pageConfig = 'default.json' } = {}) {
-  const path = join(tempDir('trustaware-e2e-study-'), 'study.json');
+export function serverStudy({ code = 'SHORT-CODE', pilotCode = 'SHORT-CODE', allowSimulation = true, studyId = 'value-alignment-trust', pageConfig = 'default.json', config = null } = {}) {
+  const dir = tempDir('trustaware-e2e-study-');
+  const path = join(dir, 'study.json');
+  let page = join(WEB, 'studies', pageConfig);
+  if (config) {
+    // The config the test serves the page (a routed short study): the collector replays the
+    // missions on it, as it would on a deployed study's own file. Its code stays server-side.
+    const c = structuredClone(config);
+    if (c.completion) c.completion.code = '';
+    page = join(dir, 'page.json');
+    writeFileSync(page, JSON.stringify(c));
+  }
   writeFileSync(path, JSON.stringify({
     study_id: studyId, completion_code: code, pilot_completion_code: pilotCode,
-    allow_simulation: allowSimulation, page_config: join(WEB, 'studies', pageConfig),
+    allow_simulation: allowSimulation, page_config: page,
   }));
   return ['--study', path];
 }

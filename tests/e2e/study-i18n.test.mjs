@@ -140,7 +140,8 @@ async function collectingContext(extra = {}) {
   return context;
 }
 
-const GERMAN_STUDY = () => serverStudy({ studyId: GERMAN.study_id, pageConfig: 'default.de.json' });
+// The collector's page config is the one the page is served (it replays the missions on it).
+const GERMAN_STUDY = () => serverStudy({ studyId: GERMAN.study_id, config: shortStudy(GERMAN) });
 
 test('the whole German study, played by the simulated participant: German on every screen, lang="de-DE", the J/N keys recorded', async () => {
   const dir = tempDir();

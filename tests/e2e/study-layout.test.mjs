@@ -11,13 +11,13 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launchBrowser, tempDir, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens, serverStudy } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 let browser; let collector;
 before(async () => {
   browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite') });
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), study: serverStudy({ config: shortStudy(DEFAULT) }) });
 });
 after(async () => { await browser?.close(); await collector?.stop(); });
 

@@ -69,7 +69,7 @@ for (const file of ['default.json', 'paper.json']) test(`a pilot session and the
   const [fromPilot] = JSON.parse(pilot.stdout).sessions;
 
   const browser = await launchBrowser();
-  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite'), study: serverStudy({ studyId: c.study_id, pageConfig: file }) });
+  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite'), study: serverStudy({ studyId: c.study_id, config: pageConfig(c) }) });
   let sessions;
   try {
     sessions = await playPage(browser, collector, file);

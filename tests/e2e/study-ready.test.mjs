@@ -9,7 +9,7 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { join } from 'node:path';
 import { BIN, launchBrowser, tempDir, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, shortStudy, trackScreens, serverStudy } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 /** The default study made ready to go live: its own consent and contact, a redirect. */
@@ -24,7 +24,7 @@ function liveStudy() {
 let browser; let collector;
 before(async () => {
   browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite') });
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), study: serverStudy({ config: shortStudy(DEFAULT) }) });
 });
 after(async () => { await browser?.close(); await collector?.stop(); });
 
@@ -187,25 +187,12 @@ test('declining on Prolific says to return the submission; the study\'s own text
 
 test('a participant who completed in another browser is told so before consent, and no session is opened', async () => {
   const pid = `ready-returning-${Date.now()}`;
-  // The earlier attempt, completed through the API as a browser would.
-  const post = (path, body, token) => fetch(`${collector.url}${path}`, {
-    method: 'POST', headers: { 'content-type': 'application/json', ...(token ? { authorization: `Bearer ${token}` } : {}) }, body: JSON.stringify(body),
-  }).then(async (r) => ({ status: r.status, body: await r.json() }));
-  const s = (await post('/api/v1/sessions', { study_id: DEFAULT.study_id, participant: { platform: 'prolific', id: pid } })).body;
-  const summary = (m, strategy) => ({ mission: m, strategy, reported_health_weight: 0.7, average_trust: 0.75, end_trust: 0.9, agreements: 2, sites: 3, health_left_pct: 95, time_spent_pct: 6, performance: 94.7, time_limit_s: 1500 });
-  // What the study's completion rule asks: every questionnaire and the three summaries.
-  const data = [
-    ...[DEFAULT.demographics, ...DEFAULT.pre_questionnaires].map((q) => ['questionnaire', { instrument: q.instrument, items: [{ id: 'x', value: 1 }], duration_ms: 1 }]),
-    ...['non-learner', 'non-adaptive', 'adaptive'].flatMap((st, m) => [
-      ['mission_summary', summary(m, st)],
-      ...DEFAULT.post_mission_questionnaires.map((q) => ['questionnaire', { instrument: q.instrument, mission: m, items: [{ id: 'x', value: 1 }], duration_ms: 1 }]),
-    ]),
-  ];
-  const records = data.map(([kind, d], seq) => ({ seq, kind, data: d }));
-  const stored = await post(`/api/v1/sessions/${s.session_id}/records`, { records }, s.session_token);
-  assert.equal(stored.status, 200, JSON.stringify(stored.body));
-  const done = await post(`/api/v1/sessions/${s.session_id}/complete`, {}, s.session_token);
-  assert.equal(done.status, 200, JSON.stringify(done.body));
+  // The earlier attempt, completed in another browser: the page's simulated participant plays
+  // it to the end (made-up records no longer complete a session: the collector replays them).
+  const earlier = await pageWithConfig(shortStudy(DEFAULT));
+  await earlier.page.goto(`${collector.url}/?simulate=1&speed=200&sim_seed=4&PROLIFIC_PID=${pid}`);
+  await waitScreen(earlier.page, 'completion', 120000);
+  await earlier.context.close();
   // A new browser, the same participant (the id typed with another case).
   const { page, context, errors } = await pageWithConfig(liveStudy());
   await trackScreens(context);

@@ -6,13 +6,13 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launchBrowser, tempDir, seriousA11yViolations, startStaticServer, WEB } from './harness.mjs';
-import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors } from './study-helpers.mjs';
+import { freePort, startCollectorAt, exportJson, until, waitScreen, shot, watchErrors, serverStudy, shortStudy } from './study-helpers.mjs';
 
 const DEFAULT = JSON.parse(readFileSync(join(WEB, 'studies', 'default.json'), 'utf8'));
 let browser; let collector;
 before(async () => {
   browser = await launchBrowser();
-  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite') });
+  collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'db.sqlite'), study: serverStudy({ config: shortStudy(DEFAULT) }) });
 });
 after(async () => { await browser?.close(); await collector?.stop(); });
 
