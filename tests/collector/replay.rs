@@ -83,9 +83,11 @@ fn play(session: &Value) -> Vec<Step> {
         .map(|s| Strategy::from_name(s.as_str().unwrap()).unwrap())
         .collect();
     let study = missions();
+    let mut meta = session_meta(false);
+    meta["speed"] = json!(1.0);
     let mut steps = vec![Step {
         kind: "session_meta",
-        data: session_meta(false),
+        data: meta,
         after_ms: 20_000,
     }];
     for m in 0..3u32 {
@@ -445,4 +447,26 @@ fn a_pilot_session_is_replayed_without_the_timing_rule() {
             );
         }
     }
+}
+
+/// A page sped up without the simulated participant (`?speed=20` under `allow_speed`, a
+/// researcher trying the study) is a pilot: its records replay, its clock is not held to real
+/// time, and it gets no live code.
+#[test]
+fn a_sped_up_page_is_a_pilot() {
+    let dir = TempDir::new("replay-speed");
+    let server = collector(&dir.0);
+    let s = open(&server, "researcher", false);
+    let mut steps = play(&s);
+    steps[0].data["speed"] = json!(20.0);
+    for st in &mut steps {
+        st.after_ms = 5;
+    }
+    send(&server, &s, &steps);
+    let c = complete(&server, &s);
+    assert_eq!(c.status, 200, "{}", c.body);
+    assert_eq!(
+        (c.json()["pilot"].as_bool(), &c.json()["completion_code"]),
+        (Some(true), &Value::Null)
+    );
 }

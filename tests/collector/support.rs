@@ -433,7 +433,7 @@ pub fn session_meta(simulated: bool) -> Value {
         "user_agent": "test",
         "window": {"width": 1280, "height": 800},
         "simulated": simulated,
-        "speed": 10.0
+        "speed": 1.0
     })
 }
 

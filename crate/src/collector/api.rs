@@ -376,8 +376,15 @@ fn validate_record(i: usize, value: &Value) -> Result<NewRecord, ApiError> {
                 .map_err(invalid)?
         }
     }
+    // A simulated participant, or a page sped up (`?speed=` under the config's `allow_speed`, a
+    // researcher trying the study): a pilot, whose clock is not a participant's real time.
     let simulated = env.kind == RecordKind::SessionMeta
-        && env.data.get("simulated") == Some(&Value::Bool(true));
+        && (env.data.get("simulated") == Some(&Value::Bool(true))
+            || env
+                .data
+                .get("speed")
+                .and_then(Value::as_f64)
+                .is_some_and(|s| s > 1.0));
     let extra: Map<String, Value> = map
         .iter()
         .filter(|(k, _)| !matches!(k.as_str(), "seq" | "kind" | "data"))

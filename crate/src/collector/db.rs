@@ -707,7 +707,8 @@ pub struct NewRecord {
     pub kind: &'static str,
     pub data: String,
     pub extra: Option<String>,
-    /// A `session_meta` that says `simulated: true`: the session becomes a pilot one.
+    /// A `session_meta` that says `simulated: true`, or a `speed` above 1: the session becomes a
+    /// pilot one.
     pub simulated: bool,
 }
 
