@@ -92,7 +92,9 @@ test('keyboard only, every screen: screenshots, axe-core, config text as text, t
   const pid = `kb-${Date.now()}`;
   const checked = new Set();
   const shots = { n: 0 };
-  await page.goto(`${collector.url}/?PROLIFIC_PID=${pid}&speed=20`);
+  // At real speed: a live participant, whose missions the collector replays, real time
+  // included, before it gives the live code (a sped-up page would be a pilot).
+  await page.goto(`${collector.url}/?PROLIFIC_PID=${pid}`);
   await waitScreen(page, 'consent');
   await shot(page, 'kb-consent');
   await a11y(page, 'consent', checked);
@@ -189,6 +191,7 @@ test('keyboard only, every screen: screenshots, axe-core, config text as text, t
   assert.equal(await page.evaluate(() => window.pwned), undefined);
 
   const s = (await exportJson(collector)).sessions.find((x) => x.participant.id === pid);
+  assert.equal(s.excluded, false, 'the replay accepted the live session');
   const trials = s.records.filter((r) => r.kind === 'trial').map((r) => r.data);
   assert.equal(trials.length, 9);
   assert.deepEqual(trials.map((t) => t.action), [1, 0, 1, 1, 0, 1, 1, 0, 1], 'U and N keys chose the actions');
