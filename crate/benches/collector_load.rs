@@ -21,6 +21,14 @@
 //!   console's requests
 //!   (`/api/v1/admin/*`) timed 20 times: p50 and max.
 //!
+//! - `replay`: `/complete`'s replay of one 3 x 40-site session of the shipped study
+//!   (`web/studies/default.json`), played by the engine: first `collector::replay::verify` in
+//!   this process, 20 times (CPU per session, one thread); then over HTTP, the served build's
+//!   `POST /complete` for 10 such sessions (their records sent one per request, with the
+//!   search animation set to 0 so a fast client passes the real-time rule): p50 and max. An
+//!   older build (`TRUSTAWARE_BIN`) answers /complete without replaying: the difference is the
+//!   replay's cost on the request.
+//!
 //! `TRUSTAWARE_BIN=path` serves with another build (an older commit's) to compare in one run.
 //! Numbers go to `docs/benchmarks.md`; nothing here asserts a time.
 
@@ -41,6 +49,11 @@ mod bench {
     use std::time::{Duration, Instant};
 
     use serde_json::{Value, json};
+    use trustaware::collector::replay::{SessionFacts, StoredRecord, Timing, verify};
+    use trustaware::mission::MissionPhase;
+    use trustaware::reward::Action;
+    use trustaware::strategy::Strategy;
+    use trustaware::study::{MissionSlot, StudyMissions};
 
     const CLIENTS: usize = 8;
     /// Per (batch size) scenario: at most this many records, at most this long.
@@ -138,6 +151,183 @@ mod bench {
         if wants("console") {
             console();
         }
+        if wants("replay") {
+            replay();
+        }
+    }
+
+    /// The shipped default study's page config, with the search animation at `playback`.
+    fn default_page(playback: f64) -> Value {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../web/studies/default.json");
+        let mut page: Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        page["mission"]["search_playback"] = json!(playback);
+        page
+    }
+
+    /// A session of the page config `page` played by the engine on `seeds` in `order`: every
+    /// record's kind and data, as the page's flow makes them (no deciding time: the bench client may send as fast as it can).
+    fn played(page: &Value, seeds: [u64; 3], order: [Strategy; 3]) -> Vec<(&'static str, Value)> {
+        let missions: StudyMissions = serde_json::from_value(json!({
+            "mission": page["mission"], "practice": page["practice"], "agent": page["agent"]}))
+        .unwrap();
+        let mut out = vec![];
+        for m in 0..3u32 {
+            let mut engine = missions
+                .mission(
+                    MissionSlot::Position(m),
+                    order[m as usize],
+                    seeds[m as usize],
+                )
+                .unwrap();
+            let mut start =
+                serde_json::to_value(engine.begin(Some(0.6), Some(0.5)).unwrap()).unwrap();
+            start["name"] = json!("mission_start");
+            out.push(("event", start));
+            for site in 0.. {
+                let v = engine.decide().unwrap();
+                if v.phase == MissionPhase::Ended {
+                    break;
+                }
+                let rec = v.recommendation.unwrap();
+                let action = if site % 4 == 3 {
+                    Action::from_index(1 - rec.index() as u8).unwrap()
+                } else {
+                    rec
+                };
+                engine.choose(action, 0.0, Some(0.0)).unwrap();
+                let t = engine.rate(0.4 + 0.01 * f64::from(site % 50)).unwrap();
+                out.push(("trial", serde_json::to_value(t).unwrap()));
+                if engine.phase() == MissionPhase::Ended {
+                    break;
+                }
+            }
+            out.push((
+                "mission_summary",
+                serde_json::to_value(engine.summary().unwrap()).unwrap(),
+            ));
+        }
+        out
+    }
+
+    fn replay() {
+        let page = default_page(0.0);
+        let missions: StudyMissions = serde_json::from_value(json!({
+            "mission": page["mission"], "practice": page["practice"], "agent": page["agent"]}))
+        .unwrap();
+        let order = trustaware::study::LATIN_SQUARE[0];
+        let seeds = [11, 22, 33];
+        let records: Vec<StoredRecord> = played(&page, seeds, order)
+            .into_iter()
+            .enumerate()
+            .map(|(i, (kind, data))| StoredRecord {
+                seq: i as i64,
+                kind: kind.to_string(),
+                data: data.to_string(),
+                received_ms: 1_000_000 + 1_000 * i as i64,
+            })
+            .collect();
+        let facts = SessionFacts {
+            seeds: Some(seeds),
+            order,
+            pilot: false,
+            created_ms: 0,
+        };
+        let trials = records.iter().filter(|r| r.kind == "trial").count();
+        let mut times = vec![];
+        for _ in 0..20 {
+            let t = Instant::now();
+            verify(&missions, &facts, &records, Some(Timing::default()))
+                .expect("an honest session replays");
+            times.push(t.elapsed());
+        }
+        times.sort();
+        println!(
+            "replay: verify() of one session ({trials} trials, 3 missions of the shipped study), 20 runs: \
+             p50 {:.1} ms, min {:.1} ms, max {:.1} ms",
+            ms(percentile(&times, 0.5)),
+            ms(times[0]),
+            ms(times[times.len() - 1])
+        );
+
+        // Over HTTP: the served build's /complete.
+        let dir = fresh_dir("replay");
+        std::fs::create_dir_all(dir.join("web")).unwrap();
+        std::fs::write(dir.join("page.json"), page.to_string()).unwrap();
+        std::fs::write(
+            dir.join("study.json"),
+            r#"{"study_id": "load", "completion_code": "BENCH", "page_config": "page.json",
+                "completion_rule": {"mission_summaries": 3}}"#,
+        )
+        .unwrap();
+        let study = dir.join("study.json");
+        let (mut child, base) = start(
+            &dir,
+            &[
+                "--session-rate",
+                "0",
+                "--upload-rate",
+                "0",
+                "--record-rate",
+                "0",
+                "--study",
+                study.to_str().unwrap(),
+            ],
+        );
+        let mut client = Client::new("127.0.0.1", &base);
+        let mut completes = vec![];
+        let mut codes = 0;
+        for n in 0..10 {
+            let body = json!({"study_id": "load", "participant": {"platform": "bench", "id": format!("r{n}")}});
+            let (status, text) = client.post("/api/v1/sessions", &body.to_string());
+            assert_eq!(status, 201, "{text}");
+            let s: Value = serde_json::from_str(&text).unwrap();
+            let (sid, token) = (
+                s["session_id"].as_str().unwrap(),
+                s["session_token"].as_str().unwrap(),
+            );
+            // An older build deals no seeds and replays nothing: any seeds do.
+            let seeds: [u64; 3] =
+                serde_json::from_value(s["mission_seeds"].clone()).unwrap_or([1, 2, 3]);
+            let order: Vec<Strategy> = s["condition_order"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| Strategy::from_name(x.as_str().unwrap()).unwrap())
+                .collect();
+            let order = [order[0], order[1], order[2]];
+            for (seq, (kind, data)) in played(&page, seeds, order).into_iter().enumerate() {
+                let body = json!({"session_token": token, "records": [{"seq": seq, "kind": kind, "data": data}]});
+                let (status, text) = client.post(
+                    &format!("/api/v1/sessions/{sid}/records"),
+                    &body.to_string(),
+                );
+                assert_eq!(status, 200, "{text}");
+            }
+            let body = json!({"session_token": token}).to_string();
+            let t = Instant::now();
+            let (status, text) = client.post(&format!("/api/v1/sessions/{sid}/complete"), &body);
+            completes.push(t.elapsed());
+            if status == 200 && text.contains("BENCH") {
+                codes += 1;
+            } else {
+                println!("replay: /complete answered {status}: {text}");
+            }
+        }
+        completes.sort();
+        println!(
+            "replay: POST /complete of a 3 x 40-site session over HTTP, 10 sessions: p50 {:.1} ms, \
+             max {:.1} ms ({codes} of 10 got the code)",
+            ms(percentile(&completes, 0.5)),
+            ms(completes[completes.len() - 1])
+        );
+        let _ = child.kill();
+        let _ = child.wait();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    fn ms(d: Duration) -> f64 {
+        d.as_secs_f64() * 1000.0
     }
 
     /// A keep-alive HTTP/1.1 client from a chosen loopback address.
