@@ -495,3 +495,54 @@ fn a_simulated_participant_gets_no_live_code_and_no_row() {
     assert_eq!(r.status, 200);
     assert_eq!(complete(&pilot, &sim).json()["completion_code"], "PILOT");
 }
+
+/// The repeat check normalizes the platform's name as it does the id (issue 27, item 3): a
+/// participant who completed on `prolific` is the same participant on `Prolific` or
+/// `PROLIFIC`, and with the id typed in fullwidth forms (`５Ｆ８Ｅ１`); none of them gets a second
+/// session (or code), and the status says completed for each. A platform name in fullwidth
+/// forms or with invisible characters is refused by name (it is an identifier).
+#[test]
+fn the_repeat_check_normalizes_the_platform_name_and_fullwidth_ids() {
+    let dir = TempDir::new("own-platform-case");
+    let server = in_process(&dir.0, r#"{"study_id": "s", "completion_code": "LIVE"}"#);
+    let first = create_session(&server, "s", "5F8E1");
+    assert_eq!(
+        post_records(&server, &first, &json!({"records": three_summaries(0)})).status,
+        200
+    );
+    assert_eq!(complete(&server, &first).json()["completion_code"], "LIVE");
+    for (platform, id) in [
+        ("Prolific", "5F8E1"),
+        ("PROLIFIC", "5f8e1"),
+        ("ProLiFiC", "\u{FF15}\u{FF26}\u{FF18}\u{FF25}\u{FF11}"),
+        ("prolific", "\u{FF15}f8e\u{FF11}\u{3000}"),
+    ] {
+        let r = post_json(
+            &server.url("/api/v1/sessions"),
+            &json!({"study_id": "s", "participant": {"platform": platform, "id": id}}),
+        );
+        assert_eq!(
+            (r.status, r.json()),
+            (200, json!({"completed": true, "session_id": null})),
+            "{platform:?} {id:?}"
+        );
+        let st = post_json(
+            &server.url("/api/v1/participants/status"),
+            &json!({"study_id": "s", "participant": {"platform": platform, "id": id}}),
+        );
+        assert_eq!(st.json(), json!({"completed": true}), "{platform:?} {id:?}");
+    }
+    for platform in [
+        "\u{FF50}\u{FF52}\u{FF4F}\u{FF4C}\u{FF49}\u{FF46}\u{FF49}\u{FF43}",
+        "prolific\u{200B}",
+    ] {
+        let r = post_json(
+            &server.url("/api/v1/sessions"),
+            &json!({"study_id": "s", "participant": {"platform": platform, "id": "x"}}),
+        );
+        assert_eq!(r.status, 422, "{}", r.body);
+        assert_eq!(r.json()["field"], "participant.platform");
+    }
+    let ex = export_json(&server);
+    assert_eq!(ex["sessions"].as_array().unwrap().len(), 1);
+}

@@ -717,9 +717,10 @@ pub async fn withdraw_participant(
     }
     withdraw(&state, move |conn, now| {
         let key = db::participant_key(&q.platform, &q.id);
+        let platform = db::platform_name(&q.platform);
         db::withdraw(
             conn,
-            db::Withdrawing::Participant(&q.study, &q.platform, &key),
+            db::Withdrawing::Participant(&q.study, &platform, &key),
             now,
         )
     })

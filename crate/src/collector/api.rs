@@ -258,7 +258,7 @@ pub async fn create_session(
     let new = NewSession {
         mission_seeds,
         study_id: req.study_id,
-        platform: req.participant.platform,
+        platform: db::platform_name(&req.participant.platform),
         participant_id: req.participant.id,
         participant_key: key,
         participant_json,
@@ -327,7 +327,7 @@ pub async fn participant_status(
     if study.allow_repeats || key.is_empty() {
         return Ok(Json(serde_json::json!({ "completed": false })));
     }
-    let (study_id, platform) = (q.study_id, q.participant.platform);
+    let (study_id, platform) = (q.study_id, db::platform_name(&q.participant.platform));
     let completed = state
         .db
         .read(move |conn| Ok(db::has_completed(conn, &study_id, &platform, &key)?))

@@ -139,6 +139,13 @@ ALTER TABLE sessions ADD COLUMN mission_seeds TEXT;     -- JSON [s0, s1, s2]; NU
 ALTER TABLE sessions ADD COLUMN rejected_reason TEXT;   -- 'reject: ...'; NULL: not rejected
 ALTER TABLE sessions ADD COLUMN rejected_ms INTEGER;
 "#,
+    r#"
+-- sessions.platform holds the platform's name as the repeat check compares it (platform_name:
+-- case and width folded), and participant_key narrows fullwidth forms; the data step
+-- (normalize_platforms) rewrites the sessions stored before. The participant object keeps the
+-- platform as sent.
+SELECT 1;
+"#,
 ];
 
 /// Opens (creating if needed) the database and runs the migrations it lacks.
@@ -176,6 +183,9 @@ fn migrate(conn: &mut Connection) -> rusqlite::Result<()> {
         if i == 5 {
             hash_tokens(&tx)?;
         }
+        if i == 7 {
+            normalize_platforms(&tx)?;
+        }
         tx.execute_batch(&format!("PRAGMA user_version = {}", i + 1))?;
         tx.commit()?;
     }
@@ -197,6 +207,25 @@ fn hash_tokens(tx: &rusqlite::Transaction<'_>) -> rusqlite::Result<()> {
     let mut update = tx.prepare("UPDATE sessions SET token = ?2 WHERE id = ?1")?;
     for (id, token) in rows {
         update.execute(params![id, token_digest(&token)])?;
+    }
+    Ok(())
+}
+
+/// Migration 8's data step: every stored session's platform name and key as
+/// [`platform_name`] and [`participant_key`] make them now.
+fn normalize_platforms(tx: &rusqlite::Transaction<'_>) -> rusqlite::Result<()> {
+    let rows: Vec<(String, String, String)> = tx
+        .prepare("SELECT id, platform, participant_id FROM sessions")?
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)))?
+        .collect::<rusqlite::Result<_>>()?;
+    let mut set =
+        tx.prepare("UPDATE sessions SET platform = ?2, participant_key = ?3 WHERE id = ?1")?;
+    for (id, platform, pid) in rows {
+        set.execute(params![
+            id,
+            platform_name(&platform),
+            participant_key(&platform, &pid)
+        ])?;
     }
     Ok(())
 }
@@ -300,27 +329,54 @@ pub fn has_completed(
     )
 }
 
+/// Zero-width spaces and joiners, soft hyphens, bidi marks, BOMs, variation selectors, tags.
+fn invisible(c: char) -> bool {
+    matches!(c,
+        '\u{00AD}' | '\u{034F}' | '\u{061C}' | '\u{115F}' | '\u{1160}' | '\u{17B4}'
+        | '\u{17B5}' | '\u{180B}'..='\u{180F}' | '\u{200B}'..='\u{200F}'
+        | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{206F}' | '\u{3164}'
+        | '\u{FE00}'..='\u{FE0F}' | '\u{FEFF}' | '\u{FFA0}' | '\u{1D173}'..='\u{1D17A}'
+        | '\u{E0000}'..='\u{E0FFF}')
+}
+
+/// The fullwidth forms of ASCII (`Ｐ`, `１`, the ideographic space) as ASCII, the rest as it is:
+/// what an IME or a copy from a CJK page makes of an id typed in ASCII.
+fn narrow(c: char) -> char {
+    match c {
+        '\u{FF01}'..='\u{FF5E}' => char::from_u32(c as u32 - 0xFEE0).unwrap_or(c),
+        '\u{3000}' => ' ',
+        _ => c,
+    }
+}
+
+/// The platform name the collector keeps and compares (`sessions.platform`): without invisible
+/// characters, fullwidth forms narrowed, trimmed, lower-cased. `Prolific`, `PROLIFIC` and
+/// `ｐｒｏｌｉｆｉｃ` are one platform, so the repeat check cannot be dodged by the name's spelling.
+pub fn platform_name(platform: &str) -> String {
+    let kept: String = platform
+        .chars()
+        .filter(|&c| !invisible(c))
+        .map(narrow)
+        .collect();
+    kept.trim().to_lowercase()
+}
+
 /// The participant id the repeat check compares: trimmed, without invisible characters
 /// (zero-width spaces and joiners, soft hyphens, bidi marks, BOMs, variation selectors, tags),
-/// and for platforms whose ids are case-insensitive (`prolific`, `mturk`, `sona`: hex,
+/// fullwidth forms of ASCII narrowed (`５Ｆ８` is `5F8`), and for platforms whose ids are
+/// case-insensitive (`prolific`, `mturk`, `sona`, named in any case or width: hex,
 /// alphanumeric or numeric ids) without any whitespace and lower-cased. The id as sent is kept
 /// beside it (`participant_id`).
 pub fn participant_key(platform: &str, id: &str) -> String {
-    let invisible = |c: char| {
-        matches!(c,
-            '\u{00AD}' | '\u{034F}' | '\u{061C}' | '\u{115F}' | '\u{1160}' | '\u{17B4}'
-            | '\u{17B5}' | '\u{180B}'..='\u{180F}' | '\u{200B}'..='\u{200F}'
-            | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{206F}' | '\u{3164}'
-            | '\u{FE00}'..='\u{FE0F}' | '\u{FEFF}' | '\u{FFA0}' | '\u{1D173}'..='\u{1D17A}'
-            | '\u{E0000}'..='\u{E0FFF}')
-    };
     let folded = matches!(
-        platform.to_ascii_lowercase().as_str(),
+        platform_name(platform).as_str(),
         "prolific" | "mturk" | "sona"
     );
     let kept: String = id
         .chars()
-        .filter(|&c| !(invisible(c) || (folded && c.is_whitespace())))
+        .filter(|&c| !invisible(c))
+        .map(narrow)
+        .filter(|&c| !(folded && c.is_whitespace()))
         .collect();
     let kept = kept.trim();
     if folded {
@@ -1544,6 +1600,42 @@ mod tests {
         assert_eq!(
             add_records(&mut conn, "A", "tok-A", &[rec(0, "a")], 1).unwrap(),
             0
+        );
+    }
+
+    /// Migration 8 names every stored session's platform as the repeat check compares it now
+    /// and narrows the fullwidth forms in its key: a participant who completed as `Prolific`
+    /// with a fullwidth id is found as `prolific` with the ASCII one.
+    #[test]
+    fn migration_8_normalizes_the_platforms_stored_before_it() {
+        let mut conn = Connection::open_in_memory().unwrap();
+        for sql in &MIGRATIONS[..7] {
+            conn.execute_batch(sql).unwrap();
+        }
+        conn.execute_batch(
+            "PRAGMA user_version = 7;
+             INSERT INTO sessions (id, study_id, platform, participant_id, participant, order_row,
+                                   created_ms, last_seen_ms, completed_ms, participant_key)
+             VALUES ('A', 's', 'Prolific', '\u{FF15}F8', '{}', 0, 0, 0, 5, '\u{FF15}F8');",
+        )
+        .unwrap();
+        migrate(&mut conn).unwrap();
+        let (platform, key): (String, String) = conn
+            .query_row(
+                "SELECT platform, participant_key FROM sessions WHERE id = 'A'",
+                [],
+                |r| Ok((r.get(0)?, r.get(1)?)),
+            )
+            .unwrap();
+        assert_eq!((platform.as_str(), key.as_str()), ("prolific", "5f8"));
+        assert!(
+            has_completed(
+                &conn,
+                "s",
+                &platform_name("PROLIFIC"),
+                &participant_key("PROLIFIC", "5F8")
+            )
+            .unwrap()
         );
     }
 
