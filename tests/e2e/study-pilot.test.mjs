@@ -86,7 +86,7 @@ for (const [file, memory] of [['default.json', null], ['paper.json', 0.6]]) test
   }
 
   const browser = await launchBrowser();
-  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite'), study: serverStudy({ studyId: c.study_id, pageConfig: file }) });
+  const collector = await startCollectorAt(await freePort(), { db: join(tempDir(), 'pilot.sqlite'), study: serverStudy({ studyId: c.study_id, config: pageConfig(c) }) });
   let sessions;
   try {
     sessions = await playPage(browser, collector, file, memory);

@@ -14,6 +14,7 @@ use axum::extract::rejection::BytesRejection;
 use axum::extract::{Extension, Path, Query, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
+use rusqlite::OptionalExtension;
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
@@ -241,9 +242,23 @@ pub async fn create_session(
             "simulated participants are off for this study (allow_simulation in its study file)",
         ));
     }
+    // The seeds of the session's missions: the collector's, never the page's, so the missions
+    // `/complete` replays are the ones it dealt (the study's own where its config fixes them).
+    let mission_seeds = match &study.missions {
+        None => None,
+        Some(m) => {
+            let mut seeds = [0u64; 3];
+            for (i, s) in seeds.iter_mut().enumerate() {
+                let fresh = super::random_seed().map_err(ApiError::internal)?;
+                *s = m.seed(crate::study::MissionSlot::Position(i as u32), fresh);
+            }
+            Some(seeds)
+        }
+    };
     let new = NewSession {
+        mission_seeds,
         study_id: req.study_id,
-        platform: req.participant.platform,
+        platform: db::platform_name(&req.participant.platform),
         participant_id: req.participant.id,
         participant_key: key,
         participant_json,
@@ -312,7 +327,7 @@ pub async fn participant_status(
     if study.allow_repeats || key.is_empty() {
         return Ok(Json(serde_json::json!({ "completed": false })));
     }
-    let (study_id, platform) = (q.study_id, q.participant.platform);
+    let (study_id, platform) = (q.study_id, db::platform_name(&q.participant.platform));
     let completed = state
         .db
         .read(move |conn| Ok(db::has_completed(conn, &study_id, &platform, &key)?))
@@ -361,8 +376,15 @@ fn validate_record(i: usize, value: &Value) -> Result<NewRecord, ApiError> {
                 .map_err(invalid)?
         }
     }
+    // A simulated participant, or a page sped up (`?speed=` under the config's `allow_speed`, a
+    // researcher trying the study): a pilot, whose clock is not a participant's real time.
     let simulated = env.kind == RecordKind::SessionMeta
-        && env.data.get("simulated") == Some(&Value::Bool(true));
+        && (env.data.get("simulated") == Some(&Value::Bool(true))
+            || env
+                .data
+                .get("speed")
+                .and_then(Value::as_f64)
+                .is_some_and(|s| s > 1.0));
     let extra: Map<String, Value> = map
         .iter()
         .filter(|(k, _)| !matches!(k.as_str(), "seq" | "kind" | "data"))
@@ -449,6 +471,39 @@ pub async fn complete(
     let token = session_token(&headers, in_body)?;
     let clock = state.clock.clone();
     let studies = state.studies.clone();
+    // The replay, on a reader (its CPU never holds the writer), for a study whose missions the
+    // collector knows; its verdict is recorded by the write below.
+    let verdict = {
+        let (studies, session_id, token) = (studies.clone(), session_id.clone(), token.clone());
+        state
+            .db
+            .read(move |conn| {
+                let study_id: Option<String> = conn
+                    .query_row(
+                        "SELECT study_id FROM sessions WHERE id = ?1",
+                        [&session_id],
+                        |r| r.get(0),
+                    )
+                    .optional()?;
+                let Some(study) = study_id.and_then(|id| studies.get(&id).ok()) else {
+                    return Ok(None);
+                };
+                let Some(missions) = study.missions else {
+                    return Ok(None);
+                };
+                let s = db::read_for_replay(conn, &session_id, &token, study.fixed_order)?;
+                if s.done || s.rejected {
+                    return Ok(None);
+                }
+                let timing = (!s.facts.pilot).then(super::replay::Timing::default);
+                let outcome = super::replay::verify(&missions, &s.facts, &s.records, timing);
+                Ok(Some(db::Verdict {
+                    records: s.records.len(),
+                    outcome,
+                }))
+            })
+            .await?
+    };
     let done = state
         .db
         .write(move |conn| {
@@ -465,7 +520,15 @@ pub async fn complete(
             let study = studies.get(&study_id).ok();
             let rule = studies.rule(&study_id);
             let repeats = study.as_ref().is_some_and(|s| s.allow_repeats);
-            db::complete(conn, &session_id, &token, &rule, repeats, clock.now_ms())
+            db::complete(
+                conn,
+                &session_id,
+                &token,
+                &rule,
+                repeats,
+                clock.now_ms(),
+                verdict,
+            )
         })
         .await?;
     let study = state.studies.get(&done.study_id).ok();
