@@ -406,9 +406,11 @@ fn write_draft(out: &mut Vec<u8>, d: &Draft) -> std::io::Result<()> {
     writeln!(
         out,
         "- Left out: sessions of another study, sessions played by the page's simulated \
-         participant, and sessions the researcher excludes in the collector's console (each \
-         with its reason, listed in the report); a participant who restarts keeps only the \
-         last attempt."
+         participant, sessions the collector rejects when it replays their missions through \
+         the mission engine (records the engine would not produce from the participant's own \
+         choices and ratings, or that arrived faster than the missions can be played), and \
+         sessions the researcher excludes in the collector's console (each with its reason, \
+         listed in the report); a participant who restarts keeps only the last attempt."
     )?;
     let attention = attention_items(d.config);
     if attention.is_empty() {
