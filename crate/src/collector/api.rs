@@ -86,23 +86,28 @@ pub(super) fn body(body: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiErro
 /// 401 without a bearer token, 403 with a wrong one. The scheme is case-insensitive
 /// (RFC 9110, section 11.1).
 pub(super) fn require_admin(headers: &HeaderMap, token: &str) -> Result<(), ApiError> {
-    let given = headers
-        .get(header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.trim_start().split_once(' '))
-        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
-        .map(|(_, t)| t.trim())
-        .ok_or_else(|| {
-            ApiError::new(
-                StatusCode::UNAUTHORIZED,
-                "admin token required: Authorization: Bearer <token>",
-            )
-        })?;
+    let given = bearer_token(headers).ok_or_else(|| {
+        ApiError::new(
+            StatusCode::UNAUTHORIZED,
+            "admin token required: Authorization: Bearer <token>",
+        )
+    })?;
     if same_secret(given, token) {
         Ok(())
     } else {
         Err(ApiError::new(StatusCode::FORBIDDEN, "wrong admin token"))
     }
+}
+
+/// The token of an `Authorization: Bearer <token>` header, the scheme in any case (RFC 9110,
+/// section 11.1): the one reading of it, for the admin's requests and the session's writes.
+fn bearer_token(headers: &HeaderMap) -> Option<&str> {
+    headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim_start().split_once(' '))
+        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+        .map(|(_, t)| t.trim())
 }
 
 /// `given == secret`, compared without an early exit, so timing does not tell how much of a
@@ -116,11 +121,7 @@ pub fn same_secret(given: &str, secret: &str) -> bool {
 /// The session token of a write: `Authorization: Bearer <token>`, else the body's
 /// `session_token` (a beacon cannot set headers). 401 without either.
 fn session_token(headers: &HeaderMap, in_body: Option<String>) -> Result<String, ApiError> {
-    let header = headers
-        .get(header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(|t| t.trim().to_string());
+    let header = bearer_token(headers).map(str::to_string);
     header.or(in_body).filter(|t| !t.is_empty()).ok_or_else(|| {
         ApiError::new(
             StatusCode::UNAUTHORIZED,
@@ -701,6 +702,35 @@ mod tests {
     use std::time::Duration;
 
     const TOKEN: &str = "unit-test-admin-token-0123";
+
+    /// A session's write and the admin read the same header the same way: the scheme in any
+    /// case (as docs/api.md says), the token trimmed; another scheme or none is no token.
+    #[test]
+    fn a_bearer_token_is_read_in_any_case_of_the_scheme() {
+        let with = |value: &str| {
+            let mut h = HeaderMap::new();
+            h.insert(header::AUTHORIZATION, HeaderValue::from_str(value).unwrap());
+            h
+        };
+        for value in ["Bearer abc", "bearer abc", "BEARER  abc ", "  bEaReR abc"] {
+            assert_eq!(bearer_token(&with(value)), Some("abc"), "{value}");
+            assert_eq!(session_token(&with(value), None).unwrap(), "abc", "{value}");
+            assert!(require_admin(&with(&value.replace("abc", TOKEN)), TOKEN).is_ok());
+        }
+        for value in ["Basic abc", "Bearerabc", "abc"] {
+            assert_eq!(bearer_token(&with(value)), None, "{value}");
+            assert_eq!(
+                session_token(&with(value), None).unwrap_err().status,
+                StatusCode::UNAUTHORIZED,
+                "{value}"
+            );
+        }
+        // Without the header, the body's token (a beacon's) is taken.
+        assert_eq!(
+            session_token(&HeaderMap::new(), Some("xyz".into())).unwrap(),
+            "xyz"
+        );
+    }
 
     /// A fresh database file (the readers need one) and the state over it, on a manual clock.
     struct Fixture {
