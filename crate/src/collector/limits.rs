@@ -230,9 +230,11 @@ impl RateState {
     }
 
     /// The client of `req`: the configured header's last entry if it parses, else the peer.
+    /// The last entry of the header's *last line*: a proxy appends the address it saw after
+    /// whatever the client sent, which may come as lines of its own before the proxy's.
     fn client(&self, req: &Request) -> ClientKey {
         let from_header = self.client_ip_header.as_ref().and_then(|h| {
-            let v = req.headers().get(h)?.to_str().ok()?;
+            let v = req.headers().get_all(h).iter().next_back()?.to_str().ok()?;
             let last = v.rsplit(',').next()?.trim();
             last.parse::<IpAddr>()
                 .ok()
@@ -391,6 +393,44 @@ impl SessionRoom {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Behind a proxy, the client is the last entry of the configured header's last line: a
+    /// line the client sent before the proxy's (or an entry it put first) does not choose its
+    /// bucket; without the header, the peer.
+    #[test]
+    fn the_client_is_the_proxys_last_entry() {
+        let limits = Limits {
+            client_ip_header: Some("X-Forwarded-For".into()),
+            ..Limits::default()
+        };
+        let clock = Arc::new(crate::collector::clock::ManualClock::new(0));
+        let rates = RateState::new(&limits, Arc::new(RateLimiter::new(0)), clock).unwrap();
+        let request = |lines: &[&str]| {
+            let mut b = axum::http::Request::builder().uri("/api/v1/sessions");
+            for l in lines {
+                b = b.header("x-forwarded-for", *l);
+            }
+            let mut req = b.body(axum::body::Body::empty()).unwrap();
+            req.extensions_mut()
+                .insert(axum::extract::ConnectInfo(SocketAddr::from((
+                    [127, 0, 0, 1],
+                    9,
+                ))));
+            req
+        };
+        let key = |ip: &str| ClientKey::of(ip.parse().unwrap());
+        assert_eq!(rates.client(&request(&["10.0.0.9"])), key("10.0.0.9"));
+        assert_eq!(
+            rates.client(&request(&["6.6.6.6", "10.0.0.9"])),
+            key("10.0.0.9"),
+            "a client's own line before the proxy's"
+        );
+        assert_eq!(
+            rates.client(&request(&["6.6.6.6, 10.0.0.9"])),
+            key("10.0.0.9")
+        );
+        assert_eq!(rates.client(&request(&[])), key("127.0.0.1"));
+    }
 
     #[test]
     fn a_bucket_holds_one_minute_and_refills_at_the_rate() {
