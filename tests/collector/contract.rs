@@ -437,6 +437,14 @@ fn cors_only_for_configured_origins() {
     );
     // sendBeacon uses credentials mode "include": the browser drops the beacon without this.
     assert_eq!(ok.header("access-control-allow-credentials"), Some("true"));
+    // The page's methods only: a withdrawal (DELETE, the admin's) is not allowed cross-origin.
+    let methods = ok
+        .header("access-control-allow-methods")
+        .unwrap_or_default();
+    assert!(
+        methods.contains("POST") && !methods.contains("DELETE"),
+        "{methods}"
+    );
     let bad = pre("https://evil.example.com");
     assert_eq!(bad.header("access-control-allow-origin"), None);
     let r = request(

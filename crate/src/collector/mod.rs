@@ -385,7 +385,9 @@ fn router(
         api.layer(
             CorsLayer::new()
                 .allow_origin(AllowOrigin::list(list))
-                .allow_methods([Method::GET, Method::POST, Method::DELETE])
+                // The page's methods only: DELETE is the admin's withdrawal, which the console
+                // sends from the collector's own origin; no other site's page may ask for it.
+                .allow_methods([Method::GET, Method::POST])
                 .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION])
                 // navigator.sendBeacon always sends credentials mode "include"; without this a
                 // cross-origin page's beacon is dropped by the browser. Safe: no cookies are
