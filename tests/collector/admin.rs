@@ -475,12 +475,22 @@ fn a_withdrawal_deletes_every_attempt_of_the_participant_and_audits_only_counts(
         (
             "/api/v1/admin/participants?study=s&platform=prolific",
             400,
-            None,
+            Some("id"),
+        ),
+        (
+            "/api/v1/admin/participants?study=s&id=x",
+            400,
+            Some("platform"),
+        ),
+        (
+            "/api/v1/admin/participants?platform=p&id=x",
+            400,
+            Some("study"),
         ),
         (
             "/api/v1/admin/participants?study=s&platform=prolific&id=x&extra=1",
             400,
-            None,
+            Some("extra"),
         ),
         (
             "/api/v1/admin/participants?study=a%2Fb&platform=prolific&id=x",

@@ -683,13 +683,15 @@ pub async fn withdraw_session(
     .await
 }
 
-/// The query of a withdrawal by participant id.
+/// The query of a withdrawal by participant id (each part checked by name in the handler).
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct WithdrawalQuery {
-    study: String,
-    platform: String,
-    id: String,
+    study: Option<String>,
+    platform: Option<String>,
+    id: Option<String>,
+    /// Anything else, refused by name.
+    #[serde(flatten)]
+    other: std::collections::BTreeMap<String, String>,
 }
 
 /// `DELETE /api/v1/admin/participants?study=&platform=&id=`: a withdrawal, by participant id
@@ -701,26 +703,39 @@ pub async fn withdraw_participant(
 ) -> Result<Json<db::Deleted>, ApiError> {
     require_admin(&headers, &state.admin_token)?;
     let Query(q) = query.map_err(|e| ApiError::new(StatusCode::BAD_REQUEST, e.body_text()))?;
-    check_study_id(&q.study).map_err(|e| {
+    if let Some(name) = q.other.keys().next() {
+        return Err(ApiError::field(
+            StatusCode::BAD_REQUEST,
+            name.clone(),
+            format!("unknown query parameter `{name}`: a withdrawal takes study, platform and id"),
+        ));
+    }
+    let part = |name: &str, v: Option<String>, max: usize| {
+        v.filter(|v| !v.is_empty() && v.len() <= max)
+            .ok_or_else(|| {
+                ApiError::field(
+                    StatusCode::BAD_REQUEST,
+                    name,
+                    format!("`{name}` is required, 1-{max} characters"),
+                )
+            })
+    };
+    let study = part("study", q.study, 64)?;
+    let platform = part("platform", q.platform, 64)?;
+    let id = part("id", q.id, 256)?;
+    check_study_id(&study).map_err(|e| {
         ApiError::field(
             StatusCode::BAD_REQUEST,
             "study",
             e.error.replace("study_id", "study"),
         )
     })?;
-    if q.platform.is_empty() || q.id.is_empty() || q.platform.len() > 64 || q.id.len() > 256 {
-        return Err(ApiError::field(
-            StatusCode::BAD_REQUEST,
-            "id",
-            "platform (1-64 characters) and id (1-256) are required",
-        ));
-    }
     withdraw(&state, move |conn, now| {
-        let key = db::participant_key(&q.platform, &q.id);
-        let platform = db::platform_name(&q.platform);
+        let key = db::participant_key(&platform, &id);
+        let platform = db::platform_name(&platform);
         db::withdraw(
             conn,
-            db::Withdrawing::Participant(&q.study, &platform, &key),
+            db::Withdrawing::Participant(&study, &platform, &key),
             now,
         )
     })
