@@ -128,3 +128,45 @@ fn sigkill_loses_no_acknowledged_record() {
 fn unrated() -> Opts {
     Opts::new().arg("--record-rate").arg("0")
 }
+
+/// A clean stop (SIGTERM) leaves everything in the database file: the WAL is checkpointed into
+/// it and gone (or empty), and the next start finds what was acknowledged.
+#[test]
+fn a_clean_stop_checkpoints_the_wal() {
+    let dir = TempDir::new("clean-stop");
+    let server = Server::start(&dir.0, &unrated());
+    let s = create_session(&server, "fault", "clean");
+    let sid = s["session_id"].as_str().unwrap().to_string();
+    let body = json!({ "records": (0..20).map(record).collect::<Vec<_>>() }).to_string();
+    let r = request(
+        "POST",
+        &records_url(&server, &sid),
+        &[
+            ("Content-Type", "application/json"),
+            ("Authorization", &bearer(&s)),
+        ],
+        Some(body.as_bytes()),
+    );
+    assert_eq!(r.status, 200, "{}", r.body);
+    let wal = dir.0.join("db").join("t.sqlite-wal");
+    assert!(
+        std::fs::metadata(&wal).is_ok_and(|m| m.len() > 0),
+        "a running collector writes through the WAL"
+    );
+    let status = server.terminate();
+    assert!(status.success(), "{status}");
+    assert!(
+        std::fs::metadata(&wal).map_or(true, |m| m.len() == 0),
+        "the WAL is checkpointed at a clean stop"
+    );
+    // The file alone holds the session and its records.
+    let conn = rusqlite::Connection::open(dir.0.join("db").join("t.sqlite")).unwrap();
+    let n: i64 = conn
+        .query_row(
+            "SELECT COUNT(*) FROM records WHERE session_id = ?1",
+            [&sid],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(n, 20);
+}

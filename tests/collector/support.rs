@@ -132,6 +132,14 @@ impl Server {
         self.base.trim_start_matches("http://").to_string()
     }
 
+    /// SIGTERM (a clean stop, as systemd's) and reap; the exit status.
+    pub fn terminate(mut self) -> std::process::ExitStatus {
+        let pid = self.child.id().to_string();
+        let sent = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+        assert!(sent.success(), "kill -TERM {pid}");
+        self.child.wait().unwrap()
+    }
+
     /// SIGKILL and reap.
     pub fn kill(mut self) {
         let _ = self.child.kill();

@@ -429,6 +429,11 @@ fn router(
 /// resolves the admin token. Serve it with `axum::serve` inside a tokio runtime, as [`run`]
 /// does.
 pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError> {
+    app_and_db(config, clock).map(|(app, _)| app)
+}
+
+/// [`app`] and the handle of its database's writer (for the checkpoint at a clean stop).
+fn app_and_db(config: &Config, clock: Arc<dyn Clock>) -> Result<(Router, db::Db), ServeError> {
     let allow = origins(&config.allow_origins, "--allow-origin")?;
     let frame = origins(&config.frame_ancestors, "--frame-ancestor")?;
     let connect = origins(&config.connect_src, "--connect-src")?;
@@ -470,12 +475,13 @@ pub fn app(config: &Config, clock: Arc<dyn Clock>) -> Result<Router, ServeError>
         }),
         record_rate: Arc::new(limits::RateLimiter::new(config.limits.record_rate_per_min)),
     });
-    router(state, config, &allow, &frame, &connect)
+    let db = state.db.clone();
+    Ok((router(state, config, &allow, &frame, &connect)?, db))
 }
 
 /// Serves [`app`] on [`Config::addr`] until SIGINT or SIGTERM, printing the URL.
 pub fn run(config: &Config, clock: Arc<dyn Clock>) -> Result<(), ServeError> {
-    let app = app(config, clock)?;
+    let (app, db) = app_and_db(config, clock)?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .thread_name("trustaware-http")
@@ -494,6 +500,17 @@ pub fn run(config: &Config, clock: Arc<dyn Clock>) -> Result<(), ServeError> {
             config.db.display()
         );
         conn::serve(listener, app, &config.limits, shutdown()).await;
+        // A clean stop leaves everything in the database file itself: the writer, after every
+        // write it was given, checkpoints the WAL into it and truncates the WAL to nothing (a
+        // copy of the file alone is then whole, and no deleted row lingers in the WAL).
+        db.write(|conn| {
+            conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |r| {
+                r.get::<_, i64>(0)
+            })
+            .map_err(error::ApiError::internal)
+        })
+        .await
+        .map_err(|e| ServeError::Runtime(format!("checkpointing at the stop: {}", e.error)))?;
         Ok(())
     })
 }
