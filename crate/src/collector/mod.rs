@@ -398,7 +398,14 @@ fn router(
     };
     let csp = HeaderValue::from_str(&content_security_policy(frame, connect))
         .map_err(|_| ServeError::Input("--frame-ancestor: not a header value".into()))?;
-    let site = web::Web::new(&config.web);
+    let token_file = match &config.admin_token {
+        AdminToken::File(p) => Some(p.clone()),
+        AdminToken::BesideDb => Some(token_beside(&config.db)),
+        AdminToken::Given { .. } => None,
+    };
+    let mut protected: Vec<&Path> = vec![config.db.as_path()];
+    protected.extend(token_file.as_deref());
+    let site = web::Web::new(&config.web).protecting(&protected);
     Ok(api
         .fallback(move |req: axum::extract::Request| site.clone().serve(req))
         .layer(TimeoutLayer::with_status_code(

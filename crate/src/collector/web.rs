@@ -26,6 +26,10 @@ use super::error::ApiError;
 pub struct Web {
     root: Option<PathBuf>,
     files: ServeDir,
+    /// Files never to serve, whatever name they have inside the site: the database, its WAL
+    /// and shared memory, the admin token file (a hard link to one of them inside `--web` is
+    /// the same file under another name).
+    protected: Vec<PathBuf>,
 }
 
 impl Web {
@@ -34,7 +38,40 @@ impl Web {
         Web {
             root: std::fs::canonicalize(dir).ok(),
             files: ServeDir::new(dir).append_index_html_on_directories(true),
+            protected: Vec::new(),
         }
+    }
+
+    /// The same site, refusing `files` (and their `-wal` and `-shm` companions) under any
+    /// name: compared by device and inode at each request, so a hard link made after the start
+    /// is refused too.
+    pub fn protecting(mut self, files: &[&Path]) -> Web {
+        for f in files {
+            self.protected.push(f.to_path_buf());
+            for suffix in ["-wal", "-shm"] {
+                let mut name = f.as_os_str().to_owned();
+                name.push(suffix);
+                self.protected.push(PathBuf::from(name));
+            }
+        }
+        self
+    }
+
+    /// Whether `target` is one of the protected files under another name.
+    #[cfg(unix)]
+    fn is_protected(&self, target: &Path) -> bool {
+        use std::os::unix::fs::MetadataExt;
+        let Ok(m) = std::fs::metadata(target) else {
+            return false;
+        };
+        self.protected.iter().any(|p| {
+            std::fs::metadata(p).is_ok_and(|pm| pm.dev() == m.dev() && pm.ino() == m.ino())
+        })
+    }
+
+    #[cfg(not(unix))]
+    fn is_protected(&self, _target: &Path) -> bool {
+        false
     }
 
     /// Whether `path` (a request path) may be served: `false` for a dotfile, a `..`, or a
@@ -67,10 +104,12 @@ impl Web {
                 .unwrap_or(false),
             Err(_) => true,
         };
-        if !inside(&target) {
+        if !inside(&target) || self.is_protected(&target) {
             return false;
         }
-        !target.is_dir() || inside(&target.join("index.html"))
+        !target.is_dir()
+            || (inside(&target.join("index.html"))
+                && !self.is_protected(&target.join("index.html")))
     }
 
     /// Answers one request for a static file.
@@ -136,4 +175,35 @@ pub fn refuse_inside(web: &Path, file: &Path, flag: &str) -> Result<(), String> 
         ));
     }
     Ok(())
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    use super::*;
+
+    /// A hard link to the database (or its WAL) inside the site is the database under another
+    /// name: refused, as is a link made after the start; the site's own files are served.
+    #[test]
+    fn a_hard_link_to_the_database_is_not_served() {
+        let dir = std::env::temp_dir().join(format!("trustaware-web-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let web = dir.join("web");
+        std::fs::create_dir_all(&web).unwrap();
+        std::fs::write(web.join("index.html"), "<!doctype html>").unwrap();
+        let db = dir.join("study.sqlite");
+        std::fs::write(&db, "SQLite format 3").unwrap();
+        std::fs::write(dir.join("study.sqlite-wal"), "wal").unwrap();
+        let site = Web::new(&web).protecting(&[db.as_path()]);
+        assert!(site.allows("/index.html") && site.allows("/"));
+        std::fs::hard_link(&db, web.join("data.bin")).unwrap();
+        std::fs::hard_link(dir.join("study.sqlite-wal"), web.join("w.bin")).unwrap();
+        assert!(!site.allows("/data.bin"), "the database under another name");
+        assert!(!site.allows("/w.bin"), "its WAL under another name");
+        std::fs::write(web.join("copy.bin"), "SQLite format 3").unwrap();
+        assert!(
+            site.allows("/copy.bin"),
+            "a file of its own, whatever it holds"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
